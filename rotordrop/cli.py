@@ -1,0 +1,158 @@
+"""The ``rotordrop`` command: ``rotordrop simulate`` runs one drop, ``rotordrop params`` lists the
+parameter keys.
+
+Bad input is answered with one line on stderr that names the parameter, the value and what is
+allowed, and exit code 2; a run that diverges exits with 3, one interrupted with Ctrl-C with 130.
+Whatever was computed is written before the command exits.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from . import __version__
+from .io import write_json_atomic
+from .params import CONTROLS, ParameterError, Params, describe, load_toml, parse_assignment
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage dump) and exit code 2."""
+
+    def error(self, message):
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _float(flag):
+    def convert(text):
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag}={text!r} is not allowed: give a number")
+        return value
+    return convert
+
+
+def _whole(flag):
+    def convert(text):
+        try:
+            return int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag}={text!r} is not allowed: give a whole "
+                                             "number >= 1")
+    return convert
+
+
+def _add_run_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--control", default="velocity", choices=CONTROLS,
+                        help="AMB control strategy (default: velocity)")
+    parser.add_argument("--force", type=_float("--force"), default=40.0, metavar="N",
+                        help="AMB force magnitude fm in N (default: 40)")
+    parser.add_argument("--duration", type=_float("--duration"), default=5.0,
+                        metavar="S", help="simulated time in s (default: 5)")
+    parser.add_argument("--dt", type=_float("--dt"), default=1e-6, metavar="S",
+                        help="RK4 step in s (default: 1e-6)")
+    parser.add_argument("--record-every", type=_whole("--record-every"), default=10,
+                        metavar="K", help="record every K steps (default: 10)")
+    parser.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override one parameter (repeatable)")
+    parser.add_argument("--rrd", metavar="PATH", help="Rerun recording to write "
+                        "(default: NAME.rrd)")
+    parser.add_argument("--no-rrd", action="store_true", help="write no Rerun recording")
+    parser.add_argument("--name", metavar="NAME", help="name of the run")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="rotordrop", description="Drop of a magnetic-bearing rotor onto its "
+                     "touch-down bearings (Zhang & Xu 2024), verified and reported.")
+    parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
+                                metavar="{simulate,params}")
+    sim = sub.add_parser("simulate", help="simulate one drop")
+    _add_run_flags(sim)
+    sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
+    sim.add_argument("--save", metavar="PATH", help="write the whole result (.npz)")
+    sub.add_parser("params", help="list the parameter keys, defaults and units")
+    return parser
+
+
+def params_from_args(args) -> Params:
+    """The Params of ``--params FILE`` then each ``--set KEY=VALUE``, validated."""
+    params = load_toml(args.params) if args.params else Params()
+    changes = dict(parse_assignment(text) for text in args.set)
+    return params.replace(**changes) if changes else params
+
+
+def _summary(metrics: dict) -> str:
+    first = metrics["first_contact_s"]
+    lines = [
+        f"rotordrop {metrics['version']}: {metrics['name']}  ({metrics['control']}, "
+        f"fm = {metrics['force_N']:g} N, {metrics['duration_s']:g} s at dt = "
+        f"{metrics['dt_s']:g} s, {metrics['steps']} steps in {metrics['wall_s']:.2f} s)",
+        f"  status                 {metrics['status_message']}",
+        f"  max radial force       {metrics['max_radial_force_N']:10.1f} N   at t = "
+        f"{metrics['max_radial_force_time_s']:.6f} s",
+        f"  mean radial force      {metrics['mean_radial_force_N']:10.2f} N",
+        f"  max penetration        {metrics['max_penetration_m'] * 1e6:10.3f} um",
+        "  first contact          " + (f"{first * 1e3:10.3f} ms" if first is not None
+                                       else "      none"),
+        f"  contact fraction       {metrics['contact_fraction']:10.3f}",
+        f"  whirl revolutions      {metrics['backward_whirl_revolutions']:6.0f} backward, "
+        f"{metrics['forward_whirl_revolutions']:.0f} forward",
+        f"  response form          {metrics['response_form']}   (backward whirl for "
+        f"{metrics['backward_whirl_s']:.2f} s; bouncing stops at "
+        f"{metrics['bouncing_stops_s']:.2f} s)",
+        f"  final disk spin        {metrics['final_spin_rad_s']:10.1f} rad/s",
+        f"  energy residual        {metrics['energy']['relative_residual']:10.2e} of "
+        f"{metrics['energy']['flow_J']:.4g} J that flowed",
+    ]
+    return "\n".join(lines)
+
+
+def cmd_simulate(args) -> int:
+    from .simulation import simulate
+    params = params_from_args(args)
+    result = simulate(params, control=args.control, force=args.force,
+                      duration=args.duration, dt=args.dt, record_every=args.record_every,
+                      name=args.name, progress=sys.stderr.isatty())
+    if args.json:
+        write_json_atomic(args.json, result.to_json())
+    if args.save:
+        result.save(args.save)
+    print(_summary(result.metrics))
+    if result.status == "diverged":
+        return EXIT_DIVERGED
+    if result.status == "interrupted":
+        return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
+def cmd_params(args) -> int:
+    for row in describe():
+        choices = f" one of {', '.join(row['choices'])}" if row["choices"] else ""
+        print(f"{row['key']:<16} {str(row['default']):>10}  {row['unit']:<10} "
+              f"{row['meaning']}{choices}")
+    return EXIT_OK
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "simulate":
+            return cmd_simulate(args)
+        return cmd_params(args)
+    except ParameterError as exc:
+        sys.stderr.write(f"rotordrop: error: {exc}\n")
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write("rotordrop: interrupted\n")
+        return EXIT_INTERRUPTED
+
+
+def entry_point() -> None:
+    """Console-script entry point."""
+    sys.exit(main())

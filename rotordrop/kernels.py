@@ -1,0 +1,604 @@
+"""Every Numba-compiled kernel of rotordrop, in one module.
+
+The kernels take plain float64 arrays and write into arrays that the caller owns; they hold no
+state between calls and read no globals but the integer layout constants below, so a run is a
+deterministic function of its inputs. Validation and preparation happen in Python
+(:mod:`rotordrop.params`, :mod:`rotordrop.simulation`). Keeping every kernel here matters for
+Numba's ``cache=True``, which does not notice edits in other modules.
+
+Layouts
+-------
+State ``y`` (``NY`` = 36 floats): the 11 coordinates of MODEL.md (SI: m and rad), their 11
+velocities (m/s, rad/s), then ``NQ`` = 14 quadrature states that RK4 integrates with the motion:
+the energy each dissipative element has taken out, the work each external source has put in (J),
+and the integral of the radial force (N s).
+
+Prepared parameters ``q`` (``NQP`` floats): Table 1 values, derived constants (inverse masses,
+clearance), the model switches as numbers and the control law; built by
+:func:`rotordrop.params.prepare`.
+
+Auxiliary ``aux`` (``NAUX`` floats): what one right-hand-side evaluation knows that the state does
+not: radial force N, friction force F_mu, slip speed u, penetration delta, contact normal (nx, ny),
+AMB force (fx, fy), elastic part of N, penetration rate.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+# --- state layout -------------------------------------------------------------------------------
+XD, YD, PD, XS, YS, PS, XB, YB, PB, XH, YH = range(11)
+NDOF = 11
+VXD, VYD, WD, VXS, VYS, WS, VXB, VYB, WB, VXH, VYH = range(11, 22)
+# quadrature states: dissipated energies (>= 0), external works (signed), integral of N
+(E_SHAFT, E_DISK, E_SHAFT_TORSION, E_DISK_TORSION, E_RING, E_RING_ROTATION, E_HOUSING,
+ E_CONTACT, E_SLIDING, E_ROLLING, W_UNBALANCE, W_LOAD, W_AMB, INT_N) = range(22, 36)
+NY = 36
+NMOTION = 2 * NDOF  # the states that the right-hand side reads
+NQ = NY - 2 * NDOF
+FIRST_DISSIPATION = E_SHAFT
+LAST_DISSIPATION = E_ROLLING
+FIRST_WORK = W_UNBALANCE
+LAST_WORK = W_AMB
+
+# --- prepared-parameter layout ------------------------------------------------------------------
+(Q_MD, Q_MS, Q_MB, Q_MH, Q_JD, Q_JS, Q_JB, Q_KS, Q_KB, Q_KC, Q_KHX, Q_KHY, Q_KSPSI, Q_CSPSI,
+ Q_CDPSI, Q_CBPSI, Q_CS, Q_CB, Q_CC, Q_CD, Q_CHX, Q_CHY, Q_ED, Q_RS, Q_RB, Q_RM, Q_G, Q_TD, Q_N0,
+ Q_MUD, Q_MUS, Q_MUPSI, Q_VEPS, Q_WEPS, Q_VSTRIBECK, Q_KCHC, Q_ALPHAHC, Q_CLEARANCE, Q_RHOEPS,
+ Q_IMD, Q_IMS, Q_IMB, Q_IMH, Q_IJD, Q_IJS, Q_IJB,
+ Q_CLIP, Q_LOADCONST, Q_COUPLED, Q_FRICTION, Q_CONTACTLAW, Q_MGS, Q_RINGGRAVITY,
+ Q_CONTROL, Q_FM) = range(55)
+NQP = 55
+
+FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
+CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
+CONTROL_NONE, CONTROL_VELOCITY, CONTROL_WHIRL = 0, 1, 2
+
+# --- auxiliary layout ---------------------------------------------------------------------------
+A_N, A_FMU, A_SLIP, A_DELTA, A_NX, A_NY, A_FX, A_FY, A_NEL, A_DDOT = range(10)
+NAUX = 10
+
+# --- recording layout: one row a recorded sample --------------------------------------------------
+REC_T = 0
+REC_Y = 1
+REC_AUX = 1 + NY
+NREC = 1 + NY + NAUX
+
+# --- metric accumulator layout (float64 array carried across chunks) -----------------------------
+(M_MAXN, M_TMAXN, M_MAXDELTA, M_TFIRST, M_CONTACT_STEPS, M_ONSETS, M_PREV_CONTACT, M_NX_PREV,
+ M_NY_PREV, M_THETA, M_THETA_REF, M_BACK_REVS, M_FWD_REVS, M_DELTA_PREV, M_EP_T0, M_EP_PEAK,
+ M_EP_TPEAK, M_IMPACTS, M_MINN, M_FRICTION_EXCESS, M_MIN_FRICTION_POWER, M_MAXN_FREE,
+ M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD) = range(26)
+NM = 26
+# sin and cos of the disk angle are carried from step to step by the angle-addition formula and
+# recomputed exactly at every step index that is a multiple of SINCOS_RESYNC
+SINCOS_RESYNC = 1024
+
+# --- per-window response statistics --------------------------------------------------------------
+# WIN_MINDELTA: the most negative penetration (largest gap, as -gap) of the window, 0 if none
+WIN_CONTACT_STEPS, WIN_ONSETS, WIN_ANGLE, WIN_NSUM, WIN_NMAX, WIN_STEPS, WIN_MINDELTA = range(7)
+NWIN = 7
+
+# --- impact episodes: one row a contact episode ---------------------------------------------------
+IMP_T_ONSET, IMP_T_PEAK, IMP_PEAK, IMP_T_END = range(4)
+NIMP = 4
+
+STATUS_OK, STATUS_NONFINITE, STATUS_PENETRATION = 0, 1, 2
+NWORK = 7  # rows of integrate_chunk's scratch array
+
+TWO_PI = 2.0 * math.pi
+
+
+def initial_metrics():
+    """A fresh metric accumulator, shape (NM,), for a run that has not started."""
+    m = np.zeros(NM)
+    m[M_MAXN] = -np.inf
+    m[M_MAXDELTA] = -np.inf
+    m[M_TFIRST] = -1.0
+    m[M_MINN] = np.inf
+    m[M_FRICTION_EXCESS] = -np.inf
+    m[M_MIN_FRICTION_POWER] = np.inf
+    m[M_DELTA_PREV] = -np.inf
+    return m
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def as_tuple(q):
+    """The prepared parameters as a tuple, so that the compiler keeps them out of memory that
+    the state arrays could alias."""
+    return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12], q[13], q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24], q[25], q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36], q[37], q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48], q[49], q[50], q[51], q[52], q[53], q[54])
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _sign(x, eps):
+    """Regularised sign x / sqrt(x^2 + eps^2): odd, continuous, |result| < 1 (D6)."""
+    return x / math.sqrt(x * x + eps * eps)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _spin_sign(x, eps):
+    """The regularised sign x / sqrt(x^2 + eps^2) (D6); for |x| > 100 eps by its series in
+    (eps/x)^2, which is exact to rounding there and needs no square root."""
+    if abs(x) > 100.0 * eps:
+        r = eps * eps / (x * x)
+        return math.copysign(1.0 - r * (0.5 - r * (0.375 - r * 0.3125)), x)
+    return x / math.sqrt(x * x + eps * eps)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def friction_coefficient(u, q):
+    """Friction coefficient mu(u) for slip speed u (m/s); odd in u, |mu| <= mu_s (D3).
+
+    ``coulomb``: a linear ramp to mu_s at |u| = v_eps, then mu_d + (mu_s - mu_d) v_eps/|u|.
+    ``stribeck``: sign_eps(u) (mu_d + (mu_s - mu_d) exp(-(u/v_stribeck)^2)).
+    Both have the slope mu_s/v_eps at zero slip.
+    """
+    veps = q[Q_VEPS]
+    mus = q[Q_MUS]
+    mud = q[Q_MUD]
+    if q[Q_FRICTION] == FRICTION_STRIBECK:
+        x = u / q[Q_VSTRIBECK]
+        return _sign(u, veps) * (mud + (mus - mud) * math.exp(-x * x))
+    au = abs(u)
+    if au <= veps:
+        return mus * u / veps
+    mag = mud + (mus - mud) * veps / au
+    return mag if u > 0.0 else -mag
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _rotate(s0, c0, d):
+    """sin and cos of (psi + d) from s0 = sin psi, c0 = cos psi, by series for small d."""
+    if abs(d) > 0.3:
+        sd = math.sin(d)
+        cd = math.cos(d)
+    else:
+        d2 = d * d
+        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
+        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+    return s0 * cd + c0 * sd, c0 * cd - s0 * sd
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def rhs(y, sin_pd, cos_pd, q, dy, aux):
+    """Right-hand side of MODEL.md's 11 equations plus the energy quadratures.
+
+    Parameters
+    ----------
+    y : ndarray, shape (NY,)
+        State (m, rad, m/s, rad/s, J, N s).
+    sin_pd, cos_pd : float
+        sin and cos of the disk angle y[PD] (passed in so that RK4 can avoid recomputing them).
+    q : ndarray, shape (NQP,)
+        Prepared parameters.
+    dy : ndarray, shape (NY,)
+        Output: time derivative of ``y``.
+    aux : ndarray, shape (NAUX,)
+        Output: contact and control quantities at this state.
+    """
+    xd = y[XD]; yd = y[YD]; pd = y[PD]
+    xs = y[XS]; ys = y[YS]; ps = y[PS]
+    xb = y[XB]; yb = y[YB]
+    xh = y[XH]; yh = y[YH]
+    vxd = y[VXD]; vyd = y[VYD]; wd = y[WD]
+    vxs = y[VXS]; vys = y[VYS]; ws = y[WS]
+    vxb = y[VXB]; vyb = y[VYB]; wb = y[WB]
+    vxh = y[VXH]; vyh = y[VYH]
+
+    g = q[Q_G]
+    md = q[Q_MD]
+    ed = q[Q_ED]
+
+    ex = xs - xb
+    ey = ys - yb
+    control = q[Q_CONTROL]
+    veps2 = q[Q_VEPS] * q[Q_VEPS]
+    r = math.sqrt(ex * ex + ey * ey)
+    inv_r = 1.0 / r
+    sign_wd = _spin_sign(wd, q[Q_WEPS])
+    sign_wb = _spin_sign(wb, q[Q_WEPS])
+
+    # contact between journal and inner ring
+    delta = r - q[Q_CLEARANCE]
+    n_force = 0.0
+    n_elastic = 0.0
+    f_mu = 0.0
+    slip = 0.0
+    ddot = 0.0
+    nx = 1.0
+    ny = 0.0
+    if delta > 0.0:
+        nx = ex * inv_r
+        ny = ey * inv_r
+        dvx = vxs - vxb
+        dvy = vys - vyb
+        ddot = dvx * nx + dvy * ny
+        if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
+            n_elastic = q[Q_KCHC] * delta * math.sqrt(delta)
+            n_force = n_elastic * (1.0 + 1.5 * q[Q_ALPHAHC] * ddot)
+        else:
+            n_elastic = q[Q_KC] * delta
+            n_force = n_elastic + q[Q_CC] * ddot
+        if q[Q_CLIP] != 0.0 and n_force < 0.0:
+            n_force = 0.0
+        slip = -dvx * ny + dvy * nx + q[Q_RS] * ws - q[Q_RB] * wb
+        f_mu = friction_coefficient(slip, q) * n_force
+    # contact force on the journal: -N n - F_mu t, with t = (-ny, nx)
+    fjx = -n_force * nx + f_mu * ny
+    fjy = -n_force * ny - f_mu * nx
+
+    # magnetic bearing force on the journal
+    fx = 0.0
+    fy = 0.0
+    if control == CONTROL_VELOCITY:
+        scale = q[Q_FM] / math.sqrt(vxs * vxs + vys * vys + veps2)
+        fx = -vxs * scale
+        fy = -vys * scale
+    elif control == CONTROL_WHIRL:
+        # regularised radius rho, and the sign of the whirl speed W = (x vy - y vx)/rho
+        rho2 = xs * xs + ys * ys + q[Q_RHOEPS] * q[Q_RHOEPS]
+        rho = math.sqrt(rho2)
+        cross = xs * vys - ys * vxs
+        scale = q[Q_FM] * cross / (rho * math.sqrt(cross * cross + veps2 * rho2))
+        fx = scale * ys
+        fy = -scale * xs
+
+    # disk: rotation first, its acceleration enters the translation
+    if q[Q_LOADCONST] != 0.0:
+        t_load = q[Q_TD]
+    else:
+        t_load = q[Q_TD] * sign_wd
+    cs = q[Q_CS]
+    cd_ = q[Q_CD]
+    ks = q[Q_KS]
+    cspsi = q[Q_CSPSI]
+    kspsi = q[Q_KSPSI]
+    torque_d = (-(cspsi + q[Q_CDPSI]) * wd + cspsi * ws - kspsi * (pd - ps) - t_load
+                - md * g * ed * sin_pd)
+    wd2 = wd * wd
+    fxd = -(cs + cd_) * vxd + cs * vxs - ks * (xd - xs) + md * g + md * ed * wd2 * cos_pd
+    fyd = -(cs + cd_) * vyd + cs * vys - ks * (yd - ys) + md * ed * wd2 * sin_pd
+    if q[Q_COUPLED] != 0.0:
+        ad = (torque_d + ed * (sin_pd * fxd - cos_pd * fyd)) * q[Q_IJD]
+    else:
+        ad = torque_d * q[Q_IJD]
+    dy[WD] = ad
+    dy[VXD] = (fxd + md * ed * ad * sin_pd) * q[Q_IMD]
+    dy[VYD] = (fyd - md * ed * ad * cos_pd) * q[Q_IMD]
+
+    # journal
+    dy[VXS] = (-cs * (vxs - vxd) - ks * (xs - xd) + q[Q_MGS] * g + fjx + fx) * q[Q_IMS]
+    dy[VYS] = (-cs * (vys - vyd) - ks * (ys - yd) + fjy + fy) * q[Q_IMS]
+    dy[WS] = (-cspsi * (ws - wd) - kspsi * (ps - pd) - f_mu * q[Q_RS]) * q[Q_IJS]
+
+    # inner ring
+    cb = q[Q_CB]
+    kb = q[Q_KB]
+    ring_g = q[Q_RINGGRAVITY] * g
+    dy[VXB] = (-cb * (vxb - vxh) - kb * (xb - xh) - fjx + q[Q_MB] * ring_g) * q[Q_IMB]
+    dy[VYB] = (-cb * (vyb - vyh) - kb * (yb - yh) - fjy) * q[Q_IMB]
+    t_roll = q[Q_MUPSI] * (q[Q_N0] + n_force) * q[Q_RM] * sign_wb
+    dy[WB] = (-q[Q_CBPSI] * wb + f_mu * q[Q_RB] - t_roll) * q[Q_IJB]
+
+    # outer ring / housing
+    dy[VXH] = (-(q[Q_CHX] + cb) * vxh + cb * vxb - (kb + q[Q_KHX]) * xh + kb * xb
+               + q[Q_MH] * ring_g) * q[Q_IMH]
+    dy[VYH] = (-(q[Q_CHY] + cb) * vyh + cb * vyb - (kb + q[Q_KHY]) * yh + kb * yb) * q[Q_IMH]
+
+    # kinematics
+    for i in range(NDOF):
+        dy[i] = y[NDOF + i]
+
+    # energy quadratures
+    dvsx = vxs - vxd
+    dvsy = vys - vyd
+    dvbx = vxb - vxh
+    dvby = vyb - vyh
+    dws = ws - wd
+    dy[E_SHAFT] = cs * (dvsx * dvsx + dvsy * dvsy)
+    dy[E_DISK] = cd_ * (vxd * vxd + vyd * vyd)
+    dy[E_SHAFT_TORSION] = cspsi * dws * dws
+    dy[E_DISK_TORSION] = q[Q_CDPSI] * wd2
+    dy[E_RING] = cb * (dvbx * dvbx + dvby * dvby)
+    dy[E_RING_ROTATION] = q[Q_CBPSI] * wb * wb
+    dy[E_HOUSING] = q[Q_CHX] * vxh * vxh + q[Q_CHY] * vyh * vyh
+    dy[E_CONTACT] = (n_force - n_elastic) * ddot
+    dy[E_SLIDING] = f_mu * slip
+    dy[E_ROLLING] = t_roll * wb
+    if q[Q_COUPLED] != 0.0:
+        dy[W_UNBALANCE] = 0.0
+    else:
+        dy[W_UNBALANCE] = md * ed * ((wd2 * cos_pd + ad * sin_pd) * vxd
+                                     + (wd2 * sin_pd - ad * cos_pd) * vyd)
+    dy[W_LOAD] = -t_load * wd
+    dy[W_AMB] = fx * vxs + fy * vys
+    dy[INT_N] = n_force
+
+    aux[A_N] = n_force
+    aux[A_FMU] = f_mu
+    aux[A_SLIP] = slip
+    aux[A_DELTA] = delta
+    aux[A_NX] = nx
+    aux[A_NY] = ny
+    aux[A_FX] = fx
+    aux[A_FY] = fy
+    aux[A_NEL] = n_elastic
+    aux[A_DDOT] = ddot
+
+
+@njit(cache=True, error_model="numpy")
+def rhs_ode(t, y, q):
+    """``fun(t, y)`` for scipy's ``solve_ivp``: the same right-hand side, shape (NY,) -> (NY,)."""
+    dy = np.empty(NY)
+    aux = np.empty(NAUX)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, dy, aux)
+    return dy
+
+
+@njit(cache=True, error_model="numpy")
+def auxiliary(y, q, aux):
+    """Fill ``aux`` (shape (NAUX,)) for state ``y``; returns nothing."""
+    dy = np.empty(NY)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, dy, aux)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
+    """Fold the sample at step ``n`` (time ``t``) into the metric accumulators.
+
+    ``w`` is the index of the window that holds step ``n``. ``counted`` is False for the closing
+    sample at the end of the run: it enters the maxima and closes an open contact episode, but
+    not the per-step counts (which cover [0, T)).
+    """
+    n_force = aux[A_N]
+    delta = aux[A_DELTA]
+    if n_force > m[M_MAXN]:
+        m[M_MAXN] = n_force
+        m[M_TMAXN] = t
+    if delta > m[M_MAXDELTA]:
+        m[M_MAXDELTA] = delta
+        m[M_TMAXDELTA] = t
+    contact = delta > 0.0
+    prev_contact = m[M_PREV_CONTACT] != 0.0
+    if counted:
+        m[M_SAMPLES] += 1.0
+        windows[w, WIN_STEPS] += 1.0
+        if delta < windows[w, WIN_MINDELTA]:
+            windows[w, WIN_MINDELTA] = delta
+    if contact:
+        nx = aux[A_NX]
+        ny = aux[A_NY]
+        if counted:
+            m[M_CONTACT_STEPS] += 1.0
+            windows[w, WIN_CONTACT_STEPS] += 1.0
+            windows[w, WIN_NSUM] += n_force
+            if n_force > windows[w, WIN_NMAX]:
+                windows[w, WIN_NMAX] = n_force
+        if not prev_contact:
+            if counted:
+                m[M_ONSETS] += 1.0
+                windows[w, WIN_ONSETS] += 1.0
+            if m[M_TFIRST] < 0.0:
+                dprev = m[M_DELTA_PREV]
+                if n > 0 and dprev < 0.0:
+                    m[M_TFIRST] = t - dt * delta / (delta - dprev)
+                else:
+                    m[M_TFIRST] = t
+            m[M_EP_T0] = t
+            m[M_EP_PEAK] = n_force
+            m[M_EP_TPEAK] = t
+        else:
+            cr = m[M_NX_PREV] * ny - m[M_NY_PREV] * nx
+            dot = m[M_NX_PREV] * nx + m[M_NY_PREV] * ny
+            if dot > 0.99:
+                c2 = cr * cr
+                dtheta = cr * (1.0 + c2 * (1.0 / 6.0 + c2 * 0.075))
+            else:
+                dtheta = math.atan2(cr, dot)
+            m[M_THETA] += dtheta
+            if counted:
+                windows[w, WIN_ANGLE] += dtheta
+            while m[M_THETA] - m[M_THETA_REF] <= -TWO_PI:
+                m[M_BACK_REVS] += 1.0
+                m[M_THETA_REF] -= TWO_PI
+            while m[M_THETA] - m[M_THETA_REF] >= TWO_PI:
+                m[M_FWD_REVS] += 1.0
+                m[M_THETA_REF] += TWO_PI
+            if n_force > m[M_EP_PEAK]:
+                m[M_EP_PEAK] = n_force
+                m[M_EP_TPEAK] = t
+        m[M_NX_PREV] = nx
+        m[M_NY_PREV] = ny
+        if n_force < m[M_MINN]:
+            m[M_MINN] = n_force
+        excess = abs(aux[A_FMU]) - q[Q_MUS] * abs(n_force)
+        if excess > m[M_FRICTION_EXCESS]:
+            m[M_FRICTION_EXCESS] = excess
+        power = aux[A_FMU] * aux[A_SLIP]
+        if power < m[M_MIN_FRICTION_POWER]:
+            m[M_MIN_FRICTION_POWER] = power
+    else:
+        if abs(n_force) > m[M_MAXN_FREE]:
+            m[M_MAXN_FREE] = abs(n_force)
+    if (prev_contact and not contact) or (contact and not counted):
+        k = int(m[M_IMPACTS])
+        if k < impacts.shape[0]:
+            impacts[k, IMP_T_ONSET] = m[M_EP_T0]
+            impacts[k, IMP_T_PEAK] = m[M_EP_TPEAK]
+            impacts[k, IMP_PEAK] = m[M_EP_PEAK]
+            impacts[k, IMP_T_END] = t
+        m[M_IMPACTS] += 1.0
+    m[M_PREV_CONTACT] = 1.0 if contact else 0.0
+    m[M_DELTA_PREV] = delta
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _record(rec, row, t, y, aux):
+    rec[row, REC_T] = t
+    for i in range(NY):
+        rec[row, REC_Y + i] = y[i]
+    for i in range(NAUX):
+        rec[row, REC_AUX + i] = aux[i]
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _check(y, k, aux, clearance):
+    total = 0.0
+    for i in range(2 * NDOF):
+        total += y[i] + k[i]
+    if not math.isfinite(total):
+        return STATUS_NONFINITE
+    if aux[A_DELTA] > clearance:
+        return STATUS_PENETRATION
+    return STATUS_OK
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, steps_per_window,
+                    impacts, work):
+    """Advance ``y`` by ``n_steps`` classical RK4 steps of ``dt`` from step index ``step0``.
+
+    Every step's starting state is folded into the metric accumulators ``m`` (shape (NM,)),
+    ``windows`` (shape (n_windows, NWIN)) and ``impacts`` (shape (capacity, NIMP)); every state
+    whose step index is a multiple of ``record_every`` is written to row index/record_every of
+    ``rec`` (shape (n_records, NREC)). ``work`` (shape (NWORK, NY)) is scratch space owned by the
+    caller. Time is step index times ``dt``, so splitting a run into
+    chunks gives bit-identical results.
+
+    Returns
+    -------
+    status : int
+        STATUS_OK, or STATUS_NONFINITE / STATUS_PENETRATION at the sample that failed.
+    done : int
+        Steps completed; ``y`` is the state at step ``step0 + done``.
+    """
+    k1 = work[0]
+    k2 = work[1]
+    k3 = work[2]
+    k4 = work[3]
+    yt = work[4]
+    aux = work[5, :NAUX]
+    aux_stage = work[6, :NAUX]
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    clearance = q[Q_CLEARANCE]
+    qt = as_tuple(q)
+    # integer divisions are slow: advance the record and window counters instead
+    next_record = -(-step0 // record_every) * record_every
+    window = step0 // steps_per_window
+    next_window = (window + 1) * steps_per_window
+    s0 = m[M_SIN_PD]
+    c0 = m[M_COS_PD]
+    for i in range(n_steps):
+        n = step0 + i
+        t = n * dt
+        p0 = y[PD]
+        if n % SINCOS_RESYNC == 0:
+            s0 = math.sin(p0)
+            c0 = math.cos(p0)
+        if n == next_window:
+            window += 1
+            next_window += steps_per_window
+        rhs(y, s0, c0, qt, k1, aux)
+        _sample(n, t, dt, aux, qt, m, windows, window, impacts, True)
+        if n == next_record:
+            _record(rec, n // record_every, t, y, aux)
+            next_record += record_every
+        status = _check(y, k1, aux, clearance)
+        if status != STATUS_OK:
+            m[M_SIN_PD] = s0
+            m[M_COS_PD] = c0
+            return status, i
+        for j in range(NMOTION):
+            yt[j] = y[j] + half * k1[j]
+        s, c = _rotate(s0, c0, yt[PD] - p0)
+        rhs(yt, s, c, qt, k2, aux_stage)
+        for j in range(NMOTION):
+            yt[j] = y[j] + half * k2[j]
+        s, c = _rotate(s0, c0, yt[PD] - p0)
+        rhs(yt, s, c, qt, k3, aux_stage)
+        for j in range(NMOTION):
+            yt[j] = y[j] + dt * k3[j]
+        s, c = _rotate(s0, c0, yt[PD] - p0)
+        rhs(yt, s, c, qt, k4, aux_stage)
+        for j in range(NY):
+            y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+        s0, c0 = _rotate(s0, c0, y[PD] - p0)
+    m[M_SIN_PD] = s0
+    m[M_COS_PD] = c0
+    return STATUS_OK, n_steps
+
+
+@njit(cache=True, error_model="numpy")
+def finish(y, q, dt, n_total, record_every, rec, m, windows, steps_per_window, impacts):
+    """Fold the final state (step ``n_total``) into the maxima, record it if it falls on the
+    recording grid, and close a contact episode still open. Returns the status of that state."""
+    k = np.empty(NY)
+    aux = np.empty(NAUX)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, k, aux)
+    t = n_total * dt
+    _sample(n_total, t, dt, aux, q, m, windows, 0, impacts, False)
+    if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
+        _record(rec, n_total // record_every, t, y, aux)
+    return _check(y, k, aux, q[Q_CLEARANCE])
+
+
+# --- energy -------------------------------------------------------------------------------------
+(EN_KIN_DISK, EN_KIN_JOURNAL, EN_KIN_RING, EN_KIN_HOUSING, EN_SHAFT, EN_TORSION, EN_RING,
+ EN_HOUSING, EN_CONTACT, EN_GRAVITY) = range(10)
+NEN = 10
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def energy_terms(y, q, out):
+    """Mechanical energy of state ``y`` by term (J), written to ``out`` (shape (NEN,)).
+
+    Kinetic energy of disk (its mass centre in the coupled unbalance form, its geometric centre
+    in the paper's form), journal, inner ring, housing; spring energy of shaft, torsion,
+    ring-to-housing, housing support and contact; gravity (reference: the bearing centre).
+    """
+    ed = q[Q_ED]
+    md = q[Q_MD]
+    g = q[Q_G]
+    pd = y[PD]
+    vxd = y[VXD]
+    vyd = y[VYD]
+    wd = y[WD]
+    if q[Q_COUPLED] != 0.0:
+        vcx = vxd - ed * wd * math.sin(pd)
+        vcy = vyd + ed * wd * math.cos(pd)
+    else:
+        vcx = vxd
+        vcy = vyd
+    out[EN_KIN_DISK] = 0.5 * md * (vcx * vcx + vcy * vcy) + 0.5 * q[Q_JD] * wd * wd
+    out[EN_KIN_JOURNAL] = (0.5 * q[Q_MS] * (y[VXS] ** 2 + y[VYS] ** 2)
+                           + 0.5 * q[Q_JS] * y[WS] ** 2)
+    out[EN_KIN_RING] = (0.5 * q[Q_MB] * (y[VXB] ** 2 + y[VYB] ** 2)
+                        + 0.5 * q[Q_JB] * y[WB] ** 2)
+    out[EN_KIN_HOUSING] = 0.5 * q[Q_MH] * (y[VXH] ** 2 + y[VYH] ** 2)
+    out[EN_SHAFT] = 0.5 * q[Q_KS] * ((y[XD] - y[XS]) ** 2 + (y[YD] - y[YS]) ** 2)
+    out[EN_TORSION] = 0.5 * q[Q_KSPSI] * (y[PD] - y[PS]) ** 2
+    out[EN_RING] = 0.5 * q[Q_KB] * ((y[XB] - y[XH]) ** 2 + (y[YB] - y[YH]) ** 2)
+    out[EN_HOUSING] = 0.5 * (q[Q_KHX] * y[XH] ** 2 + q[Q_KHY] * y[YH] ** 2)
+    delta = math.sqrt((y[XS] - y[XB]) ** 2 + (y[YS] - y[YB]) ** 2) - q[Q_CLEARANCE]
+    if delta > 0.0:
+        if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
+            out[EN_CONTACT] = 0.4 * q[Q_KCHC] * delta * delta * math.sqrt(delta)
+        else:
+            out[EN_CONTACT] = 0.5 * q[Q_KC] * delta * delta
+    else:
+        out[EN_CONTACT] = 0.0
+    ring_g = q[Q_RINGGRAVITY] * g
+    out[EN_GRAVITY] = (-md * g * (y[XD] + ed * math.cos(pd)) - q[Q_MGS] * g * y[XS]
+                       - ring_g * (q[Q_MB] * y[XB] + q[Q_MH] * y[XH]))
+
+
+@njit(cache=True, error_model="numpy")
+def energy_series(rec, q, out):
+    """``energy_terms`` for every recorded row of ``rec`` (shape (n, NREC)) into ``out`` (n, NEN)."""
+    y = np.empty(NY)
+    for row in range(rec.shape[0]):
+        for i in range(NY):
+            y[i] = rec[row, REC_Y + i]
+        energy_terms(y, q, out[row])

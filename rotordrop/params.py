@@ -1,0 +1,316 @@
+"""Model parameters: Table 1 of MODEL.md as a frozen dataclass, with units, validation and TOML.
+
+Every key is spelt as in MODEL.md. ``Params()`` is Table 1; ``Params().replace(Kc=1e9)`` or
+:func:`parse_assignment` change single keys; :func:`load_toml` and :meth:`Params.save_toml`
+read and write flat TOML files (``key = value``, one a line). :func:`prepare` turns a validated
+``Params`` and a control law into the float array that the kernels read.
+
+Every problem is raised as :class:`ParameterError`, whose message is one line that names the
+parameter, the value given and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import kernels as K
+
+
+class ParameterError(ValueError):
+    """Bad input: the message is one line naming the parameter, the value and what is allowed."""
+
+
+def _p(default, unit, meaning, kind="positive", choices=None):
+    return field(default=default, metadata={"unit": unit, "meaning": meaning, "kind": kind,
+                                            "choices": choices})
+
+
+FRICTION_LAWS = ("coulomb", "stribeck")
+CONTACT_LAWS = ("linear", "hunt_crossley")
+CONTACT_FORCES = ("clipped", "literal")
+LOAD_TORQUES = ("opposing", "constant")
+UNBALANCE_FORMS = ("paper", "coupled")
+JOURNAL_GRAVITY = ("Ms", "Md")
+CONTROLS = ("none", "velocity", "whirl")
+
+
+@dataclass(frozen=True)
+class Params:
+    """Parameters of the rotor-drop model (SI units); the defaults are MODEL.md's Table 1.
+
+    The metadata of each field gives its ``unit``, ``meaning`` and allowed ``kind``; see
+    :func:`describe`.
+    """
+
+    Md: float = _p(4.0, "kg", "disk mass")
+    Ms: float = _p(1.6, "kg", "journal (shaft) mass lumped at the bearing")
+    Mb: float = _p(0.4, "kg", "touch-down bearing inner ring mass")
+    Mh: float = _p(1.0, "kg", "outer ring / housing mass")
+    Jd: float = _p(0.0023, "kg m^2", "disk polar inertia")
+    Js: float = _p(0.0012, "kg m^2", "journal polar inertia")
+    Jb: float = _p(0.0001, "kg m^2", "inner ring polar inertia")
+    Ks: float = _p(2e6, "N/m", "shaft stiffness, disk to journal")
+    Kb: float = _p(3e6, "N/m", "inner-to-outer ring stiffness")
+    Kc: float = _p(5e8, "N/m", "contact stiffness (linear contact law)")
+    Khx: float = _p(1e9, "N/m", "housing support stiffness, X (vertical)")
+    Khy: float = _p(1e9, "N/m", "housing support stiffness, Y (horizontal)")
+    Ks_psi: float = _p(17700.0, "N m/rad", "shaft torsional stiffness")
+    Cs_psi: float = _p(0.0002, "N m s/rad", "shaft torsional damping", "nonnegative")
+    Cd_psi: float = _p(0.0002, "N m s/rad", "disk torsional damping (to ground)", "nonnegative")
+    Cb_psi: float = _p(0.002, "N m s/rad", "inner ring rotational damping (D5)", "nonnegative")
+    Cs: float = _p(150.0, "N s/m", "shaft damping, disk to journal", "nonnegative")
+    Cb: float = _p(90.0, "N s/m", "ring-to-ring damping", "nonnegative")
+    Cc: float = _p(2000.0, "N s/m", "contact damping (linear contact law)", "nonnegative")
+    Cd: float = _p(1.0, "N s/m", "disk damping (to ground)", "nonnegative")
+    Chx: float = _p(2.0, "N s/m", "housing support damping, X", "nonnegative")
+    Chy: float = _p(2.0, "N s/m", "housing support damping, Y", "nonnegative")
+    ed: float = _p(3e-5, "m", "disk eccentricity (unbalance)", "nonnegative")
+    Rs: float = _p(0.0148, "m", "journal radius")
+    Rb: float = _p(0.015, "m", "inner ring bore radius")
+    Rm: float = _p(0.02175, "m", "inner ring pitch radius (rolling friction arm)")
+    g: float = _p(9.81, "m/s^2", "gravity, along +X", "nonnegative")
+    Td: float = _p(0.2, "N m", "torque required by the disk (D4)", "nonnegative")
+    N0: float = _p(2.0, "N", "bearing preload", "nonnegative")
+    mu_d: float = _p(0.3, "1", "dynamic sliding friction coefficient", "nonnegative")
+    mu_s: float = _p(0.5, "1", "static sliding friction coefficient (>= mu_d)", "nonnegative")
+    mu_psi: float = _p(0.03, "1", "rolling friction coefficient", "nonnegative")
+    psi0: float = _p(0.0, "rad", "initial unbalance phase", "finite")
+    omega0: float = _p(1000.0, "rad/s", "spin at the drop", "nonnegative")
+    v_eps: float = _p(1e-3, "m/s", "regularisation speed of friction and control signs (D3, D6)")
+    w_eps: float = _p(1.0, "rad/s", "regularisation spin of rolling and load torque signs (D6)")
+    v_stribeck: float = _p(0.05, "m/s", "Stribeck speed (friction_law = stribeck)")
+    Kc_hc: float = _p(5e11, "N/m^1.5", "contact stiffness (hunt_crossley contact law)")
+    alpha_hc: float = _p(0.2, "s/m", "Hunt-Crossley damping factor", "nonnegative")
+    x0: float = _p(0.0, "m", "initial rotor offset, X (disk and journal)", "finite")
+    y0: float = _p(0.0, "m", "initial rotor offset, Y (disk and journal)", "finite")
+    vx0: float = _p(0.0, "m/s", "initial rotor velocity, X", "finite")
+    vy0: float = _p(0.0, "m/s", "initial rotor velocity, Y", "finite")
+    contact_force: str = _p("clipped", "", "D2: N clipped at 0, or the paper's literal law",
+                            "choice", CONTACT_FORCES)
+    load_torque: str = _p("opposing", "", "D4: load torque opposes the spin, or constant +Td",
+                          "choice", LOAD_TORQUES)
+    unbalance: str = _p("paper", "", "D8: the paper's one-way unbalance terms, or fully coupled",
+                        "choice", UNBALANCE_FORMS)
+    journal_gravity: str = _p("Ms", "", "D1: mass whose weight acts on the journal",
+                              "choice", JOURNAL_GRAVITY)
+    ring_gravity: bool = _p(False, "", "D7: gravity on inner ring and housing", "bool")
+    friction_law: str = _p("coulomb", "", "D3: regularised Coulomb, or Stribeck", "choice",
+                           FRICTION_LAWS)
+    contact_law: str = _p("linear", "", "linear Kc, Cc, or Hunt-Crossley with exponent 3/2",
+                          "choice", CONTACT_LAWS)
+
+    # --- convenience ----------------------------------------------------------------------------
+    @property
+    def clearance(self) -> float:
+        """Radial clearance c = Rb - Rs (m)."""
+        return self.Rb - self.Rs
+
+    def replace(self, **changes) -> "Params":
+        """A copy with ``changes`` applied and validated."""
+        for key in changes:
+            _check_key(key)
+        return validate(dataclasses.replace(self, **changes))
+
+    def to_dict(self) -> dict:
+        """Every key and its value, in Table 1 order."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def save_toml(self, path) -> None:
+        """Write every key as flat TOML (atomically: a temporary file, then a rename)."""
+        from .io import write_text_atomic
+        write_text_atomic(path, to_toml(self))
+
+
+FIELDS = {f.name: f for f in dataclasses.fields(Params)}
+
+
+def describe() -> list[dict]:
+    """One dict a key: name, default, unit, meaning, allowed kind and choices."""
+    return [{"key": f.name, "default": f.default, "unit": f.metadata["unit"],
+             "meaning": f.metadata["meaning"], "kind": f.metadata["kind"],
+             "choices": f.metadata["choices"]} for f in FIELDS.values()]
+
+
+def _check_key(key: str) -> None:
+    if key not in FIELDS:
+        near = difflib.get_close_matches(key, list(FIELDS), n=1, cutoff=0.5)
+        hint = f"; did you mean '{near[0]}'?" if near else "; see `rotordrop params` for the keys"
+        raise ParameterError(f"unknown parameter '{key}'{hint}")
+
+
+def _coerce(key: str, value):
+    """Convert ``value`` (a TOML value or a command-line string) to the type of ``key``."""
+    meta = FIELDS[key].metadata
+    kind = meta["kind"]
+    if kind == "choice":
+        if isinstance(value, str) and value in meta["choices"]:
+            return value
+        raise ParameterError(f"parameter {key}={value!r} is not allowed: choose one of "
+                             + ", ".join(meta["choices"]))
+    if kind == "bool":
+        if isinstance(value, bool):
+            return value
+        if isinstance(value, str) and value.strip().lower() in ("true", "false", "1", "0"):
+            return value.strip().lower() in ("true", "1")
+        raise ParameterError(f"parameter {key}={value!r} is not allowed: give true or false")
+    if isinstance(value, bool):
+        raise ParameterError(f"parameter {key}={value!r} is not allowed: give a number "
+                             f"in {meta['unit'] or 'SI units'}")
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            pass
+    raise ParameterError(f"parameter {key}={value!r} is not allowed: give a number "
+                         f"in {meta['unit'] or 'SI units'}")
+
+
+def validate(p: Params) -> Params:
+    """Check every value of ``p``; return it unchanged or raise ParameterError."""
+    for key, f in FIELDS.items():
+        value = getattr(p, key)
+        kind = f.metadata["kind"]
+        if kind == "choice":
+            if value not in f.metadata["choices"]:
+                raise ParameterError(f"parameter {key}={value!r} is not allowed: choose one of "
+                                     + ", ".join(f.metadata["choices"]))
+            continue
+        if kind == "bool":
+            if not isinstance(value, bool):
+                raise ParameterError(f"parameter {key}={value!r} is not allowed: give true "
+                                     "or false")
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"parameter {key}={value!r} is not allowed: give a number")
+        unit = f.metadata["unit"]
+        if not math.isfinite(value):
+            raise ParameterError(f"parameter {key}={value} is not allowed: give a finite number"
+                                 f" ({unit})")
+        if kind == "positive" and not value > 0:
+            raise ParameterError(f"parameter {key}={value} is not allowed: it must be > 0"
+                                 f" ({unit})")
+        if kind == "nonnegative" and not value >= 0:
+            raise ParameterError(f"parameter {key}={value} is not allowed: it must be >= 0"
+                                 f" ({unit})")
+    if not p.Rs < p.Rb:
+        raise ParameterError(f"parameter Rs={p.Rs} is not allowed: the journal radius must be "
+                             f"smaller than the ring bore radius Rb={p.Rb}")
+    if p.mu_s < p.mu_d:
+        raise ParameterError(f"parameter mu_s={p.mu_s} is not allowed: static friction must be "
+                             f">= dynamic friction mu_d={p.mu_d}")
+    if math.hypot(p.x0, p.y0) >= p.clearance:
+        raise ParameterError(f"parameter x0, y0=({p.x0}, {p.y0}) is not allowed: the initial "
+                             f"offset must lie inside the clearance {p.clearance:g} m")
+    return p
+
+
+def from_mapping(mapping: dict, base: Params | None = None) -> Params:
+    """``base`` (default Table 1) with the keys of ``mapping`` replaced, validated."""
+    base = Params() if base is None else base
+    changes = {}
+    for key, value in mapping.items():
+        _check_key(key)
+        changes[key] = _coerce(key, value)
+    return validate(dataclasses.replace(base, **changes))
+
+
+def parse_assignment(text: str) -> tuple[str, object]:
+    """Split ``KEY=VALUE`` (from ``--set``) into the key and its converted value."""
+    if "=" not in text:
+        raise ParameterError(f"--set {text!r} is not allowed: write KEY=VALUE, e.g. --set Kc=1e9")
+    key, value = text.split("=", 1)
+    key = key.strip()
+    _check_key(key)
+    return key, _coerce(key, value.strip())
+
+
+def load_toml(path, base: Params | None = None) -> Params:
+    """Read a flat TOML file of parameter keys (a ``[params]`` table is also accepted)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"--params {str(path)!r} cannot be read: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ParameterError(f"--params {str(path)!r} is not UTF-8 text") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"--params {str(path)!r} is not valid TOML: {exc}") from None
+    if set(data) == {"params"} and isinstance(data["params"], dict):
+        data = data["params"]
+    for key, value in data.items():
+        if isinstance(value, dict):
+            raise ParameterError(f"--params {str(path)!r}: table [{key}] is not allowed: "
+                                 "give flat KEY = VALUE lines")
+    return from_mapping(data, base)
+
+
+def to_toml(p: Params) -> str:
+    """Flat TOML text of every key of ``p`` with its unit and meaning as a comment."""
+    lines = ["# rotordrop parameters (SI units); keys as in MODEL.md"]
+    for key, f in FIELDS.items():
+        value = getattr(p, key)
+        if isinstance(value, bool):
+            text = "true" if value else "false"
+        elif isinstance(value, str):
+            text = f'"{value}"'
+        else:
+            text = repr(float(value))
+        unit = f.metadata["unit"]
+        lines.append(f"{key} = {text}  # {f.metadata['meaning']}" + (f" [{unit}]" if unit else ""))
+    return "\n".join(lines) + "\n"
+
+
+def prepare(p: Params, control: str = "none", force: float = 0.0) -> np.ndarray:
+    """The prepared parameter array ``q`` (shape (NQP,)) that the kernels read."""
+    q = np.zeros(K.NQP)
+    values = {
+        K.Q_MD: p.Md, K.Q_MS: p.Ms, K.Q_MB: p.Mb, K.Q_MH: p.Mh, K.Q_JD: p.Jd, K.Q_JS: p.Js,
+        K.Q_JB: p.Jb, K.Q_KS: p.Ks, K.Q_KB: p.Kb, K.Q_KC: p.Kc, K.Q_KHX: p.Khx,
+        K.Q_KHY: p.Khy, K.Q_KSPSI: p.Ks_psi, K.Q_CSPSI: p.Cs_psi, K.Q_CDPSI: p.Cd_psi,
+        K.Q_CBPSI: p.Cb_psi, K.Q_CS: p.Cs, K.Q_CB: p.Cb, K.Q_CC: p.Cc, K.Q_CD: p.Cd,
+        K.Q_CHX: p.Chx, K.Q_CHY: p.Chy, K.Q_ED: p.ed, K.Q_RS: p.Rs, K.Q_RB: p.Rb, K.Q_RM: p.Rm,
+        K.Q_G: p.g, K.Q_TD: p.Td, K.Q_N0: p.N0, K.Q_MUD: p.mu_d, K.Q_MUS: p.mu_s,
+        K.Q_MUPSI: p.mu_psi, K.Q_VEPS: p.v_eps, K.Q_WEPS: p.w_eps,
+        K.Q_VSTRIBECK: p.v_stribeck, K.Q_KCHC: p.Kc_hc, K.Q_ALPHAHC: p.alpha_hc,
+        K.Q_CLEARANCE: p.clearance,
+        # the whirl law's unit vector (-Ys, Xs)/rho is regularised at 1/1000 of the clearance
+        K.Q_RHOEPS: 1e-3 * p.clearance,
+        K.Q_IMD: 1.0 / p.Md, K.Q_IMS: 1.0 / p.Ms, K.Q_IMB: 1.0 / p.Mb, K.Q_IMH: 1.0 / p.Mh,
+        K.Q_IJD: 1.0 / p.Jd, K.Q_IJS: 1.0 / p.Js, K.Q_IJB: 1.0 / p.Jb,
+        K.Q_CLIP: 1.0 if p.contact_force == "clipped" else 0.0,
+        K.Q_LOADCONST: 1.0 if p.load_torque == "constant" else 0.0,
+        K.Q_COUPLED: 1.0 if p.unbalance == "coupled" else 0.0,
+        K.Q_FRICTION: float(FRICTION_LAWS.index(p.friction_law)),
+        K.Q_CONTACTLAW: float(CONTACT_LAWS.index(p.contact_law)),
+        K.Q_MGS: p.Ms if p.journal_gravity == "Ms" else p.Md,
+        K.Q_RINGGRAVITY: 1.0 if p.ring_gravity else 0.0,
+        K.Q_CONTROL: float(CONTROLS.index(control)),
+        K.Q_FM: float(force),
+    }
+    for index, value in values.items():
+        q[index] = value
+    return q
+
+
+def initial_state(p: Params) -> np.ndarray:
+    """MODEL.md's initial state, shape (NY,): rotor at (x0, y0) with (vx0, vy0), spinning at
+    omega0 with phase psi0; ring and housing at rest; quadratures zero."""
+    y = np.zeros(K.NY)
+    y[K.XD] = y[K.XS] = p.x0
+    y[K.YD] = y[K.YS] = p.y0
+    y[K.VXD] = y[K.VXS] = p.vx0
+    y[K.VYD] = y[K.VYS] = p.vy0
+    y[K.PD] = y[K.PS] = p.psi0
+    y[K.WD] = y[K.WS] = p.omega0
+    return y

@@ -1,0 +1,460 @@
+"""Run one drop: validate the inputs, drive the RK4 kernel chunk by chunk, and collect a Result.
+
+:func:`simulate` is the public entry point (also ``rotordrop simulate``). It checks every input
+before any work (:class:`~rotordrop.params.ParameterError` on bad input, including a step beyond
+RK4's stability limit and a recording larger than the memory), integrates in chunks so that
+callers can stream and show progress, and returns a :class:`Result` whose metrics were
+accumulated at every integration step inside the kernel.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from . import forms as F
+from . import kernels as K
+from .io import write_with
+from .params import CONTROLS, ParameterError, Params, initial_state, prepare, validate
+
+# RK4's stability region reaches -2.785 on the real axis and 2.828 on the imaginary one.
+RK4_STABILITY_RADIUS = 2.78
+STATUS_TEXT = {K.STATUS_OK: "ok", K.STATUS_NONFINITE: "diverged",
+               K.STATUS_PENETRATION: "diverged"}
+
+STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "Xh", "Yh",
+               "Xd_dot", "Yd_dot", "psi_d_dot", "Xs_dot", "Ys_dot", "psi_s_dot", "Xb_dot",
+               "Yb_dot", "psi_b_dot", "Xh_dot", "Yh_dot",
+               "E_shaft_damping", "E_disk_damping", "E_shaft_torsion_damping",
+               "E_disk_torsion_damping", "E_ring_damping", "E_ring_rotation_damping",
+               "E_housing_damping", "E_contact_damping", "E_sliding_friction",
+               "E_rolling_friction", "W_unbalance", "W_load_torque", "W_amb", "impulse_N")
+STATE_UNITS = (("m", "m", "rad") * 3 + ("m", "m") + ("m/s", "m/s", "rad/s") * 3
+               + ("m/s", "m/s") + ("J",) * 13 + ("N s",))
+AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot")
+AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s")
+ARRAY_NAMES = ("time",) + STATE_NAMES + AUX_NAMES
+ARRAY_UNITS = dict(zip(ARRAY_NAMES, ("s",) + STATE_UNITS + AUX_UNITS))
+DISSIPATION_NAMES = STATE_NAMES[K.FIRST_DISSIPATION:K.LAST_DISSIPATION + 1]
+WORK_NAMES = STATE_NAMES[K.FIRST_WORK:K.LAST_WORK + 1]
+ENERGY_NAMES = ("kinetic_disk", "kinetic_journal", "kinetic_ring", "kinetic_housing",
+                "spring_shaft", "spring_torsion", "spring_ring", "spring_housing",
+                "spring_contact", "gravity")
+
+
+def stability_limit(p: Params, force: float = 0.0) -> tuple[float, str]:
+    """Largest RK4 step (s) that the stiffest element allows, and that element's description.
+
+    Each element's fastest rate (rad/s or 1/s) is estimated from its stiffness or damping and the
+    masses it couples; friction counts as a damper of slope mu_s N / v_eps at the static load
+    N = (Md + Ms) g + fm on the slip's effective mass (D3). The limit is 2.78 / fastest rate.
+    Impacts raise N above the static load, so a step close to the limit can still chatter in
+    friction during impacts: stay well inside it.
+    """
+    pair = 1.0 / p.Ms + 1.0 / p.Mb
+    load = (p.Md + p.Ms) * p.g + force
+    if p.contact_law == "hunt_crossley":
+        deflection = (max(load, p.N0) / p.Kc_hc) ** (2.0 / 3.0)
+        k_contact = 1.5 * p.Kc_hc * math.sqrt(deflection)
+        c_contact = 1.5 * p.alpha_hc * max(load, p.N0)
+    else:
+        k_contact = p.Kc
+        c_contact = p.Cc
+    slip_mobility = 1.0 / p.Ms + p.Rs ** 2 / p.Js + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
+    rates = {
+        f"contact stiffness (Kc={k_contact:g} N/m between journal and ring)":
+            math.sqrt(k_contact * pair),
+        f"contact damping (Cc={c_contact:g} N s/m)": c_contact * pair,
+        f"housing support stiffness (Khx={p.Khx:g}, Khy={p.Khy:g} N/m)":
+            math.sqrt((p.Kb + max(p.Khx, p.Khy)) / p.Mh),
+        f"ring stiffness (Kb={p.Kb:g} N/m)": math.sqrt(p.Kb * (1.0 / p.Mb + 1.0 / p.Mh)),
+        f"shaft stiffness (Ks={p.Ks:g} N/m)": math.sqrt(p.Ks * (1.0 / p.Md + 1.0 / p.Ms)),
+        f"shaft torsion (Ks_psi={p.Ks_psi:g} N m/rad)":
+            math.sqrt(p.Ks_psi * (1.0 / p.Jd + 1.0 / p.Js)),
+        f"ring damping (Cb={p.Cb:g} N s/m)": p.Cb * (1.0 / p.Mb + 1.0 / p.Mh),
+        f"housing damping (Chx={p.Chx:g}, Chy={p.Chy:g} N s/m)":
+            (max(p.Chx, p.Chy) + p.Cb) / p.Mh,
+        f"shaft damping (Cs={p.Cs:g} N s/m)": p.Cs * (1.0 / p.Md + 1.0 / p.Ms),
+        f"ring rotational damping (Cb_psi={p.Cb_psi:g} N m s/rad)": p.Cb_psi / p.Jb,
+        f"friction regularisation (mu_s*N/v_eps at N={load:.4g} N, v_eps={p.v_eps:g} m/s)":
+            p.mu_s * load / p.v_eps * slip_mobility,
+        f"rolling-torque regularisation (w_eps={p.w_eps:g} rad/s)":
+            p.mu_psi * (p.N0 + load) * p.Rm / p.w_eps / p.Jb,
+    }
+    element = max(rates, key=rates.get)
+    rate = rates[element]
+    return (RK4_STABILITY_RADIUS / rate if rate > 0 else math.inf), element
+
+
+def available_memory() -> int:
+    """Bytes of memory available to a new allocation (MemAvailable), or a large number."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return 1 << 62
+
+
+def _number(name: str, value, allowed: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ParameterError(f"{name}={value!r} is not allowed: {allowed}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"{name}={value} is not allowed: {allowed}")
+    return value
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """Validated inputs of one run and the sizes derived from them."""
+
+    params: Params
+    control: str
+    force: float
+    duration: float
+    dt: float
+    record_every: int
+    steps: int
+    records: int
+    criteria: F.FormCriteria
+    steps_per_window: int
+
+
+def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
+         criteria: F.FormCriteria | None = None) -> RunPlan:
+    """Validate every input of a run before any work; raise ParameterError on the first problem."""
+    params = Params() if params is None else params
+    if not isinstance(params, Params):
+        raise ParameterError(f"params={params!r} is not allowed: give a rotordrop.Params")
+    validate(params)
+    if control not in CONTROLS:
+        raise ParameterError(f"control={control!r} is not allowed: choose one of "
+                             + ", ".join(CONTROLS))
+    force = _number("force", force, "give a finite force >= 0 in N")
+    if force < 0:
+        raise ParameterError(f"force={force} is not allowed: give a finite force >= 0 in N")
+    duration = _number("duration", duration, "give a finite duration > 0 in s")
+    if duration <= 0:
+        raise ParameterError(f"duration={duration} is not allowed: give a finite duration > 0 "
+                             "in s")
+    dt = _number("dt", dt, "give a finite step > 0 in s")
+    if dt <= 0:
+        raise ParameterError(f"dt={dt} is not allowed: give a finite step > 0 in s")
+    if isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) \
+            or record_every < 1:
+        raise ParameterError(f"record_every={record_every!r} is not allowed: give a whole "
+                             "number >= 1")
+    record_every = int(record_every)
+    steps = int(round(duration / dt))
+    if steps < 1 or abs(steps * dt - duration) > 1e-9 * duration + 1e-15:
+        raise ParameterError(f"duration={duration} is not allowed with dt={dt}: the duration "
+                             "must be a whole number of steps")
+    limit, element = stability_limit(params, force if control != "none" else 0.0)
+    if dt > limit:
+        raise ParameterError(f"dt={dt:g} s is not allowed: RK4 is stable only for dt <= "
+                             f"{limit:.3g} s, set by the {element}")
+    records = steps // record_every + 1
+    need = records * K.NREC * 8
+    have = available_memory()
+    if need > 0.8 * have:
+        raise ParameterError(f"record_every={record_every} is not allowed for {steps} steps: "
+                             f"the recording needs {need / 2**30:.2f} GiB and "
+                             f"{have / 2**30:.2f} GiB are available; raise record_every to "
+                             f"at least {math.ceil(steps * K.NREC * 8 / (0.8 * have))}")
+    criteria = F.FormCriteria() if criteria is None else criteria
+    steps_per_window = max(1, int(round(criteria.window_s / dt)))
+    return RunPlan(params, control, force, duration, dt, record_every, steps, records, criteria,
+                   steps_per_window)
+
+
+@dataclass
+class Result:
+    """One drop: its inputs, its recorded arrays, its every-step metrics and its status.
+
+    ``records`` has shape (n_records, NREC): time, the 36 states and the 10 auxiliary values
+    every ``record_every`` steps; read them by name with ``result["Xs"]`` (units in
+    ``result.units``). ``metrics`` holds the JSON keys of ``rotordrop simulate``.
+    """
+
+    name: str
+    params: Params
+    control: str
+    force: float
+    duration: float
+    dt: float
+    record_every: int
+    records: np.ndarray
+    windows: np.ndarray
+    impacts: np.ndarray
+    metrics: dict
+    status: str = "ok"
+    version: str = __version__
+    units: dict = field(default_factory=lambda: dict(ARRAY_UNITS))
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key in ARRAY_NAMES:
+            return self.records[:, ARRAY_NAMES.index(key)]
+        if key == "contact_angle":
+            return np.arctan2(self["ny"], self["nx"])
+        if key == "whirl_rate":
+            x, y, vx, vy = self["Xs"], self["Ys"], self["Xs_dot"], self["Ys_dot"]
+            rho2 = x * x + y * y
+            return np.divide(x * vy - y * vx, rho2, out=np.zeros_like(x), where=rho2 > 0)
+        raise KeyError(f"no array '{key}': the arrays are {', '.join(ARRAY_NAMES)}, "
+                       "contact_angle, whirl_rate")
+
+    @property
+    def time(self) -> np.ndarray:
+        """Recorded times (s), shape (n_records,)."""
+        return self.records[:, K.REC_T]
+
+    def to_json(self) -> dict:
+        """The JSON object of ``rotordrop simulate --json``."""
+        return dict(self.metrics)
+
+    def save(self, path) -> None:
+        """Write the whole result to one ``.npz`` file (atomically); :meth:`load` reads it back
+        exactly."""
+        meta = {"name": self.name, "params": self.params.to_dict(), "control": self.control,
+                "force": self.force, "duration": self.duration, "dt": self.dt,
+                "record_every": self.record_every, "metrics": self.metrics,
+                "status": self.status, "version": self.version}
+        text = json.dumps(meta, allow_nan=True)
+
+        def write(handle):
+            np.savez(handle, records=self.records, windows=self.windows, impacts=self.impacts,
+                     meta=np.array(text))
+        write_with(Path(path), write)
+
+    @classmethod
+    def load(cls, path) -> "Result":
+        """Read a file written by :meth:`save`."""
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            return cls(name=meta["name"], params=Params(**meta["params"]),
+                       control=meta["control"], force=meta["force"], duration=meta["duration"],
+                       dt=meta["dt"], record_every=meta["record_every"],
+                       records=data["records"], windows=data["windows"],
+                       impacts=data["impacts"], metrics=meta["metrics"], status=meta["status"],
+                       version=meta["version"])
+
+
+class Progress:
+    """A one-line progress display on stderr: per cent done, simulated time, time left."""
+
+    def __init__(self, total_steps: int, enabled: bool):
+        self.total = total_steps
+        self.enabled = enabled
+        self.start = time.perf_counter()
+
+    def __call__(self, done: int, dt: float) -> None:
+        if not self.enabled:
+            return
+        elapsed = time.perf_counter() - self.start
+        left = elapsed * (self.total - done) / done if done else float("nan")
+        sys.stderr.write(f"\r  {100 * done / self.total:5.1f} %  t = {done * dt:.3f} s  "
+                         f"{elapsed:5.1f} s elapsed, {left:5.1f} s left ")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
+             record_every=10, *, name=None, chunk_steps=100_000, progress=False,
+             on_chunk=None, criteria=None, impact_capacity=200_000) -> Result:
+    """Simulate one drop of the rotor onto its touch-down bearing (MODEL.md).
+
+    Parameters
+    ----------
+    params : Params, optional
+        Model parameters; Table 1 when omitted.
+    control : {"none", "velocity", "whirl"}
+        AMB control strategy (MODEL.md, paper section 4.2).
+    force : float
+        Magnitude fm of the AMB force (N); ignored for ``control="none"``.
+    duration, dt : float
+        Simulated time and RK4 step (s); duration must be a whole number of steps.
+    record_every : int
+        Record every this many steps (the metrics always use every step).
+    name : str, optional
+        Name of the run (recordings, files); by default ``"{control}-{force}N"``.
+    chunk_steps : int
+        Steps per kernel call; results are identical for any value.
+    progress : bool
+        Show a progress line on stderr.
+    on_chunk : callable, optional
+        ``on_chunk(result_so_far, first_row, end_row)`` after each chunk, for streaming.
+    criteria : FormCriteria, optional
+        Thresholds of the response-form classification.
+    impact_capacity : int
+        Largest number of contact episodes stored individually (all are counted).
+
+    Returns
+    -------
+    Result
+        ``status`` is "ok", "diverged" (non-finite state or penetration beyond the clearance;
+        the arrays stop there) or "interrupted" (KeyboardInterrupt; the arrays stop at the last
+        finished chunk).
+    """
+    run = plan(params, control, force, duration, dt, record_every, criteria)
+    p = run.params
+    force = run.force if run.control != "none" else 0.0
+    q = prepare(p, run.control, force)
+    y = initial_state(p)
+    rec = np.zeros((run.records, K.NREC))
+    m = K.initial_metrics()
+    n_windows = -(-run.steps // run.steps_per_window)
+    windows = np.zeros((n_windows, K.NWIN))
+    impacts = np.zeros((impact_capacity, K.NIMP))
+    result = Result(name=name or f"{run.control}-{force:g}N", params=p, control=run.control,
+                    force=force, duration=run.duration, dt=run.dt, record_every=run.record_every,
+                    records=rec, windows=windows, impacts=impacts, metrics={})
+    show = Progress(run.steps, progress)
+    chunk_steps = max(1, int(chunk_steps))
+    wall = time.perf_counter()
+    done = 0
+    status_code = K.STATUS_OK
+    interrupted = False
+    rows_sent = 0
+    work = np.zeros((K.NWORK, K.NY))
+    try:
+        while done < run.steps:
+            n = min(chunk_steps, run.steps - done)
+            status_code, advanced = K.integrate_chunk(y, q, run.dt, done, n, run.record_every,
+                                                      rec, m, windows, run.steps_per_window,
+                                                      impacts, work)
+            done += advanced
+            if status_code != K.STATUS_OK:
+                break
+            show(done, run.dt)
+            if on_chunk is not None:
+                rows = (done - 1) // run.record_every + 1  # samples 0 .. done-1 are in
+                on_chunk(result, rows_sent, rows)
+                rows_sent = rows
+    except KeyboardInterrupt:
+        interrupted = True
+    if status_code == K.STATUS_OK:
+        status_code = K.finish(y, q, run.dt, done, run.record_every, rec, m, windows,
+                               run.steps_per_window, impacts)
+    show.close()
+    wall = time.perf_counter() - wall
+    rows = done // run.record_every + 1
+    result.records = rec[:rows]
+    result.impacts = impacts[:min(int(m[K.M_IMPACTS]), impact_capacity)]
+    status = "interrupted" if interrupted else STATUS_TEXT[status_code]
+    result.status = status
+    if on_chunk is not None and rows > rows_sent:
+        on_chunk(result, rows_sent, rows)
+    result.metrics = _metrics(result, run, q, y, m, windows, done, status_code, status, wall)
+    return result
+
+
+def _energy(q, y0, y) -> dict:
+    start = np.zeros(K.NEN)
+    end = np.zeros(K.NEN)
+    K.energy_terms(y0, q, start)
+    K.energy_terms(y, q, end)
+    dissipated = {n[2:] + "_J": float(y[K.FIRST_DISSIPATION + i])
+                  for i, n in enumerate(DISSIPATION_NAMES)}
+    work = {n[2:] + "_J": float(y[K.FIRST_WORK + i]) for i, n in enumerate(WORK_NAMES)}
+    total_dissipated = sum(dissipated.values())
+    total_work = sum(work.values())
+    residual = float(end.sum() + total_dissipated - total_work - start.sum())
+    flow = total_dissipated + sum(abs(v) for v in work.values())
+    return {
+        "initial_J": {n + "_J": float(v) for n, v in zip(ENERGY_NAMES, start)},
+        "final_J": {n + "_J": float(v) for n, v in zip(ENERGY_NAMES, end)},
+        "initial_mechanical_J": float(start.sum()),
+        "final_mechanical_J": float(end.sum()),
+        "dissipated_J": dissipated,
+        "external_work_J": work,
+        "total_dissipated_J": total_dissipated,
+        "total_external_work_J": total_work,
+        "residual_J": residual,
+        "flow_J": flow,
+        "relative_residual": residual / flow if flow > 0 else 0.0,
+    }
+
+
+def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, status,
+             wall) -> dict:
+    p = run.params
+    t_end = done * run.dt
+    labels = F.classify_windows(windows, run.criteria, p.clearance)
+    window_s = run.steps_per_window * run.dt
+    timeline = F.stretches(labels, window_s, t_end)
+    summary = F.summarise(timeline, run.criteria)
+    samples = m[K.M_SAMPLES]
+    y0 = initial_state(p)
+    reason = ""
+    if status_code == K.STATUS_NONFINITE:
+        reason = f"diverged: non-finite state at t = {t_end:.9g} s"
+    elif status_code == K.STATUS_PENETRATION:
+        reason = (f"diverged: penetration beyond the clearance ({p.clearance:g} m) at "
+                  f"t = {t_end:.9g} s")
+    elif status == "interrupted":
+        reason = f"interrupted at t = {t_end:.9g} s"
+    return {
+        "name": result.name,
+        "status": status,
+        "status_message": reason or "ok",
+        "max_radial_force_N": float(m[K.M_MAXN]),
+        "max_radial_force_time_s": float(m[K.M_TMAXN]),
+        "mean_radial_force_N": float(y[K.INT_N] / t_end) if t_end > 0 else 0.0,
+        "max_penetration_m": float(max(m[K.M_MAXDELTA], 0.0)),
+        "max_penetration_time_s": float(m[K.M_TMAXDELTA]),
+        "first_contact_s": float(m[K.M_TFIRST]) if m[K.M_TFIRST] >= 0 else None,
+        "contact_fraction": float(m[K.M_CONTACT_STEPS] / samples) if samples else 0.0,
+        "contact_onsets": int(m[K.M_ONSETS]),
+        "backward_whirl_revolutions": float(m[K.M_BACK_REVS]),
+        "forward_whirl_revolutions": float(m[K.M_FWD_REVS]),
+        "net_contact_angle_rad": float(m[K.M_THETA]),
+        "response_form": summary["response_form"],
+        "dominant_form": summary["dominant_form"],
+        "forms": timeline,
+        "form_time_s": summary["form_time_s"],
+        "longest_stretch_s": summary["longest_stretch_s"],
+        "backward_whirl_s": summary["backward_whirl_s"],
+        "sustained_backward_whirl": summary["sustained_backward_whirl"],
+        "bouncing_stops_s": summary["bouncing_stops_s"],
+        "final_spin_rad_s": float(y[K.WD]),
+        "final_journal_spin_rad_s": float(y[K.WS]),
+        "final_ring_spin_rad_s": float(y[K.WB]),
+        "energy": _energy(q, y0, y),
+        "invariants": {
+            "min_N_in_contact_N": float(m[K.M_MINN]) if math.isfinite(m[K.M_MINN]) else None,
+            "max_N_out_of_contact_N": float(m[K.M_MAXN_FREE]),
+            "max_friction_excess_N": (float(m[K.M_FRICTION_EXCESS])
+                                      if math.isfinite(m[K.M_FRICTION_EXCESS]) else None),
+            "min_friction_power_W": (float(m[K.M_MIN_FRICTION_POWER])
+                                     if math.isfinite(m[K.M_MIN_FRICTION_POWER]) else None),
+        },
+        "impacts": int(m[K.M_IMPACTS]),
+        "steps": int(done),
+        "wall_s": wall,
+        "ns_per_step": 1e9 * wall / done if done else None,
+        "params": p.to_dict(),
+        "control": result.control,
+        "force_N": result.force,
+        "duration_s": run.duration,
+        "dt_s": run.dt,
+        "record_every": run.record_every,
+        "version": __version__,
+    }

@@ -1,0 +1,32 @@
+"""Shared test set-up: hypothesis profiles and the paper's three 5 s drops, run once a session."""
+
+import os
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+import rotordrop as rd
+
+# numba compiles on first call, so no deadline; CI runs derandomised for reproducible failures
+settings.register_profile("ci", deadline=None, derandomize=True, max_examples=30,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("dev", deadline=None, max_examples=30,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("deep", deadline=None, max_examples=500,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
+
+# MODEL.md, "The paper's results to reproduce" (section 4.3 of Zhang & Xu 2024)
+PAPER = {
+    "none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
+    "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
+    "whirl": {"max_radial_force_N": 1490.0, "mean_radial_force_N": 52.20},
+}
+
+
+@pytest.fixture(scope="session")
+def paper_runs():
+    """The three paper cases with Table 1, 5 s at 1 us, fm = 40 N: {control: Result}."""
+    return {control: rd.simulate(control=control, force=40.0, duration=5.0, dt=1e-6,
+                                 record_every=1000)
+            for control in ("none", "velocity", "whirl")}
