@@ -110,13 +110,13 @@ def as_tuple(q):
     return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12], q[13], q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24], q[25], q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36], q[37], q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48], q[49], q[50], q[51], q[52], q[53], q[54])
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _sign(x, eps):
     """Regularised sign x / sqrt(x^2 + eps^2): odd, continuous, |result| < 1 (D6)."""
     return x / math.sqrt(x * x + eps * eps)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _spin_sign(x, eps):
     """The regularised sign x / sqrt(x^2 + eps^2) (D6); for |x| > 100 eps by its series in
     (eps/x)^2, which is exact to rounding there and needs no square root."""
@@ -126,7 +126,7 @@ def _spin_sign(x, eps):
     return x / math.sqrt(x * x + eps * eps)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def friction_coefficient(u, q):
     """Friction coefficient mu(u) for slip speed u (m/s); odd in u, |mu| <= mu_s (D3).
 
@@ -147,7 +147,7 @@ def friction_coefficient(u, q):
     return mag if u > 0.0 else -mag
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _rotate(s0, c0, d):
     """sin and cos of (psi + d) from s0 = sin psi, c0 = cos psi, by series for small d."""
     if abs(d) > 0.3:
@@ -160,7 +160,7 @@ def _rotate(s0, c0, d):
     return s0 * cd + c0 * sd, c0 * cd - s0 * sd
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def rhs(y, sin_pd, cos_pd, q, dy, aux):
     """Right-hand side of MODEL.md's 11 equations plus the energy quadratures.
 
@@ -343,7 +343,7 @@ def auxiliary(y, q, aux):
     rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, dy, aux)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
     """Fold the sample at step ``n`` (time ``t``) into the metric accumulators.
 
@@ -433,7 +433,7 @@ def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
     m[M_DELTA_PREV] = delta
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _record(rec, row, t, y, aux):
     rec[row, REC_T] = t
     for i in range(NY):
@@ -442,7 +442,7 @@ def _record(rec, row, t, y, aux):
         rec[row, REC_AUX + i] = aux[i]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _check(y, k, aux, clearance):
     total = 0.0
     for i in range(2 * NDOF):

@@ -1,0 +1,117 @@
+"""Benchmark (``nox -s bench``): one 5 s drop at 1 us with the RK4 kernel against scipy's LSODA.
+
+Both integrate the same compiled right-hand side (``rotordrop.kernels.rhs``) on the paper's
+velocity-damped case (fm = 40 N). Everything is measured in this one run, and the figures that
+matter are ratios, because the machines are shared and noisy. The cold compilation time is
+measured in a subprocess with an empty Numba cache; the runs themselves use the warm cache.
+
+Writes ``verification/bench.json`` (or the path given with ``--out``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+COLD = ("import time; t = time.perf_counter(); import rotordrop as rd; "
+        "rd.simulate(duration=1e-3); print(time.perf_counter() - t)")
+
+
+def cold_and_warm_start() -> tuple[float, float]:
+    """Seconds to import and run a 1 ms drop with an empty cache, then with a warm one."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        runs = [float(subprocess.run([sys.executable, "-c", COLD], env=env, check=True,
+                                     capture_output=True, text=True).stdout) for _ in range(2)]
+    return runs[0], runs[1]
+
+
+def rk4_runs(repeats: int, duration: float) -> list:
+    import rotordrop as rd
+    rd.simulate(duration=1e-3)
+    return [rd.simulate(control="velocity", force=40.0, duration=duration, dt=1e-6,
+                        record_every=10) for _ in range(repeats)]
+
+
+def lsoda_run(duration: float, rtol: float, atol: float) -> dict:
+    from scipy.integrate import solve_ivp
+
+    from rotordrop import kernels as K
+    from rotordrop.params import Params, initial_state, prepare
+    p = Params()
+    q = prepare(p, "velocity", 40.0)
+    y0 = initial_state(p)
+
+    def fun(t, y):
+        return K.rhs_ode(t, y, q)
+
+    fun(0.0, y0)
+    start = time.perf_counter()
+    sol = solve_ivp(fun, (0.0, duration), y0, method="LSODA", rtol=rtol, atol=atol)
+    wall = time.perf_counter() - start
+    aux = np.empty(K.NAUX)
+    peak = 0.0
+    for state in sol.y.T:
+        K.auxiliary(state, q, aux)
+        peak = max(peak, aux[K.A_N])
+    return {"wall_s": wall, "status": int(sol.status), "nfev": int(sol.nfev),
+            "steps": int(sol.t.size - 1), "max_radial_force_N": peak,
+            "mean_radial_force_N": float(sol.y[K.INT_N, -1] / duration), "rtol": rtol,
+            "atol": atol}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=5.0)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--rtol", type=float, default=1e-6)
+    parser.add_argument("--atol", type=float, default=1e-12)
+    parser.add_argument("--out", type=Path, default=HERE / "bench.json")
+    args = parser.parse_args(argv)
+
+    cold, warm = cold_and_warm_start()
+    print(f"start-up with an empty Numba cache: {cold:.1f} s; with a warm cache: {warm:.1f} s "
+          f"(compilation about {cold - warm:.1f} s, not counted below)")
+
+    runs = rk4_runs(args.repeats, args.duration)
+    walls = [r.metrics["wall_s"] for r in runs]
+    steps = runs[0].metrics["steps"]
+    ns = [1e9 * w / steps for w in walls]
+    rk4 = runs[0].metrics
+    print(f"RK4, {steps} steps of 1 us, one thread: {', '.join(f'{v:.0f}' for v in ns)} ns/step "
+          f"(median {statistics.median(ns):.0f}); {statistics.median(walls):.2f} s a drop")
+
+    lsoda = lsoda_run(args.duration, args.rtol, args.atol)
+    ratio = lsoda["wall_s"] / statistics.median(walls)
+    print(f"LSODA rtol={args.rtol:g} atol={args.atol:g}: {lsoda['wall_s']:.2f} s, "
+          f"{lsoda['steps']} steps, {lsoda['nfev']} evaluations")
+    print(f"  max radial force  RK4 {rk4['max_radial_force_N']:.1f} N, LSODA "
+          f"{lsoda['max_radial_force_N']:.1f} N")
+    print(f"  mean radial force RK4 {rk4['mean_radial_force_N']:.3f} N, LSODA "
+          f"{lsoda['mean_radial_force_N']:.3f} N")
+    print(f"RK4 is {ratio:.1f} times faster than LSODA (goal: 20); "
+          f"{statistics.median(ns):.0f} ns/step (goal: 150)")
+    result = {"cold_start_s": cold, "warm_start_s": warm, "rk4_ns_per_step": ns,
+              "rk4_wall_s": walls, "rk4_steps": steps,
+              "rk4_max_radial_force_N": rk4["max_radial_force_N"],
+              "rk4_mean_radial_force_N": rk4["mean_radial_force_N"], "lsoda": lsoda,
+              "speed_ratio_lsoda_over_rk4": ratio, "machine": os.uname().machine,
+              "cpus": os.cpu_count()}
+    from rotordrop.io import write_json_atomic
+    write_json_atomic(args.out, result)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
