@@ -109,7 +109,19 @@ def _summary(metrics: dict) -> str:
         f"  energy residual        {metrics['energy']['relative_residual']:10.2e} of "
         f"{metrics['energy']['flow_J']:.4g} J that flowed",
     ]
+    if metrics.get("rrd"):
+        lines.append(f"  recording              {metrics['rrd']}   (open with: rerun "
+                     f"{metrics['rrd']} rotordrop.rbl)")
     return "\n".join(lines)
+
+
+def _rrd_target(args):
+    """False for --no-rrd, the --rrd path, or True (NAME.rrd in the current folder)."""
+    if args.no_rrd:
+        if args.rrd:
+            raise ParameterError(f"--rrd={args.rrd!r} is not allowed together with --no-rrd")
+        return False
+    return args.rrd or True
 
 
 def cmd_simulate(args) -> int:
@@ -117,7 +129,7 @@ def cmd_simulate(args) -> int:
     params = params_from_args(args)
     result = simulate(params, control=args.control, force=args.force,
                       duration=args.duration, dt=args.dt, record_every=args.record_every,
-                      name=args.name, progress=sys.stderr.isatty())
+                      name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty())
     if args.json:
         write_json_atomic(args.json, result.to_json())
     if args.save:

@@ -1,4 +1,4 @@
-"""Atomic file output: every file rotordrop writes appears whole under its final name or not at all."""
+"""Atomic file output: every file rotordrop writes appears whole or not at all."""
 
 from __future__ import annotations
 

@@ -105,9 +105,13 @@ def initial_metrics():
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def as_tuple(q):
-    """The prepared parameters as a tuple, so that the compiler keeps them out of memory that
-    the state arrays could alias."""
-    return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12], q[13], q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24], q[25], q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36], q[37], q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48], q[49], q[50], q[51], q[52], q[53], q[54])
+    """The prepared parameters, shape (NQP,), as a tuple: the compiler then keeps them in
+    registers instead of reloading them after every store to the state arrays (NQP = 55)."""
+    return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12],
+            q[13], q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24],
+            q[25], q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36],
+            q[37], q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48],
+            q[49], q[50], q[51], q[52], q[53], q[54])
 
 
 @njit(cache=True, error_model="numpy", _nrt=False, inline="always")
@@ -177,14 +181,14 @@ def rhs(y, sin_pd, cos_pd, q, dy, aux):
     aux : ndarray, shape (NAUX,)
         Output: contact and control quantities at this state.
     """
-    xd = y[XD]; yd = y[YD]; pd = y[PD]
-    xs = y[XS]; ys = y[YS]; ps = y[PS]
-    xb = y[XB]; yb = y[YB]
-    xh = y[XH]; yh = y[YH]
-    vxd = y[VXD]; vyd = y[VYD]; wd = y[WD]
-    vxs = y[VXS]; vys = y[VYS]; ws = y[WS]
-    vxb = y[VXB]; vyb = y[VYB]; wb = y[WB]
-    vxh = y[VXH]; vyh = y[VYH]
+    xd, yd, pd = y[XD], y[YD], y[PD]
+    xs, ys, ps = y[XS], y[YS], y[PS]
+    xb, yb = y[XB], y[YB]
+    xh, yh = y[XH], y[YH]
+    vxd, vyd, wd = y[VXD], y[VYD], y[WD]
+    vxs, vys, ws = y[VXS], y[VYS], y[WS]
+    vxb, vyb, wb = y[VXB], y[VYB], y[WB]
+    vxh, vyh = y[VXH], y[VYH]
 
     g = q[Q_G]
     md = q[Q_MD]
@@ -596,7 +600,7 @@ def energy_terms(y, q, out):
 
 @njit(cache=True, error_model="numpy")
 def energy_series(rec, q, out):
-    """``energy_terms`` for every recorded row of ``rec`` (shape (n, NREC)) into ``out`` (n, NEN)."""
+    """``energy_terms`` of every row of ``rec`` (shape (n, NREC)) into ``out`` (shape (n, NEN))."""
     y = np.empty(NY)
     for row in range(rec.shape[0]):
         for i in range(NY):

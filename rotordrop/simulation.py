@@ -203,6 +203,7 @@ class Result:
     metrics: dict
     status: str = "ok"
     version: str = __version__
+    rrd_path: str | None = None
     units: dict = field(default_factory=lambda: dict(ARRAY_UNITS))
 
     def __getitem__(self, key: str) -> np.ndarray:
@@ -277,8 +278,9 @@ class Progress:
 
 
 def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
-             record_every=10, *, name=None, chunk_steps=100_000, progress=False,
-             on_chunk=None, criteria=None, impact_capacity=200_000) -> Result:
+             record_every=10, *, name=None, rrd=True, rrd_interval_s=1e-4,
+             chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
+             impact_capacity=200_000) -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (MODEL.md).
 
     Parameters
@@ -295,6 +297,11 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         Record every this many steps (the metrics always use every step).
     name : str, optional
         Name of the run (recordings, files); by default ``"{control}-{force}N"``.
+    rrd : bool or path-like
+        Stream the run to a Rerun recording: True writes ``NAME.rrd`` in the current folder,
+        a path writes there, False writes none. A layout ``rotordrop.rbl`` is written beside.
+    rrd_interval_s : float
+        Simulated time between the rows streamed to the recording (s).
     chunk_steps : int
         Steps per kernel call; results are identical for any value.
     progress : bool
@@ -326,6 +333,32 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     result = Result(name=name or f"{run.control}-{force:g}N", params=p, control=run.control,
                     force=force, duration=run.duration, dt=run.dt, record_every=run.record_every,
                     records=rec, windows=windows, impacts=impacts, metrics={})
+    recording = None
+    if rrd is not False and rrd is not None:
+        from .recording import RunRecording, save_blueprint
+        path = Path(f"{_file_name(result.name)}.rrd") if rrd is True else Path(rrd)
+        recording = RunRecording(path, result, interval_s=rrd_interval_s)
+        save_blueprint(path.parent / "rotordrop.rbl")
+        result.rrd_path = str(path)
+        user_on_chunk = on_chunk
+
+        def on_chunk(res, first, end):
+            recording.send_rows(res, first, end)
+            if user_on_chunk is not None:
+                user_on_chunk(res, first, end)
+    try:
+        _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk)
+    finally:
+        if recording is not None:
+            recording.close(result)
+    return result
+
+
+def _file_name(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_.+" else "_" for c in name) or "run"
+
+
+def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk):
     show = Progress(run.steps, progress)
     chunk_steps = max(1, int(chunk_steps))
     wall = time.perf_counter()
@@ -357,13 +390,12 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     wall = time.perf_counter() - wall
     rows = done // run.record_every + 1
     result.records = rec[:rows]
-    result.impacts = impacts[:min(int(m[K.M_IMPACTS]), impact_capacity)]
+    result.impacts = impacts[:min(int(m[K.M_IMPACTS]), impacts.shape[0])]
     status = "interrupted" if interrupted else STATUS_TEXT[status_code]
     result.status = status
     if on_chunk is not None and rows > rows_sent:
         on_chunk(result, rows_sent, rows)
     result.metrics = _metrics(result, run, q, y, m, windows, done, status_code, status, wall)
-    return result
 
 
 def _energy(q, y0, y) -> dict:
@@ -456,5 +488,6 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
         "duration_s": run.duration,
         "dt_s": run.dt,
         "record_every": run.record_every,
+        "rrd": result.rrd_path,
         "version": __version__,
     }

@@ -24,9 +24,16 @@ PAPER = {
 }
 
 
+@pytest.fixture(autouse=True)
+def _run_in_tmp_path(tmp_path, monkeypatch):
+    """Runs write NAME.rrd into the current folder by default: keep it out of the tree."""
+    monkeypatch.chdir(tmp_path)
+
+
 @pytest.fixture(scope="session")
-def paper_runs():
+def paper_runs(tmp_path_factory):
     """The three paper cases with Table 1, 5 s at 1 us, fm = 40 N: {control: Result}."""
+    folder = tmp_path_factory.mktemp("paper")
     return {control: rd.simulate(control=control, force=40.0, duration=5.0, dt=1e-6,
-                                 record_every=1000)
+                                 record_every=1000, rrd=folder / f"{control}.rrd")
             for control in ("none", "velocity", "whirl")}

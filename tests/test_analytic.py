@@ -17,7 +17,8 @@ import rotordrop as rd
 @pytest.fixture(scope="module")
 def gravity_drop():
     params = rd.Params(omega0=0.0, ed=0.0, Cd=0.0)
-    return params, rd.simulate(params, control="none", duration=2.0, dt=1e-6, record_every=1000)
+    return params, rd.simulate(params, control="none", duration=2.0, dt=1e-6, record_every=1000,
+                               rrd=False)
 
 
 def test_first_contact_at_free_fall_time(gravity_drop):
@@ -38,7 +39,10 @@ def test_rest_state(gravity_drop, quantity):
         "Xs": p.clearance + load / p.Kc + load / p.Kb + load / p.Khx,
         "shaft": p.Md * p.g / p.Ks,
     }[quantity]
-    measured = (result["Xd"][-1] - result["Xs"][-1]) if quantity == "shaft" else result[quantity][-1]
+    if quantity == "shaft":
+        measured = result["Xd"][-1] - result["Xs"][-1]
+    else:
+        measured = result[quantity][-1]
     assert measured == pytest.approx(expected, rel=1e-4)
 
 

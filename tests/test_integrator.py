@@ -6,7 +6,7 @@ import pytest
 import rotordrop as rd
 from rotordrop import kernels as K
 
-SHORT = dict(control="velocity", force=40.0, duration=0.05, dt=1e-6, record_every=7)
+SHORT = dict(control="velocity", force=40.0, duration=0.05, dt=1e-6, record_every=7, rrd=False)
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,6 @@ Writes ``verification/bench.json`` (or the path given with ``--out``).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import subprocess

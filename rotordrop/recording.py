@@ -1,0 +1,258 @@
+"""Stream a run to a Rerun ``.rrd`` recording, chunk by chunk, with a default layout.
+
+One :class:`RunRecording` per run: its own recording id, application id ``rotordrop``,
+recording name = the run's name, and the parameters, control and metrics as recording
+properties. :meth:`RunRecording.send_rows` is called by :func:`rotordrop.simulate` after each
+kernel chunk and sends the new rows with ``send_columns`` (never one ``log`` call a sample);
+:meth:`RunRecording.close` sends what only the end of a run knows (the peak of every contact
+impact as a marker at its exact step, the response-form stretches, the metrics) and closes the
+file, also when the run failed or was interrupted.
+
+Entities, all on the timeline ``sim_time`` (positions in micrometres, X down drawn downwards):
+
+=====================  =======================================================================
+``/orbit/journal``     journal centre relative to the inner ring (moving point)
+``/orbit/disk``        disk centre relative to the bearing centre
+``/orbit/clearance``   the clearance circle (static)
+``/orbit/amb_force``   the AMB force as an arrow on the journal, 1 um per N
+``/force/contact``     radial force N and friction force F_mu (N)
+``/force/amb``         AMB force components fx, fy (N)
+``/force/impacts``     each contact episode's peak N at its step (markers)
+``/contact/slip``      slip speed u (m/s)
+``/contact/penetration``  penetration delta (um; negative is the gap)
+``/spin/rates``        spins of disk, journal and inner ring (rad/s)
+``/spin/whirl``        whirl rate of the journal about the bearing centre (rad/s)
+``/energy/mechanical`` kinetic, spring and gravity energy by term (J)
+``/energy/flows``      energy dissipated by each element and work of each source (J)
+``/energy/residual``   energy-balance residual (J)
+``/forms``             response-form stretches (text entries)
+=====================  =======================================================================
+"""
+
+from __future__ import annotations
+
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+from . import kernels as K
+
+UM = 1e6
+DEFAULT_INTERVAL_S = 1e-4
+
+MECHANICAL_NAMES = ["kinetic disk", "kinetic journal", "kinetic ring", "kinetic housing",
+                    "spring shaft", "spring torsion", "spring ring", "spring housing",
+                    "spring contact", "gravity"]
+FLOW_NAMES = ["shaft damping", "disk damping", "shaft torsion damping", "disk torsion damping",
+              "ring damping", "ring rotation damping", "housing damping", "contact damping",
+              "sliding friction", "rolling friction", "work: unbalance", "work: load torque",
+              "work: AMB"]
+ENTITIES = ("/orbit/journal", "/orbit/disk", "/orbit/amb_force", "/force/contact", "/force/amb",
+            "/contact/slip", "/contact/penetration", "/spin/rates", "/spin/whirl",
+            "/energy/mechanical", "/energy/flows", "/energy/residual")
+
+
+def blueprint():
+    """The default layout: the orbit beside stacked forces, spins and energy on ``sim_time``."""
+    import rerun.blueprint as rrb
+    trail = rrb.VisibleTimeRange("sim_time",
+                                 start=rrb.TimeRangeBoundary.cursor_relative(seconds=-0.02),
+                                 end=rrb.TimeRangeBoundary.cursor_relative())
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial2DView(origin="/orbit", name="Orbit (um, X down)",
+                                  time_ranges=[trail]),
+                rrb.TextLogView(origin="/forms", name="Response forms"),
+                row_shares=[3, 1]),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="/force", name="Forces (N)"),
+                rrb.TimeSeriesView(origin="/contact", name="Slip (m/s), penetration (um)"),
+                rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
+                rrb.TimeSeriesView(origin="/energy", name="Energy (J)"),
+            ),
+            column_shares=[2, 3]),
+        rrb.TimePanel(timeline="sim_time", expanded=True),
+        collapse_panels=False,
+    )
+
+
+def save_blueprint(path) -> Path:
+    """Write the default layout as a ``.rbl`` file that ``rerun RUN.rrd LAYOUT.rbl`` opens."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    blueprint().save("rotordrop", str(path))
+    return path
+
+
+def _times(t: np.ndarray):
+    import rerun as rr
+    return [rr.TimeColumn("sim_time", duration=np.round(t * 1e9).astype("timedelta64[ns]"))]
+
+
+def _scalar_values(value):
+    """A metric as something AnyValues takes (numbers, strings, bools), or None to skip."""
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    return None
+
+
+class RunRecording:
+    """A Rerun recording of one run, written to ``path`` as the run goes.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.rrd`` file.
+    result : Result
+        The run's (still empty) result: name, parameters, control, step.
+    interval_s : float
+        Simulated time between streamed rows (the traces are decimated to it; the metrics and
+        the impact markers are not).
+    """
+
+    def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S):
+        import rerun as rr
+        self.rr = rr
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.stride = max(1, int(round(interval_s / (result.dt * result.record_every))))
+        self.interval_s = self.stride * result.dt * result.record_every
+        self.rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()))
+        self.rec.save(str(self.path), default_blueprint=blueprint())
+        self.rec.send_recording_name(result.name)
+        params = result.params.to_dict()
+        self.rec.send_property("params", rr.AnyValues(**params))
+        self.rec.send_property("run", rr.AnyValues(
+            control=result.control, force_N=float(result.force), duration_s=result.duration,
+            dt_s=result.dt, record_every=result.record_every,
+            rerun_interval_s=self.interval_s, version=result.version))
+        self._q = None
+        self._static(result)
+        self.rows_sent = 0
+        self.closed = False
+
+    def _static(self, result) -> None:
+        rr = self.rr
+        c = result.params.clearance * UM
+        angle = np.linspace(0.0, 2.0 * np.pi, 181)
+        circle = np.column_stack([c * np.sin(angle), c * np.cos(angle)])
+        self.rec.log("/orbit/clearance", rr.LineStrips2D([circle], colors=[(200, 40, 40)]),
+                     static=True)
+        styles = {
+            "/force/contact": (["radial N", "friction F_mu"], [(31, 119, 180), (255, 127, 14)]),
+            "/force/amb": (["AMB fx", "AMB fy"], [(44, 160, 44), (148, 103, 189)]),
+            "/contact/slip": (["slip u"], [(140, 86, 75)]),
+            "/contact/penetration": (["penetration"], [(214, 39, 40)]),
+            "/spin/rates": (["disk", "journal", "inner ring"],
+                            [(31, 119, 180), (255, 127, 14), (44, 160, 44)]),
+            "/spin/whirl": (["whirl rate"], [(214, 39, 40)]),
+            "/energy/mechanical": (MECHANICAL_NAMES, None),
+            "/energy/flows": (FLOW_NAMES, None),
+            "/energy/residual": (["residual"], [(0, 0, 0)]),
+        }
+        for entity, (names, colors) in styles.items():
+            kwargs = {"names": names}
+            if colors:
+                kwargs["colors"] = colors
+            self.rec.log(entity, rr.SeriesLines(**kwargs), static=True)
+        self.rec.log("/force/impacts", rr.SeriesPoints(names=["impact peak"],
+                                                       colors=[(214, 39, 40)],
+                                                       markers=["circle"], marker_sizes=[3.0]),
+                     static=True)
+        self.rec.log("/orbit/journal", rr.Points2D.from_fields(colors=[(31, 119, 180)],
+                                                                 radii=[3.0]), static=True)
+        self.rec.log("/orbit/disk", rr.Points2D.from_fields(colors=[(120, 120, 120)],
+                                                              radii=[2.0]), static=True)
+
+    def send_rows(self, result, first: int, end: int) -> None:
+        """Send recorded rows [first, end) of ``result.records``, decimated to the interval."""
+        if self.closed:
+            return
+        start = -(-max(first, self.rows_sent) // self.stride) * self.stride
+        if start >= end:
+            return
+        rows = result.records[start:end:self.stride]
+        self.rows_sent = end
+        self._send(result, rows)
+
+    def _send(self, result, rows: np.ndarray) -> None:
+        rr = self.rr
+        send = self.rec.send_columns
+        t = rows[:, K.REC_T]
+        times = _times(t)
+        y = rows[:, K.REC_Y:K.REC_Y + K.NY]
+        aux = rows[:, K.REC_AUX:K.REC_AUX + K.NAUX]
+        # orbit: view x is horizontal Y, view y is vertical X (down)
+        journal = np.column_stack([y[:, K.YS] - y[:, K.YB], y[:, K.XS] - y[:, K.XB]]) * UM
+        disk = np.column_stack([y[:, K.YD], y[:, K.XD]]) * UM
+        force = np.column_stack([aux[:, K.A_FY], aux[:, K.A_FX]])
+        send("/orbit/journal", times, rr.Points2D.columns(positions=journal))
+        send("/orbit/disk", times, rr.Points2D.columns(positions=disk))
+        send("/orbit/amb_force", times, rr.Arrows2D.columns(origins=journal, vectors=force))
+        send("/force/contact", times, rr.Scalars.columns(
+            scalars=np.column_stack([aux[:, K.A_N], aux[:, K.A_FMU]])))
+        send("/force/amb", times, rr.Scalars.columns(
+            scalars=np.column_stack([aux[:, K.A_FX], aux[:, K.A_FY]])))
+        send("/contact/slip", times, rr.Scalars.columns(scalars=aux[:, K.A_SLIP]))
+        send("/contact/penetration", times, rr.Scalars.columns(scalars=aux[:, K.A_DELTA] * UM))
+        send("/spin/rates", times, rr.Scalars.columns(
+            scalars=np.column_stack([y[:, K.WD], y[:, K.WS], y[:, K.WB]])))
+        x_, y_, vx, vy = y[:, K.XS], y[:, K.YS], y[:, K.VXS], y[:, K.VYS]
+        rho2 = x_ * x_ + y_ * y_
+        whirl = np.divide(x_ * vy - y_ * vx, rho2, out=np.zeros_like(x_), where=rho2 > 0)
+        send("/spin/whirl", times, rr.Scalars.columns(scalars=whirl))
+        mechanical = energy_rows(result, rows)
+        flows = y[:, K.FIRST_DISSIPATION:K.LAST_WORK + 1]
+        residual = (mechanical.sum(axis=1) + flows[:, :K.LAST_DISSIPATION - K.FIRST_DISSIPATION + 1]
+                    .sum(axis=1) - flows[:, K.FIRST_WORK - K.FIRST_DISSIPATION:].sum(axis=1)
+                    - self._initial_energy(result))
+        send("/energy/mechanical", times, rr.Scalars.columns(scalars=mechanical))
+        send("/energy/flows", times, rr.Scalars.columns(scalars=flows))
+        send("/energy/residual", times, rr.Scalars.columns(scalars=residual))
+
+    def _initial_energy(self, result) -> float:
+        if self._q is None:
+            from .params import initial_state, prepare
+            self._q = prepare(result.params, result.control, result.force)
+            out = np.zeros(K.NEN)
+            K.energy_terms(initial_state(result.params), self._q, out)
+            self._e0 = float(out.sum())
+        return self._e0
+
+    def close(self, result) -> None:
+        """Send the impact markers, the form stretches and the metrics, then close the file."""
+        if self.closed:
+            return
+        rr = self.rr
+        try:
+            if len(result.impacts):
+                t = result.impacts[:, K.IMP_T_PEAK]
+                self.rec.send_columns("/force/impacts", _times(t),
+                                      rr.Scalars.columns(scalars=result.impacts[:, K.IMP_PEAK]))
+            forms = result.metrics.get("forms", [])
+            if forms:
+                starts = np.array([s["start_s"] for s in forms])
+                text = [f"{s['form']} from {s['start_s']:.3f} s to {s['end_s']:.3f} s"
+                        for s in forms]
+                self.rec.send_columns("/forms", _times(starts),
+                                      rr.TextLog.columns(text=text, level=["INFO"] * len(text)))
+            metrics = {k: _scalar_values(v) for k, v in result.metrics.items()}
+            metrics = {k: v for k, v in metrics.items() if v is not None}
+            metrics["relative_energy_residual"] = result.metrics.get("energy", {}).get(
+                "relative_residual", float("nan"))
+            self.rec.send_property("metrics", rr.AnyValues(**metrics))
+        finally:
+            self.rec.flush()
+            self.rec.disconnect()
+            self.closed = True
+
+
+def energy_rows(result, rows: np.ndarray) -> np.ndarray:
+    """Mechanical energy terms (J) of recorded rows, shape (len(rows), NEN)."""
+    from .params import prepare
+    q = prepare(result.params, result.control, result.force)
+    out = np.zeros((rows.shape[0], K.NEN))
+    K.energy_series(np.ascontiguousarray(rows), q, out)
+    return out

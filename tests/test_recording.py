@@ -1,0 +1,170 @@
+"""Rerun recordings: read each .rrd back with RrdReader (strict mode) and check what it holds."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import rerun as rr
+from rerun.chunk import RrdReader
+
+import rotordrop as rd
+from rotordrop.recording import ENTITIES
+
+rr.set_strict_mode(True)
+
+
+def column(path, entity, component="Scalars:scalars"):
+    """(times in s, values) of a temporal component of ``entity``, in time order."""
+    times, values = [], []
+    stream = RrdReader(path).stream().filter(content=entity, is_static=False,
+                                             components=component)
+    for chunk in stream:
+        batch = chunk.to_record_batch()
+        times.append(batch.column("sim_time").cast("int64").to_numpy() * 1e-9)
+        values.extend(batch.column(component).to_pylist())
+    t = np.concatenate(times) if times else np.zeros(0)
+    order = np.argsort(t, kind="stable")
+    return t[order], [values[i] for i in order]
+
+
+def properties(path, entity):
+    out = {}
+    for chunk in RrdReader(path).stream().filter(content=f"/__properties/{entity}"):
+        batch = chunk.to_record_batch()
+        for name in batch.schema.names:
+            if name != "rerun.controls.RowId":
+                value = batch.column(name).to_pylist()[0]
+                out[name] = value[0] if isinstance(value, list) and len(value) == 1 else value
+    return out
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    path = tmp_path_factory.mktemp("rrd") / "short.rrd"
+    result = rd.simulate(control="velocity", force=40.0, duration=0.06, record_every=10,
+                         name="short velocity drop", rrd=path, rrd_interval_s=1e-4)
+    return str(path), result
+
+
+def test_one_recording_with_the_run_name(recorded):
+    path, result = recorded
+    recordings = RrdReader(path).recordings()
+    assert len(recordings) == 1
+    assert recordings[0].application_id == "rotordrop"
+    assert properties(path, "")["RecordingInfo:name"] == "short velocity drop"
+
+
+def test_every_entity_is_there(recorded):
+    path, _ = recorded
+    store = RrdReader(path).store()  # needs the footer: the file was closed properly
+    assert store is not None
+    entities = {chunk.entity_path for chunk in RrdReader(path).stream().to_chunks()}
+    for entity in ENTITIES + ("/force/impacts", "/forms", "/orbit/clearance"):
+        assert entity in entities, entity
+
+
+def test_sample_counts_and_values_match_the_result(recorded):
+    path, result = recorded
+    stride = 10  # 1e-4 s / (1e-6 s * 10)
+    expected_t = result.time[::stride]
+    t, values = column(path, "/force/contact")
+    assert len(t) == len(expected_t)
+    assert np.allclose(t, expected_t, rtol=0, atol=1e-9)
+    values = np.array(values)
+    assert np.array_equal(values[:, 0], result["N"][::stride])
+    assert np.array_equal(values[:, 1], result["F_mu"][::stride])
+    t, spins = column(path, "/spin/rates")
+    assert np.array_equal(np.array(spins)[:, 0], result["psi_d_dot"][::stride])
+    t, orbit = column(path, "/orbit/journal", "Points2D:positions")
+    orbit = np.array([p[0] for p in orbit])
+    assert np.allclose(orbit[:, 1], (result["Xs"] - result["Xb"])[::stride] * 1e6, rtol=1e-6)
+    assert np.allclose(orbit[:, 0], (result["Ys"] - result["Yb"])[::stride] * 1e6, rtol=1e-6,
+                       atol=1e-9)
+
+
+def test_marker_at_the_true_maximum(recorded):
+    path, result = recorded
+    t, peaks = column(path, "/force/impacts")
+    peaks = np.array([p[0] for p in peaks])
+    assert len(peaks) == result.metrics["impacts"]
+    i = int(np.argmax(peaks))
+    assert peaks[i] == result.metrics["max_radial_force_N"]
+    assert t[i] == pytest.approx(result.metrics["max_radial_force_time_s"], abs=1e-9)
+    # the decimated trace misses the peak; the marker does not
+    _, contact = column(path, "/force/contact")
+    assert max(v[0] for v in contact) < peaks[i]
+
+
+def test_properties_hold_params_control_and_metrics(recorded):
+    path, result = recorded
+    params = properties(path, "params")
+    assert params["Kc"] == result.params.Kc and params["friction_law"] == "coulomb"
+    run = properties(path, "run")
+    assert run["control"] == "velocity" and run["force_N"] == 40.0
+    metrics = properties(path, "metrics")
+    assert metrics["max_radial_force_N"] == result.metrics["max_radial_force_N"]
+    assert metrics["response_form"] == result.metrics["response_form"]
+
+
+def test_energy_residual_trace_is_small(recorded):
+    path, result = recorded
+    _, residual = column(path, "/energy/residual")
+    assert max(abs(v[0]) for v in residual) < 1e-6 * result.metrics["energy"]["flow_J"]
+
+
+def test_interrupted_run_closes_its_recording(tmp_path):
+    path = tmp_path / "cut.rrd"
+    calls = []
+
+    def stop(result, first, end):
+        calls.append(end)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    result = rd.simulate(control="none", duration=0.1, chunk_steps=10_000, on_chunk=stop,
+                         rrd=path)
+    assert result.status == "interrupted"
+    assert RrdReader(str(path)).store() is not None
+    t, _ = column(str(path), "/force/contact")
+    assert t[-1] == pytest.approx(result.time[-1], abs=1e-4)
+    assert properties(str(path), "metrics")["status"] == "interrupted"
+
+
+def test_sigint_to_the_command_keeps_json_and_rrd(tmp_path):
+    rrd, out = tmp_path / "sig.rrd", tmp_path / "sig.json"
+    proc = subprocess.Popen([sys.executable, "-m", "rotordrop", "simulate", "--control", "none",
+                             "--duration", "60", "--record-every", "100", "--rrd", str(rrd),
+                             "--json", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not rrd.exists() or rrd.stat().st_size < 200_000):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    data = json.loads(out.read_text())
+    assert data["status"] == "interrupted"
+    assert 0 < data["steps"] < 60_000_000
+    assert RrdReader(str(rrd)).store() is not None
+    t, _ = column(str(rrd), "/force/contact")
+    assert t[-1] == pytest.approx(data["steps"] * 1e-6, abs=2e-4)
+
+
+def test_no_rrd_writes_nothing(tmp_path):
+    subprocess.run([sys.executable, "-m", "rotordrop", "simulate", "--duration", "0.01",
+                    "--no-rrd"], check=True, capture_output=True, cwd=tmp_path)
+    assert not list(tmp_path.glob("*.rrd"))
+
+
+def test_default_rrd_name_derives_from_name(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "rotordrop", "simulate", "--duration", "0.01",
+                           "--name", "my-drop"], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "my-drop.rrd").exists()
+    assert (tmp_path / "rotordrop.rbl").exists()
+    assert "my-drop.rrd" in proc.stdout
