@@ -109,6 +109,8 @@ def _summary(metrics: dict) -> str:
         f"  energy residual        {metrics['energy']['relative_residual']:10.2e} of "
         f"{metrics['energy']['flow_J']:.4g} J that flowed",
     ]
+    for warning in metrics.get("warnings", []):
+        lines.append(f"  warning                {warning}")
     if metrics.get("rrd"):
         lines.append(f"  recording              {metrics['rrd']}   (open with: rerun "
                      f"{metrics['rrd']} rotordrop.rbl)")

@@ -41,7 +41,10 @@ def write_json_atomic(path, obj) -> None:
 
 
 def json_safe(obj):
-    """``obj`` with NaN and infinities replaced by None, recursively (JSON has no such numbers)."""
+    """``obj`` with NaN and infinities replaced by None and numpy scalars and arrays made plain,
+    recursively (JSON has no such numbers)."""
+    if hasattr(obj, "tolist") and not isinstance(obj, (str, bytes)):
+        obj = obj.tolist()
     if isinstance(obj, float):
         return obj if obj == obj and obj not in (float("inf"), float("-inf")) else None
     if isinstance(obj, dict):

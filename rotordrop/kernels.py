@@ -48,8 +48,8 @@ LAST_WORK = W_AMB
  Q_MUD, Q_MUS, Q_MUPSI, Q_VEPS, Q_WEPS, Q_VSTRIBECK, Q_KCHC, Q_ALPHAHC, Q_CLEARANCE, Q_RHOEPS,
  Q_IMD, Q_IMS, Q_IMB, Q_IMH, Q_IJD, Q_IJS, Q_IJB,
  Q_CLIP, Q_LOADCONST, Q_COUPLED, Q_FRICTION, Q_CONTACTLAW, Q_MGS, Q_RINGGRAVITY,
- Q_CONTROL, Q_FM) = range(55)
-NQP = 55
+ Q_CONTROL, Q_FM, Q_SLIP_MOBILITY) = range(56)
+NQP = 56
 
 FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
 CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
@@ -69,8 +69,10 @@ NREC = 1 + NY + NAUX
 (M_MAXN, M_TMAXN, M_MAXDELTA, M_TFIRST, M_CONTACT_STEPS, M_ONSETS, M_PREV_CONTACT, M_NX_PREV,
  M_NY_PREV, M_THETA, M_THETA_REF, M_BACK_REVS, M_FWD_REVS, M_DELTA_PREV, M_EP_T0, M_EP_PEAK,
  M_EP_TPEAK, M_IMPACTS, M_MINN, M_FRICTION_EXCESS, M_MIN_FRICTION_POWER, M_MAXN_FREE,
- M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD) = range(26)
-NM = 26
+ M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD, M_CHATTER_STEPS) = range(27)
+NM = 27
+# RK4's stability radius on the negative real axis (2.785), rounded down
+RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
 # recomputed exactly at every step index that is a multiple of SINCOS_RESYNC
 SINCOS_RESYNC = 1024
@@ -106,12 +108,12 @@ def initial_metrics():
 @njit(cache=True, error_model="numpy", _nrt=False)
 def as_tuple(q):
     """The prepared parameters, shape (NQP,), as a tuple: the compiler then keeps them in
-    registers instead of reloading them after every store to the state arrays (NQP = 55)."""
+    registers instead of reloading them after every store to the state arrays (NQP = 56)."""
     return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12],
             q[13], q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24],
             q[25], q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36],
             q[37], q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48],
-            q[49], q[50], q[51], q[52], q[53], q[54])
+            q[49], q[50], q[51], q[52], q[53], q[54], q[55])
 
 
 @njit(cache=True, error_model="numpy", _nrt=False, inline="always")
@@ -416,6 +418,11 @@ def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
         m[M_NY_PREV] = ny
         if n_force < m[M_MINN]:
             m[M_MINN] = n_force
+        # a step in the stick region of the friction law, where its slope mu_s N / v_eps on
+        # the slip's effective mass puts RK4 beyond its stability radius: friction chatters
+        if (abs(aux[A_SLIP]) < q[Q_VEPS] and q[Q_MUS] * n_force * q[Q_SLIP_MOBILITY] * dt
+                > RK4_STABILITY_RADIUS * q[Q_VEPS]):
+            m[M_CHATTER_STEPS] += 1.0
         excess = abs(aux[A_FMU]) - q[Q_MUS] * abs(n_force)
         if excess > m[M_FRICTION_EXCESS]:
             m[M_FRICTION_EXCESS] = excess

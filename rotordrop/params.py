@@ -297,10 +297,16 @@ def prepare(p: Params, control: str = "none", force: float = 0.0) -> np.ndarray:
         K.Q_RINGGRAVITY: 1.0 if p.ring_gravity else 0.0,
         K.Q_CONTROL: float(CONTROLS.index(control)),
         K.Q_FM: float(force),
+        K.Q_SLIP_MOBILITY: slip_mobility(p),
     }
     for index, value in values.items():
         q[index] = value
     return q
+
+
+def slip_mobility(p: Params) -> float:
+    """1 / effective mass (1/kg) of the slip speed u: journal and ring, translation and rotation."""
+    return 1.0 / p.Ms + p.Rs ** 2 / p.Js + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
 
 
 def initial_state(p: Params) -> np.ndarray:

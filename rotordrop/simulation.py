@@ -23,10 +23,10 @@ from . import __version__
 from . import forms as F
 from . import kernels as K
 from .io import write_with
-from .params import CONTROLS, ParameterError, Params, initial_state, prepare, validate
+from .params import (CONTROLS, ParameterError, Params, initial_state, prepare, slip_mobility,
+                     validate)
 
-# RK4's stability region reaches -2.785 on the real axis and 2.828 on the imaginary one.
-RK4_STABILITY_RADIUS = 2.78
+RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
 STATUS_TEXT = {K.STATUS_OK: "ok", K.STATUS_NONFINITE: "diverged",
                K.STATUS_PENETRATION: "diverged"}
 
@@ -50,17 +50,20 @@ ENERGY_NAMES = ("kinetic_disk", "kinetic_journal", "kinetic_ring", "kinetic_hous
                 "spring_contact", "gravity")
 
 
-def stability_limit(p: Params, force: float = 0.0) -> tuple[float, str]:
+def stability_limit(p: Params, force: float = 0.0, load: float | None = None
+                    ) -> tuple[float, str]:
     """Largest RK4 step (s) that the stiffest element allows, and that element's description.
 
     Each element's fastest rate (rad/s or 1/s) is estimated from its stiffness or damping and the
-    masses it couples; friction counts as a damper of slope mu_s N / v_eps at the static load
-    N = (Md + Ms) g + fm on the slip's effective mass (D3). The limit is 2.78 / fastest rate.
-    Impacts raise N above the static load, so a step close to the limit can still chatter in
-    friction during impacts: stay well inside it.
+    masses it couples; friction counts as a damper of slope mu_s N / v_eps on the slip's
+    effective mass (D3), at the contact load N (default: the static load (Md + Ms) g + fm).
+    The limit is 2.78 / fastest rate. A sustained whirl presses far harder than the static
+    load, so :func:`simulate` checks the step again at the largest sustained contact force it
+    met and warns when the friction may have chattered.
     """
     pair = 1.0 / p.Ms + 1.0 / p.Mb
-    load = (p.Md + p.Ms) * p.g + force
+    if load is None:
+        load = (p.Md + p.Ms) * p.g + force
     if p.contact_law == "hunt_crossley":
         deflection = (max(load, p.N0) / p.Kc_hc) ** (2.0 / 3.0)
         k_contact = 1.5 * p.Kc_hc * math.sqrt(deflection)
@@ -68,7 +71,7 @@ def stability_limit(p: Params, force: float = 0.0) -> tuple[float, str]:
     else:
         k_contact = p.Kc
         c_contact = p.Cc
-    slip_mobility = 1.0 / p.Ms + p.Rs ** 2 / p.Js + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
+    mobility = slip_mobility(p)
     rates = {
         f"contact stiffness (Kc={k_contact:g} N/m between journal and ring)":
             math.sqrt(k_contact * pair),
@@ -85,7 +88,7 @@ def stability_limit(p: Params, force: float = 0.0) -> tuple[float, str]:
         f"shaft damping (Cs={p.Cs:g} N s/m)": p.Cs * (1.0 / p.Md + 1.0 / p.Ms),
         f"ring rotational damping (Cb_psi={p.Cb_psi:g} N m s/rad)": p.Cb_psi / p.Jb,
         f"friction regularisation (mu_s*N/v_eps at N={load:.4g} N, v_eps={p.v_eps:g} m/s)":
-            p.mu_s * load / p.v_eps * slip_mobility,
+            p.mu_s * load / p.v_eps * mobility,
         f"rolling-torque regularisation (w_eps={p.w_eps:g} rad/s)":
             p.mu_psi * (p.N0 + load) * p.Rm / p.w_eps / p.Jb,
     }
@@ -435,6 +438,15 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
     summary = F.summarise(timeline, run.criteria)
     samples = m[K.M_SAMPLES]
     y0 = initial_state(p)
+    warnings = []
+    chatter = int(m[K.M_CHATTER_STEPS])
+    if chatter:
+        n_crit = RK4_STABILITY_RADIUS * p.v_eps / (p.mu_s * slip_mobility(p) * run.dt)
+        warnings.append(
+            f"dt={run.dt:g} s is beyond RK4's stability limit of the friction law in {chatter} "
+            f"steps ({100 * chatter / max(1, m[K.M_CONTACT_STEPS]):.2g} % of the contact): "
+            f"sticking (|slip| < v_eps={p.v_eps:g} m/s) under N > {n_crit:.4g} N, where the "
+            "friction chatters; compare with a smaller dt or a larger v_eps")
     reason = ""
     if status_code == K.STATUS_NONFINITE:
         reason = f"diverged: non-finite state at t = {t_end:.9g} s"
@@ -447,6 +459,8 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
         "name": result.name,
         "status": status,
         "status_message": reason or "ok",
+        "warnings": warnings,
+        "friction_chatter_steps": chatter,
         "max_radial_force_N": float(m[K.M_MAXN]),
         "max_radial_force_time_s": float(m[K.M_TMAXN]),
         "mean_radial_force_N": float(y[K.INT_N] / t_end) if t_end > 0 else 0.0,
