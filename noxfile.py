@@ -35,6 +35,14 @@ def tests(session):
 
 
 @nox.session
+def verify(session):
+    """Run the verification checks and write verification/results.json (fails on a failed check)."""
+    session.install(".")
+    session.run("python", "verification/run.py", *session.posargs,
+                env=_fresh_numba_cache(session))
+
+
+@nox.session
 def bench(session):
     """Time one 5 s drop at 1 us against scipy's LSODA on the same right-hand side."""
     session.install(".")

@@ -1,0 +1,115 @@
+"""Reference integration with scipy's adaptive solvers, on the same compiled right-hand side.
+
+:func:`solve_reference` integrates MODEL.md's equations with ``scipy.integrate.solve_ivp``
+(RK45, DOP853, Radau or LSODA), calling :func:`rotordrop.kernels.rhs_ode`, the right-hand side
+that the RK4 kernel uses, with dense output and, optionally, events at contact onset and
+separation. It exists to check the fixed-step RK4, not to replace it: it is 20 or more times
+slower on a 5 s drop.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import kernels as K
+from .params import Params, initial_state, prepare
+from .simulation import plan
+
+METHODS = ("RK45", "DOP853", "Radau", "LSODA")
+
+
+@dataclass
+class Reference:
+    """A solve_ivp solution with the radial force at its steps.
+
+    ``t`` (shape (n,)) and ``y`` (shape (NY, n)) are the solver's own steps; ``sol`` the dense
+    output (or None); ``contact_onsets`` and ``separations`` the event times (s).
+    """
+
+    method: str
+    rtol: float
+    atol: float
+    t: np.ndarray
+    y: np.ndarray
+    sol: object
+    contact_onsets: np.ndarray
+    separations: np.ndarray
+    nfev: int
+    status: int
+    message: str
+    wall_s: float
+    q: np.ndarray
+
+    def radial_force(self, y: np.ndarray | None = None) -> np.ndarray:
+        """N (N) at each column of ``y`` (default: the solver's steps)."""
+        y = self.y if y is None else y
+        aux = np.empty(K.NAUX)
+        out = np.empty(y.shape[1])
+        for i in range(y.shape[1]):
+            K.auxiliary(np.ascontiguousarray(y[:, i]), self.q, aux)
+            out[i] = aux[K.A_N]
+        return out
+
+    @property
+    def mean_radial_force_N(self) -> float:
+        """Time average of N over the run, from the integrated impulse state."""
+        return float(self.y[K.INT_N, -1] / (self.t[-1] - self.t[0]))
+
+
+def solve_reference(params: Params | None = None, control: str = "none", force: float = 40.0,
+                    duration: float = 0.03, method: str = "DOP853", rtol: float = 1e-10,
+                    atol: float = 1e-14, dense_output: bool = True, events: bool = False,
+                    max_step: float = np.inf) -> Reference:
+    """Integrate one drop with ``solve_ivp``.
+
+    Parameters
+    ----------
+    params, control, force, duration
+        As for :func:`rotordrop.simulate` (validated the same way).
+    method : {"RK45", "DOP853", "Radau", "LSODA"}
+    rtol, atol : float
+        solve_ivp's tolerances; atol applies to every state (m, rad, m/s, rad/s, J, N s).
+    dense_output : bool
+        Keep the interpolant (``Reference.sol``).
+    events : bool
+        Locate contact onsets and separations (zeros of the gap r - c).
+    max_step : float
+        Largest step (s).
+    """
+    if method not in METHODS:
+        from .params import ParameterError
+        raise ParameterError(f"method={method!r} is not allowed: choose one of "
+                             + ", ".join(METHODS))
+    run = plan(params, control, force, duration, 1e-6, 1)
+    p = run.params
+    q = prepare(p, run.control, run.force if run.control != "none" else 0.0)
+    y0 = initial_state(p)
+    clearance = p.clearance
+
+    def fun(t, y):
+        return K.rhs_ode(t, y, q)
+
+    event_list = None
+    if events:
+        def onset(t, y):
+            return np.hypot(y[K.XS] - y[K.XB], y[K.YS] - y[K.YB]) - clearance
+        onset.direction = 1.0
+
+        def separation(t, y):
+            return np.hypot(y[K.XS] - y[K.XB], y[K.YS] - y[K.YB]) - clearance
+        separation.direction = -1.0
+        event_list = [onset, separation]
+    fun(0.0, y0)
+    start = time.perf_counter()
+    sol = solve_ivp(fun, (0.0, run.duration), y0, method=method, rtol=rtol, atol=atol,
+                    dense_output=dense_output, events=event_list, max_step=max_step)
+    wall = time.perf_counter() - start
+    t_events = sol.t_events if events else [np.zeros(0), np.zeros(0)]
+    return Reference(method=method, rtol=rtol, atol=atol, t=sol.t, y=sol.y,
+                     sol=sol.sol if dense_output else None, contact_onsets=t_events[0],
+                     separations=t_events[1], nfev=int(sol.nfev), status=int(sol.status),
+                     message=str(sol.message), wall_s=wall, q=q)

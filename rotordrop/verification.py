@@ -1,0 +1,367 @@
+"""Verification: named checks of the RK4 solver against scipy's adaptive solvers and physics.
+
+Each check has an id, a measured figure, a stated tolerance and a verdict. :func:`run_checks`
+runs them all (or, with ``quick=True``, the fast subset that the mutation test uses) and
+returns the object written to ``verification/results.json``:
+
+``order_of_accuracy``
+    RK4 on a smooth stretch (spinning, unbalanced, falling, no contact: the first 3 ms) at
+    8, 4, 2 and 1 us against DOP853 at rtol 1e-13; the slope of log error against log step.
+``energy_order``
+    The energy-balance residual on a smooth stretch with energy in motion (no gravity, 100 rad/s,
+    a large unbalance, 24 ms, no contact) at 64, 32, 16, 8 and 4 us: its slope over the steps
+    whose residual stands above four times the rounding floor (16 eps times the energy in the
+    system).
+``first_impacts_<case>``
+    The first 30 ms of each paper case, RK4 at 1 us against DOP853 at rtol 1e-10 sampled at the
+    same instants: largest journal-position difference as a fraction of the clearance, and the
+    first impact's peak force difference in per cent.
+``full_run_<case>``
+    The 5 s metrics at dt = 1 us, 0.5 us and with LSODA. The drop is chaotic after the first
+    impacts, so the trajectories part; the statistics are compared, each with its own tolerance.
+``v_eps_<case>``
+    The metrics with the friction regularisation speed halved and doubled.
+``energy_balance``
+    The energy audit of every RK4 run: |residual| / energy that flowed.
+"""
+
+from __future__ import annotations
+
+import datetime
+import math
+import os
+import platform
+import subprocess
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from . import kernels as K
+from .params import Params
+from .reference import solve_reference
+from .simulation import simulate
+
+CASES = (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0))
+SMOOTH_STRETCH_S = 3e-3
+ORDER_STEPS = (8e-6, 4e-6, 2e-6, 1e-6)
+
+
+@dataclass
+class Check:
+    """One verification check: what was measured, against what, and the verdict."""
+
+    id: str
+    name: str
+    figure: float
+    unit: str
+    tolerance: str
+    passed: bool
+    details: dict = field(default_factory=dict)
+
+
+def _slope(steps, errors) -> float:
+    x = np.log(np.asarray(steps))
+    y = np.log(np.asarray(errors))
+    return float(np.polyfit(x, y, 1)[0])
+
+
+class Runner:
+    """Runs simulations for the checks, writes an .rrd for each, and keeps their audits."""
+
+    def __init__(self, rrd_dir: Path | None):
+        self.rrd_dir = rrd_dir
+        self.audits: list[dict] = []
+
+    def simulate(self, name, **kwargs):
+        rrd = False if self.rrd_dir is None else self.rrd_dir / f"{name}.rrd"
+        result = simulate(name=name, rrd=rrd, **kwargs)
+        energy = result.metrics["energy"]
+        self.audits.append({"run": name, "dt_s": result.dt, "duration_s": result.duration,
+                            "relative_residual": energy["relative_residual"],
+                            "residual_J": energy["residual_J"], "flow_J": energy["flow_J"],
+                            "warned": bool(result.metrics["warnings"]),
+                            "rrd": result.rrd_path})
+        return result
+
+
+def check_order(runner: Runner) -> Check:
+    """RK4's order of accuracy on a smooth stretch (the first 3 ms of the uncontrolled drop)."""
+    p = Params()
+    ref = solve_reference(p, "none", 0.0, SMOOTH_STRETCH_S, method="DOP853", rtol=1e-13,
+                          atol=1e-20, dense_output=False)
+    y_ref = ref.y[:, -1]
+    c = p.clearance
+    errors = []
+    for dt in ORDER_STEPS:
+        r = runner.simulate(f"order-dt{dt * 1e6:g}us", params=p, control="none",
+                            duration=SMOOTH_STRETCH_S, dt=dt, record_every=1)
+        y = r.records[-1, K.REC_Y:K.REC_Y + K.NY]
+        errors.append(math.hypot(y[K.XS] - y_ref[K.XS], y[K.YS] - y_ref[K.YS]) / c)
+    slope = _slope(ORDER_STEPS, errors)
+    return Check("order_of_accuracy", "RK4 order of accuracy (smooth stretch, no contact)",
+                 slope, "", "4 +/- 0.3", abs(slope - 4.0) <= 0.3,
+                 {"dt_s": list(ORDER_STEPS), "journal_error_over_clearance": errors,
+                  "reference": "DOP853 rtol 1e-13", "stretch_s": SMOOTH_STRETCH_S})
+
+
+ENERGY_STEPS = (64e-6, 32e-6, 16e-6, 8e-6, 4e-6)
+
+
+def check_energy_order(runner: Runner) -> Check:
+    """The energy residual shrinks at least as dt^4 until it reaches the rounding floor."""
+    p = Params(g=0.0, ed=1e-4, omega0=100.0)
+    duration = 0.024
+    residuals, floors = [], []
+    for dt in ENERGY_STEPS:
+        r = runner.simulate(f"energy-order-dt{dt * 1e6:g}us", params=p, control="none",
+                            duration=duration, dt=dt, record_every=100)
+        energy = r.metrics["energy"]
+        residuals.append(abs(energy["residual_J"]))
+        scale = sum(abs(v) for v in energy["initial_J"].values()) + energy["flow_J"]
+        floors.append(16 * np.finfo(float).eps * scale)
+    above = [i for i, (res, floor) in enumerate(zip(residuals, floors)) if res > 4 * floor]
+    slope = (_slope([ENERGY_STEPS[i] for i in above], [residuals[i] for i in above])
+             if len(above) >= 2 else math.nan)
+    return Check("energy_order", "energy-balance residual shrinks as dt^4 (smooth stretch)",
+                 slope, "", ">= 4 - 0.5 over the steps above the rounding floor",
+                 slope >= 3.5 and len(above) >= 2,
+                 {"dt_s": list(ENERGY_STEPS), "residual_J": residuals,
+                  "rounding_floor_J": floors, "fitted_steps_s": [ENERGY_STEPS[i] for i in above],
+                  "stretch": "g = 0, omega0 = 100 rad/s, ed = 1e-4 m, 24 ms, no contact"})
+
+
+def check_first_impacts(runner: Runner, control: str, force: float,
+                        duration: float = 0.03) -> Check:
+    """RK4 at 1 us against DOP853 at rtol 1e-10 through the first impacts."""
+    p = Params()
+    r = runner.simulate(f"first-impacts-{control}", params=p, control=control, force=force,
+                        duration=duration, dt=1e-6, record_every=1)
+    # atol 1e-14: at 1e-16 DOP853 stalls at the contact onset, where N jumps by Cc delta_dot
+    ref = solve_reference(p, control, force, duration, method="DOP853", rtol=1e-10,
+                          atol=1e-14, dense_output=True, events=True)
+    if ref.status != 0:
+        return Check(f"first_impacts_{control}", f"first {duration * 1e3:g} ms of '{control}'",
+                     math.nan, "fraction of clearance", "DOP853 must finish", False,
+                     {"dop853_message": ref.message})
+    t = r.time
+    y_ref = ref.sol(t)
+    c = p.clearance
+    position = np.hypot(r["Xs"] - y_ref[K.XS], r["Ys"] - y_ref[K.YS]) / c
+    n_ref = ref.radial_force(y_ref)
+    n_rk4 = r["N"]
+    first = r.impacts[0] if len(r.impacts) else None
+    if first is None:
+        peak_diff = math.nan
+    else:
+        window = (t >= first[K.IMP_T_ONSET]) & (t <= first[K.IMP_T_END])
+        peak_rk4 = n_rk4[window].max()
+        peak_ref = n_ref[window].max()
+        peak_diff = 100.0 * abs(peak_rk4 - peak_ref) / peak_ref
+    worst = float(position.max())
+    passed = worst < 0.01 and peak_diff < 0.5
+    return Check(f"first_impacts_{control}",
+                 f"first {duration * 1e3:g} ms of '{control}': RK4 1 us against DOP853 "
+                 "rtol 1e-10", worst, "fraction of clearance",
+                 "position < 0.01 c and first peak force within 0.5 %", passed,
+                 {"first_peak_force_difference_percent": peak_diff,
+                  "first_peak_force_rk4_N": float(peak_rk4) if first is not None else None,
+                  "first_peak_force_dop853_N": float(peak_ref) if first is not None else None,
+                  "dop853_contact_onsets_s": ref.contact_onsets[:5].tolist(),
+                  "rk4_first_contact_s": r.metrics["first_contact_s"],
+                  "dop853_steps": int(ref.t.size - 1), "dop853_wall_s": ref.wall_s,
+                  "rk4_wall_s": r.metrics["wall_s"]})
+
+
+# the full-run tolerances: robust statistics tight, sensitive ones loose
+FULL_RUN_TOLERANCES = {
+    "mean_radial_force_N": ("relative", 0.03),
+    "max_radial_force_N": ("relative", 0.25),
+    "backward_whirl_s": ("absolute", 0.5),
+    "response_form": ("equal", None),
+    "sustained_backward_whirl": ("equal", None),
+}
+
+
+def _compare(metric, base, other):
+    kind, tol = FULL_RUN_TOLERANCES[metric]
+    if kind == "equal":
+        return base == other, 0.0
+    if kind == "relative":
+        diff = abs(other - base) / abs(base) if base else abs(other)
+        return diff <= tol, diff
+    diff = abs(other - base)
+    return diff <= tol, diff
+
+
+def _metric_row(metrics) -> dict:
+    return {k: metrics[k] for k in FULL_RUN_TOLERANCES} | {
+        "backward_whirl_revolutions": metrics["backward_whirl_revolutions"],
+        "bouncing_stops_s": metrics["bouncing_stops_s"]}
+
+
+def check_full_run(runner: Runner, control: str, force: float, duration: float = 5.0,
+                   lsoda: bool = True) -> tuple[Check, dict]:
+    """The 5 s metrics at 1 us, 0.5 us and with LSODA."""
+    rows = {}
+    base = runner.simulate(f"paper-{control}", control=control, force=force,
+                           duration=duration, dt=1e-6, record_every=10)
+    rows["RK4 1 us"] = _metric_row(base.metrics)
+    half = runner.simulate(f"paper-{control}-dt0.5us", control=control, force=force,
+                           duration=duration, dt=5e-7, record_every=20)
+    rows["RK4 0.5 us"] = _metric_row(half.metrics)
+    if lsoda:
+        ref = solve_reference(None, control, force, duration, method="LSODA", rtol=1e-6,
+                              atol=1e-12, dense_output=False)
+        n = ref.radial_force()
+        rows["LSODA rtol 1e-6"] = {"mean_radial_force_N": ref.mean_radial_force_N,
+                                   "max_radial_force_N": float(n.max()),
+                                   "wall_s": ref.wall_s, "steps": int(ref.t.size - 1)}
+    verdicts, diffs = {}, {}
+    for label, row in rows.items():
+        if label == "RK4 1 us":
+            continue
+        for metric in FULL_RUN_TOLERANCES:
+            if metric in row:
+                ok, diff = _compare(metric, rows["RK4 1 us"][metric], row[metric])
+                verdicts[f"{metric} ({label})"] = ok
+                diffs[f"{metric} ({label})"] = diff
+    worst_mean = max(v for k, v in diffs.items() if k.startswith("mean_radial_force_N"))
+    tolerance = "; ".join(f"{m}: {k} {t if t is not None else ''}".strip()
+                          for m, (k, t) in FULL_RUN_TOLERANCES.items())
+    check = Check(f"full_run_{control}", f"5 s metrics of '{control}' at 1 us, 0.5 us and "
+                  "LSODA", worst_mean, "relative difference of the mean radial force",
+                  tolerance, all(verdicts.values()),
+                  {"rows": rows, "differences": diffs, "verdicts": verdicts})
+    return check, {"base": base, "half": half}
+
+
+def check_v_eps(runner: Runner, control: str, force: float, duration: float = 5.0) -> Check:
+    """Sensitivity of the metrics to the friction regularisation speed v_eps (D3)."""
+    rows = {}
+    default = Params().v_eps
+    for factor in (0.5, 1.0, 2.0):
+        p = Params(v_eps=default * factor)
+        dt = 1e-6 if factor >= 1 else 5e-7
+        r = runner.simulate(f"v_eps-{control}-x{factor:g}", params=p, control=control,
+                            force=force, duration=duration, dt=dt, record_every=10)
+        rows[f"v_eps = {p.v_eps:g} m/s"] = _metric_row(r.metrics) | {"dt_s": dt}
+    base = rows[f"v_eps = {default:g} m/s"]
+    verdicts, diffs = {}, {}
+    for label, row in rows.items():
+        for metric in ("mean_radial_force_N", "response_form", "sustained_backward_whirl"):
+            ok, diff = _compare(metric, base[metric], row[metric])
+            verdicts[f"{metric} ({label})"] = ok
+            diffs[f"{metric} ({label})"] = diff
+    worst = max(v for k, v in diffs.items() if k.startswith("mean_radial_force_N"))
+    return Check(f"v_eps_{control}", f"sensitivity of '{control}' to v_eps (half, double)",
+                 worst, "relative difference of the mean radial force",
+                 "mean radial force within 3 %, same response form and whirl verdict",
+                 all(verdicts.values()), {"rows": rows, "differences": diffs,
+                                          "max_force_spread_N": max(
+                                              r["max_radial_force_N"] for r in rows.values())
+                                          - min(r["max_radial_force_N"] for r in rows.values())})
+
+
+def check_energy_balance(runner: Runner) -> Check:
+    """Every RK4 run's energy audit closes: 1e-6 of the energy that flowed, or 1e-3 where the
+    run warned that the step is beyond the friction's stability limit (chatter)."""
+    worst_clean = max((abs(a["relative_residual"]) for a in runner.audits if not a["warned"]),
+                      default=0.0)
+    worst_warned = max((abs(a["relative_residual"]) for a in runner.audits if a["warned"]),
+                       default=0.0)
+    passed = worst_clean < 1e-6 and worst_warned < 1e-3
+    return Check("energy_balance", f"energy audit of all {len(runner.audits)} RK4 runs",
+                 worst_clean, "largest |residual| / energy that flowed",
+                 "< 1e-6 (< 1e-3 for runs that warn of friction chatter)", passed,
+                 {"worst_warned_run": worst_warned, "audits": runner.audits})
+
+
+def _provenance() -> dict:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                cwd=Path(__file__).parent, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return {"version": __version__, "git_commit": commit or "unknown",
+            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()} "
+                       f"{platform.release()}", "python": platform.python_version(),
+            "package_path": str(Path(__file__).resolve().parent)}
+
+
+def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> dict:
+    """Run the checks; ``quick`` runs the fast subset (order, first impacts, energy balance on
+    short runs) in well under a minute."""
+    start = time.perf_counter()
+    runner = Runner(rrd_dir)
+    checks: list[Check] = []
+    full_runs = {}
+
+    def add(check):
+        checks.append(check)
+        log(f"  {'pass' if check.passed else 'FAIL'}  {check.id:<28} {check.figure:.4g} "
+            f"{check.unit} (tolerance {check.tolerance})")
+
+    add(check_order(runner))
+    add(check_energy_order(runner))
+    for control, force in CASES:
+        add(check_first_impacts(runner, control, force, duration=0.03 if not quick else 0.015))
+    if not quick:
+        for control, force in CASES:
+            check, runs = check_full_run(runner, control, force)
+            add(check)
+            full_runs[control] = {k: r.metrics for k, r in runs.items()}
+        for control, force in (("none", 0.0), ("velocity", 40.0)):
+            add(check_v_eps(runner, control, force))
+    add(check_energy_balance(runner))
+    out = {"provenance": _provenance(), "quick": quick,
+           "checks": [asdict(c) for c in checks],
+           "passed": all(c.passed for c in checks),
+           "wall_s": time.perf_counter() - start}
+    if full_runs:
+        out["paper_runs"] = {c: {k: _summary(m) for k, m in runs.items()}
+                             for c, runs in full_runs.items()}
+    return out
+
+
+def _summary(metrics: dict) -> dict:
+    keys = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_force_N",
+            "backward_whirl_revolutions", "backward_whirl_s", "response_form",
+            "bouncing_stops_s", "wall_s", "rrd", "warnings")
+    return {k: metrics.get(k) for k in keys}
+
+
+def format_table(results: dict) -> str:
+    """The checks as a plain-text table."""
+    lines = [f"{'check':<26} {'figure':>12}  {'verdict':<7} tolerance", "-" * 100]
+    for c in results["checks"]:
+        lines.append(f"{c['id']:<26} {c['figure']:>12.4g}  {'pass' if c['passed'] else 'FAIL':<7}"
+                     f" {c['tolerance']}  [{c['unit']}]")
+    lines.append("-" * 100)
+    lines.append(f"{'all checks pass' if results['passed'] else 'SOME CHECKS FAIL'}  "
+                 f"({len(results['checks'])} checks, {results['wall_s']:.0f} s)")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    """``python verification/run.py``: run the checks, write results.json, exit 1 on a failure."""
+    import argparse
+
+    from .io import write_json_atomic
+    parser = argparse.ArgumentParser(description="Run rotordrop's verification checks.")
+    parser.add_argument("--out", type=Path, default=Path("verification/results.json"))
+    parser.add_argument("--rrd-dir", type=Path, default=Path("verification/runs"))
+    parser.add_argument("--no-rrd", action="store_true")
+    parser.add_argument("--quick", action="store_true", help="the fast subset only")
+    args = parser.parse_args(argv)
+    rrd_dir = None if args.no_rrd else args.rrd_dir
+    if rrd_dir is not None:
+        rrd_dir.mkdir(parents=True, exist_ok=True)
+    results = run_checks(rrd_dir=rrd_dir, quick=args.quick)
+    write_json_atomic(args.out, results)
+    print(format_table(results))
+    print(f"wrote {args.out}")
+    return 0 if results["passed"] else 1

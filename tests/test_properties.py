@@ -1,0 +1,155 @@
+"""Property tests (hypothesis) over random drop conditions within documented physical ranges.
+
+The strategies draw Table 1 rotors with the drop conditions varied: spin 0-1500 rad/s, unbalance
+0-100 um at any phase, friction 0.05-0.5 (static up to 0.3 above dynamic), support, ring and
+contact damping, contact stiffness 1e8-2e9 N/m, any control law at 0-80 N, an initial offset up to
+half the clearance and an initial velocity up to 0.05 m/s. Each run lasts 20 ms at 1 us: the
+first impacts, where the forces are largest. Failures that hypothesis shrank are pinned with
+@example.
+"""
+
+import math
+
+import numpy as np
+from hypothesis import example, given
+from hypothesis import strategies as st
+
+import rotordrop as rd
+from rotordrop.recording import energy_rows
+
+DURATION = 0.02
+CONTROLS = ("none", "velocity", "whirl")
+
+
+@st.composite
+def drop_conditions(draw, power_free=False, zero_gravity=False):
+    """(Params, control, force) of a random drop. ``power_free``: no unbalance and no load
+    torque, so that only the dissipative AMB laws can do work. ``zero_gravity``: g = 0."""
+    clearance = rd.Params().clearance
+    mu_d = draw(st.floats(0.05, 0.5))
+    radius = draw(st.floats(0.0, 0.5)) * clearance
+    angle = draw(st.floats(0.0, 2 * math.pi))
+    damping = draw(st.floats(0.0, 500.0))
+    params = rd.Params(
+        omega0=draw(st.floats(0.0, 1500.0)),
+        ed=0.0 if power_free else draw(st.floats(0.0, 1e-4)),
+        Td=0.0 if power_free else rd.Params().Td,
+        psi0=draw(st.floats(0.0, 2 * math.pi)),
+        mu_d=mu_d, mu_s=mu_d + draw(st.floats(0.0, 0.3)),
+        Chx=damping, Chy=damping,
+        Cb=draw(st.floats(0.0, 500.0)), Cc=draw(st.floats(0.0, 5000.0)),
+        Kc=draw(st.floats(1e8, 2e9)),
+        x0=radius * math.cos(angle), y0=radius * math.sin(angle),
+        vx0=draw(st.floats(-0.05, 0.05)), vy0=draw(st.floats(-0.05, 0.05)),
+        g=0.0 if zero_gravity else 9.81,
+    )
+    control = draw(st.sampled_from(CONTROLS))
+    force = draw(st.floats(0.0, 80.0))
+    return params, control, force
+
+
+def run(params, control, force, **kwargs):
+    return rd.simulate(params, control=control, force=force, duration=DURATION, dt=1e-6,
+                       record_every=kwargs.pop("record_every", 10), rrd=False, **kwargs)
+
+
+def residual_bound(result):
+    """The energy balance's tolerance, relative to the energy budget of the drop (what flowed,
+    the initial kinetic energy and the weight over the clearance): 1e-4, or 1e-3 where the run
+    warned that its step is beyond the friction's stability limit. The contact force is
+    continuous at onset but its slope is not, so RK4 is locally second order there: a rotor that
+    bounces without any damping (Cc = Cb = Chx = 0, a case hypothesis found) accumulates 1e-5 of
+    its budget at 1 us, shrinking as dt^2 to dt^3, without any energy flowing. The paper's
+    damped cases close to 1e-9 of the energy that flowed (verification/results.json)."""
+    p = result.params
+    energy = result.metrics["energy"]
+    kinetic = sum(v for k, v in energy["initial_J"].items() if k.startswith("kinetic"))
+    budget = energy["flow_J"] + kinetic + (p.Md + p.Ms) * p.g * p.clearance
+    return (1e-3 if result.metrics["warnings"] else 1e-4) * budget
+
+
+@given(drop_conditions(power_free=True))
+def test_mechanical_energy_never_increases_without_power(case):
+    params, control, force = case
+    result = run(params, control, force)
+    energy = energy_rows(result, result.records).sum(axis=1)
+    scale = np.abs(energy_rows(result, result.records)).sum(axis=1).max()
+    tolerance = 10 * abs(result.metrics["energy"]["residual_J"]) + 1e-12 * scale
+    assert np.max(np.diff(energy)) <= tolerance
+    assert energy[-1] <= energy[0] + tolerance
+
+
+@given(drop_conditions())
+@example((rd.Params(Kc=296265270.0, Cb=0.0, Cc=0.0, Chx=0.0, Chy=0.0, ed=0.0, omega0=0.0,
+                    mu_d=0.5, mu_s=0.5), "none", 0.0))
+def test_energy_balance_closes(case):
+    result = run(*case)
+    energy = result.metrics["energy"]
+    assert abs(energy["residual_J"]) <= residual_bound(result) + 1e-12
+
+
+@given(drop_conditions())
+def test_penetration_within_the_energy_that_entered(case):
+    params, control, force = case
+    result = run(params, control, force)
+    m = result.metrics
+    initial = m["energy"]["initial_J"]
+    kinetic = sum(v for k, v in initial.items() if k.startswith("kinetic"))
+    # gravity can release at most the weight over the clearance plus the deflections (< c)
+    fall = (params.Md + params.Ms) * params.g * 2 * params.clearance
+    work_in = sum(max(0.0, v) for v in m["energy"]["external_work_J"].values())
+    e_in = kinetic + fall + work_in
+    assert m["max_penetration_m"] <= math.sqrt(2 * e_in / params.Kc)
+
+
+@given(drop_conditions())
+@example((rd.Params(), "none", 0.0))
+def test_penetration_under_5_percent_of_clearance_at_table_1_stiffness(case):
+    params, control, force = case
+    params = params.replace(Kc=rd.Params().Kc)
+    result = run(params, control, force)
+    assert result.metrics["max_penetration_m"] < 0.05 * params.clearance
+
+
+@given(drop_conditions())
+def test_contact_force_and_friction_laws_at_every_step(case):
+    result = run(*case)
+    inv = result.metrics["invariants"]
+    mu_s = case[0].mu_s
+    if inv["min_N_in_contact_N"] is not None:
+        assert inv["min_N_in_contact_N"] >= 0.0                      # N >= 0
+        assert inv["max_friction_excess_N"] <= 1e-9 * mu_s * max(1.0, result.metrics[
+            "max_radial_force_N"])                                    # |F_mu| <= mu_s N
+        assert inv["min_friction_power_W"] >= 0.0                    # friction opposes slip
+    assert inv["max_N_out_of_contact_N"] == 0.0                      # N = 0 when delta <= 0
+
+
+def _rotate(x, y, angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return c * x - s * y, s * x + c * y
+
+
+@given(drop_conditions(zero_gravity=True), st.floats(0.0, 2 * math.pi))
+def test_rotating_the_initial_state_rotates_the_trajectory(case, angle):
+    params, control, force = case
+    x0, y0 = _rotate(params.x0, params.y0, angle)
+    vx0, vy0 = _rotate(params.vx0, params.vy0, angle)
+    turned = params.replace(x0=x0, y0=y0, vx0=vx0, vy0=vy0, psi0=params.psi0 + angle)
+    a = run(params, control, force, record_every=100)
+    b = run(turned, control, force, record_every=100)
+    xs, ys = _rotate(a["Xs"], a["Ys"], angle)
+    scale = params.clearance
+    # chaotic growth of rounding differences is bounded over 20 ms at this tolerance
+    assert np.max(np.hypot(xs - b["Xs"], ys - b["Ys"])) < 1e-6 * scale
+    assert math.isclose(a.metrics["max_radial_force_N"], b.metrics["max_radial_force_N"],
+                        rel_tol=1e-6, abs_tol=1e-6)
+
+
+@given(drop_conditions())
+def test_same_inputs_give_bit_identical_metrics(case):
+    a = run(*case)
+    b = run(*case)
+    assert np.array_equal(a.records, b.records)
+    for key in ("max_radial_force_N", "mean_radial_force_N", "max_penetration_m", "energy",
+                "forms", "backward_whirl_revolutions", "invariants"):
+        assert a.metrics[key] == b.metrics[key]

@@ -1,0 +1,8 @@
+"""Run rotordrop's verification checks (``nox -s verify``): see rotordrop/verification.py."""
+
+import sys
+
+from rotordrop.verification import main
+
+if __name__ == "__main__":
+    sys.exit(main())
