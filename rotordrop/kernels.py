@@ -465,7 +465,7 @@ def _check(y, k, aux, clearance):
     return STATUS_OK
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", _nrt=False, nogil=True)
 def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, steps_per_window,
                     impacts, work):
     """Advance ``y`` by ``n_steps`` classical RK4 steps of ``dt`` from step index ``step0``.
@@ -475,7 +475,8 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
     whose step index is a multiple of ``record_every`` is written to row index/record_every of
     ``rec`` (shape (n_records, NREC)). ``work`` (shape (NWORK, NY)) is scratch space owned by the
     caller. Time is step index times ``dt``, so splitting a run into
-    chunks gives bit-identical results.
+    chunks gives bit-identical results. The GIL is released, so that a recording can be written
+    by another thread while the kernel runs.
 
     Returns
     -------

@@ -3,7 +3,8 @@
 One :class:`RunRecording` per run: its own recording id, application id ``rotordrop``,
 recording name = the run's name, and the parameters, control and metrics as recording
 properties. :meth:`RunRecording.send_rows` is called by :func:`rotordrop.simulate` after each
-kernel chunk and sends the new rows with ``send_columns`` (never one ``log`` call a sample);
+kernel chunk; a writer thread sends the new rows with ``send_columns`` (never one ``log`` call a
+sample) while the kernel, which releases the GIL, computes the next chunk;
 :meth:`RunRecording.close` sends what only the end of a run knows (the peak of every contact
 impact as a marker at its exact step, the response-form stretches, the metrics) and closes the
 file, also when the run failed or was interrupted.
@@ -31,6 +32,8 @@ Entities, all on the timeline ``sim_time`` (positions in micrometres, X down dra
 
 from __future__ import annotations
 
+import queue
+import threading
 import uuid
 from pathlib import Path
 
@@ -132,6 +135,22 @@ class RunRecording:
         self._static(result)
         self.rows_sent = 0
         self.closed = False
+        self._queue: queue.Queue = queue.Queue()
+        self._error: BaseException | None = None
+        self._writer = threading.Thread(target=self._write_loop, name="rrd-writer",
+                                        daemon=True)
+        self._writer.start()
+
+    def _write_loop(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:
+                try:
+                    self._send(*item)
+                except BaseException as exc:  # reported by close()
+                    self._error = exc
 
     def _static(self, result) -> None:
         rr = self.rr
@@ -175,7 +194,7 @@ class RunRecording:
             return
         rows = result.records[start:end:self.stride]
         self.rows_sent = end
-        self._send(result, rows)
+        self._queue.put((result, rows))
 
     def _send(self, result, rows: np.ndarray) -> None:
         rr = self.rr
@@ -226,7 +245,11 @@ class RunRecording:
         if self.closed:
             return
         rr = self.rr
+        self._queue.put(None)
+        self._writer.join()
         try:
+            if self._error is not None:
+                raise self._error
             if len(result.impacts):
                 t = result.impacts[:, K.IMP_T_PEAK]
                 self.rec.send_columns("/force/impacts", _times(t),
