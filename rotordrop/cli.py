@@ -1,5 +1,5 @@
-"""The ``rotordrop`` command: ``rotordrop simulate`` runs one drop, ``rotordrop params`` lists the
-parameter keys.
+"""The ``rotordrop`` command: ``rotordrop simulate`` runs one drop, ``rotordrop sweep`` a grid of
+drops, ``rotordrop params`` lists the parameter keys.
 
 Bad input is answered with one line on stderr that names the parameter, the value and what is
 allowed, and exit code 2; a run that diverges exits with 3, one interrupted with Ctrl-C with 130.
@@ -45,9 +45,14 @@ def _whole(flag):
     return convert
 
 
-def _add_run_flags(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--control", default="velocity", choices=CONTROLS,
-                        help="AMB control strategy (default: velocity)")
+def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False) -> None:
+    if controls_list:
+        parser.add_argument("--control", default="velocity", metavar="C1,C2",
+                            help="AMB control strategies, comma-separated, from "
+                                 + ", ".join(CONTROLS) + " (default: velocity)")
+    else:
+        parser.add_argument("--control", default="velocity", choices=CONTROLS,
+                            help="AMB control strategy (default: velocity)")
     parser.add_argument("--force", type=_float("--force"), default=40.0, metavar="N",
                         help="AMB force magnitude fm in N (default: 40)")
     parser.add_argument("--duration", type=_float("--duration"), default=5.0,
@@ -70,11 +75,29 @@ def build_parser() -> argparse.ArgumentParser:
                      "touch-down bearings (Zhang & Xu 2024), verified and reported.")
     parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
-                                metavar="{simulate,params}")
+                                metavar="{simulate,sweep,params}")
     sim = sub.add_parser("simulate", help="simulate one drop")
     _add_run_flags(sim)
     sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
     sim.add_argument("--save", metavar="PATH", help="write the whole result (.npz)")
+    sw = sub.add_parser("sweep", help="run a grid of drops (all local cores, or a Dask "
+                        "cluster)")
+    _add_run_flags(sw, controls_list=True)
+    sw.add_argument("--grid", action="append", default=[], metavar="KEY=SPEC",
+                    help="grid axis: force or a parameter key, =START:STOP:STEP, "
+                         "=START:STOP:logN or =V1,V2,... (repeatable)")
+    sw.add_argument("--out", default="runs/sweep", metavar="DIR",
+                    help="output folder; an existing one is resumed (default: runs/sweep)")
+    sw.add_argument("--workers", type=_whole("--workers"), metavar="N",
+                    help="local worker processes (default: every core)")
+    sw.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
+    sw.add_argument("--rrd-interval", type=_float("--rrd-interval"), default=1e-3,
+                    metavar="S", help="simulated time between recorded rows (default: 1e-3)")
+    sw.add_argument("--threshold-resolution", type=_float("--threshold-resolution"),
+                    default=0.25, metavar="N", help="bisection resolution of the "
+                    "backward-whirl threshold force (default: 0.25)")
+    sw.add_argument("--no-threshold", action="store_true", help="skip the threshold search")
     sub.add_parser("params", help="list the parameter keys, defaults and units")
     return parser
 
@@ -144,6 +167,36 @@ def cmd_simulate(args) -> int:
     return EXIT_OK
 
 
+def cmd_sweep(args) -> int:
+    from .sweep import parse_grid, sweep
+    params = params_from_args(args)
+    grid = [parse_grid(text) for text in args.grid]
+    controls = [c.strip() for c in args.control.split(",") if c.strip()]
+    rrd = _rrd_target(args)
+    result = sweep(controls=controls, force=args.force, grid=grid, params=params,
+                   duration=args.duration, dt=args.dt, record_every=args.record_every,
+                   out=args.out, rrd=rrd, name=args.name or "sweep",
+                   rrd_interval_s=args.rrd_interval, workers=args.workers,
+                   scheduler=args.scheduler, threshold=not args.no_threshold,
+                   threshold_resolution=args.threshold_resolution,
+                   progress=sys.stderr.isatty())
+    print(f"rotordrop sweep: {result['cases']} cases ({result['cases_run']} run now) in "
+          f"{result['wall_s']:.1f} s; tables in {result['out']}/results.csv and results.jsonl")
+    for entry in result["thresholds"] or []:
+        others = {k: v for k, v in entry.items() if k not in (
+            "control", "grid_forces_N", "grid_backward_whirl", "threshold_N", "bracket_N",
+            "refined_bracket_N", "resolution_N", "bisection", "note", "non_monotonic")}
+        where = "".join(f", {k}={v:g}" for k, v in others.items())
+        if entry.get("threshold_N") is None:
+            print(f"  {entry['control']}{where}: {entry['note']}")
+        else:
+            lo, hi = entry.get("refined_bracket_N", entry["bracket_N"])
+            print(f"  {entry['control']}{where}: no sustained backward whirl from "
+                  f"{entry['threshold_N']:g} N (threshold in "
+                  f"[{lo if lo is not None else '-'}, {hi}] N)")
+    return EXIT_OK
+
+
 def cmd_params(args) -> int:
     for row in describe():
         choices = f" one of {', '.join(row['choices'])}" if row["choices"] else ""
@@ -158,6 +211,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "simulate":
             return cmd_simulate(args)
+        if args.command == "sweep":
+            return cmd_sweep(args)
         return cmd_params(args)
     except ParameterError as exc:
         sys.stderr.write(f"rotordrop: error: {exc}\n")

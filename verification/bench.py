@@ -1,9 +1,15 @@
-"""Benchmark (``nox -s bench``): one 5 s drop at 1 us with the RK4 kernel against scipy's LSODA.
+"""Benchmark (``nox -s bench``): the RK4 kernel against LSODA, the cost of the Rerun recording,
+and the paper's force sweep on one worker against all workers.
 
-Both integrate the same compiled right-hand side (``rotordrop.kernels.rhs``) on the paper's
-velocity-damped case (fm = 40 N). Everything is measured in this one run, and the figures that
-matter are ratios, because the machines are shared and noisy. The cold compilation time is
-measured in a subprocess with an empty Numba cache; the runs themselves use the warm cache.
+1. One 5 s drop at 1 us with the RK4 kernel against scipy's LSODA, both on the same compiled
+   right-hand side (``rotordrop.kernels.rhs``), on the paper's velocity-damped case (fm = 40 N).
+2. The same drop with and without its ``.rrd``: the added time and the file size.
+3. The force sweep of the paper's Figs. 13-14 (velocity and whirl damping, 0 to 40 N in 2 N
+   steps, 5 s at 1 us: 42 runs) on one worker and on every core.
+
+Everything is measured in this one run, and the figures that matter are ratios, because the
+machines are shared and noisy. The cold compilation time is measured in a subprocess with an
+empty Numba cache; the runs themselves use the warm cache.
 
 Writes ``verification/bench.json`` (or the path given with ``--out``).
 """
@@ -39,7 +45,7 @@ def rk4_runs(repeats: int, duration: float) -> list:
     import rotordrop as rd
     rd.simulate(duration=1e-3)
     return [rd.simulate(control="velocity", force=40.0, duration=duration, dt=1e-6,
-                        record_every=10) for _ in range(repeats)]
+                        record_every=10, rrd=False) for _ in range(repeats)]
 
 
 def lsoda_run(duration: float, rtol: float, atol: float) -> dict:
@@ -69,6 +75,45 @@ def lsoda_run(duration: float, rtol: float, atol: float) -> dict:
             "atol": atol}
 
 
+def rrd_overhead(duration: float) -> dict:
+    """Wall time of one drop with and without its recording (best of three each, interleaved),
+    and the recording's size."""
+    import rotordrop as rd
+    with tempfile.TemporaryDirectory() as folder:
+        without, with_rrd = [], []
+        rd.simulate(duration=1e-3, rrd=Path(folder) / "warm.rrd")  # imports rerun
+        for i in range(3):
+            start = time.perf_counter()
+            rd.simulate(control="velocity", duration=duration, rrd=False)
+            without.append(time.perf_counter() - start)
+            path = Path(folder) / f"run{i}.rrd"
+            start = time.perf_counter()
+            rd.simulate(control="velocity", duration=duration, rrd=path)
+            with_rrd.append(time.perf_counter() - start)
+        size = path.stat().st_size / 1e6
+    return {"without_s": min(without), "with_s": min(with_rrd),
+            "overhead": min(with_rrd) / min(without) - 1.0, "size_MB": size, "interval_s": 1e-4}
+
+
+def sweep_benchmark() -> dict:
+    """The 42-run force sweep of Figs. 13-14 on one worker and on every core."""
+    import rotordrop as rd
+    grid = [("force", [float(f) for f in range(0, 41, 2)])]
+    times = {}
+    for workers in (1, os.cpu_count() or 1):
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            rd.sweep(controls=("velocity", "whirl"), grid=grid, duration=5.0, dt=1e-6,
+                     out=folder, workers=workers, threshold=False)
+            times[workers] = time.perf_counter() - start
+        print(f"force sweep, 42 runs of 5 s at 1 us with their .rrd, {workers} worker(s): "
+              f"{times[workers]:.1f} s")
+    cores = os.cpu_count() or 1
+    print(f"  speed-up on {cores} cores: {times[1] / times[cores]:.2f} (goal: 42 runs in "
+          "under 60 s)")
+    return {"one_worker_s": times[1], "all_workers_s": times[cores], "workers": cores}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=5.0)
@@ -76,6 +121,7 @@ def main(argv=None) -> int:
     parser.add_argument("--rtol", type=float, default=1e-6)
     parser.add_argument("--atol", type=float, default=1e-12)
     parser.add_argument("--out", type=Path, default=HERE / "bench.json")
+    parser.add_argument("--no-sweep", action="store_true", help="skip the 42-run sweep")
     args = parser.parse_args(argv)
 
     cold, warm = cold_and_warm_start()
@@ -100,7 +146,14 @@ def main(argv=None) -> int:
           f"{lsoda['mean_radial_force_N']:.3f} N")
     print(f"RK4 is {ratio:.1f} times faster than LSODA (goal: 20); "
           f"{statistics.median(ns):.0f} ns/step (goal: 150)")
-    result = {"cold_start_s": cold, "warm_start_s": warm, "rk4_ns_per_step": ns,
+    recording = rrd_overhead(args.duration)
+    print(f"Rerun recording of a {args.duration:g} s drop: {recording['overhead'] * 100:+.1f} % "
+          f"time ({recording['without_s']:.2f} s without, {recording['with_s']:.2f} s with), "
+          f"{recording['size_MB']:.1f} MB, one row every {recording['interval_s'] * 1e3:g} ms "
+          "(goals: under 20 %, under 50 MB)")
+    sweep_times = None if args.no_sweep else sweep_benchmark()
+    result = {"rerun": recording, "sweep": sweep_times, "cold_start_s": cold,
+              "warm_start_s": warm, "rk4_ns_per_step": ns,
               "rk4_wall_s": walls, "rk4_steps": steps,
               "rk4_max_radial_force_N": rk4["max_radial_force_N"],
               "rk4_mean_radial_force_N": rk4["mean_radial_force_N"], "lsoda": lsoda,

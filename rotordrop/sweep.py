@@ -1,0 +1,503 @@
+"""Sweeps: many drops over a grid of parameters, control laws and forces, on all local cores or
+on a Dask cluster, resumable, with the backward-whirl threshold and a regime map.
+
+:func:`sweep` (also ``rotordrop sweep``) expands the grid into cases, runs the missing ones and
+writes, in the output folder:
+
+``cases/<key>.json``
+    one file a finished case, written atomically as it completes and keyed by a hash of its
+    inputs: a sweep killed at any moment and started again runs only the missing cases;
+``results.csv``, ``results.jsonl``
+    one row a grid case in grid order: its inputs (``control``, ``force_N``, each swept key) and
+    the metrics under the keys of ``rotordrop simulate --json`` (the CSV holds the scalar ones);
+``thresholds.json``
+    for each strategy (and each combination of the other swept keys), the smallest force that
+    prevents sustained backward whirl, bracketed on the grid and refined by bisection;
+``regime.json``, ``regime_<control>.svg``
+    with two swept keys, the response form over the 2-D grid, drawn as a map;
+``rrd/<key>.rrd``
+    each case's Rerun recording, unless ``rrd=False``.
+
+The table does not depend on the number of workers: each case is a deterministic function of its
+inputs and rows are written in grid order.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .io import json_safe, write_json_atomic, write_text_atomic
+from .params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
+
+GRID_KEYS_EXTRA = ("force",)
+TIMING_KEYS = ("wall_s", "ns_per_step", "rrd")
+CSV_SKIP = ("forms", "energy", "params", "invariants", "form_time_s", "longest_stretch_s",
+            "warnings")
+
+
+def parse_grid(text: str) -> tuple[str, list[float]]:
+    """``KEY=START:STOP:STEP`` (inclusive), ``KEY=START:STOP:logN`` (N log-spaced values) or
+    ``KEY=V1,V2,...`` into the key and its values."""
+    if "=" not in text:
+        raise ParameterError(f"--grid {text!r} is not allowed: write KEY=START:STOP:STEP, "
+                             "KEY=START:STOP:logN or KEY=V1,V2,...")
+    key, spec = (part.strip() for part in text.split("=", 1))
+    if key not in FIELDS and key not in GRID_KEYS_EXTRA:
+        import difflib
+        near = difflib.get_close_matches(key, list(FIELDS) + list(GRID_KEYS_EXTRA), n=1)
+        hint = f"; did you mean '{near[0]}'?" if near else ""
+        raise ParameterError(f"--grid key '{key}' is not allowed: give force or a parameter "
+                             f"key{hint}")
+    if key in FIELDS and FIELDS[key].metadata["kind"] in ("choice", "bool"):
+        values = [v.strip() for v in spec.split(",") if v.strip()]
+        if not values:
+            raise ParameterError(f"--grid {key}={spec!r} is not allowed: give V1,V2,...")
+        return key, values
+
+    def number(s):
+        try:
+            value = float(s)
+        except ValueError:
+            raise ParameterError(f"--grid {key}={spec!r} is not allowed: {s!r} is not a "
+                                 "number") from None
+        if not math.isfinite(value):
+            raise ParameterError(f"--grid {key}={spec!r} is not allowed: {s!r} is not finite")
+        return value
+
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise ParameterError(f"--grid {key}={spec!r} is not allowed: write START:STOP:STEP "
+                                 "or START:STOP:logN")
+        start, stop = number(parts[0]), number(parts[1])
+        if parts[2].startswith("log"):
+            try:
+                count = int(parts[2][3:])
+            except ValueError:
+                count = 0
+            if count < 2 or start <= 0 or stop <= start:
+                raise ParameterError(f"--grid {key}={spec!r} is not allowed: a log grid needs "
+                                     "0 < START < STOP and logN with N >= 2")
+            return key, [float(v) for v in np.geomspace(start, stop, count)]
+        step = number(parts[2])
+        if step <= 0 or stop < start:
+            raise ParameterError(f"--grid {key}={spec!r} is not allowed: the range is empty or "
+                                 "inverted (need START <= STOP and STEP > 0)")
+        count = int(math.floor((stop - start) / step + 1e-9)) + 1
+        return key, [float(round(start + i * step, 12)) for i in range(count)]
+    values = [number(v) for v in spec.split(",") if v.strip()]
+    if not values:
+        raise ParameterError(f"--grid {key}={spec!r} is not allowed: no values")
+    return key, values
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """The cases of a sweep and what they share."""
+
+    base: dict                    # parameter overrides common to every case
+    controls: tuple
+    force: float
+    grid: tuple                   # ((key, values), ...)
+    duration: float
+    dt: float
+    record_every: int
+    cases: tuple = field(default=())
+
+
+def case_key(case: dict) -> str:
+    """A short, stable key of a case's inputs."""
+    text = json.dumps(case, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def _case(plan: SweepPlan, control: str, combo: dict) -> dict:
+    overrides = dict(plan.base)
+    force = plan.force
+    for key, value in combo.items():
+        if key == "force":
+            force = value
+        else:
+            overrides[key] = value
+    return {"control": control, "force_N": float(force), "params": overrides,
+            "duration_s": plan.duration, "dt_s": plan.dt, "record_every": plan.record_every,
+            "swept": {k: combo[k] for k in combo}}
+
+
+def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5.0, dt=1e-6,
+              record_every=10) -> SweepPlan:
+    """Validate a sweep and expand its cases (every value is checked before any run)."""
+    from .simulation import plan as plan_run
+    controls = tuple(controls)
+    if not controls:
+        raise ParameterError("--control '' is not allowed: give one or more of "
+                             + ", ".join(CONTROLS))
+    for control in controls:
+        if control not in CONTROLS:
+            raise ParameterError(f"--control {control!r} is not allowed: choose from "
+                                 + ", ".join(CONTROLS))
+    base = dict(base or {})
+    grid = tuple((key, tuple(values)) for key, values in grid)
+    keys = [key for key, _ in grid]
+    if len(set(keys)) != len(keys):
+        raise ParameterError(f"--grid keys {keys} are not allowed: each key once")
+    sweep_plan = SweepPlan(base, controls, float(force), grid, duration, dt, record_every)
+    cases = []
+    for control in controls:
+        for values in itertools.product(*[v for _, v in grid]) if grid else [()]:
+            combo = dict(zip(keys, values))
+            case = _case(sweep_plan, control, combo)
+            params = from_mapping(case["params"])
+            plan_run(params, control, case["force_N"], duration, dt, record_every)
+            cases.append(case)
+    return SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
+                     tuple(cases))
+
+
+def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-3) -> dict:
+    """Run one case and return its row: inputs, then the metrics of ``simulate``."""
+    from .simulation import simulate
+    key = case_key(case)
+    params = from_mapping(case["params"])
+    rrd = False if rrd_dir is None else Path(rrd_dir) / f"{key}.rrd"
+    result = simulate(params, control=case["control"], force=case["force_N"],
+                      duration=case["duration_s"], dt=case["dt_s"],
+                      record_every=case["record_every"], name=f"{case['control']}-{key}",
+                      rrd=rrd, rrd_interval_s=rrd_interval_s)
+    row = {"case": key, "control": case["control"], "force_N": case["force_N"]}
+    row.update({k: v for k, v in case["swept"].items() if k != "force"})
+    row.update({k: v for k, v in result.metrics.items() if k not in row})
+    return json_safe(row)
+
+
+class _Progress:
+    def __init__(self, total, enabled):
+        self.total, self.enabled, self.start, self.done = total, enabled, time.perf_counter(), 0
+
+    def step(self, n=1):
+        self.done += n
+        if not self.enabled or not self.total:
+            return
+        elapsed = time.perf_counter() - self.start
+        left = elapsed / self.done * (self.total - self.done) if self.done else float("nan")
+        bar = "#" * int(30 * self.done / self.total)
+        sys.stderr.write(f"\r  [{bar:<30}] {self.done}/{self.total} cases, "
+                         f"{elapsed:5.0f} s elapsed, {left:5.0f} s left ")
+        sys.stderr.flush()
+        if self.done >= self.total:
+            sys.stderr.write("\n")
+
+
+class _Executor:
+    """Runs cases on local processes or on a Dask cluster, yielding rows as they finish."""
+
+    def __init__(self, workers=None, scheduler=None):
+        self.scheduler = scheduler
+        self.workers = workers or os.cpu_count() or 1
+        self.client = None
+        self.pool = None
+
+    def __enter__(self):
+        if self.scheduler:
+            try:
+                from dask.distributed import Client
+            except ImportError:
+                raise ParameterError(f"--scheduler {self.scheduler!r} needs dask.distributed: "
+                                     "pip install 'rotordrop[dask]'") from None
+            try:
+                self.client = Client(self.scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise ParameterError(f"--scheduler {self.scheduler!r} cannot be reached: "
+                                     f"{exc}") from None
+        elif self.workers > 1:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+            self.pool = ProcessPoolExecutor(self.workers,
+                                            mp_context=multiprocessing.get_context("spawn"))
+        return self
+
+    def __exit__(self, *exc):
+        if self.pool is not None:
+            self.pool.shutdown(wait=False, cancel_futures=True)
+        if self.client is not None:
+            self.client.close()
+
+    def map(self, cases, *args):
+        if self.client is not None:
+            from dask.distributed import as_completed
+            futures = [self.client.submit(run_case, case, *args, pure=False) for case in cases]
+            for future in as_completed(futures):
+                yield future.result()
+        elif self.pool is not None:
+            from concurrent.futures import as_completed
+            futures = [self.pool.submit(run_case, case, *args) for case in cases]
+            for future in as_completed(futures):
+                yield future.result()
+        else:
+            for case in cases:
+                yield run_case(case, *args)
+
+
+def _run_missing(cases, cases_dir: Path, executor, rrd_dir, rrd_interval_s, progress):
+    rows = {}
+    missing = []
+    for case in cases:
+        key = case_key(case)
+        path = cases_dir / f"{key}.json"
+        if path.exists():
+            try:
+                rows[key] = json.loads(path.read_text())
+                continue
+            except (json.JSONDecodeError, OSError):
+                pass  # an unreadable case is run again
+        missing.append(case)
+    bar = _Progress(len(missing), progress)
+    for row in executor.map(missing, rrd_dir, rrd_interval_s):
+        write_json_atomic(cases_dir / f"{row['case']}.json", row)
+        rows[row["case"]] = row
+        bar.step()
+    return rows, len(missing)
+
+
+def _write_tables(out: Path, rows: list[dict], swept: list[str]) -> None:
+    buffer = io.StringIO()
+    for row in rows:
+        buffer.write(json.dumps(row, sort_keys=False) + "\n")
+    write_text_atomic(out / "results.jsonl", buffer.getvalue())
+    scalar_keys = [k for k in rows[0] if k not in CSV_SKIP and k not in TIMING_KEYS]
+    table = io.StringIO()
+    writer = csv.DictWriter(table, fieldnames=scalar_keys + ["energy_relative_residual"],
+                            extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({**row, "energy_relative_residual": row["energy"]["relative_residual"]})
+    write_text_atomic(out / "results.csv", table.getvalue())
+
+
+def _thresholds(sweep_plan, rows_by_key, cases_dir, executor, rrd_dir, rrd_interval_s,
+                resolution) -> list[dict]:
+    """Bracket the backward-whirl threshold force on the grid, then bisect to ``resolution``."""
+    other_keys = [k for k, _ in sweep_plan.grid if k != "force"]
+    groups = {}
+    for case in sweep_plan.cases:
+        if case["control"] == "none":
+            continue
+        label = (case["control"],) + tuple(case["swept"].get(k) for k in other_keys)
+        groups.setdefault(label, []).append(case)
+    out = []
+    brackets = {}
+    for label, cases in groups.items():
+        cases = sorted(cases, key=lambda c: c["force_N"])
+        whirl = [rows_by_key[case_key(c)]["sustained_backward_whirl"] for c in cases]
+        forces = [c["force_N"] for c in cases]
+        entry = {"control": label[0], **dict(zip(other_keys, label[1:])),
+                 "grid_forces_N": forces, "grid_backward_whirl": whirl}
+        # the smallest grid force above which no grid point whirls
+        last_whirl = max((i for i, w in enumerate(whirl) if w), default=None)
+        if last_whirl is None:
+            entry.update(threshold_N=forces[0], bracket_N=[None, forces[0]],
+                         note="no grid point whirls: the threshold is at or below the "
+                              "smallest force")
+        elif last_whirl == len(forces) - 1:
+            entry.update(threshold_N=None, bracket_N=[forces[-1], None],
+                         note="every force up to the largest whirls")
+        else:
+            brackets[label] = [forces[last_whirl], forces[last_whirl + 1], cases[0]]
+            entry.update(bracket_N=[forces[last_whirl], forces[last_whirl + 1]],
+                         non_monotonic=any(not w for w in whirl[:last_whirl]))
+        out.append((label, entry))
+    history = {label: [] for label in brackets}
+    while True:
+        todo = {label: b for label, b in brackets.items() if b[1] - b[0] > resolution}
+        if not todo:
+            break
+        cases = []
+        for label, (lo, hi, template) in todo.items():
+            case = dict(template, force_N=0.5 * (lo + hi),
+                        swept={**template["swept"], **({"force": 0.5 * (lo + hi)}
+                                                       if "force" in template["swept"]
+                                                       else {})})
+            cases.append((label, case))
+        rows, _ = _run_missing([c for _, c in cases], cases_dir, executor, rrd_dir,
+                               rrd_interval_s, False)
+        for label, case in cases:
+            row = rows[case_key(case)]
+            history[label].append({"force_N": case["force_N"],
+                                   "backward_whirl": row["sustained_backward_whirl"]})
+            if row["sustained_backward_whirl"]:
+                brackets[label][0] = case["force_N"]
+            else:
+                brackets[label][1] = case["force_N"]
+    result = []
+    for label, entry in out:
+        if label in brackets:
+            lo, hi, _ = brackets[label]
+            entry.update(threshold_N=hi, refined_bracket_N=[lo, hi], resolution_N=resolution,
+                         bisection=history[label])
+        result.append(entry)
+    return result
+
+
+def _value(row: dict, key: str):
+    return row["force_N"] if key == "force" else row[key]
+
+
+def _regime(out: Path, sweep_plan, rows: list[dict]) -> dict | None:
+    keys = [k for k, _ in sweep_plan.grid]
+    if len(keys) != 2:
+        return None
+    from .forms import FORMS
+    (kx, xs), (ky, ys) = sweep_plan.grid
+    maps = {}
+    for control in sweep_plan.controls:
+        grid = [[None] * len(xs) for _ in ys]
+        for row in rows:
+            if row["control"] != control:
+                continue
+            i, j = ys.index(_value(row, ky)), xs.index(_value(row, kx))
+            grid[i][j] = row["response_form"]
+        examples = {}
+        for form in FORMS:
+            for row in rows:
+                if row["control"] == control and row["response_form"] == form:
+                    examples[form] = {kx: _value(row, kx), ky: _value(row, ky)}
+                    break
+        maps[control] = {"x_key": kx, "x": list(xs), "y_key": ky, "y": list(ys),
+                         "forms": grid, "examples": examples}
+        _draw_regime(out / f"regime_{control}.svg", maps[control], control)
+    write_json_atomic(out / "regime.json", maps)
+    return maps
+
+
+FORM_COLOURS = {"free_flight": "#dddddd", "oscillation": "#4c9f4c", "jump": "#e0b040",
+                "forward_whirl": "#5b8bd0", "backward_whirl": "#c83232"}
+
+
+def regime_figure(regime: dict, title: str):
+    """A matplotlib figure of a regime map (categorical colours by response form)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    from .forms import FORMS
+    codes = np.array([[FORMS.index(f) if f else np.nan for f in row] for row in regime["forms"]],
+                     dtype=float)
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    cmap = ListedColormap([FORM_COLOURS[f] for f in FORMS])
+    ax.imshow(codes, origin="lower", cmap=cmap, vmin=-0.5, vmax=len(FORMS) - 0.5,
+              aspect="auto", interpolation="nearest")
+    ax.set_xticks(range(len(regime["x"])), [f"{v:.3g}" for v in regime["x"]], rotation=45)
+    ax.set_yticks(range(len(regime["y"])), [f"{v:.3g}" for v in regime["y"]])
+    ax.set_xlabel(regime["x_key"])
+    ax.set_ylabel(regime["y_key"])
+    ax.set_title(title)
+    ax.legend(handles=[Patch(color=FORM_COLOURS[f], label=f.replace("_", " ")) for f in FORMS],
+              fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    return fig
+
+
+def _draw_regime(path: Path, regime: dict, control: str) -> None:
+    import matplotlib.pyplot as plt
+    fig = regime_figure(regime, f"response form, control = {control}")
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg")
+    plt.close(fig)
+    write_text_atomic(path, buffer.getvalue())
+
+
+def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | None = None,
+          duration=5.0, dt=1e-6, record_every=10, out="runs/sweep", rrd=True, name="sweep",
+          rrd_interval_s=1e-3, workers=None, scheduler=None, threshold=True,
+          threshold_resolution=0.25, progress=False) -> dict:
+    """Run a sweep (see the module docstring) and return its summary.
+
+    Parameters
+    ----------
+    controls : sequence of {"none", "velocity", "whirl"}
+    force : float
+        AMB force (N) when ``force`` is not a grid key.
+    grid : sequence of (key, values)
+        Grid axes: ``force`` or parameter keys (see :func:`parse_grid`).
+    params : Params or dict, optional
+        Parameters shared by every case (a Params, or overrides of Table 1).
+    duration, dt, record_every
+        As for :func:`rotordrop.simulate`.
+    out : path-like
+        Output folder (created; an existing one is resumed).
+    rrd : bool or path-like
+        Write each case's Rerun recording to ``out/rrd`` (True) or to this folder.
+    name : str
+        Name of the sweep (in ``summary.json``).
+    rrd_interval_s : float
+        Simulated time between the rows streamed to each recording.
+    workers : int, optional
+        Local processes (default: every core); ignored with ``scheduler``.
+    scheduler : str, optional
+        Address of an existing Dask scheduler, e.g. ``tcp://10.0.0.5:8786``.
+    threshold : bool
+        Search the backward-whirl threshold force when ``force`` is swept.
+    threshold_resolution : float
+        Bisection resolution (N).
+
+    Returns
+    -------
+    dict
+        ``rows`` (grid order), ``thresholds``, ``regime``, ``cases_run`` (how many were missing),
+        ``wall_s``, ``out``.
+    """
+    if isinstance(params, Params):
+        defaults = Params().to_dict()
+        base = {k: v for k, v in params.to_dict().items() if v != defaults[k]}
+    else:
+        base = dict(params or {})
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ParameterError(f"workers={workers!r} is not allowed: give a whole number >= 1")
+    if not (isinstance(threshold_resolution, (int, float)) and threshold_resolution > 0):
+        raise ParameterError(f"threshold_resolution={threshold_resolution!r} is not allowed: "
+                             "give a force > 0 in N")
+    sweep_plan = make_plan(controls, force, grid, base, duration, dt, record_every)
+    out = Path(out)
+    cases_dir = out / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    rrd_dir = None
+    if rrd is not False and rrd is not None:
+        rrd_dir = str(out / "rrd") if rrd is True else str(rrd)
+        Path(rrd_dir).mkdir(parents=True, exist_ok=True)
+        from .recording import save_blueprint
+        save_blueprint(Path(rrd_dir) / "rotordrop.rbl")
+    start = time.perf_counter()
+    with _Executor(workers, scheduler) as executor:
+        rows_by_key, ran = _run_missing(sweep_plan.cases, cases_dir, executor, rrd_dir,
+                                        rrd_interval_s, progress)
+        rows = [rows_by_key[case_key(c)] for c in sweep_plan.cases]
+        swept = [k for k, _ in sweep_plan.grid]
+        _write_tables(out, rows, swept)
+        thresholds = None
+        if threshold and "force" in swept:
+            thresholds = _thresholds(sweep_plan, rows_by_key, cases_dir, executor, rrd_dir,
+                                     rrd_interval_s, threshold_resolution)
+            write_json_atomic(out / "thresholds.json", thresholds)
+    regime = _regime(out, sweep_plan, rows)
+    summary = {"name": name, "cases": len(rows), "cases_run": ran,
+               "wall_s": time.perf_counter() - start, "out": str(out),
+               "workers": None if scheduler else (workers or os.cpu_count()),
+               "scheduler": scheduler, "grid": [[k, list(v)] for k, v in sweep_plan.grid],
+               "controls": list(sweep_plan.controls), "thresholds": thresholds}
+    write_json_atomic(out / "summary.json", summary)
+    return {**summary, "rows": rows, "regime": regime}
