@@ -47,19 +47,35 @@ CSV_SKIP = ("forms", "energy", "params", "invariants", "form_time_s", "longest_s
             "warnings")
 
 
+def tied_keys(key: str) -> list[str]:
+    """The parameter keys of a grid key: ``Chx=Chy`` sets both to the same value."""
+    return key.split("=")
+
+
 def parse_grid(text: str) -> tuple[str, list[float]]:
     """``KEY=START:STOP:STEP`` (inclusive), ``KEY=START:STOP:logN`` (N log-spaced values) or
-    ``KEY=V1,V2,...`` into the key and its values."""
+    ``KEY=V1,V2,...`` into the key and its values. ``KEY1=KEY2=SPEC`` ties keys to one axis
+    (``Chx=Chy=1:1000:log4``: housing damping, the same in X and Y)."""
     if "=" not in text:
         raise ParameterError(f"--grid {text!r} is not allowed: write KEY=START:STOP:STEP, "
                              "KEY=START:STOP:logN or KEY=V1,V2,...")
-    key, spec = (part.strip() for part in text.split("=", 1))
+    key, spec = (part.strip() for part in text.rsplit("=", 1))
+    for part in tied_keys(key):
+        _check_grid_key(part)
+    _, values = _grid_values(tied_keys(key)[0], spec)
+    return key, values
+
+
+def _check_grid_key(key: str) -> None:
     if key not in FIELDS and key not in GRID_KEYS_EXTRA:
         import difflib
         near = difflib.get_close_matches(key, list(FIELDS) + list(GRID_KEYS_EXTRA), n=1)
         hint = f"; did you mean '{near[0]}'?" if near else ""
         raise ParameterError(f"--grid key '{key}' is not allowed: give force or a parameter "
                              f"key{hint}")
+
+
+def _grid_values(key: str, spec: str) -> tuple[str, list]:
     if key in FIELDS and FIELDS[key].metadata["kind"] in ("choice", "bool"):
         values = [v.strip() for v in spec.split(",") if v.strip()]
         if not values:
@@ -130,7 +146,8 @@ def _case(plan: SweepPlan, control: str, combo: dict) -> dict:
         if key == "force":
             force = value
         else:
-            overrides[key] = value
+            for part in tied_keys(key):
+                overrides[part] = value
     return {"control": control, "force_N": float(force), "params": overrides,
             "duration_s": plan.duration, "dt_s": plan.dt, "record_every": plan.record_every,
             "swept": {k: combo[k] for k in combo}}
@@ -176,6 +193,8 @@ def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-
                       duration=case["duration_s"], dt=case["dt_s"],
                       record_every=case["record_every"], name=f"{case['control']}-{key}",
                       rrd=rrd, rrd_interval_s=rrd_interval_s)
+    if result.status == "interrupted":
+        raise KeyboardInterrupt  # an interrupted case is not a result: it runs again on resume
     row = {"case": key, "control": case["control"], "force_N": case["force_N"]}
     row.update({k: v for k, v in case["swept"].items() if k != "force"})
     row.update({k: v for k, v in result.metrics.items() if k not in row})
@@ -418,6 +437,28 @@ def _draw_regime(path: Path, regime: dict, control: str) -> None:
     fig.savefig(buffer, format="svg")
     plt.close(fig)
     write_text_atomic(path, buffer.getvalue())
+
+
+def run_cases(cases: list[dict], out, workers=None, scheduler=None, rrd_dir=None,
+              rrd_interval_s=1e-3, progress=False) -> list[dict]:
+    """Run explicit cases (dicts as made by :func:`make_case`), resumably, into ``out/cases``;
+    return their rows in the order given."""
+    cases_dir = Path(out) / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    with _Executor(workers, scheduler) as executor:
+        rows, _ = _run_missing(cases, cases_dir, executor, rrd_dir, rrd_interval_s, progress)
+    return [rows[case_key(c)] for c in cases]
+
+
+def make_case(control="none", force=40.0, params: dict | None = None, duration=5.0, dt=1e-6,
+              record_every=10, label: dict | None = None) -> dict:
+    """One validated case for :func:`run_cases`; ``label`` goes into its row as inputs."""
+    from .simulation import plan as plan_run
+    case = {"control": control, "force_N": float(force), "params": dict(params or {}),
+            "duration_s": duration, "dt_s": dt, "record_every": record_every,
+            "swept": dict(label or {})}
+    plan_run(from_mapping(case["params"]), control, force, duration, dt, record_every)
+    return case
 
 
 def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | None = None,
