@@ -1,5 +1,6 @@
 """The ``rotordrop`` command: ``rotordrop simulate`` runs one drop, ``rotordrop sweep`` a grid of
-drops, ``rotordrop params`` lists the parameter keys.
+drops, ``rotordrop report`` renders the HTML report, ``rotordrop params`` lists the parameter
+keys.
 
 Bad input is answered with one line on stderr that names the parameter, the value and what is
 allowed, and exit code 2; a run that diverges exits with 3, one interrupted with Ctrl-C with 130.
@@ -75,7 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "touch-down bearings (Zhang & Xu 2024), verified and reported.")
     parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
-                                metavar="{simulate,sweep,params}")
+                                metavar="{simulate,sweep,report,params}")
     sim = sub.add_parser("simulate", help="simulate one drop")
     _add_run_flags(sim)
     sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
@@ -98,6 +99,16 @@ def build_parser() -> argparse.ArgumentParser:
                     default=0.25, metavar="N", help="bisection resolution of the "
                     "backward-whirl threshold force (default: 0.25)")
     sw.add_argument("--no-threshold", action="store_true", help="skip the threshold search")
+    rep = sub.add_parser("report", help="run what is missing and render the HTML report")
+    rep.add_argument("--out", default="reports/site", metavar="DIR",
+                     help="output folder (default: reports/site)")
+    rep.add_argument("--verification", default="verification/results.json", metavar="PATH",
+                     help="verification results to show (default: verification/results.json;"
+                          " the quick checks are run when it is missing)")
+    rep.add_argument("--workers", type=_whole("--workers"), metavar="N",
+                     help="local worker processes (default: every core)")
+    rep.add_argument("--quick", action="store_true",
+                     help="short runs, for testing the report itself")
     sub.add_parser("params", help="list the parameter keys, defaults and units")
     return parser
 
@@ -197,6 +208,14 @@ def cmd_sweep(args) -> int:
     return EXIT_OK
 
 
+def cmd_report(args) -> int:
+    from .report import build_report
+    path = build_report(out=args.out, verification=args.verification, quick=args.quick,
+                        workers=args.workers)
+    print(f"rotordrop report: {path}")
+    return EXIT_OK
+
+
 def cmd_params(args) -> int:
     for row in describe():
         choices = f" one of {', '.join(row['choices'])}" if row["choices"] else ""
@@ -213,6 +232,8 @@ def main(argv=None) -> int:
             return cmd_simulate(args)
         if args.command == "sweep":
             return cmd_sweep(args)
+        if args.command == "report":
+            return cmd_report(args)
         return cmd_params(args)
     except ParameterError as exc:
         sys.stderr.write(f"rotordrop: error: {exc}\n")

@@ -16,10 +16,11 @@ travelled while in contact and the radial force. Each window is then given one f
     oscillation at the bottom: in contact, or chattering within a small gap of the ring,
     without whirling.
 
-Consecutive windows of one form become one stretch. A form is *sustained* when one of its
-stretches lasts at least ``sustained_s``; the run's ``response_form`` is the most severe form
-that is sustained (backward whirl, forward whirl, jump, oscillation, free flight, in that order),
-and its ``dominant_form`` the one that fills the most time.
+Consecutive windows of one form become one stretch. A whirl is *sustained* when one of its
+stretches lasts at least ``sustained_s``. The run's ``response_form`` is, as in the paper's
+Figs. 6-8, backward (or forward) whirl when one is sustained, and otherwise whichever of jump
+(bouncing) and oscillation at the bottom fills more of the run: every drop bounces first, and
+one that soon settles is an oscillation. ``dominant_form`` is the form that fills the most time.
 """
 
 from __future__ import annotations
@@ -31,8 +32,6 @@ import numpy as np
 from . import kernels as K
 
 FORMS = ("free_flight", "oscillation", "jump", "forward_whirl", "backward_whirl")
-SEVERITY = {"backward_whirl": 4, "forward_whirl": 3, "jump": 2, "oscillation": 1,
-            "free_flight": 0}
 
 
 @dataclass(frozen=True)
@@ -93,9 +92,14 @@ def summarise(forms: list[dict], criteria: FormCriteria) -> dict:
         length = s["end_s"] - s["start_s"]
         total[s["form"]] += length
         longest[s["form"]] = max(longest[s["form"]], length)
-    sustained = [f for f in FORMS if longest[f] >= criteria.sustained_s]
-    response = max(sustained, key=SEVERITY.get) if sustained else (
-        max(total, key=total.get) if forms else "free_flight")
+    if longest["backward_whirl"] >= criteria.sustained_s:
+        response = "backward_whirl"
+    elif longest["forward_whirl"] >= criteria.sustained_s:
+        response = "forward_whirl"
+    elif not forms:
+        response = "free_flight"
+    else:
+        response = max(("jump", "oscillation", "free_flight"), key=total.get)
     dominant = max(total, key=total.get) if forms else "free_flight"
     jumps = [s["end_s"] for s in forms if s["form"] in ("jump", "free_flight")]
     return {

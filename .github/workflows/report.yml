@@ -1,0 +1,34 @@
+# Build the verification and the HTML report with `nox -s verify`, and publish reports/site as
+# the project's pages.
+name: report
+on:
+  push:
+    branches: [main]
+  workflow_dispatch:
+permissions:
+  contents: read
+  pages: write
+  id-token: write
+jobs:
+  report:
+    runs-on: ubuntu-latest
+    timeout-minutes: 90
+    steps:
+      - uses: actions/checkout@v4
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.11"
+      - run: sudo apt-get update && sudo apt-get install -y chromium-browser || sudo apt-get install -y chromium
+      - run: python -m pip install nox
+      - run: nox -s tests
+      - run: nox -s verify
+      - uses: actions/upload-pages-artifact@v3
+        with:
+          path: reports/site
+  deploy:
+    needs: report
+    runs-on: ubuntu-latest
+    environment:
+      name: github-pages
+    steps:
+      - uses: actions/deploy-pages@v4

@@ -1,0 +1,428 @@
+"""The HTML report: uncontrolled, velocity-damped and whirl-damped drops against the paper, the
+force sweep, the regime map, the verification, the model's decisions, and provenance.
+
+:func:`build_report` (also ``rotordrop report``) runs whatever is missing in the output folder
+(each piece is cached there and resumed), draws the figures with matplotlib as inline SVG, and
+renders ``index.html`` from the jinja2 template kept in the package: one self-contained file
+with the ``.rrd`` recordings and the ``.rbl`` layout beside it, linked.
+"""
+
+from __future__ import annotations
+
+import datetime
+import io
+import json
+import os
+import platform
+import re
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from . import kernels as K
+from .io import write_text_atomic
+from .params import FIELDS, Params
+from .simulation import Result, simulate
+from .sweep import make_case, run_cases, sweep
+
+PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
+         "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
+         "whirl": {"max_radial_force_N": 1490.0, "mean_radial_force_N": 52.20}}
+CASE_TITLES = {"none": "No control", "velocity": "Velocity damping, fm = 40 N",
+               "whirl": "Whirl damping, fm = 40 N"}
+DECISIONS = [
+    ("D1", "journal weight Md g, as printed in the paper", {"journal_gravity": "Md"}),
+    ("D2", "the paper's literal contact law (N may pull)", {"contact_force": "literal"}),
+    ("D3", "Stribeck friction instead of the regularised Coulomb law",
+     {"friction_law": "stribeck"}),
+    ("D3", "friction regularisation speed v_eps doubled", {"v_eps": 2e-3}),
+    ("D4", "the paper's constant load torque +Td", {"load_torque": "constant"}),
+    ("D5", "no inner-ring rotational damping (Cb_psi = 0)", {"Cb_psi": 0.0}),
+    ("D6", "spin regularisation w_eps = 0.1 rad/s", {"w_eps": 0.1}),
+    ("D7", "gravity on the rings and the housing", {"ring_gravity": True}),
+    ("D8", "fully coupled unbalance (energy-conserving)", {"unbalance": "coupled"}),
+]
+SENSITIVITY = [
+    ("ring stiffness Kb x 10", {"Kb": 3e7}),
+    ("ring damping Cb x 10", {"Cb": 900.0}),
+    ("housing damping Chx = Chy x 100", {"Chx": 200.0, "Chy": 200.0}),
+    ("contact stiffness Kc x 4", {"Kc": 2e9}),
+    ("contact damping Cc x 10", {"Cc": 2e4}),
+    ("dynamic friction mu_d = 0.2", {"mu_d": 0.2}),
+    ("inner ring inertia Jb x 10", {"Jb": 1e-3}),
+]
+
+
+@dataclass(frozen=True)
+class ReportPlan:
+    """Durations and grids of the report's runs (``quick`` shrinks them for tests)."""
+
+    case_s: float = 5.0
+    sweep_forces: tuple = tuple(float(f) for f in range(0, 41, 2))
+    sweep_s: float = 5.0
+    regime_x: tuple = (200.0, 400.0, 600.0, 800.0, 1000.0)
+    regime_y: tuple = (30.0, 300.0, 3000.0, 30000.0)
+    regime_s: float = 1.0
+    decision_s: float = 5.0
+    record_every: int = 100
+
+    @classmethod
+    def quick(cls):
+        return cls(case_s=0.05, sweep_forces=(0.0, 20.0, 40.0), sweep_s=0.05,
+                   regime_x=(200.0, 1000.0), regime_y=(30.0, 3000.0), regime_s=0.05,
+                   decision_s=0.02, record_every=10)
+
+
+# --- figures --------------------------------------------------------------------------------------
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plt.rcParams.update({"font.size": 8, "axes.grid": True, "grid.alpha": 0.3,
+                         "svg.fonttype": "none", "figure.dpi": 100})
+    return plt
+
+
+def svg(fig) -> str:
+    """A figure as inline SVG text (no XML prologue), closed afterwards."""
+    plt = _plt()
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg", bbox_inches="tight")
+    plt.close(fig)
+    text = buffer.getvalue()
+    return text[text.index("<svg"):]
+
+
+def _envelope(t, v, bins=1500):
+    """Min/max envelope of a dense trace, so that peaks survive the decimation."""
+    if len(t) <= 2 * bins:
+        return t, v, v
+    edges = np.linspace(0, len(t), bins + 1).astype(int)
+    tt = t[edges[:-1]]
+    lo = np.minimum.reduceat(v, edges[:-1])
+    hi = np.maximum.reduceat(v, edges[:-1])
+    return tt, lo, hi
+
+
+def case_figures(result: Result) -> dict:
+    """The six figures of one case, as SVG text."""
+    plt = _plt()
+    p = result.params
+    t = result.time
+    figs = {}
+    c_um = p.clearance * 1e6
+    fig, ax = plt.subplots(figsize=(3.6, 3.6))
+    angle = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(c_um * np.sin(angle), c_um * np.cos(angle), color="#c83232", lw=1.2,
+            label="clearance")
+    x = (result["Ys"] - result["Yb"]) * 1e6
+    y = (result["Xs"] - result["Xb"]) * 1e6
+    step = max(1, len(x) // 20000)
+    ax.plot(x[::step], y[::step], lw=0.3, color="#1f77b4", rasterized=True, label="journal")
+    ax.set_xlim(-1.15 * c_um, 1.15 * c_um)
+    ax.set_ylim(1.15 * c_um, -1.15 * c_um)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Y, horizontal (um)")
+    ax.set_ylabel("X, down (um)")
+    ax.set_title("orbit of the journal relative to the ring")
+    figs["orbit"] = svg(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 2.6))
+    tt, lo, hi = _envelope(t, result["N"])
+    ax.fill_between(tt, lo, hi, color="#1f77b4", lw=0.5, rasterized=True, label="N (envelope)")
+    if len(result.impacts):
+        ax.plot(result.impacts[:, K.IMP_T_PEAK], result.impacts[:, K.IMP_PEAK], ".",
+                color="#c83232", ms=2, label="impact peaks (every step)")
+    ax.axhline((p.Md + p.Ms) * p.g, color="k", lw=0.6, ls="--", label="(Md + Ms) g")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("radial force N (N)")
+    ax.set_yscale("symlog", linthresh=100)
+    ax.legend(fontsize=6, loc="upper right")
+    figs["force"] = svg(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 2.4))
+    for name, label in (("psi_d_dot", "disk"), ("psi_s_dot", "journal"),
+                        ("psi_b_dot", "inner ring")):
+        ax.plot(t, result[name], lw=0.8, label=label)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("spin (rad/s)")
+    ax.legend(fontsize=6, ncol=3, loc="lower left")
+    whirl_ax = ax.twinx()
+    tt, lo, hi = _envelope(t, result["whirl_rate"])
+    whirl_ax.fill_between(tt, lo, hi, color="#c83232", alpha=0.35, lw=0, rasterized=True)
+    whirl_ax.set_ylabel("whirl rate (rad/s, red)", color="#c83232")
+    whirl_ax.grid(False)
+    figs["spins"] = svg(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 2.2))
+    if result.control == "none":
+        ax.text(0.5, 0.5, "no AMB force (control = none)", ha="center", va="center",
+                transform=ax.transAxes)
+    else:
+        for name in ("fx", "fy"):
+            tt, lo, hi = _envelope(t, result[name])
+            ax.fill_between(tt, lo, hi, lw=0.3, alpha=0.6, rasterized=True, label=name)
+        ax.legend(fontsize=6)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("AMB force (N)")
+    figs["control"] = svg(fig)
+
+    energy = result.metrics["energy"]
+    fig, ax = plt.subplots(figsize=(6.4, 2.6))
+    names = list(energy["dissipated_J"]) + list(energy["external_work_J"])
+    values = list(energy["dissipated_J"].values()) + [-v for v in
+                                                       energy["external_work_J"].values()]
+    colours = ["#4c72b0"] * len(energy["dissipated_J"]) + ["#dd8452"] * len(
+        energy["external_work_J"])
+    ax.barh([n.replace("_J", "").replace("_", " ") for n in names], values, color=colours)
+    ax.set_xscale("symlog", linthresh=1e-3)
+    ax.set_xlabel("J: dissipated (blue); work taken out by each source (orange)")
+    ax.set_title(f"energy budget: residual {energy['residual_J']:.2e} J = "
+                 f"{energy['relative_residual']:.1e} of {energy['flow_J']:.4g} J that flowed")
+    figs["energy"] = svg(fig)
+
+    from .sweep import FORM_COLOURS
+    fig, ax = plt.subplots(figsize=(6.4, 0.9))
+    for s in result.metrics["forms"]:
+        ax.broken_barh([(s["start_s"], s["end_s"] - s["start_s"])], (0, 1),
+                       color=FORM_COLOURS[s["form"]])
+    from matplotlib.patches import Patch
+    ax.legend(handles=[Patch(color=v, label=k.replace("_", " ")) for k, v in
+                       FORM_COLOURS.items()], ncol=5, fontsize=6, loc="upper center",
+              bbox_to_anchor=(0.5, -0.6))
+    ax.set_yticks([])
+    ax.set_xlim(0, result.duration)
+    ax.set_xlabel("t (s)")
+    figs["forms"] = svg(fig)
+    return figs
+
+
+def sweep_figure(rows: list[dict], thresholds) -> str:
+    """The paper's Figs. 13-14: max and average radial force against fm, both strategies."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(7.6, 2.8))
+    colours = {"velocity": "#1f77b4", "whirl": "#d62728"}
+    for control in ("velocity", "whirl"):
+        sub = sorted((r for r in rows if r["control"] == control), key=lambda r: r["force_N"])
+        f = [r["force_N"] for r in sub]
+        axes[0].plot(f, [r["max_radial_force_N"] for r in sub], "o-", ms=3,
+                     color=colours[control], label=control)
+        axes[1].plot(f, [r["mean_radial_force_N"] for r in sub], "o-", ms=3,
+                     color=colours[control], label=control)
+        axes[0].plot([40], [PAPER[control]["max_radial_force_N"]], "x", ms=7,
+                     color=colours[control], label=f"paper, {control}")
+        axes[1].plot([40], [PAPER[control]["mean_radial_force_N"]], "x", ms=7,
+                     color=colours[control], label=f"paper, {control}")
+        for entry in thresholds or []:
+            if entry["control"] == control and entry.get("threshold_N") is not None:
+                for ax in axes:
+                    ax.axvline(entry["threshold_N"], color=colours[control], ls=":", lw=1)
+    axes[0].set_ylabel("max radial force (N)")
+    axes[1].set_ylabel("average radial force (N)")
+    axes[1].set_yscale("log")
+    for ax in axes:
+        ax.set_xlabel("AMB force fm (N)")
+    axes[0].legend(fontsize=6)
+    fig.suptitle("force sweep (dotted: backward-whirl threshold)", fontsize=8)
+    return svg(fig)
+
+
+def convergence_figure(results: dict) -> str:
+    """The order-of-accuracy and energy-order checks as log-log plots."""
+    plt = _plt()
+    checks = {c["id"]: c for c in results["checks"]}
+    fig, axes = plt.subplots(1, 2, figsize=(7.2, 2.8))
+    order = checks.get("order_of_accuracy")
+    if order:
+        dt = np.array(order["details"]["dt_s"])
+        err = np.array(order["details"]["journal_error_over_clearance"])
+        axes[0].loglog(dt * 1e6, err, "o-", label=f"RK4 (slope {order['figure']:.2f})")
+        axes[0].loglog(dt * 1e6, err[-1] * (dt / dt[-1]) ** 4, "k--", lw=0.8, label="slope 4")
+        axes[0].set_xlabel("dt (us)")
+        axes[0].set_ylabel("journal position error / clearance")
+        axes[0].legend(fontsize=6)
+        axes[0].set_title("order of accuracy (smooth stretch)")
+    energy = checks.get("energy_order")
+    if energy:
+        dt = np.array(energy["details"]["dt_s"])
+        res = np.array(energy["details"]["residual_J"])
+        floor = np.array(energy["details"]["rounding_floor_J"])
+        axes[1].loglog(dt * 1e6, np.maximum(res, 1e-18), "o-",
+                       label=f"|residual| (slope {energy['figure']:.2f})")
+        axes[1].loglog(dt * 1e6, floor, "k:", lw=0.8, label="rounding floor")
+        axes[1].set_xlabel("dt (us)")
+        axes[1].set_ylabel("energy residual (J)")
+        axes[1].legend(fontsize=6)
+        axes[1].set_title("energy balance (smooth stretch)")
+    return svg(fig)
+
+
+def residual_figure(results: dict) -> str:
+    """|relative energy residual| of every verification run."""
+    plt = _plt()
+    audits = next((c["details"]["audits"] for c in results["checks"]
+                   if c["id"] == "energy_balance"), [])
+    fig, ax = plt.subplots(figsize=(7.2, 0.18 * max(4, len(audits)) + 0.6))
+    names = [a["run"] for a in audits]
+    values = [max(abs(a["relative_residual"]), 1e-18) for a in audits]
+    ax.barh(names, values, color=["#dd8452" if a["warned"] else "#4c72b0" for a in audits])
+    ax.set_xscale("log")
+    ax.axvline(1e-6, color="k", ls="--", lw=0.8)
+    ax.set_xlabel("|energy residual| / energy that flowed (orange: run warned of friction "
+                  "chatter)")
+    ax.tick_params(axis="y", labelsize=6)
+    return svg(fig)
+
+
+# --- data -----------------------------------------------------------------------------------------
+def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
+    runs = out / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    cache = runs / f"paper-{control}.npz"
+    force = 40.0 if control != "none" else 0.0
+    if cache.exists():
+        try:
+            result = Result.load(cache)
+            if (result.duration, result.record_every, result.version) == (
+                    plan.case_s, plan.record_every, __version__) and result.status == "ok":
+                return result
+        except (OSError, ValueError, KeyError):
+            pass
+    result = simulate(control=control, force=force, duration=plan.case_s, dt=1e-6,
+                      record_every=plan.record_every, name=f"paper-{control}",
+                      rrd=runs / f"paper-{control}.rrd")
+    result.rrd_path = f"runs/paper-{control}.rrd"
+    result.metrics["rrd"] = result.rrd_path
+    result.save(cache)
+    return result
+
+
+def _decision_rows(out: Path, plan: ReportPlan, workers) -> dict:
+    cases, labels = [], []
+    for control in ("none", "velocity"):
+        force = 40.0 if control == "velocity" else 0.0
+        cases.append(make_case(control, force, {}, plan.decision_s, 1e-6, 100,
+                               {"change": "Table 1 (baseline)"}))
+        labels.append(("baseline", "Table 1 and MODEL.md's decisions", control))
+        for code, text, change in DECISIONS:
+            cases.append(make_case(control, force, change, plan.decision_s, 1e-6, 100,
+                                   {"change": text}))
+            labels.append((code, text, control))
+    for text, change in SENSITIVITY:
+        cases.append(make_case("none", 0.0, change, plan.decision_s, 1e-6, 100,
+                               {"change": text}))
+        labels.append(("sensitivity", text, "none"))
+    cases.append(make_case("none", 0.0, {}, plan.decision_s, 5e-7, 200,
+                           {"change": "dt = 0.5 us"}))
+    labels.append(("sensitivity", "step dt = 0.5 us", "none"))
+    rows = run_cases(cases, out / "decisions", workers=workers)
+    table = []
+    for (code, text, control), row in zip(labels, rows):
+        table.append({"code": code, "change": text, "control": control, **row})
+    return {"decisions": [r for r in table if r["code"] != "sensitivity"],
+            "sensitivity": [r for r in table if r["code"] == "sensitivity"
+                            or (r["code"] == "baseline" and r["control"] == "none")]}
+
+
+def _provenance(wall: float) -> dict:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return {"version": __version__, "git_commit": commit or "unknown",
+            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()} "
+                       f"{platform.release()}, Python {platform.python_version()}",
+            "build_s": wall}
+
+
+def _model_tables() -> list[dict]:
+    defaults = Params()
+    return [{"key": k, "value": getattr(defaults, k), "unit": f.metadata["unit"],
+             "meaning": f.metadata["meaning"]} for k, f in FIELDS.items()]
+
+
+def _decision_text() -> list[dict]:
+    """D1-D8 as MODEL.md words them (MODEL.md beside the project, when it is there)."""
+    for candidate in (Path.cwd() / ".." / "shared" / "MODEL.md",
+                      Path(__file__).resolve().parents[2] / "shared" / "MODEL.md"):
+        if candidate.exists():
+            text = candidate.read_text(encoding="utf-8")
+            found = re.findall(r"^- (D\d) (.+?)(?=^- D\d |^## |\Z)", text, re.S | re.M)
+            if found:
+                return [{"code": c, "text": " ".join(t.split())} for c, t in found]
+    return [{"code": code, "text": text} for code, text, _ in DECISIONS]
+
+
+def build_report(out="reports/site", verification="verification/results.json", quick=False,
+                 workers=None, log=print) -> Path:
+    """Run what is missing and write ``out/index.html``; return its path."""
+    from jinja2 import Environment, PackageLoader, select_autoescape
+    start = time.perf_counter()
+    plan = ReportPlan.quick() if quick else ReportPlan()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    from .recording import save_blueprint
+    save_blueprint(out / "runs" / "rotordrop.rbl")
+    log("report: the three paper cases")
+    cases = {c: _paper_case(out, c, plan) for c in ("none", "velocity", "whirl")}
+    log("report: the force sweep")
+    force_sweep = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
+                        duration=plan.sweep_s, out=out / "sweep", rrd=True, workers=workers,
+                        name="force sweep (paper Figs. 13-14)")
+    log("report: the regime map")
+    regime = sweep(controls=("none",), grid=[("omega0", list(plan.regime_x)),
+                                             ("Cb", list(plan.regime_y))],
+                   duration=plan.regime_s, record_every=1000, out=out / "regime", rrd=False,
+                   workers=workers, threshold=False, name="regime map")
+    log("report: the decisions and the sensitivity study")
+    decisions = _decision_rows(out, plan, workers)
+    verification = Path(verification)
+    if verification.exists():
+        checks = json.loads(verification.read_text())
+    else:
+        log(f"report: {verification} is missing; running the quick verification")
+        from .verification import run_checks
+        checks = run_checks(rrd_dir=None, quick=True, log=lambda *_: None)
+    from .sweep import regime_figure
+    figures = {
+        "sweep": sweep_figure(force_sweep["rows"], force_sweep["thresholds"]),
+        "regime": svg(regime_figure(regime["regime"]["none"],
+                                    f"response form without control, {plan.regime_s:g} s")),
+        "convergence": convergence_figure(checks),
+        "residuals": residual_figure(checks),
+    }
+    summary = []
+    for control, result in cases.items():
+        m = result.metrics
+        paper = PAPER[control]
+        summary.append({
+            "control": control, "title": CASE_TITLES[control], "m": m, "paper": paper,
+            "max_diff": 100 * (m["max_radial_force_N"] / paper["max_radial_force_N"] - 1),
+            "mean_diff": 100 * (m["mean_radial_force_N"] / paper["mean_radial_force_N"] - 1),
+            "figures": case_figures(result), "rrd": m.get("rrd")})
+    env = Environment(loader=PackageLoader("rotordrop", "templates"),
+                      autoescape=select_autoescape(["html", "j2"]))
+    env.filters["g"] = lambda v, fmt="%.4g": "" if v is None else (
+        fmt % v if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v))
+    expected_figures = (["sweep", "regime", "convergence", "residuals"]
+                        + [f"{c}-{k}" for c in cases for k in
+                           ("orbit", "force", "spins", "control", "energy", "forms")])
+    expected_tables = ["summary", "thresholds", "checks", "decisions", "sensitivity",
+                       "parameters", "provenance"]
+    html = env.get_template("report.html.j2").render(
+        summary=summary, sweep=force_sweep, regime=regime["regime"]["none"], checks=checks,
+        decisions=decisions["decisions"], sensitivity=decisions["sensitivity"],
+        decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
+        provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
+        expected_figures=expected_figures, expected_tables=expected_tables,
+        sweep_rrd=[f"sweep/rrd/{r['case']}.rrd" for r in force_sweep["rows"]])
+    path = out / "index.html"
+    write_text_atomic(path, html)
+    log(f"report: wrote {path} ({len(html) / 1e6:.1f} MB) in {time.perf_counter() - start:.0f} s")
+    return path

@@ -1,0 +1,107 @@
+"""Reliability: fuzzed command lines and TOML files never produce a traceback; every output is
+written atomically; Ctrl-C during a sweep keeps the finished cases."""
+
+import json
+import os
+import signal
+import string
+import subprocess
+import sys
+import time
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from rotordrop import cli
+from rotordrop.io import write_json_atomic
+from rotordrop.params import FIELDS, ParameterError, load_toml
+
+KEYS = list(FIELDS)
+GARBAGE = st.text(string.printable, max_size=12)
+NUMBERS = st.sampled_from(["0", "-1", "nan", "inf", "-inf", "1e308", "1e-320", "3", "0.5",
+                           "1e9", "true", ""])
+
+
+def values_for(flag):
+    """A random value for ``flag``: garbage, an edge number, or a small valid one."""
+    small = {"--duration": st.sampled_from(["0.001", "0.002", "1e-3"]),
+             "--dt": st.sampled_from(["1e-6", "5e-7", "2e-6", "1e-4"]),
+             "--record-every": st.sampled_from(["1", "10", "7", "100000"]),
+             "--force": st.sampled_from(["0", "40", "72", "-3"]),
+             "--control": st.sampled_from(["none", "velocity", "whirl", "pid"])}
+    return st.one_of(GARBAGE, NUMBERS, small.get(flag, NUMBERS))
+
+
+@st.composite
+def command_lines(draw):
+    """argv for ``rotordrop simulate``: random flags with random values, always short runs."""
+    argv = ["simulate", "--no-rrd"]
+    for _ in range(draw(st.integers(0, 5))):
+        flag = draw(st.sampled_from(["--control", "--force", "--dt", "--record-every",
+                                     "--set", "--name", "--bogus", "--duration"]))
+        if flag == "--set":
+            key = draw(st.one_of(st.sampled_from(KEYS), GARBAGE))
+            argv += ["--set", f"{key}={draw(st.one_of(NUMBERS, GARBAGE))}"]
+        else:
+            argv += [flag, draw(values_for(flag))]
+    return argv + ["--duration", draw(st.sampled_from(["0.001", "0", "-1", "x", "nan"]))]
+
+
+@given(command_lines())
+def test_fuzzed_command_line_never_tracebacks(tmp_path_factory, argv):
+    os.chdir(tmp_path_factory.mktemp("cli"))
+    try:
+        code = cli.main(argv)
+    except SystemExit as exc:  # argparse's own errors, one line, code 2
+        code = exc.code
+    assert code in (0, 2, 3)
+
+
+@given(st.text(max_size=200), st.lists(st.tuples(st.sampled_from(KEYS + ["Kx", "[t]"]),
+                                                 st.one_of(NUMBERS, GARBAGE)), max_size=6))
+def test_fuzzed_toml_files_give_params_or_one_clear_error(tmp_path_factory, noise, pairs):
+    path = tmp_path_factory.mktemp("toml") / "p.toml"
+    lines = [f"{k} = {v}" for k, v in pairs] + [noise]
+    path.write_text("\n".join(lines), encoding="utf-8")
+    try:
+        load_toml(path)
+    except ParameterError as exc:
+        assert "\n" not in str(exc)
+
+
+def test_atomic_write_leaves_no_half_file(tmp_path):
+    path = tmp_path / "out.json"
+    write_json_atomic(path, {"a": 1})
+
+    class Boom:
+        def tolist(self):
+            raise RuntimeError("crash while writing")
+
+    with pytest.raises(RuntimeError):
+        write_json_atomic(path, {"a": Boom()})
+    assert json.loads(path.read_text()) == {"a": 1}
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_sigint_during_a_sweep_keeps_finished_cases_and_resumes(tmp_path):
+    out = tmp_path / "s"
+    args = [sys.executable, "-m", "rotordrop", "sweep", "--control", "velocity",
+            "--grid", "force=0:30:5", "--duration", "1.0", "--record-every", "100",
+            "--no-rrd", "--no-threshold", "--workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and not list(out.glob("cases/*.json")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the command and its workers
+    _, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    kept = list(out.glob("cases/*.json"))
+    assert 1 <= len(kept) < 7
+    for path in kept:
+        assert json.loads(path.read_text())["status"] == "ok"
+    done = subprocess.run(args, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0
+    assert f"({7 - len(kept)} run now)" in done.stdout

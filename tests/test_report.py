@@ -1,0 +1,61 @@
+"""The HTML report: built from quick runs, opened in headless Chromium, every figure and table
+present, no console error. Skipped with a reason where Chromium is absent, except under CI
+(.ci/run installs it), where its absence fails."""
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from rotordrop.report import build_report
+from rotordrop.verification import run_checks
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
+import check_report  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("site")
+    results = out / "results.json"
+    from rotordrop.io import write_json_atomic
+    write_json_atomic(results, run_checks(rrd_dir=None, quick=True, log=lambda *_: None))
+    return build_report(out=out, verification=results, quick=True, workers=1,
+                        log=lambda *_: None), results
+
+
+def test_report_is_self_contained(report):
+    page, _ = report
+    html = page.read_text()
+    assert html.count("<svg") >= 22
+    # nothing is fetched: no external source, stylesheet or link (namespace URIs are not loads)
+    for forbidden in ('src="http', "src='http", 'href="http', "<link", "url(http", "@import"):
+        assert forbidden not in html
+    for rrd in ("runs/paper-none.rrd", "runs/paper-velocity.rrd", "runs/paper-whirl.rrd"):
+        assert rrd in html and (page.parent / rrd).exists()
+    assert (page.parent / "runs" / "rotordrop.rbl").exists()
+
+
+def test_report_renders_in_chromium(report, tmp_path):
+    if check_report.chromium() is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is missing under CI: .ci/run installs it")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    page, results = report
+    problems = check_report.check(page, tmp_path / "shot.png", results)
+    assert problems == []
+    assert (tmp_path / "shot.png").stat().st_size > 10_000
+
+
+def test_render_check_catches_a_missing_figure(report, tmp_path):
+    if check_report.chromium() is None:
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    page, _ = report
+    broken = tmp_path / "broken.html"
+    html = page.read_text()
+    start = html.index('<figure data-figure="sweep">')
+    end = html.index("</figure>", start) + len("</figure>")
+    broken.write_text(html[:start] + html[end:])
+    problems = check_report.check(broken, tmp_path / "shot.png")
+    assert any("missing figure sweep" in p for p in problems)

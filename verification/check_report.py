@@ -1,0 +1,86 @@
+"""Check that the HTML report renders in headless Chromium (Debian's ``chromium``).
+
+Loads the page, takes a screenshot, reads the DOM after its scripts ran, and checks that the
+page's own render check (every expected figure and table present) passed, that no script
+error was raised and that Chromium logged no console error; with ``--results`` it also checks
+that no verification check failed. Exits 0 when all is well, 1 with one line a problem.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--hide-scrollbars", "--enable-logging=stderr", "--v=0"]
+
+
+def chromium() -> str | None:
+    """The Chromium executable, or None."""
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def check(page: Path, screenshot: Path, results: Path | None = None) -> list[str]:
+    """Problems found (empty when the report renders and every check passed)."""
+    exe = chromium()
+    if exe is None:
+        return ["chromium is not installed (apt-get install chromium)"]
+    problems = []
+    if not page.exists():
+        return [f"{page} is missing"]
+    url = page.resolve().as_uri()
+    with tempfile.TemporaryDirectory() as profile:
+        common = [exe, *FLAGS, f"--user-data-dir={profile}", "--window-size=1280,8000"]
+        shot = subprocess.run(common + [f"--screenshot={screenshot}", url], capture_output=True,
+                              text=True, timeout=180)
+        dom = subprocess.run(common + ["--virtual-time-budget=5000", "--dump-dom", url],
+                             capture_output=True, text=True, timeout=180)
+    if not screenshot.exists() or screenshot.stat().st_size < 10_000:
+        problems.append(f"no screenshot was taken: {shot.stderr.strip()[-300:]}")
+    for line in (shot.stderr + dom.stderr).splitlines():
+        if "CONSOLE" in line and ("ERROR" in line or "Uncaught" in line):
+            problems.append(f"console error: {line.strip()}")
+    match = re.search(r'data-render-check="(\w+)"', dom.stdout)
+    if not match:
+        problems.append("the page's render check did not run (no data-render-check)")
+    elif match.group(1) != "ok":
+        detail = re.search(r'data-render-problems="([^"]*)"', dom.stdout)
+        problems.append(f"render check failed: {detail.group(1) if detail else ''}")
+    if results is not None:
+        data = json.loads(results.read_text())
+        failed = [c["id"] for c in data["checks"] if not c["passed"]]
+        if failed:
+            problems.append(f"verification checks failed: {', '.join(failed)}")
+    return problems
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("page", type=Path, nargs="?", default=Path("reports/site/index.html"))
+    parser.add_argument("--screenshot", type=Path, default=None)
+    parser.add_argument("--results", type=Path, default=None,
+                        help="verification/results.json: fail if a check failed")
+    args = parser.parse_args(argv)
+    screenshot = args.screenshot or args.page.with_name("screenshot.png")
+    problems = check(args.page, screenshot, args.results)
+    for problem in problems:
+        print(f"check_report: {problem}")
+    if not problems:
+        print(f"check_report: {args.page} renders; every figure and table is there; "
+              f"screenshot {screenshot}")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
