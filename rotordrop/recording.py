@@ -83,9 +83,19 @@ def blueprint():
 
 def save_blueprint(path) -> Path:
     """Write the default layout as a ``.rbl`` file that ``rerun RUN.rrd LAYOUT.rbl`` opens."""
+    import os
+    import tempfile
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    blueprint().save("rotordrop", str(path))
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".rbl", dir=path.parent)
+    os.close(fd)
+    try:
+        blueprint().save("rotordrop", tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)  # atomically: parallel runs may write the same layout
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return path
 
 

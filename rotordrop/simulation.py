@@ -324,6 +324,11 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         finished chunk).
     """
     run = plan(params, control, force, duration, dt, record_every, criteria)
+    if rrd is not False and rrd is not None:
+        interval = _number("rrd_interval_s", rrd_interval_s, "give a finite interval > 0 in s")
+        if interval <= 0:
+            raise ParameterError(f"rrd_interval_s={interval} is not allowed: give a finite "
+                                 "interval > 0 in s")
     p = run.params
     force = run.force if run.control != "none" else 0.0
     q = prepare(p, run.control, force)
