@@ -420,8 +420,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
         decisions=decisions["decisions"], sensitivity=decisions["sensitivity"],
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
-        expected_figures=expected_figures, expected_tables=expected_tables,
-        sweep_rrd=[f"sweep/rrd/{r['case']}.rrd" for r in force_sweep["rows"]])
+        expected_figures=expected_figures, expected_tables=expected_tables)
     path = out / "index.html"
     write_text_atomic(path, html)
     log(f"report: wrote {path} ({len(html) / 1e6:.1f} MB) in {time.perf_counter() - start:.0f} s")
