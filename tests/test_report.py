@@ -59,3 +59,15 @@ def test_render_check_catches_a_missing_figure(report, tmp_path):
     broken.write_text(html[:start] + html[end:])
     problems = check_report.check(broken, tmp_path / "shot.png")
     assert any("missing figure sweep" in p for p in problems)
+
+
+def test_static_check_without_a_browser(report):
+    """The fallback for machines without Chromium still finds a missing figure or table."""
+    page, _ = report
+    html = page.read_text()
+    assert check_report.static_check(html) == []
+    start = html.index('<figure data-figure="regime">')
+    broken = html[:start] + html[html.index("</figure>", start) + len("</figure>"):]
+    broken = broken.replace('<table data-table="checks">', '<table>')
+    problems = check_report.static_check(broken)
+    assert "missing figure regime" in problems and "missing table checks" in problems

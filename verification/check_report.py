@@ -4,12 +4,17 @@ Loads the page, takes a screenshot, reads the DOM after its scripts ran, and che
 page's own render check (every expected figure and table present) passed, that no script
 error was raised and that Chromium logged no console error; with ``--results`` it also checks
 that no verification check failed. Exits 0 when all is well, 1 with one line a problem.
+
+Without Chromium (a newcomer's machine) it checks the HTML text for every expected figure and
+table instead, says that the rendering was not checked, and passes; under CI (``CI`` set),
+where .ci/run installs Chromium, its absence fails.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -31,14 +36,38 @@ def chromium() -> str | None:
     return None
 
 
+def static_check(html: str) -> list[str]:
+    """Every expected figure (with its SVG) and table is in the HTML text."""
+    problems = []
+    figures = re.search(r'name="rotordrop-expected-figures" content="([^"]*)"', html)
+    tables = re.search(r'name="rotordrop-expected-tables" content="([^"]*)"', html)
+    if not figures or not tables:
+        return ["the page does not list its expected figures and tables"]
+    for name in figures.group(1).split():
+        if not re.search(rf'<figure data-figure="{re.escape(name)}">\s*<svg', html):
+            problems.append(f"missing figure {name}")
+    for name in tables.group(1).split():
+        if f'<table data-table="{name}">' not in html:
+            problems.append(f"missing table {name}")
+    return problems
+
+
+def _results_problems(results: Path | None) -> list[str]:
+    if results is None:
+        return []
+    data = json.loads(results.read_text())
+    failed = [c["id"] for c in data["checks"] if not c["passed"]]
+    return [f"verification checks failed: {', '.join(failed)}"] if failed else []
+
+
 def check(page: Path, screenshot: Path, results: Path | None = None) -> list[str]:
     """Problems found (empty when the report renders and every check passed)."""
+    if not page.exists():
+        return [f"{page} is missing"]
     exe = chromium()
     if exe is None:
         return ["chromium is not installed (apt-get install chromium)"]
     problems = []
-    if not page.exists():
-        return [f"{page} is missing"]
     url = page.resolve().as_uri()
     with tempfile.TemporaryDirectory() as profile:
         common = [exe, *FLAGS, f"--user-data-dir={profile}", "--window-size=1280,8000"]
@@ -57,12 +86,7 @@ def check(page: Path, screenshot: Path, results: Path | None = None) -> list[str
     elif match.group(1) != "ok":
         detail = re.search(r'data-render-problems="([^"]*)"', dom.stdout)
         problems.append(f"render check failed: {detail.group(1) if detail else ''}")
-    if results is not None:
-        data = json.loads(results.read_text())
-        failed = [c["id"] for c in data["checks"] if not c["passed"]]
-        if failed:
-            problems.append(f"verification checks failed: {', '.join(failed)}")
-    return problems
+    return problems + _results_problems(results)
 
 
 def main(argv=None) -> int:
@@ -73,7 +97,12 @@ def main(argv=None) -> int:
                         help="verification/results.json: fail if a check failed")
     args = parser.parse_args(argv)
     screenshot = args.screenshot or args.page.with_name("screenshot.png")
-    problems = check(args.page, screenshot, args.results)
+    if chromium() is None and not os.environ.get("CI") and args.page.exists():
+        problems = static_check(args.page.read_text()) + _results_problems(args.results)
+        print("check_report: chromium is not installed (Debian: apt-get install chromium): "
+              "the rendering was not checked, only the HTML text")
+    else:
+        problems = check(args.page, screenshot, args.results)
     for problem in problems:
         print(f"check_report: {problem}")
     if not problems:
