@@ -65,8 +65,12 @@ def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False)
     parser.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override one parameter (repeatable)")
-    parser.add_argument("--rrd", metavar="PATH", help="Rerun recording to write "
-                        "(default: NAME.rrd)")
+    if controls_list:
+        parser.add_argument("--rrd", metavar="DIR", help="folder of the cases' Rerun "
+                            "recordings (default: OUT/rrd)")
+    else:
+        parser.add_argument("--rrd", metavar="PATH", help="Rerun recording to write "
+                            "(default: NAME.rrd)")
     parser.add_argument("--no-rrd", action="store_true", help="write no Rerun recording")
     parser.add_argument("--name", metavar="NAME", help="name of the run")
 

@@ -82,6 +82,9 @@ def test_mechanical_energy_never_increases_without_power(case):
 @given(drop_conditions())
 @example((rd.Params(Kc=296265270.0, Cb=0.0, Cc=0.0, Chx=0.0, Chy=0.0, ed=0.0, omega0=0.0,
                     mu_d=0.5, mu_s=0.5), "none", 0.0))
+@example((rd.Params(Kc=246218753.0, Cb=0.0, Cc=0.0, Chx=0.0, Chy=0.0, ed=0.0, omega0=0.0,
+                    mu_d=0.5, mu_s=0.5, x0=6.753778823351706e-06, y0=1.0518387310098642e-05),
+          "none", 0.0))  # sticks under N > 1000 N: the friction chatters, and the run warns
 def test_energy_balance_closes(case):
     result = run(*case)
     energy = result.metrics["energy"]
