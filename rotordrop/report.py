@@ -204,7 +204,7 @@ def case_figures(result: Result) -> dict:
 def sweep_figure(rows: list[dict], thresholds) -> str:
     """The paper's Figs. 13-14: max and average radial force against fm, both strategies."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(7.6, 2.8))
+    fig, axes = plt.subplots(1, 2, figsize=(7.6, 2.8), layout="constrained")
     colours = {"velocity": "#1f77b4", "whirl": "#d62728"}
     for control in ("velocity", "whirl"):
         sub = sorted((r for r in rows if r["control"] == control), key=lambda r: r["force_N"])
@@ -235,13 +235,15 @@ def convergence_figure(results: dict) -> str:
     """The order-of-accuracy and energy-order checks as log-log plots."""
     plt = _plt()
     checks = {c["id"]: c for c in results["checks"]}
-    fig, axes = plt.subplots(1, 2, figsize=(7.2, 2.8))
+    fig, axes = plt.subplots(1, 2, figsize=(7.2, 2.8), layout="constrained")
     order = checks.get("order_of_accuracy")
     if order:
         dt = np.array(order["details"]["dt_s"])
         err = np.array(order["details"]["journal_error_over_clearance"])
         axes[0].loglog(dt * 1e6, err, "o-", label=f"RK4 (slope {order['figure']:.2f})")
         axes[0].loglog(dt * 1e6, err[-1] * (dt / dt[-1]) ** 4, "k--", lw=0.8, label="slope 4")
+        axes[0].set_xticks(dt * 1e6, [f"{v:g}" for v in dt * 1e6])
+        axes[0].minorticks_off()
         axes[0].set_xlabel("dt (us)")
         axes[0].set_ylabel("journal position error / clearance")
         axes[0].legend(fontsize=6)
@@ -254,6 +256,8 @@ def convergence_figure(results: dict) -> str:
         axes[1].loglog(dt * 1e6, np.maximum(res, 1e-18), "o-",
                        label=f"|residual| (slope {energy['figure']:.2f})")
         axes[1].loglog(dt * 1e6, floor, "k:", lw=0.8, label="rounding floor")
+        axes[1].set_xticks(dt * 1e6, [f"{v:g}" for v in dt * 1e6])
+        axes[1].minorticks_off()
         axes[1].set_xlabel("dt (us)")
         axes[1].set_ylabel("energy residual (J)")
         axes[1].legend(fontsize=6)
