@@ -9,13 +9,9 @@ with the ``.rrd`` recordings and the ``.rbl`` layout beside it, linked.
 
 from __future__ import annotations
 
-import datetime
 import io
 import json
-import os
-import platform
 import re
-import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -333,16 +329,8 @@ def _decision_rows(out: Path, plan: ReportPlan, workers) -> dict:
 
 
 def _provenance(wall: float) -> dict:
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        commit = ""
-    return {"version": __version__, "git_commit": commit or "unknown",
-            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-            "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()} "
-                       f"{platform.release()}, Python {platform.python_version()}",
-            "build_s": wall}
+    from .verification import provenance
+    return {**provenance(), "build_s": wall}
 
 
 def _model_tables() -> list[dict]:

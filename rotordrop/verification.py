@@ -279,10 +279,11 @@ def check_energy_balance(runner: Runner) -> Check:
                  {"worst_warned_run": worst_warned, "audits": runner.audits})
 
 
-def _provenance() -> dict:
+def provenance() -> dict:
+    """Package version, git commit of the working folder, date, machine, Python, package path."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                cwd=Path(__file__).parent, timeout=10).stdout.strip()
+                                timeout=10).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         commit = ""
     return {"version": __version__, "git_commit": commit or "unknown",
@@ -317,7 +318,7 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         for control, force in (("none", 0.0), ("velocity", 40.0)):
             add(check_v_eps(runner, control, force))
     add(check_energy_balance(runner))
-    out = {"provenance": _provenance(), "quick": quick,
+    out = {"provenance": provenance(), "quick": quick,
            "checks": [asdict(c) for c in checks],
            "passed": all(c.passed for c in checks),
            "wall_s": time.perf_counter() - start}
