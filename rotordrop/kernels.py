@@ -91,6 +91,15 @@ NWORK = 7  # rows of integrate_chunk's scratch array
 
 TWO_PI = 2.0 * math.pi
 
+# Compilation flags of every kernel. error_model="numpy": no zero-division checks (a division
+# by zero gives inf, and the state check catches what follows). fastmath contract and arcp
+# only: fused multiply-adds and reciprocals (x / y as x * (1 / y)), about 18 % of a step; no
+# flag that assumes finite values, so NaN and infinity are still seen. Results stay
+# deterministic for one machine and build, not bit-equal to unfused IEEE arithmetic.
+# _nrt=False (on the kernels that allocate nothing) removes the reference counting of arrays
+# passed between kernels; inline="always" puts the stages into the RK4 loop.
+KERNEL = dict(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
+
 
 def initial_metrics():
     """A fresh metric accumulator, shape (NM,), for a run that has not started."""
@@ -105,7 +114,7 @@ def initial_metrics():
     return m
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(**KERNEL, _nrt=False)
 def as_tuple(q):
     """The prepared parameters, shape (NQP,), as a tuple: the compiler then keeps them in
     registers instead of reloading them after every store to the state arrays (NQP = 56)."""
@@ -116,13 +125,13 @@ def as_tuple(q):
             q[49], q[50], q[51], q[52], q[53], q[54], q[55])
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def _sign(x, eps):
     """Regularised sign x / sqrt(x^2 + eps^2): odd, continuous, |result| < 1 (D6)."""
     return x / math.sqrt(x * x + eps * eps)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def _spin_sign(x, eps):
     """The regularised sign x / sqrt(x^2 + eps^2) (D6); for |x| > 100 eps by its series in
     (eps/x)^2, which is exact to rounding there and needs no square root."""
@@ -132,7 +141,7 @@ def _spin_sign(x, eps):
     return x / math.sqrt(x * x + eps * eps)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def friction_coefficient(u, q):
     """Friction coefficient mu(u) for slip speed u (m/s); odd in u, |mu| <= mu_s (D3).
 
@@ -153,7 +162,7 @@ def friction_coefficient(u, q):
     return mag if u > 0.0 else -mag
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def _rotate(s0, c0, d):
     """sin and cos of (psi + d) from s0 = sin psi, c0 = cos psi, by series for small d."""
     if abs(d) > 0.3:
@@ -166,7 +175,7 @@ def _rotate(s0, c0, d):
     return s0 * cd + c0 * sd, c0 * cd - s0 * sd
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def rhs(y, sin_pd, cos_pd, q, dy, aux):
     """Right-hand side of MODEL.md's 11 equations plus the energy quadratures.
 
@@ -333,7 +342,7 @@ def rhs(y, sin_pd, cos_pd, q, dy, aux):
     aux[A_DDOT] = ddot
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**KERNEL)
 def rhs_ode(t, y, q):
     """``fun(t, y)`` for scipy's ``solve_ivp``: the same right-hand side, shape (NY,) -> (NY,)."""
     dy = np.empty(NY)
@@ -342,14 +351,14 @@ def rhs_ode(t, y, q):
     return dy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**KERNEL)
 def auxiliary(y, q, aux):
     """Fill ``aux`` (shape (NAUX,)) for state ``y``; returns nothing."""
     dy = np.empty(NY)
     rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, dy, aux)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
     """Fold the sample at step ``n`` (time ``t``) into the metric accumulators.
 
@@ -444,7 +453,7 @@ def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
     m[M_DELTA_PREV] = delta
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def _record(rec, row, t, y, aux):
     rec[row, REC_T] = t
     for i in range(NY):
@@ -453,7 +462,7 @@ def _record(rec, row, t, y, aux):
         rec[row, REC_AUX + i] = aux[i]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, _nrt=False, inline="always")
 def _check(y, k, aux, clearance):
     total = 0.0
     for i in range(2 * NDOF):
@@ -465,7 +474,7 @@ def _check(y, k, aux, clearance):
     return STATUS_OK
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, nogil=True)
+@njit(**KERNEL, _nrt=False, nogil=True)
 def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, steps_per_window,
                     impacts, work):
     """Advance ``y`` by ``n_steps`` classical RK4 steps of ``dt`` from step index ``step0``.
@@ -542,7 +551,7 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
     return STATUS_OK, n_steps
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**KERNEL)
 def finish(y, q, dt, n_total, record_every, rec, m, windows, steps_per_window, impacts):
     """Fold the final state (step ``n_total``) into the maxima, record it if it falls on the
     recording grid, and close a contact episode still open. Returns the status of that state."""
@@ -562,7 +571,7 @@ def finish(y, q, dt, n_total, record_every, rec, m, windows, steps_per_window, i
 NEN = 10
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(**KERNEL, _nrt=False)
 def energy_terms(y, q, out):
     """Mechanical energy of state ``y`` by term (J), written to ``out`` (shape (NEN,)).
 
@@ -606,7 +615,7 @@ def energy_terms(y, q, out):
                        - ring_g * (q[Q_MB] * y[XB] + q[Q_MH] * y[XH]))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**KERNEL)
 def energy_series(rec, q, out):
     """``energy_terms`` of every row of ``rec`` (shape (n, NREC)) into ``out`` (shape (n, NEN))."""
     y = np.empty(NY)
