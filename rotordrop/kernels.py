@@ -552,7 +552,7 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
 
 
 @njit(**KERNEL)
-def finish(y, q, dt, n_total, record_every, rec, m, windows, steps_per_window, impacts):
+def finish(y, q, dt, n_total, record_every, rec, m, windows, impacts):
     """Fold the final state (step ``n_total``) into the maxima, record it if it falls on the
     recording grid, and close a contact episode still open. Returns the status of that state."""
     k = np.empty(NY)

@@ -392,8 +392,7 @@ def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_step
     except KeyboardInterrupt:
         interrupted = True
     if status_code == K.STATUS_OK:
-        status_code = K.finish(y, q, run.dt, done, run.record_every, rec, m, windows,
-                               run.steps_per_window, impacts)
+        status_code = K.finish(y, q, run.dt, done, run.record_every, rec, m, windows, impacts)
     show.close()
     wall = time.perf_counter() - wall
     rows = done // run.record_every + 1

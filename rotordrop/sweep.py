@@ -290,7 +290,7 @@ def _run_missing(cases, cases_dir: Path, executor, rrd_dir, rrd_interval_s, prog
     return rows, len(missing)
 
 
-def _write_tables(out: Path, rows: list[dict], swept: list[str]) -> None:
+def _write_tables(out: Path, rows: list[dict]) -> None:
     buffer = io.StringIO()
     for row in rows:
         buffer.write(json.dumps(row, sort_keys=False) + "\n")
@@ -528,7 +528,7 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
                                         rrd_interval_s, progress)
         rows = [rows_by_key[case_key(c)] for c in sweep_plan.cases]
         swept = [k for k, _ in sweep_plan.grid]
-        _write_tables(out, rows, swept)
+        _write_tables(out, rows)
         thresholds = None
         if threshold and "force" in swept:
             thresholds = _thresholds(sweep_plan, rows_by_key, cases_dir, executor, rrd_dir,
