@@ -106,6 +106,9 @@ class Params:
     contact_law: str = _p("linear", "", "linear Kc, Cc, or Hunt-Crossley with exponent 3/2",
                           "choice", CONTACT_LAWS)
 
+    def __post_init__(self):
+        validate(self)
+
     # --- convenience ----------------------------------------------------------------------------
     @property
     def clearance(self) -> float:
@@ -189,7 +192,8 @@ def validate(p: Params) -> Params:
                 raise ParameterError(f"parameter {key}={value!r} is not allowed: give true "
                                      "or false")
             continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating,
+                                                             np.integer)):
             raise ParameterError(f"parameter {key}={value!r} is not allowed: give a number")
         unit = f.metadata["unit"]
         if not math.isfinite(value):

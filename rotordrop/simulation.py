@@ -141,8 +141,12 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
          criteria: F.FormCriteria | None = None) -> RunPlan:
     """Validate every input of a run before any work; raise ParameterError on the first problem."""
     params = Params() if params is None else params
+    if isinstance(params, dict):
+        from .params import from_mapping
+        params = from_mapping(params)
     if not isinstance(params, Params):
-        raise ParameterError(f"params={params!r} is not allowed: give a rotordrop.Params")
+        raise ParameterError(f"params={params!r} is not allowed: give a rotordrop.Params or a "
+                             "dict of parameter keys")
     validate(params)
     if control not in CONTROLS:
         raise ParameterError(f"control={control!r} is not allowed: choose one of "
@@ -288,8 +292,8 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
 
     Parameters
     ----------
-    params : Params, optional
-        Model parameters; Table 1 when omitted.
+    params : Params or dict, optional
+        Model parameters (a dict changes those keys of Table 1); Table 1 when omitted.
     control : {"none", "velocity", "whirl"}
         AMB control strategy (MODEL.md, paper section 4.2).
     force : float

@@ -166,7 +166,7 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
             raise ParameterError(f"--control {control!r} is not allowed: choose from "
                                  + ", ".join(CONTROLS))
     base = dict(base or {})
-    grid = tuple((key, tuple(values)) for key, values in grid)
+    grid = tuple((key, tuple(_grid_axis(key, values))) for key, values in grid)
     keys = [key for key, _ in grid]
     if len(set(keys)) != len(keys):
         raise ParameterError(f"--grid keys {keys} are not allowed: each key once")
@@ -181,6 +181,30 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
             cases.append(case)
     return SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
                      tuple(cases))
+
+
+def _grid_axis(key, values) -> list:
+    """Check one grid axis given in Python: a known key and a non-empty list of values."""
+    if not isinstance(key, str):
+        raise ParameterError(f"grid key {key!r} is not allowed: give force or a parameter key")
+    for part in tied_keys(key):
+        _check_grid_key(part)
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise ParameterError(f"grid {key}={values!r} is not allowed: give a list of values")
+    values = list(values)
+    if not values:
+        raise ParameterError(f"grid {key}=[] is not allowed: give one value or more")
+    first = tied_keys(key)[0]
+    if first == "force" or FIELDS[first].metadata["kind"] not in ("choice", "bool"):
+        for value in values:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise ParameterError(f"grid {key} value {value!r} is not allowed: give finite "
+                                     "numbers")
+            if first == "force" and value < 0:
+                raise ParameterError(f"grid force value {value!r} is not allowed: give forces "
+                                     ">= 0 in N")
+    return values
 
 
 def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-3) -> dict:

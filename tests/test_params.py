@@ -131,3 +131,15 @@ def test_stability_limit_is_real():
 def test_recording_too_large_for_memory():
     with pytest.raises(ParameterError, match="GiB"):
         plan(duration=1e5, dt=1e-6, record_every=1)
+
+
+def test_params_validate_on_construction():
+    with pytest.raises(ParameterError, match="Md=-1"):
+        rd.Params(Md=-1)
+
+
+def test_simulate_takes_a_dict_of_overrides():
+    result = rd.simulate({"Chx": 20.0}, control="none", duration=1e-3, rrd=False)
+    assert result.params.Chx == 20.0 and result.params.Md == 4.0
+    with pytest.raises(ParameterError, match="Kx"):
+        rd.simulate({"Kx": 1.0}, duration=1e-3, rrd=False)

@@ -150,3 +150,17 @@ def test_dask_cluster_gives_the_local_table(tmp_path):
                                   dashboard_address=None, processes=True) as cluster:
         remote = rd.sweep(**SMALL, out=tmp_path / "dask", scheduler=cluster.scheduler_address)
     assert table(remote) == table(local)
+
+
+@pytest.mark.parametrize("grid, words", [
+    ([("force", "abc")], ["give a list"]),
+    ([("force", [])], ["one value or more"]),
+    ([("force", [-1.0])], ["forces >= 0"]),
+    ([("force", [float("nan")])], ["finite"]),
+    ([("Kx", [1.0])], ["Kx", "Khx"]),
+])
+def test_bad_python_grids_are_refused(tmp_path, grid, words):
+    with pytest.raises(ParameterError) as info:
+        rd.sweep(grid=grid, duration=0.01, rrd=False, out=tmp_path / "g")
+    for word in words:
+        assert word in str(info.value)

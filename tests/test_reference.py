@@ -1,0 +1,47 @@
+"""The scipy reference path: every solve_ivp method on the same compiled right-hand side agrees
+with RK4 on a smooth stretch, and its contact events agree with the kernel's first contact."""
+
+import math
+
+import numpy as np
+import pytest
+
+import rotordrop as rd
+from rotordrop import kernels as K
+from rotordrop.params import ParameterError
+from rotordrop.reference import METHODS, solve_reference
+
+STRETCH = 3e-3  # spinning, unbalanced, falling: no contact before 4.4 ms
+
+
+@pytest.fixture(scope="module")
+def rk4():
+    return rd.simulate(control="none", duration=STRETCH, dt=1e-6, record_every=1, rrd=False)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_agrees_with_rk4_on_a_smooth_stretch(rk4, method):
+    ref = solve_reference(None, "none", 0.0, STRETCH, method=method, rtol=1e-10, atol=1e-15,
+                          dense_output=True)
+    assert ref.status == 0, ref.message
+    y = ref.sol(rk4.time)
+    gap = np.hypot(y[K.XS] - rk4["Xs"], y[K.YS] - rk4["Ys"]).max()
+    assert gap < 1e-6 * rd.Params().clearance
+    assert np.allclose(y[K.WD], rk4["psi_d_dot"], rtol=1e-9)
+
+
+def test_contact_events_find_the_first_contact(tmp_path):
+    rk4 = rd.simulate(control="velocity", force=40.0, duration=0.012, rrd=False)
+    ref = solve_reference(None, "velocity", 40.0, 0.012, method="DOP853", rtol=1e-10,
+                          atol=1e-14, events=True)
+    assert ref.status == 0
+    assert ref.contact_onsets[0] == pytest.approx(rk4.metrics["first_contact_s"], abs=1e-7)
+    assert len(ref.separations) >= 1
+    assert ref.separations[0] > ref.contact_onsets[0]
+    assert math.isclose(ref.mean_radial_force_N, rk4.metrics["mean_radial_force_N"],
+                        rel_tol=1e-3)
+
+
+def test_unknown_method_is_refused():
+    with pytest.raises(ParameterError, match="BDF2"):
+        solve_reference(method="BDF2")
