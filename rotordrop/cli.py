@@ -213,7 +213,7 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import build_report
+    from .reporting import build_report
     path = build_report(out=args.out, verification=args.verification, quick=args.quick,
                         workers=args.workers)
     print(f"rotordrop report: {path}")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from rotordrop.report import build_report
+from rotordrop.reporting import build_report
 from rotordrop.verification import run_checks
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
@@ -71,3 +71,9 @@ def test_static_check_without_a_browser(report):
     broken = broken.replace('<table data-table="checks">', '<table>')
     problems = check_report.static_check(broken)
     assert "missing figure regime" in problems and "missing table checks" in problems
+
+
+def test_python_api_has_the_command_names():
+    import rotordrop
+    for name in ("simulate", "sweep", "report"):
+        assert callable(getattr(rotordrop, name))

@@ -1,10 +1,11 @@
 """The HTML report: uncontrolled, velocity-damped and whirl-damped drops against the paper, the
 force sweep, the regime map, the verification, the model's decisions, and provenance.
 
-:func:`build_report` (also ``rotordrop report``) runs whatever is missing in the output folder
-(each piece is cached there and resumed), draws the figures with matplotlib as inline SVG, and
-renders ``index.html`` from the jinja2 template kept in the package: one self-contained file
-with the ``.rrd`` recordings and the ``.rbl`` layout beside it, linked.
+:func:`build_report` (also ``rotordrop report`` and ``rotordrop.report``) runs whatever is
+missing in the output folder (each piece is cached there and resumed), draws the figures with
+matplotlib as inline SVG, and renders ``index.html`` from the jinja2 template kept in the
+package: one self-contained file with the ``.rrd`` recordings and the ``.rbl`` layout beside
+it, linked.
 """
 
 from __future__ import annotations
