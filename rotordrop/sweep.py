@@ -140,6 +140,7 @@ def case_key(case: dict) -> str:
 
 
 def _case(plan: SweepPlan, control: str, combo: dict) -> dict:
+    """The validated case of one grid point ``combo`` ({grid key: value})."""
     overrides = dict(plan.base)
     force = plan.force
     for key, value in combo.items():
@@ -148,15 +149,13 @@ def _case(plan: SweepPlan, control: str, combo: dict) -> dict:
         else:
             for part in tied_keys(key):
                 overrides[part] = value
-    return {"control": control, "force_N": float(force), "params": overrides,
-            "duration_s": plan.duration, "dt_s": plan.dt, "record_every": plan.record_every,
-            "swept": {k: combo[k] for k in combo}}
+    return make_case(control, force, overrides, plan.duration, plan.dt, plan.record_every,
+                     label=combo)
 
 
 def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5.0, dt=1e-6,
               record_every=10) -> SweepPlan:
     """Validate a sweep and expand its cases (every value is checked before any run)."""
-    from .simulation import plan as plan_run
     controls = tuple(controls)
     if not controls:
         raise ParameterError("--control '' is not allowed: give one or more of "
@@ -174,11 +173,7 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
     cases = []
     for control in controls:
         for values in itertools.product(*[v for _, v in grid]) if grid else [()]:
-            combo = dict(zip(keys, values))
-            case = _case(sweep_plan, control, combo)
-            params = from_mapping(case["params"])
-            plan_run(params, control, case["force_N"], duration, dt, record_every)
-            cases.append(case)
+            cases.append(_case(sweep_plan, control, dict(zip(keys, values))))
     return SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
                      tuple(cases))
 
