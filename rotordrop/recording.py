@@ -141,7 +141,9 @@ class RunRecording:
             control=result.control, force_N=float(result.force), duration_s=result.duration,
             dt_s=result.dt, record_every=result.record_every,
             rerun_interval_s=self.interval_s, version=result.version))
-        self._q = None
+        from .params import prepare
+        self._q = prepare(result.params, result.control, result.force)
+        self._e0 = None
         self._static(result)
         self.rows_sent = 0
         self.closed = False
@@ -228,11 +230,10 @@ class RunRecording:
         send("/contact/penetration", times, rr.Scalars.columns(scalars=aux[:, K.A_DELTA] * UM))
         send("/spin/rates", times, rr.Scalars.columns(
             scalars=np.column_stack([y[:, K.WD], y[:, K.WS], y[:, K.WB]])))
-        x_, y_, vx, vy = y[:, K.XS], y[:, K.YS], y[:, K.VXS], y[:, K.VYS]
-        rho2 = x_ * x_ + y_ * y_
-        whirl = np.divide(x_ * vy - y_ * vx, rho2, out=np.zeros_like(x_), where=rho2 > 0)
+        from .simulation import whirl_rate
+        whirl = whirl_rate(y[:, K.XS], y[:, K.YS], y[:, K.VXS], y[:, K.VYS])
         send("/spin/whirl", times, rr.Scalars.columns(scalars=whirl))
-        mechanical = energy_rows(result, rows)
+        mechanical = energy_rows(result, rows, self._q)
         flows = y[:, K.FIRST_DISSIPATION:K.LAST_WORK + 1]
         residual = (mechanical.sum(axis=1) + flows[:, :K.LAST_DISSIPATION - K.FIRST_DISSIPATION + 1]
                     .sum(axis=1) - flows[:, K.FIRST_WORK - K.FIRST_DISSIPATION:].sum(axis=1)
@@ -242,9 +243,8 @@ class RunRecording:
         send("/energy/residual", times, rr.Scalars.columns(scalars=residual))
 
     def _initial_energy(self, result) -> float:
-        if self._q is None:
-            from .params import initial_state, prepare
-            self._q = prepare(result.params, result.control, result.force)
+        if self._e0 is None:
+            from .params import initial_state
             out = np.zeros(K.NEN)
             K.energy_terms(initial_state(result.params), self._q, out)
             self._e0 = float(out.sum())
@@ -282,10 +282,12 @@ class RunRecording:
             self.closed = True
 
 
-def energy_rows(result, rows: np.ndarray) -> np.ndarray:
-    """Mechanical energy terms (J) of recorded rows, shape (len(rows), NEN)."""
+def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:
+    """Mechanical energy terms (J) of recorded rows, shape (len(rows), NEN); ``q`` is the run's
+    prepared parameters when the caller has them already."""
     from .params import prepare
-    q = prepare(result.params, result.control, result.force)
+    if q is None:
+        q = prepare(result.params, result.control, result.force)
     out = np.zeros((rows.shape[0], K.NEN))
     K.energy_series(np.ascontiguousarray(rows), q, out)
     return out

@@ -50,6 +50,12 @@ ENERGY_NAMES = ("kinetic_disk", "kinetic_journal", "kinetic_ring", "kinetic_hous
                 "spring_contact", "gravity")
 
 
+def whirl_rate(x, y, vx, vy) -> np.ndarray:
+    """Angular whirl rate (rad/s) of the journal about the bearing centre, 0 at the centre."""
+    rho2 = x * x + y * y
+    return np.divide(x * vy - y * vx, rho2, out=np.zeros_like(x), where=rho2 > 0)
+
+
 def stability_limit(p: Params, force: float = 0.0, load: float | None = None
                     ) -> tuple[float, str]:
     """Largest RK4 step (s) that the stiffest element allows, and that element's description.
@@ -219,9 +225,7 @@ class Result:
         if key == "contact_angle":
             return np.arctan2(self["ny"], self["nx"])
         if key == "whirl_rate":
-            x, y, vx, vy = self["Xs"], self["Ys"], self["Xs_dot"], self["Ys_dot"]
-            rho2 = x * x + y * y
-            return np.divide(x * vy - y * vx, rho2, out=np.zeros_like(x), where=rho2 > 0)
+            return whirl_rate(self["Xs"], self["Ys"], self["Xs_dot"], self["Ys_dot"])
         raise KeyError(f"no array '{key}': the arrays are {', '.join(ARRAY_NAMES)}, "
                        "contact_angle, whirl_rate")
 
