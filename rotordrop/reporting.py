@@ -228,6 +228,16 @@ def sweep_figure(rows: list[dict], thresholds) -> str:
     return svg(fig)
 
 
+def _step_axis(ax, dt, ylabel: str, title: str) -> None:
+    """Label a log-log axis against the step ``dt`` (s), ticked at the steps in us."""
+    ax.set_xticks(dt * 1e6, [f"{v:g}" for v in dt * 1e6])
+    ax.minorticks_off()
+    ax.set_xlabel("dt (us)")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=6)
+    ax.set_title(title)
+
+
 def convergence_figure(results: dict) -> str:
     """The order-of-accuracy and energy-order checks as log-log plots."""
     plt = _plt()
@@ -239,12 +249,8 @@ def convergence_figure(results: dict) -> str:
         err = np.array(order["details"]["journal_error_over_clearance"])
         axes[0].loglog(dt * 1e6, err, "o-", label=f"RK4 (slope {order['figure']:.2f})")
         axes[0].loglog(dt * 1e6, err[-1] * (dt / dt[-1]) ** 4, "k--", lw=0.8, label="slope 4")
-        axes[0].set_xticks(dt * 1e6, [f"{v:g}" for v in dt * 1e6])
-        axes[0].minorticks_off()
-        axes[0].set_xlabel("dt (us)")
-        axes[0].set_ylabel("journal position error / clearance")
-        axes[0].legend(fontsize=6)
-        axes[0].set_title("order of accuracy (smooth stretch)")
+        _step_axis(axes[0], dt, "journal position error / clearance",
+                   "order of accuracy (smooth stretch)")
     energy = checks.get("energy_order")
     if energy:
         dt = np.array(energy["details"]["dt_s"])
@@ -253,12 +259,7 @@ def convergence_figure(results: dict) -> str:
         axes[1].loglog(dt * 1e6, np.maximum(res, 1e-18), "o-",
                        label=f"|residual| (slope {energy['figure']:.2f})")
         axes[1].loglog(dt * 1e6, floor, "k:", lw=0.8, label="rounding floor")
-        axes[1].set_xticks(dt * 1e6, [f"{v:g}" for v in dt * 1e6])
-        axes[1].minorticks_off()
-        axes[1].set_xlabel("dt (us)")
-        axes[1].set_ylabel("energy residual (J)")
-        axes[1].legend(fontsize=6)
-        axes[1].set_title("energy balance (smooth stretch)")
+        _step_axis(axes[1], dt, "energy residual (J)", "energy balance (smooth stretch)")
     return svg(fig)
 
 
