@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from . import kernels as K
+from .compiled import compile_kernels
 
 UM = 1e6
 DEFAULT_INTERVAL_S = 1e-4
@@ -286,6 +287,7 @@ def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.nda
     """Mechanical energy terms (J) of recorded rows, shape (len(rows), NEN); ``q`` is the run's
     prepared parameters when the caller has them already."""
     from .params import prepare
+    compile_kernels()
     if q is None:
         q = prepare(result.params, result.control, result.force)
     out = np.zeros((rows.shape[0], K.NEN))

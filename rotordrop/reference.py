@@ -16,6 +16,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import kernels as K
+from .compiled import compile_kernels
 from .params import Params, initial_state, prepare
 from .simulation import plan
 
@@ -85,6 +86,7 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
         raise ParameterError(f"method={method!r} is not allowed: choose one of "
                              + ", ".join(METHODS))
     run = plan(params, control, force, duration, 1e-6, 1)
+    compile_kernels(reference=True)
     p = run.params
     q = prepare(p, run.control, run.force if run.control != "none" else 0.0)
     y0 = initial_state(p)

@@ -22,6 +22,7 @@ import numpy as np
 from . import __version__
 from . import forms as F
 from . import kernels as K
+from .compiled import compile_kernels
 from .io import write_with
 from .params import (CONTROLS, ParameterError, Params, initial_state, prepare, slip_mobility,
                      validate)
@@ -337,6 +338,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         if interval <= 0:
             raise ParameterError(f"rrd_interval_s={interval} is not allowed: give a finite "
                                  "interval > 0 in s")
+    compile_kernels()  # before any file is opened: a Ctrl-C while LLVM runs is held till after
     p = run.params
     force = run.force if run.control != "none" else 0.0
     q = prepare(p, run.control, force)

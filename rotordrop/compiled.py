@@ -1,0 +1,67 @@
+"""Compile the Numba kernels once per process, with Ctrl-C held off while LLVM runs.
+
+Numba compiles a kernel on its first call and calls back into Python from LLVM (to fill its
+cache). A KeyboardInterrupt raised inside such a callback cannot propagate: Python prints it
+as an "Exception ignored" traceback and the interrupt is lost. :func:`compile_kernels` therefore
+calls every kernel once on a one-step problem inside :func:`interrupts_deferred`, which holds a
+SIGINT until the compilation is over and then delivers it as usual.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+
+import numpy as np
+
+from . import kernels as K
+
+_done: set[str] = set()
+
+
+@contextlib.contextmanager
+def interrupts_deferred():
+    """Hold SIGINT inside the block and deliver it, to the handler in force before, on exit.
+
+    Only the main thread receives signals; elsewhere (Dask worker threads) the block runs as it
+    is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if pending:
+            signal.raise_signal(signal.SIGINT)
+
+
+def compile_kernels(reference: bool = False) -> None:
+    """Compile (or load from Numba's cache) the kernels that :func:`rotordrop.simulate` calls,
+    and with ``reference`` those of the scipy reference path; a no-op once done in a process."""
+    wanted = {"simulate"} | ({"reference"} if reference else set())
+    if wanted <= _done:
+        return
+    from .params import Params, initial_state, prepare
+    with interrupts_deferred():
+        q = prepare(Params(), "velocity", 40.0)
+        y = initial_state(Params())
+        if "simulate" not in _done:
+            rec = np.zeros((2, K.NREC))
+            m = K.initial_metrics()
+            windows = np.zeros((1, K.NWIN))
+            impacts = np.zeros((1, K.NIMP))
+            work = np.zeros((K.NWORK, K.NY))
+            K.integrate_chunk(y.copy(), q, 1e-6, 0, 1, 1, rec, m, windows, 1, impacts, work)
+            K.finish(y.copy(), q, 1e-6, 1, 1, rec, m, windows, impacts)
+            K.energy_terms(y, q, np.zeros(K.NEN))
+            K.energy_series(rec, q, np.zeros((2, K.NEN)))
+            _done.add("simulate")
+        if reference and "reference" not in _done:
+            K.rhs_ode(0.0, y, q)
+            K.auxiliary(y, q, np.zeros(K.NAUX))
+            _done.add("reference")
