@@ -32,6 +32,15 @@ def _replace_atomic(path: Path, write) -> None:
         raise
 
 
+def remove_stale_temporaries(folder) -> list[Path]:
+    """Delete the temporary files that an atomic write killed before its rename (SIGKILL, power
+    loss) left in ``folder``; return them. Only for a folder one process writes at a time."""
+    stale = [p for p in Path(folder).glob(".*.tmp") if p.is_file()]
+    for path in stale:
+        path.unlink(missing_ok=True)
+    return stale
+
+
 def write_bytes_atomic(path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
     _replace_atomic(Path(path), lambda handle: handle.write(data))

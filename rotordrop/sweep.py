@@ -24,6 +24,7 @@ inputs and rows are written in grid order.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import io
@@ -31,6 +32,7 @@ import itertools
 import json
 import math
 import os
+import signal
 import sys
 import time
 from dataclasses import dataclass, field
@@ -38,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import json_safe, write_json_atomic, write_text_atomic
+from .io import json_safe, remove_stale_temporaries, write_json_atomic, write_text_atomic
 from .params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
 
 GRID_KEYS_EXTRA = ("force",)
@@ -203,21 +205,62 @@ def _grid_axis(key, values) -> list:
 
 
 def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-3) -> dict:
-    """Run one case and return its row: inputs, then the metrics of ``simulate``."""
+    """Run one case and return its row: inputs, then the metrics of ``simulate``.
+
+    In a sweep's worker process the case stops at the next chunk once the parent has set the
+    stop event (Ctrl-C): an interrupted case is not a result, it raises KeyboardInterrupt and
+    runs again on resume.
+    """
     from .simulation import simulate
+    if _stop is not None and _stop.is_set():
+        raise KeyboardInterrupt
     key = case_key(case)
     params = from_mapping(case["params"])
     rrd = False if rrd_dir is None else Path(rrd_dir) / f"{key}.rrd"
     result = simulate(params, control=case["control"], force=case["force_N"],
                       duration=case["duration_s"], dt=case["dt_s"],
                       record_every=case["record_every"], name=f"{case['control']}-{key}",
-                      rrd=rrd, rrd_interval_s=rrd_interval_s)
+                      rrd=rrd, rrd_interval_s=rrd_interval_s,
+                      on_chunk=None if _stop is None else _stop_if_asked)
     if result.status == "interrupted":
-        raise KeyboardInterrupt  # an interrupted case is not a result: it runs again on resume
+        raise KeyboardInterrupt
     row = {"case": key, "control": case["control"], "force_N": case["force_N"]}
     row.update({k: v for k, v in case["swept"].items() if k != "force"})
     row.update({k: v for k, v in result.metrics.items() if k not in row})
     return json_safe(row)
+
+
+# A sweep's local worker process ignores SIGINT from its first instruction (the mask is
+# inherited from the parent, which blocks SIGINT while it starts workers): a Ctrl-C reaching
+# the whole process group must not raise inside Numba's compiler or an import. The parent alone
+# handles Ctrl-C and tells the workers through this event.
+_stop = None
+
+
+def _start_worker(stop) -> None:
+    global _stop
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    _stop = stop
+
+
+def _stop_if_asked(result, first, end) -> None:
+    if _stop.is_set():
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _sigint_blocked():
+    """Block SIGINT in this thread inside the block; one that arrives is delivered on exit."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 class _Progress:
@@ -239,13 +282,21 @@ class _Progress:
 
 
 class _Executor:
-    """Runs cases on local processes or on a Dask cluster, yielding rows as they finish."""
+    """Runs cases on local processes or on a Dask cluster, yielding rows as they finish.
+
+    On Ctrl-C (KeyboardInterrupt in the parent) the local workers finish their current chunk,
+    close their recordings and drop their case; one still busy after ``STOP_GRACE_S`` (compiling
+    the kernels, which opens no file) is terminated. Dask futures are cancelled.
+    """
+
+    STOP_GRACE_S = 10.0
 
     def __init__(self, workers=None, scheduler=None):
         self.scheduler = scheduler
         self.workers = workers or os.cpu_count() or 1
         self.client = None
         self.pool = None
+        self.stop = None
 
     def __enter__(self):
         if self.scheduler:
@@ -262,25 +313,45 @@ class _Executor:
         elif self.workers > 1:
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
-            self.pool = ProcessPoolExecutor(self.workers,
-                                            mp_context=multiprocessing.get_context("spawn"))
+            context = multiprocessing.get_context("spawn")
+            self.stop = context.Event()
+            self.pool = ProcessPoolExecutor(self.workers, mp_context=context,
+                                            initializer=_start_worker, initargs=(self.stop,))
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, exc_type, exc, tb):
         if self.pool is not None:
-            self.pool.shutdown(wait=False, cancel_futures=True)
+            if exc_type is None:
+                self.pool.shutdown(wait=True)
+            else:
+                self._stop_workers()
         if self.client is not None:
             self.client.close()
+
+    def _stop_workers(self) -> None:
+        self.stop.set()
+        processes = list((getattr(self.pool, "_processes", None) or {}).values())  # no public API
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        deadline = time.monotonic() + self.STOP_GRACE_S
+        for process in processes:
+            process.join(max(0.0, deadline - time.monotonic()))
+            if process.is_alive():
+                process.terminate()
+                process.join()
 
     def map(self, cases, *args):
         if self.client is not None:
             from dask.distributed import as_completed
             futures = [self.client.submit(run_case, case, *args, pure=False) for case in cases]
-            for future in as_completed(futures):
-                yield future.result()
+            try:
+                for future in as_completed(futures):
+                    yield future.result()
+            finally:
+                self.client.cancel([f for f in futures if not f.done()])
         elif self.pool is not None:
             from concurrent.futures import as_completed
-            futures = [self.pool.submit(run_case, case, *args) for case in cases]
+            with _sigint_blocked():  # the workers start with the mask and never see SIGINT
+                futures = [self.pool.submit(run_case, case, *args) for case in cases]
             for future in as_completed(futures):
                 yield future.result()
         else:
@@ -289,6 +360,8 @@ class _Executor:
 
 
 def _run_missing(cases, cases_dir: Path, executor, rrd_dir, rrd_interval_s, progress):
+    for folder in (cases_dir, cases_dir.parent):
+        remove_stale_temporaries(folder)  # a killed sweep's unfinished writes
     rows = {}
     missing = []
     for case in cases:
