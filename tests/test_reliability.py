@@ -105,3 +105,90 @@ def test_sigint_during_a_sweep_keeps_finished_cases_and_resumes(tmp_path):
     done = subprocess.run(args, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0
     assert f"({7 - len(kept)} run now)" in done.stdout
+
+
+COMPILE_UNDER_SIGINT = """
+import os, signal, threading, time
+from rotordrop.compiled import compile_kernels
+threading.Timer(float(os.environ["DELAY"]), os.kill, (os.getpid(), signal.SIGINT)).start()
+start = time.monotonic()
+try:
+    compile_kernels(reference=True)
+    print("not interrupted")
+except KeyboardInterrupt:
+    from rotordrop import kernels as K
+    whole = all(len(getattr(K, name).signatures) == 1 for name in (
+        "integrate_chunk", "finish", "energy_terms", "energy_series", "rhs_ode", "auxiliary"))
+    print(f"interrupted after {time.monotonic() - start:.1f} s, compiled: {whole}")
+"""
+
+
+def test_ctrl_c_while_numba_compiles_is_held_till_after(tmp_path):
+    # The failure CI caught: SIGINT inside LLVM's cache callback printed "Exception ignored ...
+    # KeyboardInterrupt" and was lost. A fresh cache makes the compilation last seconds.
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "DELAY": "1.0"}
+    proc = subprocess.run([sys.executable, "-c", COMPILE_UNDER_SIGINT], env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("interrupted after"), proc.stdout + proc.stderr
+    assert proc.stdout.strip().endswith("compiled: True"), proc.stdout  # held, then delivered
+    assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr
+    assert list((tmp_path / "cache").rglob("*.nbi")), "the kernels were cached whole"
+
+
+def test_sigint_inside_a_callback_from_c_is_held_and_delivered_after():
+    # What happened in CI, reduced: a KeyboardInterrupt raised inside a Python function that C
+    # calls back (LLVM's cache notification; here libc's qsort comparator) cannot propagate, so
+    # Python printed "Exception ignored" and the interrupt was lost.
+    import ctypes
+    import ctypes.util
+
+    from rotordrop.compiled import interrupts_deferred
+    libc = ctypes.CDLL(ctypes.util.find_library("c"))
+    compare_type = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_int),
+                                    ctypes.POINTER(ctypes.c_int))
+    calls = []
+
+    def compare(a, b):
+        if not calls:
+            signal.raise_signal(signal.SIGINT)  # Ctrl-C while C is calling back
+        calls.append(1)
+        return a[0] - b[0]
+
+    values = (ctypes.c_int * 5)(5, 1, 4, 2, 3)
+    unraisable = []
+    old_hook, sys.unraisablehook = sys.unraisablehook, unraisable.append
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts_deferred():
+                libc.qsort(values, len(values), ctypes.sizeof(ctypes.c_int),
+                           compare_type(compare))
+    finally:
+        sys.unraisablehook = old_hook
+    assert not unraisable  # nothing was swallowed
+    assert list(values) == [1, 2, 3, 4, 5] and len(calls) >= 4  # the C call ran to its end
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+@pytest.mark.parametrize("delay_s", [0.0, 3.0])
+def test_sigint_while_sweep_workers_start_or_compile(tmp_path, delay_s):
+    # 0 s: the workers are being spawned and import; 3 s: they compile (fresh cache, ~15 s).
+    out = tmp_path / "s"
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    args = [sys.executable, "-m", "rotordrop", "sweep", "--control", "velocity",
+            "--grid", "force=0:10:5", "--duration", "0.1", "--record-every", "100",
+            "--no-rrd", "--no-threshold", "--workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env=env)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (out / "cases").exists():
+        time.sleep(0.01)  # the command is inside sweep(): its imports are done
+    time.sleep(delay_s)
+    os.killpg(proc.pid, signal.SIGINT)
+    sent = time.monotonic()
+    _, stderr = proc.communicate(timeout=120)
+    took = time.monotonic() - sent
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
+    assert took < 30, f"the workers took {took:.1f} s to stop"
+    assert not list(out.rglob("*.tmp"))

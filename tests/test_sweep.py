@@ -164,3 +164,15 @@ def test_bad_python_grids_are_refused(tmp_path, grid, words):
         rd.sweep(grid=grid, duration=0.01, rrd=False, out=tmp_path / "g")
     for word in words:
         assert word in str(info.value)
+
+
+def test_resume_removes_what_a_killed_write_left(tmp_path):
+    out = tmp_path / "s"
+    first = rd.sweep(**SMALL, out=out, workers=1)
+    victim = sorted((out / "cases").glob("*.json"))[0]
+    victim.unlink()
+    stale = out / "cases" / f".{victim.name}.k1ll3d.tmp"  # as io's mkstemp names it
+    stale.write_text('{"half')
+    again = rd.sweep(**SMALL, out=out, workers=1)
+    assert again["cases_run"] == 1 and table(again) == table(first)
+    assert not stale.exists() and victim.exists()
