@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .compiled import interrupts_deferred
 from .io import json_safe, remove_stale_temporaries, write_json_atomic, write_text_atomic
 from .params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
 
@@ -231,9 +232,9 @@ def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-
 
 
 # A sweep's local worker process ignores SIGINT from its first instruction (the mask is
-# inherited from the parent, which blocks SIGINT while it starts workers): a Ctrl-C reaching
-# the whole process group must not raise inside Numba's compiler or an import. The parent alone
-# handles Ctrl-C and tells the workers through this event.
+# inherited from the parent's main thread, which blocks SIGINT while it starts workers): a
+# Ctrl-C reaching the whole process group must not raise inside Numba's compiler or an import.
+# The parent alone handles Ctrl-C and tells the workers through this event.
 _stop = None
 
 
@@ -252,7 +253,8 @@ def _stop_if_asked(result, first, end) -> None:
 
 @contextlib.contextmanager
 def _sigint_blocked():
-    """Block SIGINT in this thread inside the block; one that arrives is delivered on exit."""
+    """Block SIGINT in this thread inside the block (processes started inside inherit the
+    mask). Other threads may still take the signal: hold it with ``interrupts_deferred`` too."""
     if not hasattr(signal, "pthread_sigmask"):
         yield
         return
@@ -350,7 +352,9 @@ class _Executor:
                 self.client.cancel([f for f in futures if not f.done()])
         elif self.pool is not None:
             from concurrent.futures import as_completed
-            with _sigint_blocked():  # the workers start with the mask and never see SIGINT
+            # Held while workers start: the parent must not be interrupted halfway through
+            # sending a worker its start-up data, and the workers inherit the blocked mask.
+            with interrupts_deferred(), _sigint_blocked():
                 futures = [self.pool.submit(run_case, case, *args) for case in cases]
             for future in as_completed(futures):
                 yield future.result()

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -170,11 +171,11 @@ def test_sigint_inside_a_callback_from_c_is_held_and_delivered_after():
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
-@pytest.mark.parametrize("delay_s", [0.0, 3.0])
-def test_sigint_while_sweep_workers_start_or_compile(tmp_path, delay_s):
-    # 0 s: the workers are being spawned and import; 3 s: they compile (fresh cache, ~15 s).
-    out = tmp_path / "s"
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+def _interrupt_sweep_at(tmp_path, delay_s, cache):
+    """Start a 2-worker sweep, send SIGINT to its process group ``delay_s`` after it entered
+    sweep(), and return (exit code, stderr, seconds it took to stop, output folder)."""
+    out = tmp_path / f"s{delay_s:g}"
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
     args = [sys.executable, "-m", "rotordrop", "sweep", "--control", "velocity",
             "--grid", "force=0:10:5", "--duration", "0.1", "--record-every", "100",
             "--no-rrd", "--no-threshold", "--workers", "2", "--out", str(out)]
@@ -182,13 +183,28 @@ def test_sigint_while_sweep_workers_start_or_compile(tmp_path, delay_s):
                             start_new_session=True, env=env)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not (out / "cases").exists():
-        time.sleep(0.01)  # the command is inside sweep(): its imports are done
+        time.sleep(0.001)  # the command is inside sweep(): its imports are done
     time.sleep(delay_s)
     os.killpg(proc.pid, signal.SIGINT)
     sent = time.monotonic()
     _, stderr = proc.communicate(timeout=120)
-    took = time.monotonic() - sent
-    assert proc.returncode == 130, stderr
+    return proc.returncode, stderr, time.monotonic() - sent, out
+
+
+def test_sigint_while_sweep_workers_start(tmp_path):
+    # CI caught the parent interrupted halfway through sending a new worker its start-up data:
+    # the worker printed "EOFError: Ran out of input" (3 times in 15 before the fix).
+    for delay_s in np.linspace(0.0, 0.05, 11):
+        code, stderr, took, out = _interrupt_sweep_at(tmp_path, delay_s, tmp_path / "cache")
+        assert code == 130, stderr
+        assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
+        assert not list(out.rglob("*.tmp"))
+
+
+def test_sigint_while_sweep_workers_compile(tmp_path):
+    # a fresh cache: the workers compile for ~15 s and are stopped within the grace period
+    code, stderr, took, out = _interrupt_sweep_at(tmp_path, 3.0, tmp_path / "cache")
+    assert code == 130, stderr
     assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
     assert took < 30, f"the workers took {took:.1f} s to stop"
     assert not list(out.rglob("*.tmp"))
