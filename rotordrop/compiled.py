@@ -64,4 +64,6 @@ def compile_kernels(reference: bool = False) -> None:
         if reference and "reference" not in _done:
             K.rhs_ode(0.0, y, q)
             K.auxiliary(y, q, np.zeros(K.NAUX))
+            K.auxiliary_series(np.ascontiguousarray(np.column_stack([y, y])), q,
+                               np.zeros((2, K.NAUX)))
             _done.add("reference")

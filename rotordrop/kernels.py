@@ -358,6 +358,20 @@ def auxiliary(y, q, aux):
     rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, dy, aux)
 
 
+@njit(**KERNEL)
+def auxiliary_series(ys, q, out):
+    """The auxiliary values of :func:`rhs` at each column of ``ys`` (shape (NY, n)) into
+    ``out`` (shape (n, NAUX)): the reference path's forces at the solver's steps."""
+    y = np.empty(NY)
+    aux = np.empty(NAUX)
+    for j in range(ys.shape[1]):
+        for i in range(NY):
+            y[i] = ys[i, j]
+        auxiliary(y, q, aux)
+        for i in range(NAUX):
+            out[j, i] = aux[i]
+
+
 @njit(**KERNEL, _nrt=False, inline="always")
 def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
     """Fold the sample at step ``n`` (time ``t``) into the metric accumulators.

@@ -124,15 +124,23 @@ class RunRecording:
     interval_s : float
         Simulated time between streamed rows (the traces are decimated to it; the metrics and
         the impact markers are not).
+    solver : dict, optional
+        For a run of the scipy reference path (:func:`record_reference`): its method and
+        tolerances, sent in place of the RK4 step; the rows come thinned already.
     """
 
-    def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S):
+    def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S,
+                 solver: dict | None = None):
         import rerun as rr
         self.rr = rr
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.stride = max(1, int(round(interval_s / (result.dt * result.record_every))))
-        self.interval_s = self.stride * result.dt * result.record_every
+        if solver is None:
+            self.stride = max(1, int(round(interval_s / (result.dt * result.record_every))))
+            self.interval_s = self.stride * result.dt * result.record_every
+            stepping = dict(dt_s=result.dt, record_every=result.record_every)
+        else:
+            self.stride, self.interval_s, stepping = 1, interval_s, dict(solver)
         self.rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()))
         self.rec.save(str(self.path), default_blueprint=blueprint())
         self.rec.send_recording_name(result.name)
@@ -140,8 +148,7 @@ class RunRecording:
         self.rec.send_property("params", rr.AnyValues(**params))
         self.rec.send_property("run", rr.AnyValues(
             control=result.control, force_N=float(result.force), duration_s=result.duration,
-            dt_s=result.dt, record_every=result.record_every,
-            rerun_interval_s=self.interval_s, version=result.version))
+            **stepping, rerun_interval_s=self.interval_s, version=result.version))
         from .params import prepare
         self._q = prepare(result.params, result.control, result.force)
         self._e0 = None
@@ -281,6 +288,38 @@ class RunRecording:
             self.rec.flush()
             self.rec.disconnect()
             self.closed = True
+
+
+def record_reference(ref, path, name: str, interval_s: float = DEFAULT_INTERVAL_S) -> Path:
+    """Write a run of the scipy reference path (:class:`rotordrop.reference.Reference`) to
+    ``path`` with the entities and layout of a ``simulate`` run.
+
+    The traces hold the solver's own steps, at most one per ``interval_s`` of simulated time
+    (no interpolation); the impact markers are each contact episode's peak N, found on the
+    dense output where the solution has one and at the solver's steps otherwise; the ``run``
+    property names the method and tolerances. Returns ``path``.
+    """
+    from .simulation import Result
+    n = ref.radial_force()
+    impacts = ref.impacts(n)
+    records = ref.records(interval_s)
+    duration = float(ref.t[-1] - ref.t[0])
+    result = Result(name=name, params=ref.params, control=ref.control, force=ref.force,
+                    duration=duration, dt=interval_s, record_every=1, records=records,
+                    windows=np.zeros((0, K.NWIN)), impacts=impacts, status="ok",
+                    metrics={"max_radial_force_N": float(max(n.max(), impacts[:, K.IMP_PEAK]
+                                                             .max(initial=0.0))),
+                             "mean_radial_force_N": ref.mean_radial_force_N,
+                             "solver_steps": int(ref.t.size - 1), "nfev": ref.nfev,
+                             "wall_s": ref.wall_s, "status": ref.message})
+    solver = dict(method=ref.method, rtol=ref.rtol, atol=ref.atol, solver_steps=ref.t.size - 1,
+                  solver_status=ref.message)
+    recording = RunRecording(path, result, interval_s=interval_s, solver=solver)
+    try:
+        recording.send_rows(result, 0, records.shape[0])
+    finally:
+        recording.close(result)
+    return Path(path)
 
 
 def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:

@@ -44,15 +44,57 @@ class Reference:
     message: str
     wall_s: float
     q: np.ndarray
+    params: Params
+    control: str
+    force: float
+
+    def auxiliaries(self, y: np.ndarray | None = None) -> np.ndarray:
+        """The auxiliary values (``kernels.A_*``: N, F_mu, slip, delta, ...) at each column of
+        ``y`` (default: the solver's steps), shape (n, NAUX)."""
+        y = np.ascontiguousarray(self.y if y is None else y)
+        out = np.empty((y.shape[1], K.NAUX))
+        K.auxiliary_series(y, self.q, out)
+        return out
 
     def radial_force(self, y: np.ndarray | None = None) -> np.ndarray:
-        """N (N) at each column of ``y`` (default: the solver's steps)."""
-        y = self.y if y is None else y
-        aux = np.empty(K.NAUX)
-        out = np.empty(y.shape[1])
-        for i in range(y.shape[1]):
-            K.auxiliary(np.ascontiguousarray(y[:, i]), self.q, aux)
-            out[i] = aux[K.A_N]
+        """N (N) at each column of ``y`` (default: the solver's steps), shape (n,)."""
+        return self.auxiliaries(y)[:, K.A_N]
+
+    def records(self, interval_s: float) -> np.ndarray:
+        """Rows laid out as ``Result.records`` (time, the NY states, the NAUX auxiliary values)
+        at the solver's steps, thinned to one step per ``interval_s`` (s) of simulated time (the
+        first and the last step always kept), shape (n, NREC)."""
+        keep = np.unique(np.floor(self.t / interval_s), return_index=True)[1]
+        keep = np.union1d(keep, [self.t.size - 1])
+        rows = np.empty((keep.size, K.NREC))
+        rows[:, K.REC_T] = self.t[keep]
+        rows[:, K.REC_Y:K.REC_Y + K.NY] = self.y[:, keep].T
+        rows[:, K.REC_AUX:] = self.auxiliaries(self.y[:, keep])
+        return rows
+
+    def impacts(self, radial_force: np.ndarray | None = None,
+                resolution_s: float = 1e-6) -> np.ndarray:
+        """Each contact episode seen at the solver's steps (N > 0 on consecutive steps): onset
+        time, time of the largest N, that N (N), end time; shape (k, NIMP) as
+        ``Result.impacts``. With dense output the peak is searched on a ``resolution_s`` grid
+        between the steps around the episode; without, it is the largest N at the steps (a
+        lower bound). ``radial_force`` is N at the steps when the caller has it."""
+        n = self.radial_force() if radial_force is None else radial_force
+        touching = np.concatenate([[False], n > 0.0, [False]])
+        edges = np.flatnonzero(np.diff(touching.astype(np.int8)))
+        starts, ends = edges[0::2], edges[1::2]  # [start, end) in step indices
+        last = self.t.size - 1
+        out = np.empty((starts.size, K.NIMP))
+        for k, (a, b) in enumerate(zip(starts, ends)):
+            peak = a + int(np.argmax(n[a:b]))
+            t_peak, n_peak = self.t[peak], n[peak]
+            if self.sol is not None:
+                t0, t1 = self.t[max(a - 1, 0)], self.t[min(b, last)]
+                fine = np.linspace(t0, t1, max(3, int(np.ceil((t1 - t0) / resolution_s)) + 1))
+                n_fine = self.radial_force(self.sol(fine))
+                if n_fine.max() > n_peak:
+                    t_peak, n_peak = fine[int(np.argmax(n_fine))], n_fine.max()
+            out[k] = (self.t[a], t_peak, n_peak, self.t[min(b, last)])
         return out
 
     @property
@@ -114,4 +156,5 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
     return Reference(method=method, rtol=rtol, atol=atol, t=sol.t, y=sol.y,
                      sol=sol.sol if dense_output else None, contact_onsets=t_events[0],
                      separations=t_events[1], nfev=int(sol.nfev), status=int(sol.status),
-                     message=str(sol.message), wall_s=wall, q=q)
+                     message=str(sol.message), wall_s=wall, q=q, params=p, control=run.control,
+                     force=run.force if run.control != "none" else 0.0)

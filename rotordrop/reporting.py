@@ -409,6 +409,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
                            ("orbit", "force", "spins", "control", "energy", "forms")])
     expected_tables = ["summary", "thresholds", "checks", "decisions", "sensitivity",
                        "parameters", "provenance"]
+    if checks.get("reference_runs"):
+        expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, regime=regime["regime"]["none"], checks=checks,
         decisions=decisions["decisions"], sensitivity=decisions["sensitivity"],

@@ -74,6 +74,7 @@ class Runner:
     def __init__(self, rrd_dir: Path | None):
         self.rrd_dir = rrd_dir
         self.audits: list[dict] = []
+        self.references: list[dict] = []
 
     def simulate(self, name, **kwargs):
         rrd = False if self.rrd_dir is None else self.rrd_dir / f"{name}.rrd"
@@ -86,12 +87,25 @@ class Runner:
                             "rrd": result.rrd_path})
         return result
 
+    def reference(self, name, *args, **kwargs):
+        """:func:`solve_reference` with the same arguments, recorded to ``NAME.rrd`` too."""
+        ref = solve_reference(*args, **kwargs)
+        rrd = None
+        if self.rrd_dir is not None and ref.t.size > 1:
+            from .recording import record_reference
+            rrd = str(record_reference(ref, self.rrd_dir / f"{name}.rrd", name))
+        self.references.append({"run": name, "method": ref.method, "rtol": ref.rtol,
+                                "atol": ref.atol, "steps": int(ref.t.size - 1),
+                                "nfev": ref.nfev, "wall_s": ref.wall_s,
+                                "status": ref.message, "rrd": rrd})
+        return ref
+
 
 def check_order(runner: Runner) -> Check:
     """RK4's order of accuracy on a smooth stretch (the first 3 ms of the uncontrolled drop)."""
     p = Params()
-    ref = solve_reference(p, "none", 0.0, SMOOTH_STRETCH_S, method="DOP853", rtol=1e-13,
-                          atol=1e-20, dense_output=False)
+    ref = runner.reference("order-DOP853", p, "none", 0.0, SMOOTH_STRETCH_S, method="DOP853",
+                           rtol=1e-13, atol=1e-20, dense_output=False)
     y_ref = ref.y[:, -1]
     c = p.clearance
     errors = []
@@ -140,8 +154,9 @@ def check_first_impacts(runner: Runner, control: str, force: float,
     r = runner.simulate(f"first-impacts-{control}", params=p, control=control, force=force,
                         duration=duration, dt=1e-6, record_every=1)
     # atol 1e-14: at 1e-16 DOP853 stalls at the contact onset, where N jumps by Cc delta_dot
-    ref = solve_reference(p, control, force, duration, method="DOP853", rtol=1e-10,
-                          atol=1e-14, dense_output=True, events=True)
+    ref = runner.reference(f"first-impacts-{control}-DOP853", p, control, force, duration,
+                           method="DOP853", rtol=1e-10, atol=1e-14, dense_output=True,
+                           events=True)
     if ref.status != 0:
         return Check(f"first_impacts_{control}", f"first {duration * 1e3:g} ms of '{control}'",
                      math.nan, "fraction of clearance", "DOP853 must finish", False,
@@ -213,8 +228,8 @@ def check_full_run(runner: Runner, control: str, force: float, duration: float =
                            duration=duration, dt=5e-7, record_every=20)
     rows["RK4 0.5 us"] = _metric_row(half.metrics)
     if lsoda:
-        ref = solve_reference(None, control, force, duration, method="LSODA", rtol=1e-6,
-                              atol=1e-12, dense_output=False)
+        ref = runner.reference(f"paper-{control}-LSODA", None, control, force, duration,
+                               method="LSODA", rtol=1e-6, atol=1e-12, dense_output=False)
         n = ref.radial_force()
         rows["LSODA rtol 1e-6"] = {"mean_radial_force_N": ref.mean_radial_force_N,
                                    "max_radial_force_N": float(n.max()),
@@ -319,7 +334,7 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
             add(check_v_eps(runner, control, force))
     add(check_energy_balance(runner))
     out = {"provenance": provenance(), "quick": quick,
-           "checks": [asdict(c) for c in checks],
+           "checks": [asdict(c) for c in checks], "reference_runs": runner.references,
            "passed": all(c.passed for c in checks),
            "wall_s": time.perf_counter() - start}
     if full_runs:

@@ -168,3 +168,44 @@ def test_default_rrd_name_derives_from_name(tmp_path):
     assert (tmp_path / "my-drop.rrd").exists()
     assert (tmp_path / "rotordrop.rbl").exists()
     assert "my-drop.rrd" in proc.stdout
+
+
+@pytest.fixture(scope="module")
+def reference_recorded(tmp_path_factory):
+    from rotordrop.recording import record_reference
+    from rotordrop.reference import solve_reference
+    ref = solve_reference(control="velocity", force=40.0, duration=0.03, method="DOP853",
+                          rtol=1e-9, atol=1e-14, dense_output=True)
+    path = tmp_path_factory.mktemp("ref") / "ref.rrd"
+    record_reference(ref, path, "velocity DOP853", interval_s=1e-4)
+    return str(path), ref
+
+
+def test_reference_run_has_the_entities_and_the_solver_steps(reference_recorded):
+    path, ref = reference_recorded
+    assert RrdReader(path).store() is not None
+    entities = {chunk.entity_path for chunk in RrdReader(path).stream().to_chunks()}
+    for entity in ENTITIES + ("/force/impacts", "/orbit/clearance"):
+        assert entity in entities, entity
+    t, contact = column(path, "/force/contact")
+    assert len(t) <= 0.03 / 1e-4 + 2 and t[0] == 0.0 and t[-1] == pytest.approx(0.03)
+    assert np.unique(np.floor(t[:-1] / 1e-4)).size == len(t) - 1  # at most one per 0.1 ms
+    steps = np.abs(ref.t[None, :] - t[:, None]).argmin(axis=1)  # sim_time is in whole ns
+    assert np.allclose(ref.t[steps], t, rtol=0, atol=1e-9)  # the solver's own steps
+    assert np.array_equal(np.array(contact)[:, 0], ref.radial_force(ref.y[:, steps]))
+    run = properties(path, "run")
+    assert run["method"] == "DOP853" and run["rtol"] == 1e-9 and run["control"] == "velocity"
+
+
+def test_reference_markers_agree_with_rk4_at_the_first_impact(reference_recorded):
+    path, ref = reference_recorded
+    t, peaks = column(path, "/force/impacts")
+    peaks = np.array([p[0] for p in peaks])
+    assert peaks.max() >= ref.radial_force().max()  # refined between the solver's steps
+    rk4 = rd.simulate(control="velocity", force=40.0, duration=0.03, rrd=False)
+    first = rk4.impacts[0]
+    assert t[0] == pytest.approx(first[1], abs=2e-5)  # time of the first peak
+    assert peaks[0] == pytest.approx(first[2], rel=5e-3)  # the verification's 0.5 %
+    _, residual = column(path, "/energy/residual")
+    _, mechanical = column(path, "/energy/mechanical")
+    assert max(abs(r[0]) for r in residual) < 1e-6 * max(sum(m) for m in mechanical)

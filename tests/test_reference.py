@@ -45,3 +45,19 @@ def test_contact_events_find_the_first_contact(tmp_path):
 def test_unknown_method_is_refused():
     with pytest.raises(ParameterError, match="BDF2"):
         solve_reference(method="BDF2")
+
+
+def test_verification_records_every_run_it_makes(tmp_path):
+    from rerun.chunk import RrdReader
+
+    from rotordrop.verification import run_checks
+    results = run_checks(rrd_dir=tmp_path, quick=True, log=lambda *_: None)
+    audits = next(c["details"]["audits"] for c in results["checks"]
+                  if c["id"] == "energy_balance")
+    runs = audits + results["reference_runs"]
+    assert {r["method"] for r in results["reference_runs"]} == {"DOP853"}
+    assert len(results["reference_runs"]) == 4  # the order check and three first impacts
+    for run in runs:
+        assert run["rrd"] == str(tmp_path / f"{run['run']}.rrd")
+        assert RrdReader(run["rrd"]).store() is not None, run["run"]  # closed properly
+    assert len({r["rrd"] for r in runs}) == len(runs)  # no run overwrote another's recording
