@@ -338,7 +338,11 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         if interval <= 0:
             raise ParameterError(f"rrd_interval_s={interval} is not allowed: give a finite "
                                  "interval > 0 in s")
-    compile_kernels()  # before any file is opened: a Ctrl-C while LLVM runs is held till after
+    try:
+        compile_kernels()  # before any file is opened: a Ctrl-C while LLVM runs is held
+        interrupted = False
+    except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
+        interrupted = True
     p = run.params
     force = run.force if run.control != "none" else 0.0
     q = prepare(p, run.control, force)
@@ -365,7 +369,8 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
             if user_on_chunk is not None:
                 user_on_chunk(res, first, end)
     try:
-        _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk)
+        _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk,
+                   interrupted)
     finally:
         if recording is not None:
             recording.close(result)
@@ -376,17 +381,17 @@ def _file_name(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_.+" else "_" for c in name) or "run"
 
 
-def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk):
+def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk,
+               interrupted=False):
     show = Progress(run.steps, progress)
     chunk_steps = max(1, int(chunk_steps))
     wall = time.perf_counter()
     done = 0
     status_code = K.STATUS_OK
-    interrupted = False
     rows_sent = 0
     work = np.zeros((K.NWORK, K.NY))
     try:
-        while done < run.steps:
+        while not interrupted and done < run.steps:
             n = min(chunk_steps, run.steps - done)
             status_code, advanced = K.integrate_chunk(y, q, run.dt, done, n, run.record_every,
                                                       rec, m, windows, run.steps_per_window,

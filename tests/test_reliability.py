@@ -108,33 +108,27 @@ def test_sigint_during_a_sweep_keeps_finished_cases_and_resumes(tmp_path):
     assert f"({7 - len(kept)} run now)" in done.stdout
 
 
-COMPILE_UNDER_SIGINT = """
-import os, signal, threading, time
-from rotordrop.compiled import compile_kernels
-threading.Timer(float(os.environ["DELAY"]), os.kill, (os.getpid(), signal.SIGINT)).start()
-start = time.monotonic()
-try:
-    compile_kernels(reference=True)
-    print("not interrupted")
-except KeyboardInterrupt:
-    from rotordrop import kernels as K
-    whole = all(len(getattr(K, name).signatures) == 1 for name in (
-        "integrate_chunk", "finish", "energy_terms", "energy_series", "rhs_ode", "auxiliary"))
-    print(f"interrupted after {time.monotonic() - start:.1f} s, compiled: {whole}")
-"""
-
-
-def test_ctrl_c_while_numba_compiles_is_held_till_after(tmp_path):
-    # The failure CI caught: SIGINT inside LLVM's cache callback printed "Exception ignored ...
-    # KeyboardInterrupt" and was lost. A fresh cache makes the compilation last seconds.
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "DELAY": "1.0"}
-    proc = subprocess.run([sys.executable, "-c", COMPILE_UNDER_SIGINT], env=env,
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.startswith("interrupted after"), proc.stdout + proc.stderr
-    assert proc.stdout.strip().endswith("compiled: True"), proc.stdout  # held, then delivered
-    assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr
-    assert list((tmp_path / "cache").rglob("*.nbi")), "the kernels were cached whole"
+def test_ctrl_c_while_numba_compiles_ends_the_run_cleanly(tmp_path):
+    # A fresh cache: compiling takes 10 s or more, so SIGINT at 4 s lands in it. The interrupt
+    # is held until the kernels are compiled (and cached whole), then ends the run before its
+    # first step: exit 130, the JSON says so, the recording is closed.
+    from rerun.chunk import RrdReader
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    proc = subprocess.Popen([sys.executable, "-m", "rotordrop", "simulate", "--duration",
+                             "0.01", "--json", "run.json", "--rrd", "run.rrd"], cwd=tmp_path,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
+    data = json.loads((tmp_path / "run.json").read_text())
+    assert data["status"] == "interrupted" and data["steps"] == 0
+    assert RrdReader(str(tmp_path / "run.rrd")).store() is not None
+    # index files are named like kernels.integrate_chunk-491.py311.nbi
+    indexes = {p.name.split(".")[1].rsplit("-", 1)[0]
+               for p in (tmp_path / "cache").rglob("*.nbi")}
+    assert {"integrate_chunk", "finish", "energy_terms", "energy_series"} <= indexes
 
 
 def test_sigint_inside_a_callback_from_c_is_held_and_delivered_after():
