@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import mmap
 import os
 import sys
 import time
@@ -347,7 +348,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     force = run.force if run.control != "none" else 0.0
     q = prepare(p, run.control, force)
     y = initial_state(p)
-    rec = np.zeros((run.records, K.NREC))
+    rec = record_array(run.records)
     m = K.initial_metrics()
     n_windows = -(-run.steps // run.steps_per_window)
     windows = np.zeros((n_windows, K.NWIN))
@@ -375,6 +376,26 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         if recording is not None:
             recording.close(result)
     return result
+
+
+POPULATE_MIN_BYTES = 4 << 20
+
+
+def record_array(rows: int) -> np.ndarray:
+    """A zeroed float64 array of shape (rows, NREC) for the kernel to record into.
+
+    Large ones are mapped with their pages populated at once, in 4 KiB pages (Linux's
+    MAP_POPULATE, no transparent huge pages): numpy's zeros ask for huge pages, and a
+    fragmented machine then compacts memory inside the kernel's first writes, which cost
+    0.03-0.4 s for a 5 s run's 188 MB, varying from run to run; populating costs 0.045 s.
+    Elsewhere, and for small arrays, ``np.zeros``.
+    """
+    nbytes = rows * K.NREC * 8
+    populate = getattr(mmap, "MAP_POPULATE", None)
+    if populate is None or nbytes < POPULATE_MIN_BYTES:
+        return np.zeros((rows, K.NREC))
+    buffer = mmap.mmap(-1, nbytes, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS | populate)
+    return np.frombuffer(buffer, dtype=np.float64).reshape(rows, K.NREC)
 
 
 def _file_name(name: str) -> str:

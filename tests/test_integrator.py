@@ -53,6 +53,19 @@ def test_save_load_round_trip(tmp_path, short_run):
         short_run.record_every)
 
 
+def test_populated_record_array_gives_the_same_run(tmp_path, short_run, monkeypatch):
+    """Large recordings are mapped with MAP_POPULATE: the same bits, and they save and load."""
+    from rotordrop import simulation
+    monkeypatch.setattr(simulation, "POPULATE_MIN_BYTES", 0)
+    mapped = rd.simulate(**SHORT)
+    if hasattr(__import__("mmap"), "MAP_POPULATE"):
+        assert not mapped.records.base.flags.owndata  # a view of the mapping, not np.zeros
+    assert np.array_equal(mapped.records, short_run.records)
+    assert _comparable(mapped.metrics) == _comparable(short_run.metrics)
+    mapped.save(tmp_path / "mapped.npz")
+    assert np.array_equal(rd.Result.load(tmp_path / "mapped.npz").records, short_run.records)
+
+
 def test_max_force_is_over_every_step_not_the_records(short_run):
     """The kernel's maximum is at least the recorded maximum and falls on a step time."""
     m = short_run.metrics

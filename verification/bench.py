@@ -41,11 +41,18 @@ def cold_and_warm_start() -> tuple[float, float]:
     return runs[0], runs[1]
 
 
-def rk4_runs(repeats: int, duration: float) -> list:
+def rk4_runs(repeats: int, duration: float) -> list[tuple[dict, float]]:
+    """(metrics, seconds of the whole simulate() call) of each repeat: the metrics' wall_s is
+    the kernel's time alone; the call adds the allocation of the records and the metrics."""
     import rotordrop as rd
-    rd.simulate(duration=1e-3)
-    return [rd.simulate(control="velocity", force=40.0, duration=duration, dt=1e-6,
-                        record_every=10, rrd=False) for _ in range(repeats)]
+    rd.simulate(duration=1e-3, rrd=False)
+    runs = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = rd.simulate(control="velocity", force=40.0, duration=duration, dt=1e-6,
+                             record_every=10, rrd=False)
+        runs.append((result.metrics, time.perf_counter() - start))
+    return runs
 
 
 def lsoda_run(duration: float, rtol: float, atol: float) -> dict:
@@ -129,12 +136,14 @@ def main(argv=None) -> int:
           f"(compilation about {cold - warm:.1f} s, not counted below)")
 
     runs = rk4_runs(args.repeats, args.duration)
-    walls = [r.metrics["wall_s"] for r in runs]
-    steps = runs[0].metrics["steps"]
-    ns = [1e9 * w / steps for w in walls]
-    rk4 = runs[0].metrics
+    kernel = [m["wall_s"] for m, _ in runs]
+    walls = [total for _, total in runs]
+    steps = runs[0][0]["steps"]
+    ns = [1e9 * w / steps for w in kernel]
+    rk4 = runs[0][0]
     print(f"RK4, {steps} steps of 1 us, one thread: {', '.join(f'{v:.0f}' for v in ns)} ns/step "
-          f"(median {statistics.median(ns):.0f}); {statistics.median(walls):.2f} s a drop")
+          f"in the kernel (median {statistics.median(ns):.0f}); simulate() takes "
+          f"{statistics.median(walls):.2f} s a drop (median) with its allocation and metrics")
 
     lsoda = lsoda_run(args.duration, args.rtol, args.atol)
     ratio = lsoda["wall_s"] / statistics.median(walls)
@@ -145,10 +154,9 @@ def main(argv=None) -> int:
     print(f"  mean radial force RK4 {rk4['mean_radial_force_N']:.3f} N, LSODA "
           f"{lsoda['mean_radial_force_N']:.3f} N")
     best = lsoda["wall_s"] / min(walls)
-    print(f"RK4 is {ratio:.1f} times faster than LSODA (median RK4 run; {best:.1f} for the "
-          f"fastest) (goal: 20); {statistics.median(ns):.0f} ns/step median, "
-          f"{min(ns):.0f} fastest (goal: 150). This machine is shared: runs of one build vary "
-          "by up to 1.6 times within a minute.")
+    print(f"RK4 is {ratio:.1f} times faster than LSODA (whole simulate() calls: median run; "
+          f"{best:.1f} for the fastest) (goal: 20); {statistics.median(ns):.0f} ns/step median, "
+          f"{min(ns):.0f} fastest (goal: 150) in the kernel.")
     recording = rrd_overhead(args.duration)
     print(f"Rerun recording of a {args.duration:g} s drop: {recording['overhead'] * 100:+.1f} % "
           f"time ({recording['without_s']:.2f} s without, {recording['with_s']:.2f} s with), "
@@ -157,7 +165,7 @@ def main(argv=None) -> int:
     sweep_times = None if args.no_sweep else sweep_benchmark()
     result = {"rerun": recording, "sweep": sweep_times, "cold_start_s": cold,
               "warm_start_s": warm, "rk4_ns_per_step": ns,
-              "rk4_wall_s": walls, "rk4_steps": steps,
+              "rk4_kernel_s": kernel, "rk4_simulate_s": walls, "rk4_steps": steps,
               "rk4_max_radial_force_N": rk4["max_radial_force_N"],
               "rk4_mean_radial_force_N": rk4["mean_radial_force_N"], "lsoda": lsoda,
               "speed_ratio_lsoda_over_rk4": ratio, "machine": os.uname().machine,
