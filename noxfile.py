@@ -36,13 +36,14 @@ def tests(session):
 
 @nox.session
 def verify(session):
-    """Run the verification checks, build the HTML report and check that it renders."""
+    """Run the verification checks, build the HTML report, check it and a recording render."""
     session.install(".")
     env = _fresh_numba_cache(session)
     # a failed check still gets its report; check_report.py fails the session afterwards
     session.run("python", "verification/run.py", env=env, success_codes=[0, 1])
     session.run("rotordrop", "report", "--out", "reports/site", "--verification",
                 "verification/results.json", *session.posargs, env=env)
+    session.run("python", "verification/check_viewer.py", "reports/site/runs/paper-velocity.rrd")
     session.run("python", "verification/check_report.py", "reports/site/index.html",
                 "--results", "verification/results.json")
 

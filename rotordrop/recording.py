@@ -198,7 +198,7 @@ class RunRecording:
             self.rec.log(entity, rr.SeriesLines(**kwargs), static=True)
         self.rec.log("/force/impacts", rr.SeriesPoints(names=["impact peak"],
                                                        colors=[(214, 39, 40)],
-                                                       markers=["circle"], marker_sizes=[3.0]),
+                                                       markers=["circle"], marker_sizes=[2.0]),
                      static=True)
         self.rec.log("/orbit/journal", rr.Points2D.from_fields(colors=[(31, 119, 180)],
                                                                  radii=[3.0]), static=True)

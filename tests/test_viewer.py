@@ -1,0 +1,47 @@
+"""A recording opened in the Rerun web viewer (headless Chromium) shows the orbit and the force
+traces of its layout; an empty one does not (verification/check_viewer.py)."""
+
+import os
+import sys
+import uuid
+from pathlib import Path
+
+import pytest
+import rerun as rr
+
+import rotordrop as rd
+from rotordrop.recording import save_blueprint
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
+import check_viewer  # noqa: E402
+
+
+@pytest.fixture
+def needs_chromium():
+    if check_viewer.chromium() is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is missing under CI: .ci/run installs it")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+
+
+def test_a_drop_opens_in_the_viewer_with_its_layout(tmp_path, needs_chromium):
+    rrd = tmp_path / "drop.rrd"
+    rd.simulate(control="velocity", duration=0.3, rrd=rrd)
+    shot = tmp_path / "viewer.png"
+    problems = check_viewer.check(rrd, tmp_path / "rotordrop.rbl", shot, timeout=90,
+                                  settle=False)
+    assert problems == []
+    assert shot.stat().st_size > 50_000
+
+
+def test_an_empty_recording_fails_the_check(tmp_path, needs_chromium):
+    rrd = tmp_path / "empty.rrd"
+    rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()))
+    rec.save(str(rrd))
+    rec.log("/note", rr.TextLog("no orbit, no forces"))
+    rec.disconnect()
+    save_blueprint(tmp_path / "rotordrop.rbl")
+    problems = check_viewer.check(rrd, tmp_path / "rotordrop.rbl", tmp_path / "v.png",
+                                  timeout=10, settle=False)
+    assert any("clearance circle" in p for p in problems)
+    assert any("radial-force" in p for p in problems)
