@@ -3,13 +3,28 @@
 The public API, with the names of the command's subcommands: :func:`simulate` one drop,
 :func:`sweep` a grid of drops, :func:`report` the HTML report; :class:`Params` (Table 1 of
 MODEL.md) and :class:`Result`.
+
+The names are imported on first use (PEP 562), so that ``import rotordrop`` is light and the
+command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy and numba load.
 """
 
 __version__ = "0.1.0"
 
-from .params import ParameterError, Params, load_toml  # noqa: E402
-from .simulation import Result, simulate  # noqa: E402
-from .sweep import sweep  # noqa: E402
+_LAZY = {"ParameterError": "params", "Params": "params", "load_toml": "params",
+         "Result": "simulation", "simulate": "simulation", "sweep": "sweep"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'rotordrop' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
 
 
 def report(out="reports/site", verification="verification/results.json", quick=False,

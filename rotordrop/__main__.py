@@ -1,5 +1,5 @@
 """``python -m rotordrop``: the same command as ``rotordrop``."""
 
-from .cli import entry_point
+from .entry import main
 
-entry_point()
+main()

@@ -245,8 +245,3 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("rotordrop: interrupted\n")
         return EXIT_INTERRUPTED
-
-
-def entry_point() -> None:
-    """Console-script entry point."""
-    sys.exit(main())

@@ -202,3 +202,20 @@ def test_sigint_while_sweep_workers_compile(tmp_path):
     assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
     assert took < 30, f"the workers took {took:.1f} s to stop"
     assert not list(out.rglob("*.tmp"))
+
+
+INTERRUPT_DURING_IMPORTS = """
+import os, signal, sys, threading
+sys.argv = ["rotordrop", "simulate", "--no-rrd", "--duration", "0.001"]
+from rotordrop.entry import main  # light: the command itself is imported by main()
+assert "numba" not in sys.modules
+threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+main()  # importing numpy, numba and scipy takes 0.5 s or more: the SIGINT lands there
+"""
+
+
+def test_ctrl_c_while_the_command_imports_its_libraries(tmp_path):
+    proc = subprocess.run([sys.executable, "-c", INTERRUPT_DURING_IMPORTS], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr == "rotordrop: interrupted\n"
