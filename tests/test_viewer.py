@@ -1,5 +1,5 @@
-"""A recording opened in the Rerun web viewer (headless Chromium) shows the orbit and the force
-traces of its layout; an empty one does not (verification/check_viewer.py)."""
+"""A recording opened in the Rerun web viewer (headless Chromium) shows the orbit and the time
+series of its layout; an empty one does not (verification/check_viewer.py)."""
 
 import os
 import sys
@@ -44,4 +44,4 @@ def test_an_empty_recording_fails_the_check(tmp_path, needs_chromium):
     problems = check_viewer.check(rrd, tmp_path / "rotordrop.rbl", tmp_path / "v.png",
                                   timeout=10, settle=False)
     assert any("clearance circle" in p for p in problems)
-    assert any("radial-force" in p for p in problems)
+    assert any("no traces" in p for p in problems)

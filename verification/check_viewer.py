@@ -4,8 +4,8 @@
 ``.rbl`` layout; Chromium (Debian's ``chromium``, WebGL through SwiftShader) loads the viewer,
 driven through its DevTools pipe so that the page gets real time to load and draw. The viewer
 paints on a canvas, so the check is on pixels: the screenshot must show the clearance circle's
-colour in the orbit view (the left part of the layout) and the radial force's colour in the
-time series (the right part), once two screenshots 3 s apart are the same (the recording has
+colour in the orbit view (the left part of the layout) and the series' colours in the time
+series (the right part), once two screenshots 3 s apart are the same (the recording has
 finished loading). It retries for up to ``--timeout`` seconds, keeps the screenshot
 (``reports/site/viewer-<name>.png`` by default) and exits 0 when both are drawn, 1 with one line
 a problem.
@@ -31,10 +31,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from check_report import chromium  # noqa: E402
 
-# the styles of rotordrop.recording: clearance circle, radial force N
+# the styles of rotordrop.recording: the clearance circle, and the time series' colours (radial
+# force and disk spin, friction and journal spin, AMB fx and ring spin, impact markers)
 CLEARANCE_RGB = (200, 40, 40)
-RADIAL_FORCE_RGB = (31, 119, 180)
-WIDTH, HEIGHT = 1280, 800
+TRACE_RGBS = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40))
+MIN_CIRCLE_PX, MIN_TRACE_PX = 500, 2000
+WIDTH, HEIGHT = 1600, 1000
 
 
 class DevTools:
@@ -121,20 +123,26 @@ def serve(rrd: Path, rbl: Path) -> tuple[subprocess.Popen, str]:
 
 
 def drawn(png: Path) -> dict:
-    """Pixels of the clearance circle's colour in the left part of the screenshot and of the
-    radial force's colour in the right part (within 16 of each channel)."""
+    """Pixels of the clearance circle's colour in the orbit view (the left part of the
+    screenshot) and of the time series' colours in the plots (the right part), each within 8
+    of every channel."""
     import matplotlib.image as mpimg
     import numpy as np
     image = (mpimg.imread(png)[:, :, :3] * 255).astype(int)
     width = image.shape[1]
+    orbit = image[:, int(0.12 * width):int(0.40 * width)]
+    plots = image[:, int(0.40 * width):int(0.80 * width)]
 
     def count(region, rgb):
-        return int((np.abs(region - np.array(rgb)).max(axis=2) <= 16).sum())
+        return int((np.abs(region - np.array(rgb)).max(axis=2) <= 8).sum())
 
-    return {"clearance_circle_px": count(image[:, int(0.1 * width):int(0.4 * width)],
-                                         CLEARANCE_RGB),
-            "radial_force_px": count(image[:, int(0.4 * width):int(0.85 * width)],
-                                     RADIAL_FORCE_RGB)}
+    return {"clearance_circle_px": count(orbit, CLEARANCE_RGB),
+            "trace_px": sum(count(plots, rgb) for rgb in TRACE_RGBS)}
+
+
+def _enough(pixels: dict) -> bool:
+    return (pixels.get("clearance_circle_px", 0) >= MIN_CIRCLE_PX
+            and pixels.get("trace_px", 0) >= MIN_TRACE_PX)
 
 
 def check(rrd: Path, rbl: Path, screenshot: Path, timeout: float,
@@ -168,7 +176,7 @@ def check(rrd: Path, rbl: Path, screenshot: Path, timeout: float,
                     screenshot.parent.mkdir(parents=True, exist_ok=True)
                     screenshot.write_bytes(png)
                     pixels = drawn(screenshot)
-                    done = min(pixels.values()) >= 200 and (png == previous or not settle)
+                    done = _enough(pixels) and (png == previous or not settle)
                     if done or time.monotonic() > deadline:
                         break
                     previous = png
@@ -178,10 +186,11 @@ def check(rrd: Path, rbl: Path, screenshot: Path, timeout: float,
         server.terminate()
         server.wait(timeout=20)
     problems = []
-    if pixels.get("clearance_circle_px", 0) < 200:
-        problems.append(f"the orbit view shows no clearance circle ({pixels})")
-    if pixels.get("radial_force_px", 0) < 200:
-        problems.append(f"the force view shows no radial-force trace ({pixels})")
+    if pixels.get("clearance_circle_px", 0) < MIN_CIRCLE_PX:
+        problems.append(f"the orbit view shows no clearance circle ({pixels}; need "
+                        f"{MIN_CIRCLE_PX} px)")
+    if pixels.get("trace_px", 0) < MIN_TRACE_PX:
+        problems.append(f"the time series show no traces ({pixels}; need {MIN_TRACE_PX} px)")
     return problems
 
 
