@@ -16,6 +16,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
 import check_viewer  # noqa: E402
 
 
+def processes_mentioning(text: str) -> list[str]:
+    """Command lines of the running processes that contain ``text`` (Linux /proc)."""
+    found = []
+    for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            line = cmdline.read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if text in line:
+            found.append(line)
+    return found
+
+
 @pytest.fixture
 def needs_chromium():
     if check_viewer.chromium() is None:
@@ -32,6 +45,7 @@ def test_a_drop_opens_in_the_viewer_with_its_layout(tmp_path, needs_chromium):
                                   settle=False)
     assert problems == []
     assert shot.stat().st_size > 50_000
+    assert processes_mentioning(str(rrd)) == []  # the viewer's server (wrapper and binary) ended
 
 
 def test_an_empty_recording_fails_the_check(tmp_path, needs_chromium):

@@ -21,6 +21,7 @@ import base64
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -59,7 +60,7 @@ class DevTools:
              "--disable-background-networking", f"--window-size={WIDTH},{HEIGHT}",
              "about:blank"],
             close_fds=False, preexec_fn=child_fds, stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL)
+            stderr=subprocess.DEVNULL, start_new_session=True)
         os.close(to_browser)
         os.close(from_browser)
         self._buffer = b""
@@ -96,7 +97,8 @@ class DevTools:
         try:
             self.proc.wait(timeout=20)
         except subprocess.TimeoutExpired:
-            self.proc.kill()
+            pass
+        stop_group(self.proc)  # renderer and GPU processes too
         os.close(self._to_browser)
         os.close(self._from_browser)
 
@@ -107,7 +109,8 @@ def serve(rrd: Path, rbl: Path) -> tuple[subprocess.Popen, str]:
                              "127.0.0.1", "--port", "auto", "--web-viewer-port", "0",
                              "--renderer", "webgl", str(rrd), str(rbl)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=dict(os.environ, RERUN_TELEMETRY="0", NO_COLOR="1"))
+                            env=dict(os.environ, RERUN_TELEMETRY="0", NO_COLOR="1"),
+                            start_new_session=True)  # the wrapper runs the binary as a child
     deadline = time.monotonic() + 60
     for line in proc.stdout:
         match = re.search(r"connect at (http://\S+)", line)
@@ -118,8 +121,28 @@ def serve(rrd: Path, rbl: Path) -> tuple[subprocess.Popen, str]:
             return proc, url
         if time.monotonic() > deadline:
             break
-    proc.kill()
+    stop_group(proc)
     raise RuntimeError("rerun --web-viewer did not say where it serves the viewer")
+
+
+def stop_group(proc: subprocess.Popen) -> None:
+    """End a process started in its own session and everything it started: SIGTERM to the
+    group, SIGKILL to what is left after 10 s."""
+    def alive() -> bool:
+        proc.poll()  # reap the leader, or its zombie keeps the group alive
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            return False
+        return True
+
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        if not alive():
+            return
+        os.killpg(proc.pid, sig)
+        deadline = time.monotonic() + 10.0
+        while alive() and time.monotonic() < deadline:
+            time.sleep(0.1)
 
 
 def drawn(png: Path) -> dict:
@@ -183,8 +206,7 @@ def check(rrd: Path, rbl: Path, screenshot: Path, timeout: float,
             finally:
                 browser.close()
     finally:
-        server.terminate()
-        server.wait(timeout=20)
+        stop_group(server)
     problems = []
     if pixels.get("clearance_circle_px", 0) < MIN_CIRCLE_PX:
         problems.append(f"the orbit view shows no clearance circle ({pixels}; need "
