@@ -11,7 +11,7 @@ command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy an
 __version__ = "0.1.0"
 
 _LAZY = {"ParameterError": "params", "Params": "params", "load_toml": "params",
-         "Result": "simulation", "simulate": "simulation", "sweep": "sweep"}
+         "Result": "simulation", "simulate": "simulation", "sweep": "sweeps"}
 
 
 def __getattr__(name):

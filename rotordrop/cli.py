@@ -183,7 +183,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import parse_grid, sweep
+    from .sweeps import parse_grid, sweep
     params = params_from_args(args)
     grid = [parse_grid(text) for text in args.grid]
     controls = [c.strip() for c in args.control.split(",") if c.strip()]

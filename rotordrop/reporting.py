@@ -24,7 +24,7 @@ from . import kernels as K
 from .io import write_text_atomic
 from .params import FIELDS, Params
 from .simulation import Result, simulate
-from .sweep import make_case, run_cases, sweep
+from .sweeps import make_case, run_cases, sweep
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
          "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
@@ -182,7 +182,7 @@ def case_figures(result: Result) -> dict:
                  f"{energy['relative_residual']:.1e} of {energy['flow_J']:.4g} J that flowed")
     figs["energy"] = svg(fig)
 
-    from .sweep import FORM_COLOURS
+    from .sweeps import FORM_COLOURS
     fig, ax = plt.subplots(figsize=(6.4, 0.9))
     for s in result.metrics["forms"]:
         ax.broken_barh([(s["start_s"], s["end_s"] - s["start_s"])], (0, 1),
@@ -383,7 +383,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
         log(f"report: {verification} is missing; running the quick verification")
         from .verification import run_checks
         checks = run_checks(rrd_dir=None, quick=True, log=lambda *_: None)
-    from .sweep import regime_figure
+    from .sweeps import regime_figure
     figures = {
         "sweep": sweep_figure(force_sweep["rows"], force_sweep["thresholds"]),
         "regime": svg(regime_figure(regime["regime"]["none"],
