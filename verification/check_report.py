@@ -89,6 +89,13 @@ def check(page: Path, screenshot: Path, results: Path | None = None) -> list[str
     return problems + _results_problems(results)
 
 
+def report_problems(tool: str, problems: list[str], success: str) -> int:
+    """Print one line a problem (or ``success``), each led by ``tool``; the exit code."""
+    for problem in problems or [success]:
+        print(f"{tool}: {problem}")
+    return 1 if problems else 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("page", type=Path, nargs="?", default=Path("reports/site/index.html"))
@@ -103,12 +110,8 @@ def main(argv=None) -> int:
               "the rendering was not checked, only the HTML text")
     else:
         problems = check(args.page, screenshot, args.results)
-    for problem in problems:
-        print(f"check_report: {problem}")
-    if not problems:
-        print(f"check_report: {args.page} renders; every figure and table is there; "
-              f"screenshot {screenshot}")
-    return 1 if problems else 0
+    return report_problems("check_report", problems, f"{args.page} renders; every figure and "
+                           f"table is there; screenshot {screenshot}")
 
 
 if __name__ == "__main__":

@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from check_report import chromium  # noqa: E402
+from check_report import chromium, report_problems  # noqa: E402
 
 # the styles of rotordrop.recording: the clearance circle, and the time series' colours (radial
 # force and disk spin, friction and journal spin, AMB fx and ring spin, impact markers)
@@ -232,12 +232,8 @@ def main(argv=None) -> int:
               "the recording was not opened in the viewer")
         return 0
     problems = check(args.rrd, layout, screenshot, args.timeout)
-    for problem in problems:
-        print(f"check_viewer: {problem}")
-    if not problems:
-        print(f"check_viewer: {args.rrd} opens in the Rerun web viewer with its layout; "
-              f"screenshot {screenshot}")
-    return 1 if problems else 0
+    return report_problems("check_viewer", problems, f"{args.rrd} opens in the Rerun web viewer "
+                           f"with its layout; screenshot {screenshot}")
 
 
 if __name__ == "__main__":
