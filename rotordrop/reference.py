@@ -130,7 +130,8 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
     run = plan(params, control, force, duration, 1e-6, 1)
     compile_kernels(reference=True)
     p = run.params
-    q = prepare(p, run.control, run.force if run.control != "none" else 0.0)
+    force = run.force if run.control != "none" else 0.0
+    q = prepare(p, run.control, force)
     y0 = initial_state(p)
     clearance = p.clearance
 
@@ -147,8 +148,7 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
             return np.hypot(y[K.XS] - y[K.XB], y[K.YS] - y[K.YB]) - clearance
         separation.direction = -1.0
         event_list = [onset, separation]
-    fun(0.0, y0)
-    start = time.perf_counter()
+    start = time.perf_counter()  # compile_kernels compiled rhs_ode: its time is not counted
     sol = solve_ivp(fun, (0.0, run.duration), y0, method=method, rtol=rtol, atol=atol,
                     dense_output=dense_output, events=event_list, max_step=max_step)
     wall = time.perf_counter() - start
@@ -157,4 +157,4 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
                      sol=sol.sol if dense_output else None, contact_onsets=t_events[0],
                      separations=t_events[1], nfev=int(sol.nfev), status=int(sol.status),
                      message=str(sol.message), wall_s=wall, q=q, params=p, control=run.control,
-                     force=run.force if run.control != "none" else 0.0)
+                     force=force)
