@@ -25,7 +25,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 
 HERE = Path(__file__).resolve().parent
 COLD = ("import time; t = time.perf_counter(); import rotordrop as rd; "
@@ -56,30 +55,13 @@ def rk4_runs(repeats: int, duration: float) -> list[tuple[dict, float]]:
 
 
 def lsoda_run(duration: float, rtol: float, atol: float) -> dict:
-    from scipy.integrate import solve_ivp
-
-    from rotordrop import kernels as K
-    from rotordrop.params import Params, initial_state, prepare
-    p = Params()
-    q = prepare(p, "velocity", 40.0)
-    y0 = initial_state(p)
-
-    def fun(t, y):
-        return K.rhs_ode(t, y, q)
-
-    fun(0.0, y0)
-    start = time.perf_counter()
-    sol = solve_ivp(fun, (0.0, duration), y0, method="LSODA", rtol=rtol, atol=atol)
-    wall = time.perf_counter() - start
-    aux = np.empty(K.NAUX)
-    peak = 0.0
-    for state in sol.y.T:
-        K.auxiliary(state, q, aux)
-        peak = max(peak, aux[K.A_N])
-    return {"wall_s": wall, "status": int(sol.status), "nfev": int(sol.nfev),
-            "steps": int(sol.t.size - 1), "max_radial_force_N": peak,
-            "mean_radial_force_N": float(sol.y[K.INT_N, -1] / duration), "rtol": rtol,
-            "atol": atol}
+    """LSODA on the velocity-damped drop through the reference path (the same compiled rhs)."""
+    from rotordrop.reference import solve_reference
+    ref = solve_reference(None, "velocity", 40.0, duration, method="LSODA", rtol=rtol,
+                          atol=atol, dense_output=False)
+    return {"wall_s": ref.wall_s, "status": ref.status, "nfev": ref.nfev,
+            "steps": int(ref.t.size - 1), "max_radial_force_N": float(ref.radial_force().max()),
+            "mean_radial_force_N": ref.mean_radial_force_N, "rtol": rtol, "atol": atol}
 
 
 def rrd_overhead(duration: float) -> dict:
