@@ -1,6 +1,6 @@
 """The ``rotordrop`` command: ``rotordrop simulate`` runs one drop, ``rotordrop sweep`` a grid of
-drops, ``rotordrop report`` renders the HTML report, ``rotordrop params`` lists the parameter
-keys.
+drops, ``rotordrop recontrol`` the recontrol maps, ``rotordrop report`` renders the HTML report,
+``rotordrop params`` lists the parameter keys.
 
 Bad input is answered with one line on stderr that names the parameter, the value and what is
 allowed, and exit code 2; a run that diverges exits with 3, one interrupted with Ctrl-C with 130.
@@ -56,6 +56,11 @@ def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False)
                             help="AMB control strategy (default: velocity)")
     parser.add_argument("--force", type=_float("--force"), default=40.0, metavar="N",
                         help="AMB force magnitude fm in N (default: 40)")
+    parser.add_argument("--then", metavar="LAW", help="a second control law (" + ", ".join(
+        CONTROLS) + "), in force from --switch-at on")
+    parser.add_argument("--switch-at", metavar="S|auto", help="time of the switch to --then "
+                        "in s, or auto: once the journal has stayed in the lower half of the "
+                        "bearing for switch_hold_s (default 0.05 s) with the AMB on")
     parser.add_argument("--duration", type=_float("--duration"), default=5.0,
                         metavar="S", help="simulated time in s (default: 5)")
     parser.add_argument("--dt", type=_float("--dt"), default=1e-6, metavar="S",
@@ -147,6 +152,21 @@ def _summary(metrics: dict) -> str:
         f"  energy residual        {metrics['energy']['relative_residual']:10.2e} of "
         f"{metrics['energy']['flow_J']:.4g} J that flowed",
     ]
+    if metrics.get("actuator") == "magnetic" or "pd" in (metrics["control"], metrics.get("then")):
+        relev = metrics["relevitation_time_s"]
+        switch = metrics.get("switch_time_s")
+        lines += [
+            f"  laws                   {metrics['control']}"
+            + (f" then {metrics['then']} (switched at "
+               + (f"{switch:.4f} s)" if switch is not None else "never)")
+               if metrics.get("then") else "")
+            + f", {metrics['actuator']} actuator, AMB on from "
+            f"{metrics['params']['amb_off_s']:g} s",
+            "  relevitated            " + (f"yes, from t = {relev:.4f} s" if relev is not None
+                                           else "no"),
+            f"  max AMB force          {metrics['max_amb_force_N']:10.1f} N   (max current "
+            f"{metrics['max_control_current_A']:.3f} A, command clipped in "
+            f"{100 * metrics['amb_saturated_fraction']:.1f} % of steps)"]
     for warning in metrics.get("warnings", []):
         lines.append(f"  warning                {warning}")
     if metrics.get("rrd"):
@@ -169,7 +189,8 @@ def cmd_simulate(args) -> int:
     params = params_from_args(args)
     result = simulate(params, control=args.control, force=args.force,
                       duration=args.duration, dt=args.dt, record_every=args.record_every,
-                      name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty())
+                      name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty(),
+                      then=args.then, switch_at=args.switch_at)
     if args.json:
         write_json_atomic(args.json, result.to_json())
     if args.save:
@@ -194,7 +215,7 @@ def cmd_sweep(args) -> int:
                    rrd_interval_s=args.rrd_interval, workers=args.workers,
                    scheduler=args.scheduler, threshold=not args.no_threshold,
                    threshold_resolution=args.threshold_resolution,
-                   progress=sys.stderr.isatty())
+                   progress=sys.stderr.isatty(), then=args.then, switch_at=args.switch_at)
     print(f"rotordrop sweep: {result['cases']} cases ({result['cases_run']} run now) in "
           f"{result['wall_s']:.1f} s; tables in {result['out']}/results.csv and results.jsonl")
     for entry in result["thresholds"] or []:

@@ -62,8 +62,8 @@ def compile_kernels(reference: bool = False) -> None:
             K.energy_series(rec, q, np.zeros((2, K.NEN)))
             _done.add("simulate")
         if reference and "reference" not in _done:
-            K.rhs_ode(0.0, y, q)
-            K.auxiliary(y, q, np.zeros(K.NAUX))
-            K.auxiliary_series(np.ascontiguousarray(np.column_stack([y, y])), q,
-                               np.zeros((2, K.NAUX)))
+            K.rhs_ode(0.0, y, q, K.CONTROL_VELOCITY)
+            K.auxiliary(y, q, K.CONTROL_VELOCITY, np.zeros(K.NAUX))
+            K.auxiliary_series(np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])), q,
+                               np.inf, np.zeros((2, K.NAUX)))
             _done.add("reference")

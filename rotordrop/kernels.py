@@ -8,10 +8,11 @@ Numba's ``cache=True``, which does not notice edits in other modules.
 
 Layouts
 -------
-State ``y`` (``NY`` = 36 floats): the 11 coordinates of MODEL.md (SI: m and rad), their 11
-velocities (m/s, rad/s), then ``NQ`` = 14 quadrature states that RK4 integrates with the motion:
-the energy each dissipative element has taken out, the work each external source has put in (J),
-and the integral of the radial force (N s).
+State ``y`` (``NY`` = 38 floats): the 11 coordinates of the model (SI: m and rad), their 11
+velocities (m/s, rad/s), the two AMB control currents (A; they carry no mechanical energy), then
+``NQ`` = 14 quadrature states that RK4 integrates with the motion: the energy each dissipative
+element has taken out, the work each external source has put in (J), and the integral of the
+radial force (N s).
 
 Prepared parameters ``q`` (``NQP`` floats): Table 1 values, derived constants (inverse masses,
 clearance), the model switches as numbers and the control law; built by
@@ -19,7 +20,19 @@ clearance), the model switches as numbers and the control law; built by
 
 Auxiliary ``aux`` (``NAUX`` floats): what one right-hand-side evaluation knows that the state does
 not: radial force N, friction force F_mu, slip speed u, penetration delta, contact normal (nx, ny),
-AMB force (fx, fy), elastic part of N, penetration rate.
+delivered AMB force (fx, fy), elastic part of N, penetration rate, the force the control law
+commands (fx, fy), the current commands (ix, iy), whether a current command was clipped, and the
+control law in force.
+
+Control laws
+------------
+``law`` codes: ``LAW_OFF`` (the AMB fails: no force, currents held), ``CONTROL_NONE``,
+``CONTROL_VELOCITY``, ``CONTROL_WHIRL``, ``CONTROL_PD``. The law in force is a function of time
+(:func:`law_at`): off before the outage ends, then the first law until the switch time, then the
+second. With the ``ideal`` actuator the journal gets the commanded force; with the ``magnetic``
+one it gets what the magnet pair of each axis gives at that position and current
+(:func:`magnet_pair_force`), the current following its clipped command
+(:func:`current_command`) through a first-order amplifier.
 """
 
 import math
@@ -31,12 +44,13 @@ from numba import njit
 XD, YD, PD, XS, YS, PS, XB, YB, PB, XH, YH = range(11)
 NDOF = 11
 VXD, VYD, WD, VXS, VYS, WS, VXB, VYB, WB, VXH, VYH = range(11, 22)
+IX, IY = 22, 23  # AMB control currents of the X and Y magnet pairs (A)
+NMOTION = 2 * NDOF + 2  # the states that the right-hand side reads
 # quadrature states: dissipated energies (>= 0), external works (signed), integral of N
 (E_SHAFT, E_DISK, E_SHAFT_TORSION, E_DISK_TORSION, E_RING, E_RING_ROTATION, E_HOUSING,
- E_CONTACT, E_SLIDING, E_ROLLING, W_UNBALANCE, W_LOAD, W_AMB, INT_N) = range(22, 36)
-NY = 36
-NMOTION = 2 * NDOF  # the states that the right-hand side reads
-NQ = NY - 2 * NDOF
+ E_CONTACT, E_SLIDING, E_ROLLING, W_UNBALANCE, W_LOAD, W_AMB, INT_N) = range(NMOTION, NMOTION + 14)
+NY = NMOTION + 14
+NQ = NY - NMOTION
 FIRST_DISSIPATION = E_SHAFT
 LAST_DISSIPATION = E_ROLLING
 FIRST_WORK = W_UNBALANCE
@@ -48,16 +62,24 @@ LAST_WORK = W_AMB
  Q_MUD, Q_MUS, Q_MUPSI, Q_VEPS, Q_WEPS, Q_VSTRIBECK, Q_KCHC, Q_ALPHAHC, Q_CLEARANCE, Q_RHOEPS,
  Q_IMD, Q_IMS, Q_IMB, Q_IMH, Q_IJD, Q_IJS, Q_IJB,
  Q_CLIP, Q_LOADCONST, Q_COUPLED, Q_FRICTION, Q_CONTACTLAW, Q_MGS, Q_RINGGRAVITY,
- Q_CONTROL, Q_FM, Q_SLIP_MOBILITY) = range(56)
-NQP = 56
+ Q_CONTROL, Q_FM, Q_SLIP_MOBILITY,
+ # the actuator: switch, one magnet's saturated pull F_sat (N), air gap s0 (m), bias current i0
+ # (A), magnet constant k = F_sat s0^2 / (4 i0^2) (N m^2/A^2), k_i (N/A), k_s (N/m), 2 pi B (1/s)
+ Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS, Q_AMB_RATE,
+ # PD gains (N/m, N s/m), the weight it carries (N), the outage (s), the second law, whether the
+ # switch is automatic, and how long the journal must stay in the lower half first (s)
+ Q_PD_P, Q_PD_D, Q_WEIGHT, Q_AMB_OFF, Q_THEN, Q_SWITCH_AUTO, Q_SWITCH_HOLD) = range(71)
+NQP = 71
 
 FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
 CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
-CONTROL_NONE, CONTROL_VELOCITY, CONTROL_WHIRL = 0, 1, 2
+LAW_OFF, CONTROL_NONE, CONTROL_VELOCITY, CONTROL_WHIRL, CONTROL_PD = -1, 0, 1, 2, 3
+ACTUATOR_IDEAL, ACTUATOR_MAGNETIC = 0, 1
 
 # --- auxiliary layout ---------------------------------------------------------------------------
-A_N, A_FMU, A_SLIP, A_DELTA, A_NX, A_NY, A_FX, A_FY, A_NEL, A_DDOT = range(10)
-NAUX = 10
+(A_N, A_FMU, A_SLIP, A_DELTA, A_NX, A_NY, A_FX, A_FY, A_NEL, A_DDOT, A_FCX, A_FCY, A_ICX, A_ICY,
+ A_CLIPPED, A_LAW) = range(16)
+NAUX = 16
 
 # --- recording layout: one row a recorded sample --------------------------------------------------
 REC_T = 0
@@ -69,8 +91,12 @@ NREC = 1 + NY + NAUX
 (M_MAXN, M_TMAXN, M_MAXDELTA, M_TFIRST, M_CONTACT_STEPS, M_ONSETS, M_PREV_CONTACT, M_NX_PREV,
  M_NY_PREV, M_THETA, M_THETA_REF, M_BACK_REVS, M_FWD_REVS, M_DELTA_PREV, M_EP_T0, M_EP_PEAK,
  M_EP_TPEAK, M_IMPACTS, M_MINN, M_FRICTION_EXCESS, M_MIN_FRICTION_POWER, M_MAXN_FREE,
- M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD, M_CHATTER_STEPS) = range(27)
-NM = 27
+ M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD, M_CHATTER_STEPS,
+ # the AMB: largest |f| (N) and |i| (A), steps with a clipped current command, the switch time
+ # (s; inf until it happens), since when the journal is in the lower half (s; -1: it is not),
+ # since when the rotor is levitated (s; -1: it is not)
+ M_MAX_AMB_F, M_MAX_I, M_CLIPPED_STEPS, M_SWITCH_T, M_LOWER_SINCE, M_LEVITATED_SINCE) = range(33)
+NM = 33
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
@@ -111,18 +137,22 @@ def initial_metrics():
     m[M_FRICTION_EXCESS] = -np.inf
     m[M_MIN_FRICTION_POWER] = np.inf
     m[M_DELTA_PREV] = -np.inf
+    m[M_SWITCH_T] = np.inf
+    m[M_LOWER_SINCE] = -1.0
+    m[M_LEVITATED_SINCE] = -1.0
     return m
 
 
 @njit(**KERNEL, _nrt=False)
 def as_tuple(q):
     """The prepared parameters, shape (NQP,), as a tuple: the compiler then keeps them in
-    registers instead of reloading them after every store to the state arrays (NQP = 56)."""
-    return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12],
-            q[13], q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24],
-            q[25], q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36],
-            q[37], q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48],
-            q[49], q[50], q[51], q[52], q[53], q[54], q[55])
+    registers instead of reloading them after every store to the state arrays (NQP = 71)."""
+    return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12], q[13],
+            q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24], q[25],
+            q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36], q[37],
+            q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48], q[49],
+            q[50], q[51], q[52], q[53], q[54], q[55], q[56], q[57], q[58], q[59], q[60], q[61],
+            q[62], q[63], q[64], q[65], q[66], q[67], q[68], q[69], q[70])
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -176,7 +206,84 @@ def _rotate(s0, c0, d):
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
-def rhs(y, sin_pd, cos_pd, q, dy, aux):
+def law_at(t, q, switch_t):
+    """The control law in force at time ``t`` (s): LAW_OFF during the outage (t < amb_off_s),
+    then the first law until ``switch_t`` (s; inf for none), then the second."""
+    if t < q[Q_AMB_OFF]:
+        return LAW_OFF
+    if t >= switch_t:
+        return int(q[Q_THEN])
+    return int(q[Q_CONTROL])
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def law_force(law, xs, ys, vxs, vys, q):
+    """The force (N) that control law ``law`` asks for on the journal at position (xs, ys) (m)
+    and velocity (vxs, vys) (m/s), as (fx, fy).
+
+    ``velocity``: magnitude fm against the velocity; ``whirl``: magnitude fm against the whirl,
+    tangential; both with the regularised signs and unit vectors of D6. ``pd``:
+    -P x - D v - (W, 0), W the weight (Md + Ms) g that the AMB must carry to levitate (D12).
+    """
+    fx = 0.0
+    fy = 0.0
+    veps2 = q[Q_VEPS] * q[Q_VEPS]
+    if law == CONTROL_VELOCITY:
+        scale = q[Q_FM] / math.sqrt(vxs * vxs + vys * vys + veps2)
+        fx = -vxs * scale
+        fy = -vys * scale
+    elif law == CONTROL_WHIRL:
+        # regularised radius rho, and the sign of the whirl speed W = (x vy - y vx)/rho
+        rho2 = xs * xs + ys * ys + q[Q_RHOEPS] * q[Q_RHOEPS]
+        rho = math.sqrt(rho2)
+        cross = xs * vys - ys * vxs
+        scale = q[Q_FM] * cross / (rho * math.sqrt(cross * cross + veps2 * rho2))
+        fx = scale * ys
+        fy = -scale * xs
+    elif law == CONTROL_PD:
+        fx = -q[Q_PD_P] * xs - q[Q_PD_D] * vxs - q[Q_WEIGHT]
+        fy = -q[Q_PD_P] * ys - q[Q_PD_D] * vys
+    return fx, fy
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def magnet_pair_force(x, i, q):
+    """Force (N) of one axis's pair of opposed electromagnets on the journal (eq. 14 with flux
+    saturation), towards +axis.
+
+    ``x`` (m) is the journal's displacement from the stator centre along the axis, ``i`` (A) the
+    control current: the magnet on the + side carries i0 + i across the gap s0 - x, the one on
+    the - side i0 - i across s0 + x; each pulls k (current / gap)^2, capped at F_sat.
+    """
+    s0 = q[Q_AMB_GAP]
+    i0 = q[Q_AMB_I0]
+    k = q[Q_AMB_K]
+    fsat = q[Q_AMB_FSAT]
+    gp = s0 - x
+    gm = s0 + x
+    ip = i0 + i
+    im = i0 - i
+    f_plus = min(k * ip * ip / (gp * gp), fsat)
+    f_minus = min(k * im * im / (gm * gm), fsat)
+    return f_plus - f_minus
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def current_command(f_cmd, x, q):
+    """The control current (A) that asks one magnet pair for ``f_cmd`` (N) at displacement ``x``
+    (m), from the linearised force f = k_i i + k_s x (eq. 17 inverted), clipped to |i| <= i0;
+    returns (command, 1.0 if it was clipped else 0.0)."""
+    i0 = q[Q_AMB_I0]
+    i_cmd = (f_cmd - q[Q_AMB_KS] * x) / q[Q_AMB_KI]
+    if i_cmd > i0:
+        return i0, 1.0
+    if i_cmd < -i0:
+        return -i0, 1.0
+    return i_cmd, 0.0
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     """Right-hand side of MODEL.md's 11 equations plus the energy quadratures.
 
     Parameters
@@ -187,6 +294,8 @@ def rhs(y, sin_pd, cos_pd, q, dy, aux):
         sin and cos of the disk angle y[PD] (passed in so that RK4 can avoid recomputing them).
     q : ndarray, shape (NQP,)
         Prepared parameters.
+    law : int
+        The control law in force (``LAW_OFF``, ``CONTROL_*``; see :func:`law_at`).
     dy : ndarray, shape (NY,)
         Output: time derivative of ``y``.
     aux : ndarray, shape (NAUX,)
@@ -207,8 +316,6 @@ def rhs(y, sin_pd, cos_pd, q, dy, aux):
 
     ex = xs - xb
     ey = ys - yb
-    control = q[Q_CONTROL]
-    veps2 = q[Q_VEPS] * q[Q_VEPS]
     r = math.sqrt(ex * ex + ey * ey)
     inv_r = 1.0 / r
     sign_wd = _spin_sign(wd, q[Q_WEPS])
@@ -243,21 +350,29 @@ def rhs(y, sin_pd, cos_pd, q, dy, aux):
     fjx = -n_force * nx + f_mu * ny
     fjy = -n_force * ny - f_mu * nx
 
-    # magnetic bearing force on the journal
+    # magnetic bearing force on the journal: what the law commands, then what the AMB delivers
+    fcx, fcy = law_force(law, xs, ys, vxs, vys, q)
     fx = 0.0
     fy = 0.0
-    if control == CONTROL_VELOCITY:
-        scale = q[Q_FM] / math.sqrt(vxs * vxs + vys * vys + veps2)
-        fx = -vxs * scale
-        fy = -vys * scale
-    elif control == CONTROL_WHIRL:
-        # regularised radius rho, and the sign of the whirl speed W = (x vy - y vx)/rho
-        rho2 = xs * xs + ys * ys + q[Q_RHOEPS] * q[Q_RHOEPS]
-        rho = math.sqrt(rho2)
-        cross = xs * vys - ys * vxs
-        scale = q[Q_FM] * cross / (rho * math.sqrt(cross * cross + veps2 * rho2))
-        fx = scale * ys
-        fy = -scale * xs
+    icx = 0.0
+    icy = 0.0
+    clipped = 0.0
+    dy[IX] = 0.0
+    dy[IY] = 0.0
+    if law > CONTROL_NONE:
+        if q[Q_ACTUATOR] == ACTUATOR_MAGNETIC:
+            ix = y[IX]
+            iy = y[IY]
+            fx = magnet_pair_force(xs, ix, q)
+            fy = magnet_pair_force(ys, iy, q)
+            icx, clip_x = current_command(fcx, xs, q)
+            icy, clip_y = current_command(fcy, ys, q)
+            clipped = max(clip_x, clip_y)
+            dy[IX] = q[Q_AMB_RATE] * (icx - ix)
+            dy[IY] = q[Q_AMB_RATE] * (icy - iy)
+        else:
+            fx = fcx
+            fy = fcy
 
     # disk: rotation first, its acceleration enters the translation
     if q[Q_LOADCONST] != 0.0:
@@ -340,36 +455,81 @@ def rhs(y, sin_pd, cos_pd, q, dy, aux):
     aux[A_FY] = fy
     aux[A_NEL] = n_elastic
     aux[A_DDOT] = ddot
+    aux[A_FCX] = fcx
+    aux[A_FCY] = fcy
+    aux[A_ICX] = icx
+    aux[A_ICY] = icy
+    aux[A_CLIPPED] = clipped
+    aux[A_LAW] = law
 
 
 @njit(**KERNEL)
-def rhs_ode(t, y, q):
-    """``fun(t, y)`` for scipy's ``solve_ivp``: the same right-hand side, shape (NY,) -> (NY,)."""
+def rhs_ode(t, y, q, law):
+    """``fun(t, y)`` for scipy's ``solve_ivp`` under control law ``law``: the same right-hand
+    side, shape (NY,) -> (NY,)."""
     dy = np.empty(NY)
     aux = np.empty(NAUX)
-    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, dy, aux)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law, dy, aux)
     return dy
 
 
 @njit(**KERNEL)
-def auxiliary(y, q, aux):
-    """Fill ``aux`` (shape (NAUX,)) for state ``y``; returns nothing."""
+def auxiliary(y, q, law, aux):
+    """Fill ``aux`` (shape (NAUX,)) for state ``y`` under law ``law``; returns nothing."""
     dy = np.empty(NY)
-    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, dy, aux)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law, dy, aux)
 
 
 @njit(**KERNEL)
-def auxiliary_series(ys, q, out):
-    """The auxiliary values of :func:`rhs` at each column of ``ys`` (shape (NY, n)) into
-    ``out`` (shape (n, NAUX)): the reference path's forces at the solver's steps."""
+def auxiliary_series(ts, ys, q, switch_t, out):
+    """The auxiliary values of :func:`rhs` at each column of ``ys`` (shape (NY, n)), at times
+    ``ts`` (shape (n,), s; the law in force from :func:`law_at` with ``switch_t``), into ``out``
+    (shape (n, NAUX)): the reference path's forces at the solver's steps."""
     y = np.empty(NY)
     aux = np.empty(NAUX)
     for j in range(ys.shape[1]):
         for i in range(NY):
             y[i] = ys[i, j]
-        auxiliary(y, q, aux)
+        auxiliary(y, q, law_at(ts[j], q, switch_t), aux)
         for i in range(NAUX):
             out[j, i] = aux[i]
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _sample_amb(t, dt, y, aux, q, m, counted):
+    """Fold the AMB's part of the sample at time ``t`` into ``m``: the largest delivered force
+    and current, the clipped steps, the automatic switch and the levitation.
+
+    The automatic switch (``Q_SWITCH_AUTO``) happens once the journal has stayed in the lower
+    half of the bearing (Xs > 0) for ``Q_SWITCH_HOLD`` s with the AMB on: a backward whirl
+    would have carried it over the top. The first step of the second law is the next one, so
+    the switch time is ``t + dt``. The rotor is levitated at a step when N = 0 and the journal
+    lies within half the clearance of the centre.
+    """
+    f = math.sqrt(aux[A_FX] * aux[A_FX] + aux[A_FY] * aux[A_FY])
+    if f > m[M_MAX_AMB_F]:
+        m[M_MAX_AMB_F] = f
+    i = max(abs(y[IX]), abs(y[IY]))
+    if i > m[M_MAX_I]:
+        m[M_MAX_I] = i
+    xs = y[XS]
+    ys = y[YS]
+    if aux[A_N] == 0.0 and xs * xs + ys * ys <= 0.25 * q[Q_CLEARANCE] * q[Q_CLEARANCE]:
+        if m[M_LEVITATED_SINCE] < 0.0:
+            m[M_LEVITATED_SINCE] = t
+    else:
+        m[M_LEVITATED_SINCE] = -1.0
+    if not counted:
+        return
+    m[M_CLIPPED_STEPS] += aux[A_CLIPPED]
+    if q[Q_SWITCH_AUTO] != 0.0 and m[M_SWITCH_T] == np.inf and t >= q[Q_AMB_OFF]:
+        if xs > 0.0:
+            if m[M_LOWER_SINCE] < 0.0:
+                m[M_LOWER_SINCE] = t
+            elif t - m[M_LOWER_SINCE] >= q[Q_SWITCH_HOLD]:
+                m[M_SWITCH_T] = t + dt
+        else:
+            m[M_LOWER_SINCE] = -1.0
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -479,7 +639,7 @@ def _record(rec, row, t, y, aux):
 @njit(**KERNEL, _nrt=False, inline="always")
 def _check(y, k, aux, clearance):
     total = 0.0
-    for i in range(2 * NDOF):
+    for i in range(NMOTION):
         total += y[i] + k[i]
     if not math.isfinite(total):
         return STATUS_NONFINITE
@@ -497,7 +657,8 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
     ``windows`` (shape (n_windows, NWIN)) and ``impacts`` (shape (capacity, NIMP)); every state
     whose step index is a multiple of ``record_every`` is written to row index/record_every of
     ``rec`` (shape (n_records, NREC)). ``work`` (shape (NWORK, NY)) is scratch space owned by the
-    caller. Time is step index times ``dt``, so splitting a run into
+    caller. Each step runs under the control law in force at its start (:func:`law_at`, with
+    the switch time ``m[M_SWITCH_T]``). Time is step index times ``dt``, so splitting a run into
     chunks gives bit-identical results. The GIL is released, so that a recording can be written
     by another thread while the kernel runs.
 
@@ -535,8 +696,10 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
         if n == next_window:
             window += 1
             next_window += steps_per_window
-        rhs(y, s0, c0, qt, k1, aux)
+        law = law_at(t, qt, m[M_SWITCH_T])
+        rhs(y, s0, c0, qt, law, k1, aux)
         _sample(n, t, dt, aux, qt, m, windows, window, impacts, True)
+        _sample_amb(t, dt, y, aux, qt, m, True)
         if n == next_record:
             _record(rec, n // record_every, t, y, aux)
             next_record += record_every
@@ -548,15 +711,15 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
         for j in range(NMOTION):
             yt[j] = y[j] + half * k1[j]
         s, c = _rotate(s0, c0, yt[PD] - p0)
-        rhs(yt, s, c, qt, k2, aux_stage)
+        rhs(yt, s, c, qt, law, k2, aux_stage)
         for j in range(NMOTION):
             yt[j] = y[j] + half * k2[j]
         s, c = _rotate(s0, c0, yt[PD] - p0)
-        rhs(yt, s, c, qt, k3, aux_stage)
+        rhs(yt, s, c, qt, law, k3, aux_stage)
         for j in range(NMOTION):
             yt[j] = y[j] + dt * k3[j]
         s, c = _rotate(s0, c0, yt[PD] - p0)
-        rhs(yt, s, c, qt, k4, aux_stage)
+        rhs(yt, s, c, qt, law, k4, aux_stage)
         for j in range(NY):
             y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
         s0, c0 = _rotate(s0, c0, y[PD] - p0)
@@ -571,9 +734,10 @@ def finish(y, q, dt, n_total, record_every, rec, m, windows, impacts):
     recording grid, and close a contact episode still open. Returns the status of that state."""
     k = np.empty(NY)
     aux = np.empty(NAUX)
-    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, k, aux)
     t = n_total * dt
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)
     _sample(n_total, t, dt, aux, q, m, windows, 0, impacts, False)
+    _sample_amb(t, dt, y, aux, q, m, False)
     if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
         _record(rec, n_total // record_every, t, y, aux)
     return _check(y, k, aux, q[Q_CLEARANCE])

@@ -38,7 +38,8 @@ CONTACT_FORCES = ("clipped", "literal")
 LOAD_TORQUES = ("opposing", "constant")
 UNBALANCE_FORMS = ("paper", "coupled")
 JOURNAL_GRAVITY = ("Ms", "Md")
-CONTROLS = ("none", "velocity", "whirl")
+CONTROLS = ("none", "velocity", "whirl", "pd")
+ACTUATORS = ("ideal", "magnetic")
 
 
 @dataclass(frozen=True)
@@ -105,6 +106,22 @@ class Params:
                            FRICTION_LAWS)
     contact_law: str = _p("linear", "", "linear Kc, Cc, or Hunt-Crossley with exponent 3/2",
                           "choice", CONTACT_LAWS)
+    actuator: str = _p("ideal", "", "the AMB delivers the commanded force (ideal), or what its "
+                       "magnets give at that position and current (magnetic, eq. 14)", "choice",
+                       ACTUATORS)
+    amb_capacity: float = _p(72.0, "N", "F_sat: one magnet's saturated pull (2.25 cm^2 x "
+                             "32 N/cm^2)")
+    amb_gap: float = _p(4e-4, "m", "s0: nominal air gap of the magnets (D9: twice the TDB "
+                        "clearance)")
+    amb_i0: float = _p(1.0, "A", "bias current; the control current is limited to |i| <= i0")
+    amb_bandwidth_hz: float = _p(1000.0, "Hz", "B: bandwidth of the first-order current loop "
+                                 "(D10)")
+    pd_P: float = _p(5e5, "N/m", "proportional gain of the pd law (D11)", "nonnegative")
+    pd_D: float = _p(1500.0, "N s/m", "derivative gain of the pd law (D11)", "nonnegative")
+    amb_off_s: float = _p(0.0, "s", "outage: the AMB gives no force before this time",
+                          "nonnegative")
+    switch_hold_s: float = _p(0.05, "s", "--switch-at auto: how long the journal must stay in "
+                              "the lower half before the second law takes over")
 
     def __post_init__(self):
         validate(self)
@@ -211,6 +228,10 @@ def validate(p: Params) -> Params:
     if p.mu_s < p.mu_d:
         raise ParameterError(f"parameter mu_s={p.mu_s} is not allowed: static friction must be "
                              f">= dynamic friction mu_d={p.mu_d}")
+    if not p.amb_gap > p.clearance * (1 + 1e-9):  # Rb - Rs is rounded: equal is not allowed
+        raise ParameterError(f"parameter amb_gap={p.amb_gap} is not allowed: the air gap must "
+                             f"exceed the touch-down clearance {p.clearance:g} m, or the "
+                             "journal reaches the poles first")
     if math.hypot(p.x0, p.y0) >= p.clearance:
         raise ParameterError(f"parameter x0, y0=({p.x0}, {p.y0}) is not allowed: the initial "
                              f"offset must lie inside the clearance {p.clearance:g} m")
@@ -275,9 +296,13 @@ def to_toml(p: Params) -> str:
     return "\n".join(lines) + "\n"
 
 
-def prepare(p: Params, control: str = "none", force: float = 0.0) -> np.ndarray:
-    """The prepared parameter array ``q`` (shape (NQP,)) that the kernels read."""
+def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | None = None,
+            switch_auto: bool = False) -> np.ndarray:
+    """The prepared parameter array ``q`` (shape (NQP,)) that the kernels read: ``control``
+    is the first law, ``then`` the second (default: the first), switched at a time the caller
+    keeps (``kernels.M_SWITCH_T``) or, with ``switch_auto``, by the kernel's criterion."""
     q = np.zeros(K.NQP)
+    amb_k = p.amb_capacity * p.amb_gap ** 2 / (4.0 * p.amb_i0 ** 2)
     values = {
         K.Q_MD: p.Md, K.Q_MS: p.Ms, K.Q_MB: p.Mb, K.Q_MH: p.Mh, K.Q_JD: p.Jd, K.Q_JS: p.Js,
         K.Q_JB: p.Jb, K.Q_KS: p.Ks, K.Q_KB: p.Kb, K.Q_KC: p.Kc, K.Q_KHX: p.Khx,
@@ -302,6 +327,16 @@ def prepare(p: Params, control: str = "none", force: float = 0.0) -> np.ndarray:
         K.Q_CONTROL: float(CONTROLS.index(control)),
         K.Q_FM: float(force),
         K.Q_SLIP_MOBILITY: slip_mobility(p),
+        K.Q_ACTUATOR: float(ACTUATORS.index(p.actuator)),
+        K.Q_AMB_FSAT: p.amb_capacity, K.Q_AMB_GAP: p.amb_gap, K.Q_AMB_I0: p.amb_i0,
+        K.Q_AMB_K: amb_k,
+        # eq. 15 at x = 0, i = 0: k_i = 4 k i0 / s0^2 = F_sat / i0, k_s = 4 k i0^2 / s0^3
+        K.Q_AMB_KI: p.amb_capacity / p.amb_i0, K.Q_AMB_KS: p.amb_capacity / p.amb_gap,
+        K.Q_AMB_RATE: 2.0 * math.pi * p.amb_bandwidth_hz,
+        K.Q_PD_P: p.pd_P, K.Q_PD_D: p.pd_D, K.Q_WEIGHT: (p.Md + p.Ms) * p.g,
+        K.Q_AMB_OFF: p.amb_off_s,
+        K.Q_THEN: float(CONTROLS.index(control if then is None else then)),
+        K.Q_SWITCH_AUTO: 1.0 if switch_auto else 0.0, K.Q_SWITCH_HOLD: p.switch_hold_s,
     }
     for index, value in values.items():
         q[index] = value

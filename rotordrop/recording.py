@@ -13,11 +13,16 @@ Entities, all on the timeline ``sim_time`` (positions in micrometres, X down dra
 
 =====================  =======================================================================
 ``/orbit/journal``     journal centre relative to the inner ring (moving point)
+``/orbit/journal_stator``  journal centre relative to the stator (bearing) centre
 ``/orbit/disk``        disk centre relative to the bearing centre
 ``/orbit/clearance``   the clearance circle (static)
+``/orbit/air_gap``     the AMB's nominal air-gap circle, radius s0 (static)
 ``/orbit/amb_force``   the AMB force as an arrow on the journal, 1 um per N
 ``/force/contact``     radial force N and friction force F_mu (N)
-``/force/amb``         AMB force components fx, fy (N)
+``/force/amb``         delivered AMB force fx, fy and the force the law commands (N)
+``/amb/current``       control currents ix, iy and their commands (A)
+``/amb/law``           the control law in force (-1 off, 0 none, 1 velocity, 2 whirl, 3 pd)
+``/forms/laws``        each change of the law in force (text entries)
 ``/force/impacts``     each contact episode's peak N at its step (markers)
 ``/contact/slip``      slip speed u (m/s)
 ``/contact/penetration``  penetration delta (um; negative is the gap)
@@ -52,9 +57,10 @@ FLOW_NAMES = ["shaft damping", "disk damping", "shaft torsion damping", "disk to
               "ring damping", "ring rotation damping", "housing damping", "contact damping",
               "sliding friction", "rolling friction", "work: unbalance", "work: load torque",
               "work: AMB"]
-ENTITIES = ("/orbit/journal", "/orbit/disk", "/orbit/amb_force", "/force/contact", "/force/amb",
-            "/contact/slip", "/contact/penetration", "/spin/rates", "/spin/whirl",
-            "/energy/mechanical", "/energy/flows", "/energy/residual")
+ENTITIES = ("/orbit/journal", "/orbit/journal_stator", "/orbit/disk", "/orbit/amb_force",
+            "/force/contact", "/force/amb", "/amb/current", "/amb/law", "/contact/slip",
+            "/contact/penetration", "/spin/rates", "/spin/whirl", "/energy/mechanical",
+            "/energy/flows", "/energy/residual")
 
 
 def blueprint():
@@ -72,6 +78,7 @@ def blueprint():
                 row_shares=[3, 1]),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="/force", name="Forces (N)"),
+                rrb.TimeSeriesView(origin="/amb", name="AMB currents (A), law in force"),
                 rrb.TimeSeriesView(origin="/contact", name="Slip (m/s), penetration (um)"),
                 rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
                 rrb.TimeSeriesView(origin="/energy", name="Energy (J)"),
@@ -150,7 +157,7 @@ class RunRecording:
             control=result.control, force_N=float(result.force), duration_s=result.duration,
             **stepping, rerun_interval_s=self.interval_s, version=result.version))
         from .params import prepare
-        self._q = prepare(result.params, result.control, result.force)
+        self._q = prepare(result.params, result.control, result.force, result.then)
         self._e0 = None
         self._static(result)
         self.rows_sent = 0
@@ -179,9 +186,16 @@ class RunRecording:
         circle = np.column_stack([c * np.sin(angle), c * np.cos(angle)])
         self.rec.log("/orbit/clearance", rr.LineStrips2D([circle], colors=[(200, 40, 40)]),
                      static=True)
+        gap = result.params.amb_gap * UM
+        self.rec.log("/orbit/air_gap", rr.LineStrips2D([circle * (gap / c)],
+                                                       colors=[(120, 120, 120)]), static=True)
         styles = {
             "/force/contact": (["radial N", "friction F_mu"], [(31, 119, 180), (255, 127, 14)]),
-            "/force/amb": (["AMB fx", "AMB fy"], [(44, 160, 44), (148, 103, 189)]),
+            "/force/amb": (["AMB fx", "AMB fy", "commanded fx", "commanded fy"],
+                           [(44, 160, 44), (148, 103, 189), (152, 223, 138), (197, 176, 213)]),
+            "/amb/current": (["ix", "iy", "ix command", "iy command"],
+                             [(31, 119, 180), (255, 127, 14), (174, 199, 232), (255, 187, 120)]),
+            "/amb/law": (["law (-1 off, 0 none, 1 velocity, 2 whirl, 3 pd)"], [(0, 0, 0)]),
             "/contact/slip": (["slip u"], [(140, 86, 75)]),
             "/contact/penetration": (["penetration"], [(214, 39, 40)]),
             "/spin/rates": (["disk", "journal", "inner ring"],
@@ -204,6 +218,8 @@ class RunRecording:
                                                                  radii=[3.0]), static=True)
         self.rec.log("/orbit/disk", rr.Points2D.from_fields(colors=[(120, 120, 120)],
                                                               radii=[2.0]), static=True)
+        self.rec.log("/orbit/journal_stator", rr.Points2D.from_fields(
+            colors=[(44, 160, 44)], radii=[2.0]), static=True)
 
     def send_rows(self, result, first: int, end: int) -> None:
         """Send recorded rows [first, end) of ``result.records``, decimated to the interval."""
@@ -226,14 +242,19 @@ class RunRecording:
         # orbit: view x is horizontal Y, view y is vertical X (down)
         journal = np.column_stack([y[:, K.YS] - y[:, K.YB], y[:, K.XS] - y[:, K.XB]]) * UM
         disk = np.column_stack([y[:, K.YD], y[:, K.XD]]) * UM
+        stator = np.column_stack([y[:, K.YS], y[:, K.XS]]) * UM
         force = np.column_stack([aux[:, K.A_FY], aux[:, K.A_FX]])
         send("/orbit/journal", times, rr.Points2D.columns(positions=journal))
+        send("/orbit/journal_stator", times, rr.Points2D.columns(positions=stator))
         send("/orbit/disk", times, rr.Points2D.columns(positions=disk))
         send("/orbit/amb_force", times, rr.Arrows2D.columns(origins=journal, vectors=force))
         send("/force/contact", times, rr.Scalars.columns(
             scalars=np.column_stack([aux[:, K.A_N], aux[:, K.A_FMU]])))
-        send("/force/amb", times, rr.Scalars.columns(
-            scalars=np.column_stack([aux[:, K.A_FX], aux[:, K.A_FY]])))
+        send("/force/amb", times, rr.Scalars.columns(scalars=np.column_stack(
+            [aux[:, K.A_FX], aux[:, K.A_FY], aux[:, K.A_FCX], aux[:, K.A_FCY]])))
+        send("/amb/current", times, rr.Scalars.columns(scalars=np.column_stack(
+            [y[:, K.IX], y[:, K.IY], aux[:, K.A_ICX], aux[:, K.A_ICY]])))
+        send("/amb/law", times, rr.Scalars.columns(scalars=aux[:, K.A_LAW]))
         send("/contact/slip", times, rr.Scalars.columns(scalars=aux[:, K.A_SLIP]))
         send("/contact/penetration", times, rr.Scalars.columns(scalars=aux[:, K.A_DELTA] * UM))
         send("/spin/rates", times, rr.Scalars.columns(
@@ -272,6 +293,12 @@ class RunRecording:
                 t = result.impacts[:, K.IMP_T_PEAK]
                 self.rec.send_columns("/force/impacts", _times(t),
                                       rr.Scalars.columns(scalars=result.impacts[:, K.IMP_PEAK]))
+            laws = law_changes(result)
+            if laws:
+                self.rec.send_columns("/forms/laws", _times(np.array([t for t, _ in laws])),
+                                      rr.TextLog.columns(text=[f"law in force: {law}"
+                                                               for _, law in laws],
+                                                         level=["INFO"] * len(laws)))
             forms = result.metrics.get("forms", [])
             if forms:
                 starts = np.array([s["start_s"] for s in forms])
@@ -288,6 +315,20 @@ class RunRecording:
             self.rec.flush()
             self.rec.disconnect()
             self.closed = True
+
+
+def law_changes(result) -> list[tuple[float, str]]:
+    """(time in s, law) at the start and at each change of the control law in force: the
+    outage's end and the switch, from the run's parameters and metrics."""
+    from .simulation import LAW_NAMES
+    p = result.params
+    off = min(p.amb_off_s, result.duration)
+    changes = [(0.0, "off")] if off > 0 else []
+    changes.append((off, result.control))
+    switch = result.metrics.get("switch_time_s")
+    if result.then is not None and switch is not None and switch >= off:
+        changes.append((switch, result.then))
+    return [(t, LAW_NAMES.get(law, law) if isinstance(law, int) else law) for t, law in changes]
 
 
 def record_reference(ref, path, name: str, interval_s: float = DEFAULT_INTERVAL_S) -> Path:
@@ -307,9 +348,11 @@ def record_reference(ref, path, name: str, interval_s: float = DEFAULT_INTERVAL_
     result = Result(name=name, params=ref.params, control=ref.control, force=ref.force,
                     duration=duration, dt=interval_s, record_every=1, records=records,
                     windows=np.zeros((0, K.NWIN)), impacts=impacts, status="ok",
+                    then=ref.then, switch_at=ref.switch_t if ref.then else None,
                     metrics={"max_radial_force_N": float(max(n.max(), impacts[:, K.IMP_PEAK]
                                                              .max(initial=0.0))),
                              "mean_radial_force_N": ref.mean_radial_force_N,
+                             "switch_time_s": ref.switch_t if ref.then else None,
                              "solver_steps": int(ref.t.size - 1), "nfev": ref.nfev,
                              "wall_s": ref.wall_s, "status": ref.message})
     solver = dict(method=ref.method, rtol=ref.rtol, atol=ref.atol, solver_steps=ref.t.size - 1,
@@ -328,7 +371,7 @@ def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.nda
     from .params import prepare
     compile_kernels()
     if q is None:
-        q = prepare(result.params, result.control, result.force)
+        q = prepare(result.params, result.control, result.force, result.then)
     out = np.zeros((rows.shape[0], K.NEN))
     K.energy_series(np.ascontiguousarray(rows), q, out)
     return out

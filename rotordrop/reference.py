@@ -47,18 +47,29 @@ class Reference:
     params: Params
     control: str
     force: float
+    then: str | None = None
+    switch_t: float = np.inf
 
-    def auxiliaries(self, y: np.ndarray | None = None) -> np.ndarray:
+
+    def auxiliaries(self, y: np.ndarray | None = None, t: np.ndarray | None = None
+                    ) -> np.ndarray:
         """The auxiliary values (``kernels.A_*``: N, F_mu, slip, delta, ...) at each column of
-        ``y`` (default: the solver's steps), shape (n, NAUX)."""
-        y = np.ascontiguousarray(self.y if y is None else y)
+        ``y`` (default: the solver's steps) at times ``t`` (s; they decide the control law in
+        force; default: the solver's times, or the last law for other states), shape
+        (n, NAUX)."""
+        if y is None:
+            y, t = self.y, self.t
+        y = np.ascontiguousarray(y)
+        if t is None:
+            t = np.full(y.shape[1], self.t[-1])
         out = np.empty((y.shape[1], K.NAUX))
-        K.auxiliary_series(y, self.q, out)
+        K.auxiliary_series(np.ascontiguousarray(t, dtype=float), y, self.q, self.switch_t, out)
         return out
 
-    def radial_force(self, y: np.ndarray | None = None) -> np.ndarray:
+    def radial_force(self, y: np.ndarray | None = None, t: np.ndarray | None = None
+                     ) -> np.ndarray:
         """N (N) at each column of ``y`` (default: the solver's steps), shape (n,)."""
-        return self.auxiliaries(y)[:, K.A_N]
+        return self.auxiliaries(y, t)[:, K.A_N]
 
     def records(self, interval_s: float) -> np.ndarray:
         """Rows laid out as ``Result.records`` (time, the NY states, the NAUX auxiliary values)
@@ -69,7 +80,7 @@ class Reference:
         rows = np.empty((keep.size, K.NREC))
         rows[:, K.REC_T] = self.t[keep]
         rows[:, K.REC_Y:K.REC_Y + K.NY] = self.y[:, keep].T
-        rows[:, K.REC_AUX:] = self.auxiliaries(self.y[:, keep])
+        rows[:, K.REC_AUX:] = self.auxiliaries(self.y[:, keep], self.t[keep])
         return rows
 
     def impacts(self, radial_force: np.ndarray | None = None,
@@ -91,7 +102,7 @@ class Reference:
             if self.sol is not None:
                 t0, t1 = self.t[max(a - 1, 0)], self.t[min(b, last)]
                 fine = np.linspace(t0, t1, max(3, int(np.ceil((t1 - t0) / resolution_s)) + 1))
-                n_fine = self.radial_force(self.sol(fine))
+                n_fine = self.radial_force(self.sol(fine), fine)
                 if n_fine.max() > n_peak:
                     t_peak, n_peak = fine[int(np.argmax(n_fine))], n_fine.max()
             out[k] = (self.t[a], t_peak, n_peak, self.t[min(b, last)])
@@ -106,7 +117,8 @@ class Reference:
 def solve_reference(params: Params | None = None, control: str = "none", force: float = 40.0,
                     duration: float = 0.03, method: str = "DOP853", rtol: float = 1e-10,
                     atol: float = 1e-14, dense_output: bool = True, events: bool = False,
-                    max_step: float = np.inf) -> Reference:
+                    max_step: float = np.inf, then: str | None = None,
+                    switch_at: float | None = None) -> Reference:
     """Integrate one drop with ``solve_ivp``.
 
     Parameters
@@ -122,39 +134,82 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
         Locate contact onsets and separations (zeros of the gap r - c).
     max_step : float
         Largest step (s).
+    then, switch_at
+        A sequence, as for :func:`rotordrop.simulate`; ``switch_at`` is a time (s), for an
+        automatic switch the one the RK4 run found. The integration restarts at the end of the
+        outage and at the switch, where the right-hand side changes its law.
     """
     if method not in METHODS:
         from .params import ParameterError
         raise ParameterError(f"method={method!r} is not allowed: choose one of "
                              + ", ".join(METHODS))
-    run = plan(params, control, force, duration, 1e-6, 1)
+    run = plan(params, control, force, duration, 1e-6, 1, then=then, switch_at=switch_at)
     compile_kernels(reference=True)
     p = run.params
-    force = run.force if run.control != "none" else 0.0
-    q = prepare(p, run.control, force)
+    force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
+    q = prepare(p, run.control, force, run.then)
     y0 = initial_state(p)
     clearance = p.clearance
-
-    def fun(t, y):
-        return K.rhs_ode(t, y, q)
+    switch_t = float(run.switch_at) if run.then is not None else np.inf
 
     event_list = None
     if events:
-        def onset(t, y):
+        def onset(t, y, *_):
             return np.hypot(y[K.XS] - y[K.XB], y[K.YS] - y[K.YB]) - clearance
         onset.direction = 1.0
 
-        def separation(t, y):
+        def separation(t, y, *_):
             return np.hypot(y[K.XS] - y[K.XB], y[K.YS] - y[K.YB]) - clearance
         separation.direction = -1.0
         event_list = [onset, separation]
+    # the segments of constant law: the outage, the first law, the second
+    edges = sorted({0.0, run.duration} | {e for e in (p.amb_off_s, switch_t)
+                                          if 0.0 < e < run.duration})
     start = time.perf_counter()  # compile_kernels compiled rhs_ode: its time is not counted
-    sol = solve_ivp(fun, (0.0, run.duration), y0, method=method, rtol=rtol, atol=atol,
-                    dense_output=dense_output, events=event_list, max_step=max_step)
+    ts, ys, sols, onsets, separations = [], [], [], [], []
+    nfev, status, message = 0, 0, ""
+    for k, (t0, t1) in enumerate(zip(edges[:-1], edges[1:])):
+        law = int(K.law_at(t0, q, switch_t))
+        sol = solve_ivp(K.rhs_ode, (t0, t1), y0, method=method, rtol=rtol, atol=atol,
+                        dense_output=dense_output, events=event_list, max_step=max_step,
+                        args=(q, law))
+        ts.append(sol.t if k == 0 else sol.t[1:])
+        ys.append(sol.y if k == 0 else sol.y[:, 1:])
+        sols.append(sol.sol)
+        if events:
+            onsets.append(sol.t_events[0])
+            separations.append(sol.t_events[1])
+        nfev += int(sol.nfev)
+        status, message = int(sol.status), str(sol.message)
+        if status != 0:
+            break
+        y0 = sol.y[:, -1]
     wall = time.perf_counter() - start
-    t_events = sol.t_events if events else [np.zeros(0), np.zeros(0)]
-    return Reference(method=method, rtol=rtol, atol=atol, t=sol.t, y=sol.y,
-                     sol=sol.sol if dense_output else None, contact_onsets=t_events[0],
-                     separations=t_events[1], nfev=int(sol.nfev), status=int(sol.status),
-                     message=str(sol.message), wall_s=wall, q=q, params=p, control=run.control,
-                     force=force)
+    dense = None
+    if dense_output:
+        dense = sols[0] if len(sols) == 1 else _Segments(edges[1:len(sols)], sols)
+    return Reference(method=method, rtol=rtol, atol=atol, t=np.concatenate(ts),
+                     y=np.concatenate(ys, axis=1), sol=dense,
+                     contact_onsets=np.concatenate(onsets) if events else np.zeros(0),
+                     separations=np.concatenate(separations) if events else np.zeros(0),
+                     nfev=nfev, status=status, message=message, wall_s=wall, q=q, params=p,
+                     control=run.control, force=force, then=run.then, switch_t=switch_t)
+
+
+class _Segments:
+    """Dense output pieced together from the segments' interpolants: ``sol(t)``, shape (NY, n)
+    for an array ``t`` (each time from the segment that holds it)."""
+
+    def __init__(self, boundaries, sols):
+        self.boundaries = np.asarray(boundaries)  # len(sols) - 1 interior segment edges (s)
+        self.sols = sols
+
+    def __call__(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        which = np.searchsorted(self.boundaries, t, side="right")
+        out = np.empty((K.NY, t.size))
+        for k, sol in enumerate(self.sols):
+            mask = which == k
+            if mask.any():
+                out[:, mask] = sol(t[mask])
+        return out

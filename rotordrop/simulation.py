@@ -29,20 +29,25 @@ from .params import (CONTROLS, ParameterError, Params, initial_state, prepare, s
                      validate)
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
+# relevitated: N = 0 and the journal within c/2 of the centre at every step from t_r to the end,
+# and at least this much of the run after t_r (s)
+RELEVITATION_HOLD_S = 0.2
 STATUS_TEXT = {K.STATUS_OK: "ok", K.STATUS_NONFINITE: "diverged",
                K.STATUS_PENETRATION: "diverged"}
 
 STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "Xh", "Yh",
                "Xd_dot", "Yd_dot", "psi_d_dot", "Xs_dot", "Ys_dot", "psi_s_dot", "Xb_dot",
-               "Yb_dot", "psi_b_dot", "Xh_dot", "Yh_dot",
+               "Yb_dot", "psi_b_dot", "Xh_dot", "Yh_dot", "i_x", "i_y",
                "E_shaft_damping", "E_disk_damping", "E_shaft_torsion_damping",
                "E_disk_torsion_damping", "E_ring_damping", "E_ring_rotation_damping",
                "E_housing_damping", "E_contact_damping", "E_sliding_friction",
                "E_rolling_friction", "W_unbalance", "W_load_torque", "W_amb", "impulse_N")
 STATE_UNITS = (("m", "m", "rad") * 3 + ("m", "m") + ("m/s", "m/s", "rad/s") * 3
-               + ("m/s", "m/s") + ("J",) * 13 + ("N s",))
-AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot")
-AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s")
+               + ("m/s", "m/s") + ("A", "A") + ("J",) * 13 + ("N s",))
+AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot",
+             "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
+AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s", "N", "N", "A", "A", "1", "1")
+LAW_NAMES = {K.LAW_OFF: "off", **{i: c for i, c in enumerate(CONTROLS)}}
 ARRAY_NAMES = ("time",) + STATE_NAMES + AUX_NAMES
 ARRAY_UNITS = dict(zip(ARRAY_NAMES, ("s",) + STATE_UNITS + AUX_UNITS))
 DISSIPATION_NAMES = STATE_NAMES[K.FIRST_DISSIPATION:K.LAST_DISSIPATION + 1]
@@ -58,13 +63,15 @@ def whirl_rate(x, y, vx, vy) -> np.ndarray:
     return np.divide(x * vy - y * vx, rho2, out=np.zeros_like(x), where=rho2 > 0)
 
 
-def stability_limit(p: Params, force: float = 0.0, load: float | None = None
-                    ) -> tuple[float, str]:
+def stability_limit(p: Params, force: float = 0.0, load: float | None = None,
+                    laws: tuple = ()) -> tuple[float, str]:
     """Largest RK4 step (s) that the stiffest element allows, and that element's description.
 
     Each element's fastest rate (rad/s or 1/s) is estimated from its stiffness or damping and the
     masses it couples; friction counts as a damper of slope mu_s N / v_eps on the slip's
     effective mass (D3), at the contact load N (default: the static load (Md + Ms) g + fm).
+    With ``pd`` among ``laws`` its gains count as a spring and a damper on the journal, and with
+    the magnetic actuator its current loop 2 pi B and negative stiffness k_s count too.
     The limit is 2.78 / fastest rate. A sustained whirl presses far harder than the static
     load, so :func:`simulate` checks the step again at the largest sustained contact force it
     met and warns when the friction may have chattered.
@@ -100,6 +107,15 @@ def stability_limit(p: Params, force: float = 0.0, load: float | None = None
         f"rolling-torque regularisation (w_eps={p.w_eps:g} rad/s)":
             p.mu_psi * (p.N0 + load) * p.Rm / p.w_eps / p.Jb,
     }
+    if "pd" in laws:
+        rates[f"pd gains (pd_P={p.pd_P:g} N/m, pd_D={p.pd_D:g} N s/m on the journal)"] = max(
+            math.sqrt(p.pd_P / p.Ms), p.pd_D / p.Ms)
+    if p.actuator == "magnetic" and any(law != "none" for law in laws):
+        rates[f"current loop (amb_bandwidth_hz={p.amb_bandwidth_hz:g} Hz)"] = (
+            2 * math.pi * p.amb_bandwidth_hz)
+        rates[f"magnet negative stiffness (k_s = amb_capacity/amb_gap = "
+              f"{p.amb_capacity / p.amb_gap:g} N/m)"] = math.sqrt(
+                  2 * p.amb_capacity / p.amb_gap / p.Ms)
     element = max(rates, key=rates.get)
     rate = rates[element]
     return (RK4_STABILITY_RADIUS / rate if rate > 0 else math.inf), element
@@ -143,10 +159,47 @@ class RunPlan:
     records: int
     criteria: F.FormCriteria
     steps_per_window: int
+    then: str | None = None
+    switch_at: float | str | None = None   # s, "auto", or None
+
+    @property
+    def switch_auto(self) -> bool:
+        return self.switch_at == "auto"
+
+    @property
+    def laws(self) -> tuple:
+        return (self.control,) + ((self.then,) if self.then else ())
+
+
+def _switch(then, switch_at):
+    """Validate a sequence: ``then`` (a law) and ``switch_at`` (s >= 0, or "auto") go together."""
+    if (then is None) != (switch_at is None):
+        given, missing = (("then", "switch_at") if switch_at is None
+                          else ("switch_at", "then"))
+        value = then if switch_at is None else switch_at
+        raise ParameterError(f"{given}={value!r} is not allowed without {missing}: a sequence "
+                             "needs --then LAW and --switch-at SECONDS|auto")
+    if then is None:
+        return None, None
+    if then not in CONTROLS:
+        raise ParameterError(f"then={then!r} is not allowed: choose one of " + ", ".join(CONTROLS))
+    if isinstance(switch_at, str):
+        if switch_at.strip().lower() == "auto":
+            return then, "auto"
+        try:
+            switch_at = float(switch_at)
+        except ValueError:
+            raise ParameterError(f"switch_at={switch_at!r} is not allowed: give a time >= 0 in "
+                                 "s, or auto") from None
+    switch_at = _number("switch_at", switch_at, "give a time >= 0 in s, or auto")
+    if switch_at < 0:
+        raise ParameterError(f"switch_at={switch_at} is not allowed: give a time >= 0 in s, "
+                             "or auto")
+    return then, switch_at
 
 
 def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
-         criteria: F.FormCriteria | None = None) -> RunPlan:
+         criteria: F.FormCriteria | None = None, then=None, switch_at=None) -> RunPlan:
     """Validate every input of a run before any work; raise ParameterError on the first problem."""
     params = Params() if params is None else params
     if isinstance(params, dict):
@@ -159,6 +212,7 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
     if control not in CONTROLS:
         raise ParameterError(f"control={control!r} is not allowed: choose one of "
                              + ", ".join(CONTROLS))
+    then, switch_at = _switch(then, switch_at)
     force = _number("force", force, "give a finite force >= 0 in N")
     if force < 0:
         raise ParameterError(f"force={force} is not allowed: give a finite force >= 0 in N")
@@ -178,7 +232,8 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
     if steps < 1 or abs(steps * dt - duration) > 1e-9 * duration + 1e-15:
         raise ParameterError(f"duration={duration} is not allowed with dt={dt}: the duration "
                              "must be a whole number of steps")
-    limit, element = stability_limit(params, force if control != "none" else 0.0)
+    laws = (control,) + ((then,) if then else ())
+    limit, element = stability_limit(params, force if control != "none" else 0.0, laws=laws)
     if dt > limit:
         raise ParameterError(f"dt={dt:g} s is not allowed: RK4 is stable only for dt <= "
                              f"{limit:.3g} s, set by the {element}")
@@ -193,14 +248,14 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
     criteria = F.FormCriteria() if criteria is None else criteria
     steps_per_window = max(1, int(round(criteria.window_s / dt)))
     return RunPlan(params, control, force, duration, dt, record_every, steps, records, criteria,
-                   steps_per_window)
+                   steps_per_window, then, switch_at)
 
 
 @dataclass
 class Result:
     """One drop: its inputs, its recorded arrays, its every-step metrics and its status.
 
-    ``records`` has shape (n_records, NREC): time, the 36 states and the 10 auxiliary values
+    ``records`` has shape (n_records, NREC): time, the NY states and the NAUX auxiliary values
     every ``record_every`` steps; read them by name with ``result["Xs"]`` (units in
     ``result.units``). ``metrics`` holds the JSON keys of ``rotordrop simulate``.
     """
@@ -219,6 +274,8 @@ class Result:
     status: str = "ok"
     version: str = __version__
     rrd_path: str | None = None
+    then: str | None = None
+    switch_at: float | str | None = None
     units: dict = field(default_factory=lambda: dict(ARRAY_UNITS))
 
     def __getitem__(self, key: str) -> np.ndarray:
@@ -228,8 +285,10 @@ class Result:
             return np.arctan2(self["ny"], self["nx"])
         if key == "whirl_rate":
             return whirl_rate(self["Xs"], self["Ys"], self["Xs_dot"], self["Ys_dot"])
+        if key == "amb_force":
+            return np.hypot(self["fx"], self["fy"])
         raise KeyError(f"no array '{key}': the arrays are {', '.join(ARRAY_NAMES)}, "
-                       "contact_angle, whirl_rate")
+                       "contact_angle, whirl_rate, amb_force")
 
     @property
     def time(self) -> np.ndarray:
@@ -246,7 +305,8 @@ class Result:
         meta = {"name": self.name, "params": self.params.to_dict(), "control": self.control,
                 "force": self.force, "duration": self.duration, "dt": self.dt,
                 "record_every": self.record_every, "metrics": self.metrics,
-                "status": self.status, "version": self.version}
+                "status": self.status, "version": self.version, "then": self.then,
+                "switch_at": self.switch_at}
         text = json.dumps(meta, allow_nan=True)
 
         def write(handle):
@@ -264,7 +324,8 @@ class Result:
                        dt=meta["dt"], record_every=meta["record_every"],
                        records=data["records"], windows=data["windows"],
                        impacts=data["impacts"], metrics=meta["metrics"], status=meta["status"],
-                       version=meta["version"])
+                       version=meta["version"], then=meta.get("then"),
+                       switch_at=meta.get("switch_at"))
 
 
 class Progress:
@@ -293,17 +354,19 @@ class Progress:
 def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              record_every=10, *, name=None, rrd=True, rrd_interval_s=1e-4,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
-             impact_capacity=200_000) -> Result:
+             impact_capacity=200_000, then=None, switch_at=None) -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (MODEL.md).
 
     Parameters
     ----------
     params : Params or dict, optional
         Model parameters (a dict changes those keys of Table 1); Table 1 when omitted.
-    control : {"none", "velocity", "whirl"}
-        AMB control strategy (MODEL.md, paper section 4.2).
+    control : {"none", "velocity", "whirl", "pd"}
+        AMB control law (paper sections 4.1-4.2; ``pd`` carries the weight). Realised by the
+        actuator that the parameter ``actuator`` names (``ideal`` or ``magnetic``), from the end
+        of the outage ``amb_off_s`` on.
     force : float
-        Magnitude fm of the AMB force (N); ignored for ``control="none"``.
+        Magnitude fm of the AMB force (N) of the velocity and whirl laws.
     duration, dt : float
         Simulated time and RK4 step (s); duration must be a whole number of steps.
     record_every : int
@@ -325,6 +388,11 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         Thresholds of the response-form classification.
     impact_capacity : int
         Largest number of contact episodes stored individually (all are counted).
+    then : {"none", "velocity", "whirl", "pd"}, optional
+        A second law, in force from ``switch_at`` on; needs ``switch_at``.
+    switch_at : float or "auto", optional
+        Time of the switch to ``then`` (s), or "auto": once the journal has stayed in the lower
+        half of the bearing (Xs > 0) for ``switch_hold_s`` with the AMB on. Needs ``then``.
 
     Returns
     -------
@@ -333,7 +401,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         the arrays stop there) or "interrupted" (KeyboardInterrupt; the arrays stop at the last
         finished chunk).
     """
-    run = plan(params, control, force, duration, dt, record_every, criteria)
+    run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at)
     if rrd is not False and rrd is not None:
         interval = _number("rrd_interval_s", rrd_interval_s, "give a finite interval > 0 in s")
         if interval <= 0:
@@ -345,17 +413,20 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
         interrupted = True
     p = run.params
-    force = run.force if run.control != "none" else 0.0
-    q = prepare(p, run.control, force)
+    force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
+    q = prepare(p, run.control, force, run.then, run.switch_auto)
     y = initial_state(p)
     rec = record_array(run.records)
     m = K.initial_metrics()
+    if run.then is not None and not run.switch_auto:
+        m[K.M_SWITCH_T] = run.switch_at
     n_windows = -(-run.steps // run.steps_per_window)
     windows = np.zeros((n_windows, K.NWIN))
     impacts = np.zeros((impact_capacity, K.NIMP))
-    result = Result(name=name or f"{run.control}-{force:g}N", params=p, control=run.control,
+    result = Result(name=name or default_name(run.laws, force), params=p, control=run.control,
                     force=force, duration=run.duration, dt=run.dt, record_every=run.record_every,
-                    records=rec, windows=windows, impacts=impacts, metrics={})
+                    records=rec, windows=windows, impacts=impacts, metrics={}, then=run.then,
+                    switch_at=run.switch_at)
     recording = None
     if rrd is not False and rrd is not None:
         from .recording import RunRecording, save_blueprint
@@ -376,6 +447,12 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         if recording is not None:
             recording.close(result)
     return result
+
+
+def default_name(laws, force: float) -> str:
+    """``velocity-40N``, ``pd``, ``velocity-40N-then-pd``: the laws, with fm where one uses it."""
+    return "-then-".join(f"{law}-{force:g}N" if law in ("velocity", "whirl") else law
+                         for law in laws)
 
 
 POPULATE_MIN_BYTES = 4 << 20
@@ -495,6 +572,9 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
                   f"t = {t_end:.9g} s")
     elif status == "interrupted":
         reason = f"interrupted at t = {t_end:.9g} s"
+    t_lev = m[K.M_LEVITATED_SINCE]
+    relevitated = bool(t_lev >= 0.0 and t_end - t_lev >= RELEVITATION_HOLD_S)
+    switch_t = m[K.M_SWITCH_T]
     return {
         "name": result.name,
         "status": status,
@@ -533,11 +613,21 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
                                      if math.isfinite(m[K.M_MIN_FRICTION_POWER]) else None),
         },
         "impacts": int(m[K.M_IMPACTS]),
+        "relevitated": relevitated,
+        "relevitation_time_s": float(t_lev) if relevitated else None,
+        "max_amb_force_N": float(max(m[K.M_MAX_AMB_F], 0.0)),
+        "max_control_current_A": float(max(m[K.M_MAX_I], 0.0)),
+        "amb_saturated_fraction": float(m[K.M_CLIPPED_STEPS] / samples) if samples else 0.0,
+        "switch_time_s": (float(switch_t) if math.isfinite(switch_t) and switch_t <= t_end
+                          else None),
         "steps": int(done),
         "wall_s": wall,
         "ns_per_step": 1e9 * wall / done if done else None,
         "params": p.to_dict(),
         "control": result.control,
+        "then": result.then,
+        "switch_at": result.switch_at,
+        "actuator": p.actuator,
         "force_N": result.force,
         "duration_s": run.duration,
         "dt_s": run.dt,

@@ -134,6 +134,8 @@ class SweepPlan:
     dt: float
     record_every: int
     cases: tuple = field(default=())
+    then: str | None = None
+    switch_at: float | str | None = None
 
 
 def case_key(case: dict) -> str:
@@ -153,11 +155,11 @@ def _case(plan: SweepPlan, control: str, combo: dict) -> dict:
             for part in tied_keys(key):
                 overrides[part] = value
     return make_case(control, force, overrides, plan.duration, plan.dt, plan.record_every,
-                     label=combo)
+                     label=combo, then=plan.then, switch_at=plan.switch_at)
 
 
 def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5.0, dt=1e-6,
-              record_every=10) -> SweepPlan:
+              record_every=10, then=None, switch_at=None) -> SweepPlan:
     """Validate a sweep and expand its cases (every value is checked before any run)."""
     controls = tuple(controls)
     if not controls:
@@ -172,13 +174,14 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
     keys = [key for key, _ in grid]
     if len(set(keys)) != len(keys):
         raise ParameterError(f"--grid keys {keys} are not allowed: each key once")
-    sweep_plan = SweepPlan(base, controls, float(force), grid, duration, dt, record_every)
+    sweep_plan = SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
+                           then=then, switch_at=switch_at)
     cases = []
     for control in controls:
         for values in itertools.product(*[v for _, v in grid]) if grid else [()]:
             cases.append(_case(sweep_plan, control, dict(zip(keys, values))))
     return SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
-                     tuple(cases))
+                     tuple(cases), then, switch_at)
 
 
 def _grid_axis(key, values) -> list:
@@ -222,7 +225,8 @@ def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-
                       duration=case["duration_s"], dt=case["dt_s"],
                       record_every=case["record_every"], name=f"{case['control']}-{key}",
                       rrd=rrd, rrd_interval_s=rrd_interval_s,
-                      on_chunk=None if _stop is None else _stop_if_asked)
+                      on_chunk=None if _stop is None else _stop_if_asked,
+                      then=case.get("then"), switch_at=case.get("switch_at"))
     if result.status == "interrupted":
         raise KeyboardInterrupt
     row = {"case": key, "control": case["control"], "force_N": case["force_N"]}
@@ -547,20 +551,25 @@ def run_cases(cases: list[dict], out, workers=None, scheduler=None, rrd_dir=None
 
 
 def make_case(control="none", force=40.0, params: dict | None = None, duration=5.0, dt=1e-6,
-              record_every=10, label: dict | None = None) -> dict:
-    """One validated case for :func:`run_cases`; ``label`` goes into its row as inputs."""
+              record_every=10, label: dict | None = None, then=None, switch_at=None) -> dict:
+    """One validated case for :func:`run_cases`; ``label`` goes into its row as inputs. A
+    sequence (``then``, ``switch_at``) is part of the case only when given, so that the keys
+    of single-law cases, and their caches, stay as they were."""
     from .simulation import plan as plan_run
     case = {"control": control, "force_N": float(force), "params": dict(params or {}),
             "duration_s": duration, "dt_s": dt, "record_every": record_every,
             "swept": dict(label or {})}
-    plan_run(from_mapping(case["params"]), control, force, duration, dt, record_every)
+    run = plan_run(from_mapping(case["params"]), control, force, duration, dt, record_every,
+                   then=then, switch_at=switch_at)
+    if run.then is not None:
+        case.update(then=run.then, switch_at=run.switch_at)
     return case
 
 
 def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | None = None,
           duration=5.0, dt=1e-6, record_every=10, out="runs/sweep", rrd=True, name="sweep",
           rrd_interval_s=1e-3, workers=None, scheduler=None, threshold=True,
-          threshold_resolution=0.25, progress=False) -> dict:
+          threshold_resolution=0.25, progress=False, then=None, switch_at=None) -> dict:
     """Run a sweep (see the module docstring) and return its summary.
 
     Parameters
@@ -590,6 +599,8 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
         Search the backward-whirl threshold force when ``force`` is swept.
     threshold_resolution : float
         Bisection resolution (N).
+    then, switch_at
+        A second law for every case and when it takes over, as for :func:`rotordrop.simulate`.
 
     Returns
     -------
@@ -608,7 +619,8 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
     if not (isinstance(threshold_resolution, (int, float)) and threshold_resolution > 0):
         raise ParameterError(f"threshold_resolution={threshold_resolution!r} is not allowed: "
                              "give a force > 0 in N")
-    sweep_plan = make_plan(controls, force, grid, base, duration, dt, record_every)
+    sweep_plan = make_plan(controls, force, grid, base, duration, dt, record_every, then,
+                           switch_at)
     out = Path(out)
     cases_dir = out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)

@@ -165,7 +165,7 @@ def check_first_impacts(runner: Runner, control: str, force: float,
     y_ref = ref.sol(t)
     c = p.clearance
     position = np.hypot(r["Xs"] - y_ref[K.XS], r["Ys"] - y_ref[K.YS]) / c
-    n_ref = ref.radial_force(y_ref)
+    n_ref = ref.radial_force(y_ref, t)
     n_rk4 = r["N"]
     first = r.impacts[0] if len(r.impacts) else None
     if first is None:

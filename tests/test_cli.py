@@ -61,6 +61,12 @@ def test_params_file(tmp_path):
     (["--record-every", "0"], ["record_every=0"]),
     (["--record-every", "1", "--duration", "100000"], ["GiB"]),
     (["--params", "/no/such/file.toml"], ["/no/such/file.toml"]),
+    (["--then", "pd"], ["then='pd'", "without switch_at"]),
+    (["--switch-at", "0.3"], ["switch_at='0.3'", "without then"]),
+    (["--then", "pd", "--switch-at", "later"], ["switch_at='later'", "auto"]),
+    (["--set", "amb_gap=1e-4"], ["amb_gap=0.0001", "clearance"]),
+    (["--set", "actuator=piezo"], ["actuator='piezo'", "ideal, magnetic"]),
+    (["--set", "amb_capacity=0"], ["amb_capacity=0.0", "> 0"]),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, args, words):
     proc = run("simulate", "--no-rrd", *args, cwd=tmp_path)
@@ -70,6 +76,23 @@ def test_bad_input_is_one_line_exit_2(tmp_path, args, words):
     assert "Traceback" not in proc.stderr
     for word in words:
         assert word in lines[0]
+
+
+def test_recontrol_sequence_through_the_command(tmp_path):
+    out = tmp_path / "run.json"
+    proc = run("simulate", "--set", "actuator=magnetic", "--set", "amb_capacity=150",
+               "--set", "amb_off_s=0.01", "--control", "velocity", "--force", "40", "--then",
+               "pd", "--switch-at", "0.02", "--duration", "0.04", "--json", str(out),
+               "--no-rrd", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    for key in ("relevitated", "relevitation_time_s", "max_amb_force_N",
+                "max_control_current_A", "amb_saturated_fraction", "switch_time_s"):
+        assert key in data, key
+    assert data["switch_time_s"] == 0.02 and data["then"] == "pd"
+    assert 0.0 < data["max_amb_force_N"] <= 2 ** 0.5 * 150.0
+    assert 0.0 < data["max_control_current_A"] <= 1.0
+    assert "relevitated" in proc.stdout and "velocity-40N then pd" not in proc.stdout
 
 
 def test_divergence_exits_3_and_keeps_the_json(tmp_path):
@@ -84,5 +107,7 @@ def test_divergence_exits_3_and_keeps_the_json(tmp_path):
 def test_params_lists_every_key():
     proc = run("params")
     assert proc.returncode == 0
-    for key in ["Md", "Ks_psi", "mu_psi", "omega0", "v_eps", "contact_force"]:
+    for key in ["Md", "Ks_psi", "mu_psi", "omega0", "v_eps", "contact_force", "actuator",
+                "amb_capacity", "amb_gap", "amb_i0", "amb_bandwidth_hz", "pd_P", "pd_D",
+                "amb_off_s"]:
         assert key in proc.stdout
