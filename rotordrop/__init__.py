@@ -1,8 +1,8 @@
 """rotordrop: a magnetic-bearing rotor falling onto its touch-down bearings (Zhang & Xu 2024).
 
 The public API, with the names of the command's subcommands: :func:`simulate` one drop,
-:func:`sweep` a grid of drops, :func:`report` the HTML report; :class:`Params` (Table 1 of
-MODEL.md) and :class:`Result`.
+:func:`sweep` a grid of drops, :func:`recontrol` the recontrol maps, :func:`report` the HTML
+report; :class:`Params` (Table 1 and the actuator, ``docs/model.md``) and :class:`Result`.
 
 The names are imported on first use (PEP 562), so that ``import rotordrop`` is light and the
 command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy and numba load.
@@ -11,7 +11,8 @@ command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy an
 __version__ = "0.1.0"
 
 _LAZY = {"ParameterError": "params", "Params": "params", "load_toml": "params",
-         "Result": "simulation", "simulate": "simulation", "sweep": "sweeps"}
+         "Result": "simulation", "simulate": "simulation", "sweep": "sweeps",
+         "recontrol": "recontrol_maps"}
 
 
 def __getattr__(name):
@@ -35,5 +36,5 @@ def report(out="reports/site", verification="verification/results.json", quick=F
     return build_report(out=out, verification=verification, quick=quick, workers=workers)
 
 
-__all__ = ["ParameterError", "Params", "Result", "load_toml", "report", "simulate", "sweep",
-           "__version__"]
+__all__ = ["ParameterError", "Params", "Result", "load_toml", "recontrol", "report", "simulate",
+           "sweep", "__version__"]

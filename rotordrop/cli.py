@@ -85,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "touch-down bearings (Zhang & Xu 2024), verified and reported.")
     parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
-                                metavar="{simulate,sweep,report,params}")
+                                metavar="{simulate,sweep,recontrol,report,params}")
     sim = sub.add_parser("simulate", help="simulate one drop")
     _add_run_flags(sim)
     sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
@@ -108,6 +108,35 @@ def build_parser() -> argparse.ArgumentParser:
                     default=0.25, metavar="N", help="bisection resolution of the "
                     "backward-whirl threshold force (default: 0.25)")
     sw.add_argument("--no-threshold", action="store_true", help="skip the threshold search")
+    rc = sub.add_parser("recontrol", help="recontrol maps: re-levitation over AMB capacity, "
+                        "outage and unbalance")
+    rc.add_argument("--out", default="runs/recontrol", metavar="DIR",
+                    help="output folder; an existing one is resumed (default: runs/recontrol)")
+    rc.add_argument("--strategies", default="pd,velocity-pd,whirl-pd", metavar="S1,S2",
+                    help="from pd, velocity-pd, whirl-pd (default: all three)")
+    rc.add_argument("--capacities", metavar="N1,N2", help="AMB capacities F_sat in N "
+                    "(default: 50,60,72,85,100,115,130,150,175,200,250,300)")
+    rc.add_argument("--outages", metavar="S1,S2", help="outages in s (default: "
+                    "0,0.05,0.1,0.15,0.2,0.3,0.4,0.5)")
+    rc.add_argument("--unbalances", metavar="M1,M2", help="disk eccentricities ed in m "
+                    "(default: 0,5e-6,...,3e-5)")
+    rc.add_argument("--unbalance-outage", type=_float("--unbalance-outage"), default=0.5,
+                    metavar="S", help="outage of the unbalance map in s (default: 0.5)")
+    rc.add_argument("--duration", type=_float("--duration"), default=1.0, metavar="S",
+                    help="simulated time of each drop in s (default: 1)")
+    rc.add_argument("--dt", type=_float("--dt"), default=1e-6, metavar="S",
+                    help="RK4 step in s (default: 1e-6)")
+    rc.add_argument("--damping-force", type=_float("--damping-force"), metavar="N",
+                    help="force the damping laws ask for (default: the capacity)")
+    rc.add_argument("--resolution", type=_float("--resolution"), default=2.0, metavar="N",
+                    help="bisection resolution of the smallest capacity (default: 2)")
+    rc.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
+    rc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override one parameter (repeatable)")
+    rc.add_argument("--workers", type=_whole("--workers"), metavar="N",
+                    help="local worker processes (default: every core)")
+    rc.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
     rep = sub.add_parser("report", help="run what is missing and render the HTML report")
     rep.add_argument("--out", default="reports/site", metavar="DIR",
                      help="output folder (default: reports/site)")
@@ -226,10 +255,50 @@ def cmd_sweep(args) -> int:
         if entry.get("threshold_N") is None:
             print(f"  {entry['control']}{where}: {entry['note']}")
         else:
-            lo, hi = entry.get("refined_bracket_N", entry["bracket_N"])
             print(f"  {entry['control']}{where}: no sustained backward whirl from "
-                  f"{entry['threshold_N']:g} N (threshold in "
-                  f"[{lo if lo is not None else '-'}, {hi}] N)")
+                  f"{entry['threshold_N']:g} N (threshold in {_bracket(entry)} N)")
+    return EXIT_OK
+
+
+def _bracket(entry: dict) -> str:
+    """``[lo, hi]`` of a search: the bisection's bracket where there was one, else the grid's."""
+    lo, hi = entry.get("refined_bracket_N", entry["bracket_N"])
+    return f"[{lo if lo is not None else '-'}, {hi}]"
+
+
+def _numbers(flag: str, text: str | None):
+    """A comma-separated list of numbers from ``flag``, or None when the flag is not given."""
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(f"{flag}={text!r} is not allowed: give numbers separated by "
+                             "commas") from None
+
+
+def cmd_recontrol(args) -> int:
+    from .recontrol_maps import CAPACITIES_N, OUTAGES_S, UNBALANCES_M, recontrol
+    params = params_from_args(args)
+    result = recontrol(
+        out=args.out, strategies=[s.strip() for s in args.strategies.split(",") if s.strip()],
+        capacities=_numbers("--capacities", args.capacities) or CAPACITIES_N,
+        outages=_numbers("--outages", args.outages) or OUTAGES_S,
+        unbalances=_numbers("--unbalances", args.unbalances) or UNBALANCES_M,
+        unbalance_outage_s=args.unbalance_outage, duration=args.duration, dt=args.dt,
+        damping_force=args.damping_force, params=params, resolution=args.resolution,
+        workers=args.workers, scheduler=args.scheduler, progress=sys.stderr.isatty())
+    print(f"rotordrop recontrol: {result['cells']} cells ({result['cases']} drops) in "
+          f"{result['wall_s']:.1f} s; table in {result['out']}/recontrol.csv")
+    for entry in result["smallest_capacity"]:
+        if entry["smallest_capacity_N"] is None:
+            print(f"  {entry['strategy']}: {entry['note']} after {entry['amb_off_s']:g} s")
+        else:
+            print(f"  {entry['strategy']}: re-levitates after a {entry['amb_off_s']:g} s outage "
+                  f"from {entry['smallest_capacity_N']:g} N (in {_bracket(entry)} N)")
+    for answer in result["answers"]:
+        verdict = "yes" if answer["relevitated"] else "no"
+        print(f"  {answer['question']}: {verdict}")
     return EXIT_OK
 
 
@@ -259,6 +328,8 @@ def main(argv=None) -> int:
             return cmd_sweep(args)
         if args.command == "report":
             return cmd_report(args)
+        if args.command == "recontrol":
+            return cmd_recontrol(args)
         return cmd_params(args)
     except ParameterError as exc:
         sys.stderr.write(f"rotordrop: error: {exc}\n")

@@ -1,4 +1,4 @@
-"""Response forms: classify each stretch of a drop as one of MODEL.md's forms (paper Fig. 5).
+"""Response forms: classify each stretch of a drop as one of the model's forms (paper Fig. 5).
 
 The kernel accumulates, over fixed windows of ``window_s`` seconds and at every step, the
 fraction of time in contact, the number of contact onsets, the net angle that the contact point

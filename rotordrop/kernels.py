@@ -284,7 +284,7 @@ def current_command(f_cmd, x, q):
 
 @njit(**KERNEL, _nrt=False, inline="always")
 def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
-    """Right-hand side of MODEL.md's 11 equations plus the energy quadratures.
+    """Right-hand side of the 11 equations of docs/model.md plus the energy quadratures.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
-"""Model parameters: Table 1 of MODEL.md as a frozen dataclass, with units, validation and TOML.
+"""Model parameters: Table 1 of docs/model.md as a frozen dataclass, with units, validation and TOML.
 
-Every key is spelt as in MODEL.md. ``Params()`` is Table 1; ``Params().replace(Kc=1e9)`` or
+Every key is spelt as in docs/model.md. ``Params()`` is Table 1; ``Params().replace(Kc=1e9)`` or
 :func:`parse_assignment` change single keys; :func:`load_toml` and :meth:`Params.save_toml`
 read and write flat TOML files (``key = value``, one a line). :func:`prepare` turns a validated
 ``Params`` and a control law into the float array that the kernels read.
@@ -44,7 +44,7 @@ ACTUATORS = ("ideal", "magnetic")
 
 @dataclass(frozen=True)
 class Params:
-    """Parameters of the rotor-drop model (SI units); the defaults are MODEL.md's Table 1.
+    """Parameters of the rotor-drop model (SI units); the defaults are Table 1 of docs/model.md.
 
     The metadata of each field gives its ``unit``, ``meaning`` and allowed ``kind``; see
     :func:`describe`.
@@ -282,7 +282,7 @@ def load_toml(path, base: Params | None = None) -> Params:
 
 def to_toml(p: Params) -> str:
     """Flat TOML text of every key of ``p`` with its unit and meaning as a comment."""
-    lines = ["# rotordrop parameters (SI units); keys as in MODEL.md"]
+    lines = ["# rotordrop parameters (SI units); keys as in docs/model.md"]
     for key, f in FIELDS.items():
         value = getattr(p, key)
         if isinstance(value, bool):
@@ -349,7 +349,7 @@ def slip_mobility(p: Params) -> float:
 
 
 def initial_state(p: Params) -> np.ndarray:
-    """MODEL.md's initial state, shape (NY,): rotor at (x0, y0) with (vx0, vy0), spinning at
+    """The initial state of docs/model.md, shape (NY,): rotor at (x0, y0) with (vx0, vy0), spinning at
     omega0 with phase psi0; ring and housing at rest; quadratures zero."""
     y = np.zeros(K.NY)
     y[K.XD] = y[K.XS] = p.x0

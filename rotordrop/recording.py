@@ -19,8 +19,9 @@ Entities, all on the timeline ``sim_time`` (positions in micrometres, X down dra
 ``/orbit/air_gap``     the AMB's nominal air-gap circle, radius s0 (static)
 ``/orbit/amb_force``   the AMB force as an arrow on the journal, 1 um per N
 ``/force/contact``     radial force N and friction force F_mu (N)
-``/force/amb``         delivered AMB force fx, fy and the force the law commands (N)
-``/amb/current``       control currents ix, iy and their commands (A)
+``/force/amb``         delivered AMB force fx, fy and, with the magnetic actuator, the force the
+                       law commands (N; the ideal actuator delivers exactly that)
+``/amb/current``       control currents ix, iy and their commands (A; magnetic actuator only)
 ``/amb/law``           the control law in force (-1 off, 0 none, 1 velocity, 2 whirl, 3 pd)
 ``/forms/laws``        each change of the law in force (text entries)
 ``/force/impacts``     each contact episode's peak N at its step (markers)
@@ -58,13 +59,15 @@ FLOW_NAMES = ["shaft damping", "disk damping", "shaft torsion damping", "disk to
               "sliding friction", "rolling friction", "work: unbalance", "work: load torque",
               "work: AMB"]
 ENTITIES = ("/orbit/journal", "/orbit/journal_stator", "/orbit/disk", "/orbit/amb_force",
-            "/force/contact", "/force/amb", "/amb/current", "/amb/law", "/contact/slip",
+            "/force/contact", "/force/amb", "/amb/law", "/contact/slip",
             "/contact/penetration", "/spin/rates", "/spin/whirl", "/energy/mechanical",
             "/energy/flows", "/energy/residual")
+MAGNETIC_ENTITIES = ("/amb/current",)  # only with actuator = magnetic
 
 
 def blueprint():
-    """The default layout: the orbit beside stacked forces, spins and energy on ``sim_time``."""
+    """The default layout: the orbit (with the AMB's currents and the text log below it) beside
+    stacked forces, slip, spins and energy on ``sim_time``."""
     import rerun.blueprint as rrb
     trail = rrb.VisibleTimeRange("sim_time",
                                  start=rrb.TimeRangeBoundary.cursor_relative(seconds=-0.02),
@@ -74,11 +77,11 @@ def blueprint():
             rrb.Vertical(
                 rrb.Spatial2DView(origin="/orbit", name="Orbit (um, X down)",
                                   time_ranges=[trail]),
-                rrb.TextLogView(origin="/forms", name="Response forms"),
-                row_shares=[3, 1]),
+                rrb.TimeSeriesView(origin="/amb", name="AMB currents (A), law in force"),
+                rrb.TextLogView(origin="/forms", name="Response forms and laws"),
+                row_shares=[4, 1, 1]),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="/force", name="Forces (N)"),
-                rrb.TimeSeriesView(origin="/amb", name="AMB currents (A), law in force"),
                 rrb.TimeSeriesView(origin="/contact", name="Slip (m/s), penetration (um)"),
                 rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
                 rrb.TimeSeriesView(origin="/energy", name="Energy (J)"),
@@ -158,6 +161,7 @@ class RunRecording:
             **stepping, rerun_interval_s=self.interval_s, version=result.version))
         from .params import prepare
         self._q = prepare(result.params, result.control, result.force, result.then)
+        self.magnetic = result.params.actuator == "magnetic"
         self._e0 = None
         self._static(result)
         self.rows_sent = 0
@@ -191,10 +195,10 @@ class RunRecording:
                                                        colors=[(120, 120, 120)]), static=True)
         styles = {
             "/force/contact": (["radial N", "friction F_mu"], [(31, 119, 180), (255, 127, 14)]),
-            "/force/amb": (["AMB fx", "AMB fy", "commanded fx", "commanded fy"],
-                           [(44, 160, 44), (148, 103, 189), (152, 223, 138), (197, 176, 213)]),
-            "/amb/current": (["ix", "iy", "ix command", "iy command"],
-                             [(31, 119, 180), (255, 127, 14), (174, 199, 232), (255, 187, 120)]),
+            "/force/amb": (["AMB fx", "AMB fy", "commanded fx", "commanded fy"][
+                               :4 if self.magnetic else 2],
+                           [(44, 160, 44), (148, 103, 189), (152, 223, 138), (197, 176, 213)][
+                               :4 if self.magnetic else 2]),
             "/amb/law": (["law (-1 off, 0 none, 1 velocity, 2 whirl, 3 pd)"], [(0, 0, 0)]),
             "/contact/slip": (["slip u"], [(140, 86, 75)]),
             "/contact/penetration": (["penetration"], [(214, 39, 40)]),
@@ -205,6 +209,10 @@ class RunRecording:
             "/energy/flows": (FLOW_NAMES, None),
             "/energy/residual": (["residual"], [(0, 0, 0)]),
         }
+        if self.magnetic:
+            styles["/amb/current"] = (["ix", "iy", "ix command", "iy command"],
+                                      [(31, 119, 180), (255, 127, 14), (174, 199, 232),
+                                       (255, 187, 120)])
         for entity, (names, colors) in styles.items():
             kwargs = {"names": names}
             if colors:
@@ -250,10 +258,11 @@ class RunRecording:
         send("/orbit/amb_force", times, rr.Arrows2D.columns(origins=journal, vectors=force))
         send("/force/contact", times, rr.Scalars.columns(
             scalars=np.column_stack([aux[:, K.A_N], aux[:, K.A_FMU]])))
-        send("/force/amb", times, rr.Scalars.columns(scalars=np.column_stack(
-            [aux[:, K.A_FX], aux[:, K.A_FY], aux[:, K.A_FCX], aux[:, K.A_FCY]])))
-        send("/amb/current", times, rr.Scalars.columns(scalars=np.column_stack(
-            [y[:, K.IX], y[:, K.IY], aux[:, K.A_ICX], aux[:, K.A_ICY]])))
+        amb = [K.A_FX, K.A_FY] + ([K.A_FCX, K.A_FCY] if self.magnetic else [])
+        send("/force/amb", times, rr.Scalars.columns(scalars=aux[:, amb]))
+        if self.magnetic:
+            send("/amb/current", times, rr.Scalars.columns(scalars=np.column_stack(
+                [y[:, K.IX], y[:, K.IY], aux[:, K.A_ICX], aux[:, K.A_ICY]])))
         send("/amb/law", times, rr.Scalars.columns(scalars=aux[:, K.A_LAW]))
         send("/contact/slip", times, rr.Scalars.columns(scalars=aux[:, K.A_SLIP]))
         send("/contact/penetration", times, rr.Scalars.columns(scalars=aux[:, K.A_DELTA] * UM))
@@ -307,6 +316,9 @@ class RunRecording:
                 self.rec.send_columns("/forms", _times(starts),
                                       rr.TextLog.columns(text=text, level=["INFO"] * len(text)))
             metrics = {k: _scalar_values(v) for k, v in result.metrics.items()}
+            if metrics.get("switch_at") is not None:
+                # a time or "auto": always text, since rerun fixes a property's type per name
+                metrics["switch_at"] = str(metrics["switch_at"])
             metrics = {k: v for k, v in metrics.items() if v is not None}
             metrics["relative_energy_residual"] = result.metrics.get("energy", {}).get(
                 "relative_residual", float("nan"))

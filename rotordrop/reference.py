@@ -1,6 +1,6 @@
 """Reference integration with scipy's adaptive solvers, on the same compiled right-hand side.
 
-:func:`solve_reference` integrates MODEL.md's equations with ``scipy.integrate.solve_ivp``
+:func:`solve_reference` integrates the model's equations (docs/model.md) with ``scipy.integrate.solve_ivp``
 (RK45, DOP853, Radau or LSODA), calling :func:`rotordrop.kernels.rhs_ode`, the right-hand side
 that the RK4 kernel uses, with dense output and, optionally, events at contact onset and
 separation. It exists to check the fixed-step RK4, not to replace it: it is 20 or more times

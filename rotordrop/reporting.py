@@ -1,5 +1,6 @@
 """The HTML report: uncontrolled, velocity-damped and whirl-damped drops against the paper, the
-force sweep, the regime map, the verification, the model's decisions, and provenance.
+force sweep, the regime map, the recontrol maps, the verification, the model's decisions, and
+provenance.
 
 :func:`build_report` (also ``rotordrop report`` and ``rotordrop.report``) runs whatever is
 missing in the output folder (each piece is cached there and resumed), draws the figures with
@@ -14,7 +15,7 @@ import io
 import json
 import re
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -66,12 +67,19 @@ class ReportPlan:
     regime_s: float = 1.0
     decision_s: float = 5.0
     record_every: int = 100
+    recontrol: dict = field(default_factory=dict)  # recontrol()'s grids; empty: its defaults
+    recontrol_example: dict = field(default_factory=lambda: dict(
+        capacity=150.0, outage=0.5, duration=1.0))
 
     @classmethod
     def quick(cls):
         return cls(case_s=0.05, sweep_forces=(0.0, 20.0, 40.0), sweep_s=0.05,
                    regime_x=(200.0, 1000.0), regime_y=(30.0, 3000.0), regime_s=0.05,
-                   decision_s=0.02, record_every=10)
+                   decision_s=0.02, record_every=10,
+                   recontrol=dict(capacities=(72.0, 150.0), outages=(0.0, 0.05),
+                                  unbalances=(0.0, 3e-5), unbalance_outage_s=0.05,
+                                  duration=0.3),
+                   recontrol_example=dict(capacity=150.0, outage=0.05, duration=0.3))
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -198,6 +206,76 @@ def case_figures(result: Result) -> dict:
     return figs
 
 
+def recontrol_figures(result: Result) -> dict:
+    """The re-levitation run in full, as SVG text: the journal's orbit about the stator centre
+    against the touch-down clearance and the AMB air gap; the control currents with their
+    commands; the radial force with the delivered and commanded AMB force; the law in force."""
+    from .simulation import LAW_NAMES
+    plt = _plt()
+    p = result.params
+    t = result.time
+    figs = {}
+    fig, ax = plt.subplots(figsize=(3.6, 3.6))
+    angle = np.linspace(0, 2 * np.pi, 361)
+    for radius, colour, label in ((p.clearance, "#c83232", "TDB clearance"),
+                                  (p.amb_gap, "#777777", "AMB air gap s0")):
+        ax.plot(radius * 1e6 * np.sin(angle), radius * 1e6 * np.cos(angle), color=colour,
+                lw=1.2, label=label)
+    step = max(1, len(t) // 20000)
+    ax.plot(result["Ys"][::step] * 1e6, result["Xs"][::step] * 1e6, lw=0.3, color="#1f77b4",
+            rasterized=True, label="journal")
+    lim = 1.1 * p.amb_gap * 1e6
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(lim, -lim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Ys, horizontal (um)")
+    ax.set_ylabel("Xs, down (um)")
+    ax.legend(fontsize=6, loc="lower right")
+    ax.set_title("journal about the stator centre")
+    figs["orbit"] = svg(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 2.4))
+    for name, colour in (("i_x", "#1f77b4"), ("i_y", "#ff7f0e")):
+        ax.plot(t, result[name], lw=0.8, color=colour, label=name.replace("_", ""))
+    for name, colour in (("ix_cmd", "#1f77b4"), ("iy_cmd", "#ff7f0e")):
+        tt, lo, hi = _envelope(t, result[name])
+        ax.fill_between(tt, lo, hi, color=colour, alpha=0.25, lw=0, rasterized=True,
+                        label=name.replace("_cmd", " command"))
+    ax.axhline(p.amb_i0, color="k", lw=0.6, ls="--")
+    ax.axhline(-p.amb_i0, color="k", lw=0.6, ls="--", label="current limit i0")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("control current (A)")
+    ax.legend(fontsize=6, ncol=5, loc="lower left")
+    figs["currents"] = svg(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 2.6))
+    tt, lo, hi = _envelope(t, result["N"])
+    ax.fill_between(tt, lo, hi, color="#1f77b4", lw=0.5, rasterized=True, label="radial N")
+    tt, lo, hi = _envelope(t, result["amb_force"])
+    ax.fill_between(tt, lo, hi, color="#2ca02c", alpha=0.7, lw=0.5, rasterized=True,
+                    label="AMB |f| delivered")
+    tt, lo, hi = _envelope(t, np.hypot(result["fx_cmd"], result["fy_cmd"]))
+    ax.fill_between(tt, lo, hi, color="#98df8a", alpha=0.5, lw=0, rasterized=True,
+                    label="AMB |f| commanded")
+    ax.axhline(p.amb_capacity, color="k", lw=0.6, ls="--", label="one magnet's F_sat")
+    ax.set_yscale("symlog", linthresh=100)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("force (N)")
+    ax.legend(fontsize=6, loc="upper right")
+    figs["forces"] = svg(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 1.2))
+    law = result["law"]
+    codes = sorted(LAW_NAMES)
+    ax.step(t, law, where="post", color="k", lw=1.0)
+    ax.set_yticks(codes, [LAW_NAMES[c] for c in codes])
+    ax.set_ylim(min(codes) - 0.5, max(codes) + 0.5)
+    ax.set_xlabel("t (s)")
+    ax.set_title("control law in force", fontsize=8)
+    figs["law"] = svg(fig)
+    return figs
+
+
 def sweep_figure(rows: list[dict], thresholds) -> str:
     """The paper's Figs. 13-14: max and average radial force against fm, both strategies."""
     plt = _plt()
@@ -309,7 +387,7 @@ def _decision_rows(out: Path, plan: ReportPlan, workers) -> dict:
         force = 40.0 if control == "velocity" else 0.0
         cases.append(make_case(control, force, {}, plan.decision_s, 1e-6, 100,
                                {"change": "Table 1 (baseline)"}))
-        labels.append(("baseline", "Table 1 and MODEL.md's decisions", control))
+        labels.append(("baseline", "Table 1 and the decisions of docs/model.md", control))
         for code, text, change in DECISIONS:
             cases.append(make_case(control, force, change, plan.decision_s, 1e-6, 100,
                                    {"change": text}))
@@ -330,6 +408,38 @@ def _decision_rows(out: Path, plan: ReportPlan, workers) -> dict:
                             or (r["code"] == "baseline" and r["control"] == "none")]}
 
 
+def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
+    """The recontrol maps (cached in ``out/recontrol``) and the example run, velocity damping
+    then pd at ``plan.recontrol_example``'s capacity after its outage, recorded in
+    ``out/runs``."""
+    from .recontrol_maps import map_figure, recontrol
+    study = recontrol(out=out / "recontrol", workers=workers, **plan.recontrol)
+    ex = plan.recontrol_example
+    params = Params(actuator="magnetic", amb_capacity=ex["capacity"], amb_off_s=ex["outage"])
+    runs = out / "runs"
+    cache = runs / "recontrol-example.npz"
+    result = None
+    if cache.exists():
+        try:
+            result = Result.load(cache)
+            if (result.params, result.duration, result.version) != (params, ex["duration"],
+                                                                    __version__):
+                result = None
+        except (OSError, ValueError, KeyError):
+            result = None
+    if result is None:
+        result = simulate(params, control="velocity", force=ex["capacity"], then="pd",
+                          switch_at="auto", duration=ex["duration"], dt=1e-6,
+                          record_every=plan.record_every, name="recontrol-example",
+                          rrd=runs / "recontrol-example.rrd")
+        result.rrd_path = "runs/recontrol-example.rrd"
+        result.metrics["rrd"] = result.rrd_path
+        result.save(cache)
+    maps = {s: svg(map_figure(study["rows"], s)) for s in study["plan"]["strategies"]}
+    return {"study": study, "maps": maps, "example": result,
+            "example_figures": recontrol_figures(result), "example_plan": ex}
+
+
 def _provenance(wall: float) -> dict:
     from .verification import provenance
     return {**provenance(), "build_s": wall}
@@ -341,16 +451,28 @@ def _model_tables() -> list[dict]:
              "meaning": f.metadata["meaning"]} for k, f in FIELDS.items()]
 
 
+def model_text() -> str:
+    """The text of ``docs/model.md``: installed beside the package as ``rotordrop/model.md``,
+    or read from the repository that holds an editable install."""
+    from importlib import resources
+    try:
+        return resources.files("rotordrop").joinpath("model.md").read_text(encoding="utf-8")
+    except (FileNotFoundError, OSError):
+        return (Path(__file__).resolve().parents[1] / "docs" / "model.md").read_text(
+            encoding="utf-8")
+
+
+def _code_spans(text: str):
+    """Escape ``text`` for HTML and set its `backtick` spans as <code>."""
+    from markupsafe import Markup, escape
+    return Markup(re.sub(r"`([^`]+)`", r"<code>\1</code>", str(escape(text))))
+
+
 def _decision_text() -> list[dict]:
-    """D1-D8 as MODEL.md words them (MODEL.md beside the project, when it is there)."""
-    for candidate in (Path.cwd() / ".." / "shared" / "MODEL.md",
-                      Path(__file__).resolve().parents[2] / "shared" / "MODEL.md"):
-        if candidate.exists():
-            text = candidate.read_text(encoding="utf-8")
-            found = re.findall(r"^- (D\d) (.+?)(?=^- D\d |^## |\Z)", text, re.S | re.M)
-            if found:
-                return [{"code": c, "text": " ".join(t.split())} for c, t in found]
-    return [{"code": code, "text": text} for code, text, _ in DECISIONS]
+    """D1-D12 as ``docs/model.md`` words them: one dict a decision, ``code`` and ``text``."""
+    found = re.findall(r"^- \*\*(D\d+)\*\* (.+?)(?=^- \*\*D\d+\*\* |^\S|\Z)", model_text(),
+                       re.S | re.M)
+    return [{"code": c, "text": " ".join(t.split())} for c, t in found]
 
 
 def build_report(out="reports/site", verification="verification/results.json", quick=False,
@@ -376,6 +498,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
                    workers=workers, threshold=False, name="regime map")
     log("report: the decisions and the sensitivity study")
     decisions = _decision_rows(out, plan, workers)
+    log("report: the recontrol maps")
+    recontrol = _recontrol(out, plan, workers)
     verification = Path(verification)
     if verification.exists():
         checks = json.loads(verification.read_text())
@@ -402,22 +526,27 @@ def build_report(out="reports/site", verification="verification/results.json", q
             "figures": case_figures(result), "rrd": m.get("rrd")})
     env = Environment(loader=PackageLoader("rotordrop", "templates"),
                       autoescape=select_autoescape(["html", "j2"]))
+    env.filters["ticks"] = _code_spans
     env.filters["g"] = lambda v, fmt="%.4g": "" if v is None else (
         fmt % v if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v))
     expected_figures = (["sweep", "regime", "convergence", "residuals"]
                         + [f"{c}-{k}" for c in cases for k in
-                           ("orbit", "force", "spins", "control", "energy", "forms")])
-    expected_tables = ["summary", "thresholds", "checks", "decisions", "sensitivity",
-                       "parameters", "provenance"]
+                           ("orbit", "force", "spins", "control", "energy", "forms")]
+                        + [f"recontrol-{s}" for s in recontrol["maps"]]
+                        + [f"recontrol-example-{k}" for k in recontrol["example_figures"]])
+    expected_tables = ["summary", "thresholds", "recontrol-answers", "recontrol-smallest",
+                       "checks", "decisions", "sensitivity", "parameters", "provenance"]
     if checks.get("reference_runs"):
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, regime=regime["regime"]["none"], checks=checks,
+        recontrol=recontrol,
         decisions=decisions["decisions"], sensitivity=decisions["sensitivity"],
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)
     path = out / "index.html"
+    write_text_atomic(out / "model.md", model_text())
     write_text_atomic(path, html)
     log(f"report: wrote {path} ({len(html) / 1e6:.1f} MB) in {time.perf_counter() - start:.0f} s")
     return path

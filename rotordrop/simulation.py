@@ -355,7 +355,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              record_every=10, *, name=None, rrd=True, rrd_interval_s=1e-4,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
              impact_capacity=200_000, then=None, switch_at=None) -> Result:
-    """Simulate one drop of the rotor onto its touch-down bearing (MODEL.md).
+    """Simulate one drop of the rotor onto its touch-down bearing (docs/model.md).
 
     Parameters
     ----------
@@ -573,7 +573,8 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
     elif status == "interrupted":
         reason = f"interrupted at t = {t_end:.9g} s"
     t_lev = m[K.M_LEVITATED_SINCE]
-    relevitated = bool(t_lev >= 0.0 and t_end - t_lev >= RELEVITATION_HOLD_S)
+    # to half a step: a run's end, steps times dt, is rounded (200000 x 1e-6 < 0.2)
+    relevitated = bool(t_lev >= 0.0 and t_end - t_lev >= RELEVITATION_HOLD_S - 0.5 * run.dt)
     switch_t = m[K.M_SWITCH_T]
     return {
         "name": result.name,

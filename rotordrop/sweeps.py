@@ -539,15 +539,30 @@ def _draw_regime(path: Path, regime: dict, control: str) -> None:
     write_text_atomic(path, buffer.getvalue())
 
 
+@contextlib.contextmanager
+def case_runner(out, workers=None, scheduler=None, rrd_dir=None, rrd_interval_s=1e-3,
+                progress=False):
+    """The shared case engine of the studies: inside the block, ``run(cases)`` runs the cases
+    (dicts as made by :func:`make_case`) that ``out/cases`` does not hold yet, on one set of
+    local workers or a Dask cluster kept for the whole block, and returns every case's row in
+    the order given. Cases that appear twice run once."""
+    cases_dir = Path(out) / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    with _Executor(workers, scheduler) as executor:
+        def run(cases):
+            unique = list({case_key(c): c for c in cases}.values())
+            rows, _ = _run_missing(unique, cases_dir, executor, rrd_dir, rrd_interval_s,
+                                   progress)
+            return [rows[case_key(c)] for c in cases]
+        yield run
+
+
 def run_cases(cases: list[dict], out, workers=None, scheduler=None, rrd_dir=None,
               rrd_interval_s=1e-3, progress=False) -> list[dict]:
     """Run explicit cases (dicts as made by :func:`make_case`), resumably, into ``out/cases``;
     return their rows in the order given."""
-    cases_dir = Path(out) / "cases"
-    cases_dir.mkdir(parents=True, exist_ok=True)
-    with _Executor(workers, scheduler) as executor:
-        rows, _ = _run_missing(cases, cases_dir, executor, rrd_dir, rrd_interval_s, progress)
-    return [rows[case_key(c)] for c in cases]
+    with case_runner(out, workers, scheduler, rrd_dir, rrd_interval_s, progress) as run:
+        return run(cases)
 
 
 def make_case(control="none", force=40.0, params: dict | None = None, duration=5.0, dt=1e-6,

@@ -21,6 +21,18 @@ returns the object written to ``verification/results.json``:
     impacts, so the trajectories part; the statistics are compared, each with its own tolerance.
 ``v_eps_<case>``
     The metrics with the friction regularisation speed halved and doubled.
+``amb_linearisation``
+    Eq. 14 of the magnetic actuator against its linearisation: k_i and k_s from central
+    differences of the kernel's force at the centre against F_sat / i0 and F_sat / s0, the
+    force odd in (x, i) together, each magnet capped at F_sat.
+``closed_loop_modes``
+    The levitated rotor (pd, magnetic actuator, ed = 0, 2 um offset in Y): mean Xs within 1 um,
+    and the slowest mode of each axis, identified from the run by the matrix pencil, against
+    the eigenvalues of the independently linearised closed loop (:mod:`rotordrop.actuator`).
+``recontrol_reference``
+    An outage, velocity damping and pd through the magnets: RK4 at 1 us against DOP853 (which
+    restarts at the outage's end and at the switch), and a 1 s re-levitation whose energy
+    audit joins ``energy_balance``.
 ``energy_balance``
     The energy audit of every RK4 run: |residual| / energy that flowed.
 """
@@ -280,6 +292,93 @@ def check_v_eps(runner: Runner, control: str, force: float, duration: float = 5.
                                           - min(r["max_radial_force_N"] for r in rows.values())})
 
 
+def check_amb_linearisation() -> Check:
+    """Eq. 14's slopes at the centre against k_i = F_sat / i0 and k_s = F_sat / s0; oddness and
+    saturation on a grid of positions and currents."""
+    from .params import prepare
+    p = Params(actuator="magnetic")
+    q = prepare(p)
+    f = K.magnet_pair_force
+    h_x, h_i = 1e-9, 1e-6
+    k_i = (f(0.0, h_i, q) - f(0.0, -h_i, q)) / (2 * h_i)
+    k_s = (f(h_x, 0.0, q) - f(-h_x, 0.0, q)) / (2 * h_x)
+    err_i = abs(k_i / (p.amb_capacity / p.amb_i0) - 1)
+    err_s = abs(k_s / (p.amb_capacity / p.amb_gap) - 1)
+    xs = np.linspace(-0.99, 0.99, 41) * p.amb_gap
+    currents = np.linspace(-1.0, 1.0, 41) * p.amb_i0
+    odd = max(abs(f(x, i, q) + f(-x, -i, q)) for x in xs for i in currents)
+    cap = max(abs(f(x, i, q)) for x in xs for i in currents)
+    worst = max(err_i, err_s)
+    passed = worst < 1e-6 and odd < 1e-12 * p.amb_capacity and cap <= p.amb_capacity
+    return Check("amb_linearisation", "eq. 14 against k_i = F_sat/i0 and k_s = F_sat/s0",
+                 worst, "relative error of the slopes",
+                 "< 1e-6; odd in (x, i) to 1e-12 F_sat; |f| <= F_sat", passed,
+                 {"k_i_N_per_A": k_i, "k_i_expected": p.amb_capacity / p.amb_i0,
+                  "k_s_N_per_m": k_s, "k_s_expected": p.amb_capacity / p.amb_gap,
+                  "max_odd_defect_N": odd, "max_force_N": cap, "F_sat_N": p.amb_capacity,
+                  "grid": "41 positions in +-0.99 s0 x 41 currents in +-i0"})
+
+
+def check_closed_loop(runner: Runner) -> Check:
+    """The levitated rotor's slowest modes against the linearised closed loop, both axes."""
+    from .actuator import closed_loop_modes, pencil_modes
+    p = Params(actuator="magnetic", ed=0.0, y0=2e-6)
+    r = runner.simulate("closed-loop-levitated", params=p, control="pd", duration=0.3,
+                        record_every=100)
+    details, errors = {}, []
+    for axis, position, disk in (("X", "Xs", "Xd"), ("Y", "Ys", "Yd")):
+        signals = np.vstack([r[position] - r[position][-1], r[disk] - r[disk][-1]])
+        found = pencil_modes(r.time, signals, order=5)[0]
+        predicted = closed_loop_modes(p, axis)[0]
+        ef = abs(found.frequency_hz / predicted.frequency_hz - 1)
+        ez = abs(found.damping_ratio / predicted.damping_ratio - 1)
+        errors += [ef, ez]
+        details[axis] = {"identified_hz": found.frequency_hz,
+                         "identified_damping": found.damping_ratio,
+                         "linearised_hz": predicted.frequency_hz,
+                         "linearised_damping": predicted.damping_ratio,
+                         "linearised_damped_hz": predicted.damped_frequency_hz}
+    mean_x = float(np.mean(r["Xs"]))
+    contact = r.metrics["max_radial_force_N"] > 0
+    worst = max(errors)
+    return Check("closed_loop_modes", "levitated rotor (pd, magnetic AMB): slowest mode of each "
+                 "axis against the linearised closed loop", worst,
+                 "largest relative error of frequency or damping ratio",
+                 "< 5 %; mean Xs within 1 um; no contact",
+                 worst < 0.05 and abs(mean_x) < 1e-6 and not contact,
+                 {**details, "mean_Xs_m": mean_x, "contact": contact,
+                  "final_current_x_A": float(r["i_x"][-1]),
+                  "method": "matrix pencil on journal and disk, order 5, 0.3 s at 0.1 ms"})
+
+
+def check_recontrol_reference(runner: Runner, duration: float = 0.03) -> Check:
+    """A recontrol sequence through the magnets: RK4 at 1 us against DOP853 at rtol 1e-10."""
+    p = Params(actuator="magnetic", amb_capacity=150.0, amb_off_s=0.01, ed=0.0)
+    kwargs = dict(control="velocity", force=40.0, then="pd", switch_at=0.015)
+    r = runner.simulate("recontrol-sequence", params=p, duration=duration, dt=1e-6,
+                        record_every=1, **kwargs)
+    ref = runner.reference("recontrol-sequence-DOP853", p, kwargs["control"], kwargs["force"],
+                           duration, method="DOP853", rtol=1e-10, atol=1e-14, dense_output=True,
+                           then="pd", switch_at=0.015)
+    y = ref.sol(r.time)
+    position = float(np.max(np.hypot(r["Xs"] - y[K.XS], r["Ys"] - y[K.YS])) / p.clearance)
+    current = float(np.max(np.abs(r["i_x"] - y[K.IX])) / p.amb_i0)
+    aux = ref.auxiliaries(y, r.time)
+    force = float(np.max(np.abs(r["fx"] - aux[:, K.A_FX])) / p.amb_capacity)
+    long = runner.simulate("recontrol-150N-outage0.5s", params=Params(
+        actuator="magnetic", amb_capacity=150.0, amb_off_s=0.5), control="velocity",
+        force=150.0, then="pd", switch_at="auto", duration=1.0, record_every=100)
+    passed = ref.status == 0 and position < 0.01 and current < 1e-3 and force < 0.01
+    return Check("recontrol_reference", "outage, velocity damping then pd through the magnets: "
+                 "RK4 1 us against DOP853 rtol 1e-10", position, "fraction of clearance",
+                 "position < 0.01 c, current < 1e-3 i0, AMB force < 0.01 F_sat", passed,
+                 {"current_difference_over_i0": current, "force_difference_over_F_sat": force,
+                  "dop853_steps": int(ref.t.size - 1), "dop853_status": ref.message,
+                  "relevitation_run": {k: long.metrics[k] for k in (
+                      "relevitated", "relevitation_time_s", "switch_time_s",
+                      "max_radial_force_N", "max_amb_force_N", "amb_saturated_fraction")}})
+
+
 def check_energy_balance(runner: Runner) -> Check:
     """Every RK4 run's energy audit closes: 1e-6 of the energy that flowed, or 1e-3 where the
     run warned that the step is beyond the friction's stability limit (chatter)."""
@@ -325,7 +424,10 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
     add(check_energy_order(runner))
     for control, force in CASES:
         add(check_first_impacts(runner, control, force, duration=0.03 if not quick else 0.015))
+    add(check_amb_linearisation())
+    add(check_closed_loop(runner))
     if not quick:
+        add(check_recontrol_reference(runner))
         for control, force in CASES:
             check, runs = check_full_run(runner, control, force)
             add(check)

@@ -16,7 +16,7 @@ settings.register_profile("deep", deadline=None, max_examples=500,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
 
-# MODEL.md, "The paper's results to reproduce" (section 4.3 of Zhang & Xu 2024)
+# the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")
 PAPER = {
     "none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
     "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},

@@ -105,7 +105,7 @@ def test_offset_decays_as_the_linearised_closed_loop_predicts(levitated, axis, p
 
 
 def test_paper_amb_cannot_hold_the_table1_rotor_at_speed():
-    """MODEL.md's expectation: the G30 unbalance sends ~120 N through the shaft, above 72 N."""
+    """docs/model.md: the G30 unbalance sends ~120 N through the shaft, above 72 N."""
     r = rd.simulate(rd.Params(**MAGNETIC), control="pd", duration=0.3, rrd=False)
     assert not r.metrics["relevitated"]
     assert r.metrics["first_contact_s"] is not None
@@ -211,3 +211,12 @@ def test_bad_actuator_parameters_are_refused(changes, message):
 def test_bad_sequences_are_refused(kwargs, message):
     with pytest.raises(rd.ParameterError, match=message):
         rd.simulate(duration=0.001, rrd=False, **kwargs)
+
+
+@pytest.mark.parametrize("duration, relevitated", [(0.1999, False), (0.2, True)])
+def test_relevitation_needs_0_2_s_after_t_r(duration, relevitated):
+    """A levitated rotor from t = 0 counts as re-levitated once 0.2 s of the run follow t_r = 0
+    (the run's end, steps times dt, is rounded: 200000 x 1e-6 is below 0.2)."""
+    r = rd.simulate(rd.Params(**MAGNETIC, ed=0.0), control="pd", duration=duration, rrd=False)
+    assert r.metrics["relevitated"] is relevitated
+    assert r.metrics["relevitation_time_s"] == (0.0 if relevitated else None)

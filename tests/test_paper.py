@@ -1,4 +1,4 @@
-"""Validation against the literature: the paper's three drops (MODEL.md, section 4.3).
+"""Validation against the literature: the paper's three drops (its section 4.3; docs/model.md).
 
 Tolerances are the ones the Core issue states: for the controlled cases the average radial force
 within 5 % and the maximum within 25 % of the paper. The uncontrolled case does not reproduce the
@@ -48,14 +48,14 @@ def test_uncontrolled_enters_sustained_backward_whirl(paper_runs):
     m = paper_runs["none"].metrics
     assert m["sustained_backward_whirl"]
     assert m["response_form"] == "backward_whirl"
-    # the whirl lasts seconds, not a few bounces: the independent implementation of MODEL.md
+    # the whirl lasts seconds, not a few bounces: an independent implementation of the model
     # whirls until about 2.2 s
     assert m["backward_whirl_s"] > 1.0
     assert m["backward_whirl_revolutions"] > 50
 
 
 def test_uncontrolled_matches_the_independent_implementation(paper_runs):
-    """MODEL.md: an independent implementation gets about 1.6 kN / 470 N for this case."""
+    """An independent implementation of the model gets about 1.6 kN / 470 N for this case."""
     m = paper_runs["none"].metrics
     assert rel(m["max_radial_force_N"], 1600.0) < 0.25
     assert rel(m["mean_radial_force_N"], 470.0) < 0.05
@@ -63,7 +63,7 @@ def test_uncontrolled_matches_the_independent_implementation(paper_runs):
 
 @pytest.mark.xfail(strict=True, reason=(
     "not reproduced: we measure 1.61 kN against the paper's 11.78 kN (-86 %); an independent "
-    "implementation of MODEL.md measures 1.6 kN too. The peak of a chaotic whirl is set by the "
+    "implementation of the model measures 1.6 kN too. The peak of a chaotic whirl is set by the "
     "support damping and the friction law; the report's sensitivity study shows which."))
 def test_uncontrolled_max_force_as_in_paper(paper_runs):
     m = paper_runs["none"].metrics
@@ -72,7 +72,7 @@ def test_uncontrolled_max_force_as_in_paper(paper_runs):
 
 @pytest.mark.xfail(strict=True, reason=(
     "not reproduced: we measure 470 N against the paper's 562.5 N (-16 %), as the independent "
-    "implementation of MODEL.md does: our backward whirl ends at about 2.4 s and the rotor then "
+    "implementation of the model does: our backward whirl ends at about 2.4 s and the rotor then "
     "rests at (Md + Ms) g = 54.9 N."))
 def test_uncontrolled_average_force_as_in_paper(paper_runs):
     m = paper_runs["none"].metrics

@@ -12,7 +12,8 @@ import rerun as rr
 from rerun.chunk import RrdReader
 
 import rotordrop as rd
-from rotordrop.recording import ENTITIES
+from rotordrop import kernels as K
+from rotordrop.recording import ENTITIES, MAGNETIC_ENTITIES
 
 rr.set_strict_mode(True)
 
@@ -65,6 +66,38 @@ def test_every_entity_is_there(recorded):
     entities = {chunk.entity_path for chunk in RrdReader(path).stream().to_chunks()}
     for entity in ENTITIES + ("/force/impacts", "/forms", "/orbit/clearance"):
         assert entity in entities, entity
+
+
+def test_a_recontrol_recording_has_currents_forces_laws_and_the_air_gap(tmp_path):
+    path = tmp_path / "recontrol.rrd"
+    params = rd.Params(actuator="magnetic", amb_capacity=150.0, amb_off_s=0.01)
+    result = rd.simulate(params, control="velocity", force=150.0, then="pd", switch_at=0.03,
+                         duration=0.05, record_every=10, rrd=path, rrd_interval_s=1e-4)
+    entities = {chunk.entity_path for chunk in RrdReader(str(path)).stream().to_chunks()}
+    for entity in ENTITIES + MAGNETIC_ENTITIES + ("/orbit/air_gap", "/forms/laws"):
+        assert entity in entities, entity
+    stride = 10
+    _, currents = column(str(path), "/amb/current")
+    currents = np.array(currents)
+    assert np.array_equal(currents[:, 0], result["i_x"][::stride])
+    assert np.array_equal(currents[:, 2], result["ix_cmd"][::stride])
+    _, forces = column(str(path), "/force/amb")
+    forces = np.array(forces)
+    assert np.array_equal(forces[:, 0], result["fx"][::stride])
+    assert np.array_equal(forces[:, 2], result["fx_cmd"][::stride])
+    t, law = column(str(path), "/amb/law")
+    law = np.array([v[0] for v in law])
+    t = np.array(t)
+    assert set(law[t < 0.01]) == {K.LAW_OFF}
+    assert set(law[(t >= 0.01) & (t < 0.03)]) == {K.CONTROL_VELOCITY}
+    assert set(law[t >= 0.03]) == {K.CONTROL_PD}
+    t, text = column(str(path), "/forms/laws", "TextLog:text")
+    text = [v[0] if isinstance(v, list) else v for v in text]
+    assert text == ["law in force: off", "law in force: velocity", "law in force: pd"]
+    assert np.allclose(t, [0.0, 0.01, 0.03], atol=1e-9)
+    metrics = properties(str(path), "metrics")
+    assert metrics["switch_time_s"] == 0.03
+    assert metrics["max_amb_force_N"] == result.metrics["max_amb_force_N"]
 
 
 def test_sample_counts_and_values_match_the_result(recorded):
