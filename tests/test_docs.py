@@ -37,12 +37,13 @@ def test_every_decision_has_its_text_and_the_report_reads_it():
 
 
 def test_nothing_reads_or_cites_a_file_outside_the_repository():
-    outside = "../" + "shared"  # spelt apart so that this file does not match itself
+    # spelt apart so that this file does not match itself
+    outside, spec = "../" + "shared", "MODEL" + ".md"
     tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
                              timeout=60).stdout.split()
     files = [ROOT / f for f in tracked] or [p for p in ROOT.rglob("*") if ".nox" not in p.parts]
     offenders = [str(p.relative_to(ROOT)) for p in files
                  if p.is_file() and p.suffix in (".py", ".md", ".j2", ".toml", ".yml", ".txt")
                  and (outside in p.read_text(encoding="utf-8", errors="replace")
-                      or "MODEL.md" in p.read_text(encoding="utf-8", errors="replace"))]
+                      or spec in p.read_text(encoding="utf-8", errors="replace"))]
     assert offenders == []
