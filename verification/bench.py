@@ -6,6 +6,9 @@ and the paper's force sweep on one worker against all workers.
 2. The same drop with and without its ``.rrd``: the added time and the file size.
 3. The force sweep of the paper's Figs. 13-14 (velocity and whirl damping, 0 to 40 N in 2 N
    steps, 5 s at 1 us: 42 runs) on one worker and on every core.
+4. The magnetic actuator: a 1 s recontrol run (150 N magnet, 0.5 s outage, velocity damping
+   then pd) against the plain RK4 run of 1 s (velocity damping, ideal actuator), and the same
+   law (velocity, 40 N) through the ideal and the magnetic actuator, in kernel time per step.
 
 Everything is measured in this one run, and the figures that matter are ratios, because the
 machines are shared and noisy. The cold compilation time is measured in a subprocess with an
@@ -84,6 +87,26 @@ def rrd_overhead(duration: float) -> dict:
             "overhead": min(with_rrd) / min(without) - 1.0, "size_MB": size, "interval_s": 1e-4}
 
 
+def recontrol_overhead(repeats: int = 5) -> dict:
+    """Kernel time per step (ns) of 1 s runs, interleaved, best of ``repeats``: the plain RK4
+    run, a recontrol run, and the plain run's law through the magnetic actuator."""
+    import rotordrop as rd
+    magnet = rd.Params(actuator="magnetic", amb_capacity=150.0)
+    runs = {
+        "plain": dict(control="velocity", force=40.0),
+        "recontrol": dict(params=magnet.replace(amb_off_s=0.5), control="velocity",
+                          force=150.0, then="pd", switch_at="auto"),
+        "magnetic_velocity": dict(params=magnet, control="velocity", force=40.0),
+    }
+    best = {name: float("inf") for name in runs}
+    for _ in range(repeats):
+        for name, kwargs in runs.items():
+            m = rd.simulate(duration=1.0, dt=1e-6, record_every=10, rrd=False, **kwargs).metrics
+            best[name] = min(best[name], m["ns_per_step"])
+    return {"ns_per_step": best, "recontrol_over_plain": best["recontrol"] / best["plain"] - 1,
+            "magnetic_over_ideal": best["magnetic_velocity"] / best["plain"] - 1}
+
+
 def sweep_benchmark() -> dict:
     """The 42-run force sweep of Figs. 13-14 on one worker and on every core."""
     import rotordrop as rd
@@ -144,8 +167,16 @@ def main(argv=None) -> int:
           f"time ({recording['without_s']:.2f} s without, {recording['with_s']:.2f} s with), "
           f"{recording['size_MB']:.1f} MB, one row every {recording['interval_s'] * 1e3:g} ms "
           "(goals: under 20 %, under 50 MB)")
+    actuator = recontrol_overhead()
+    ns_act = actuator["ns_per_step"]
+    print(f"magnetic actuator, 1 s runs, kernel: plain RK4 {ns_act['plain']:.0f} ns/step, "
+          f"recontrol run {ns_act['recontrol']:.0f} ns/step "
+          f"({actuator['recontrol_over_plain'] * 100:+.1f} %), the plain law through the magnets "
+          f"{ns_act['magnetic_velocity']:.0f} ns/step "
+          f"({actuator['magnetic_over_ideal'] * 100:+.1f} %) (goal: at most +25 %)")
     sweep_times = None if args.no_sweep else sweep_benchmark()
-    result = {"rerun": recording, "sweep": sweep_times, "cold_start_s": cold,
+    result = {"rerun": recording, "sweep": sweep_times, "actuator": actuator,
+              "cold_start_s": cold,
               "warm_start_s": warm, "rk4_ns_per_step": ns,
               "rk4_kernel_s": kernel, "rk4_simulate_s": walls, "rk4_steps": steps,
               "rk4_max_radial_force_N": rk4["max_radial_force_N"],
