@@ -36,13 +36,13 @@ def _float(flag):
     return convert
 
 
-def _whole(flag):
+def _whole(flag, low=1):
     def convert(text):
         try:
             return int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{flag}={text!r} is not allowed: give a whole "
-                                             "number >= 1")
+                                             f"number >= {low}")
     return convert
 
 
@@ -108,6 +108,14 @@ def build_parser() -> argparse.ArgumentParser:
                     default=0.25, metavar="N", help="bisection resolution of the "
                     "backward-whirl threshold force (default: 0.25)")
     sw.add_argument("--no-threshold", action="store_true", help="skip the threshold search")
+    sw.add_argument("--samples", type=_whole("--samples"), metavar="N",
+                    help="run each grid point N times with the --vary parameters drawn at "
+                         "random; writes probability.csv and design_force.json")
+    sw.add_argument("--seed", type=_whole("--seed", 0), default=0, metavar="S",
+                    help="seed of the draws (default: 0)")
+    sw.add_argument("--vary", action="append", default=[], metavar="KEY=DIST",
+                    help="a parameter drawn from uniform:LOW:HIGH, normal:MEAN:SD or "
+                         "lognormal:MEDIAN:SIGMA (repeatable; needs --samples)")
     rc = sub.add_parser("recontrol", help="recontrol maps: re-levitation over AMB capacity, "
                         "outage and unbalance")
     rc.add_argument("--out", default="runs/recontrol", metavar="DIR",
@@ -244,7 +252,8 @@ def cmd_sweep(args) -> int:
                    rrd_interval_s=args.rrd_interval, workers=args.workers,
                    scheduler=args.scheduler, threshold=not args.no_threshold,
                    threshold_resolution=args.threshold_resolution,
-                   progress=sys.stderr.isatty(), then=args.then, switch_at=args.switch_at)
+                   progress=sys.stderr.isatty(), then=args.then, switch_at=args.switch_at,
+                   samples=args.samples, seed=args.seed, vary=args.vary)
     print(f"rotordrop sweep: {result['cases']} cases ({result['cases_run']} run now) in "
           f"{result['wall_s']:.1f} s; tables in {result['out']}/results.csv and results.jsonl")
     for entry in result["thresholds"] or []:
@@ -257,6 +266,13 @@ def cmd_sweep(args) -> int:
         else:
             print(f"  {entry['control']}{where}: no sustained backward whirl from "
                   f"{entry['threshold_N']:g} N (threshold in {_bracket(entry)} N)")
+    for control, entry in (result["design_force"] or {}).items():
+        below = {k: v for k, v in entry.items() if k.startswith("force_N_p_high_below")}
+        text = ", ".join(f"p_high < {k.rsplit('_', 1)[1].replace('pct', ' %')} from "
+                         + (f"{v:g} N" if v is not None else "no grid force")
+                         for k, v in below.items())
+        print(f"  {control}: backward whirl over {entry['samples']} samples: {text}; "
+              f"probability.csv in {result['out']}")
     return EXIT_OK
 
 

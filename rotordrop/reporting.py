@@ -70,6 +70,16 @@ class ReportPlan:
     recontrol: dict = field(default_factory=dict)  # recontrol()'s grids; empty: its defaults
     recontrol_example: dict = field(default_factory=lambda: dict(
         capacity=150.0, outage=0.5, duration=1.0))
+    # the uncertainty studies: drops of uncertainty_s over the forces, `samples` draws each;
+    # the horizon check runs the first horizon_samples draws at horizon_forces for horizon_s
+    uncertainty_forces: tuple = tuple(float(f) for f in range(0, 21, 2))
+    samples: int = 100
+    seed: int = 2024
+    uncertainty_s: float = 1.0
+    scatter: tuple = (("omega0", "normal:1000:50"), ("mu_d", "normal:0.3:0.03"))
+    horizon_forces: tuple = (8.0, 10.0, 12.0)
+    horizon_samples: int = 30
+    horizon_s: float = 5.0
 
     @classmethod
     def quick(cls):
@@ -79,7 +89,9 @@ class ReportPlan:
                    recontrol=dict(capacities=(72.0, 150.0), outages=(0.0, 0.05),
                                   unbalances=(0.0, 3e-5), unbalance_outage_s=0.05,
                                   duration=0.3),
-                   recontrol_example=dict(capacity=150.0, outage=0.05, duration=0.3))
+                   recontrol_example=dict(capacity=150.0, outage=0.05, duration=0.3),
+                   uncertainty_forces=(0.0, 20.0), samples=3, uncertainty_s=0.05,
+                   horizon_forces=(10.0,), horizon_samples=2, horizon_s=0.1)
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -440,6 +452,79 @@ def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
             "example_figures": recontrol_figures(result), "example_plan": ex}
 
 
+PSI0_UNIFORM = ("psi0", "uniform:0:6.283185307179586")
+
+
+def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
+    """The probability of backward whirl against force over random drops (cached in
+    ``out/uncertainty``): psi0 uniform; psi0 with omega0 and mu_d scattered; and the check that
+    ``uncertainty_s`` decides the whirl (the same draws run for ``horizon_s``)."""
+    common = dict(controls=("velocity", "whirl"), seed=plan.seed, record_every=1000, rrd=False,
+                  workers=workers, threshold=False)
+    forces = [("force", list(plan.uncertainty_forces))]
+    studies = {}
+    for name, vary, title in (
+            ("psi0", [PSI0_UNIFORM], "psi0 uniform"),
+            ("scattered", [PSI0_UNIFORM, *plan.scatter],
+             "psi0 uniform, " + ", ".join(f"{k} {v}" for k, v in plan.scatter))):
+        result = sweep(grid=forces, samples=plan.samples, vary=dict(vary),
+                       duration=plan.uncertainty_s, out=out / "uncertainty" / name,
+                       name=f"uncertainty: {title}", **common)
+        studies[name] = {"title": title, "result": result,
+                         "drops_per_s": result["cases_run"] / result["wall_s"]
+                         if result["cases_run"] else None}
+    horizon = {}
+    for duration in (plan.uncertainty_s, plan.horizon_s):
+        horizon[duration] = sweep(grid=[("force", list(plan.horizon_forces))],
+                                  samples=plan.horizon_samples, vary=dict([PSI0_UNIFORM]),
+                                  duration=duration, name="uncertainty: horizon check",
+                                  out=out / "uncertainty" / f"horizon-{duration:g}s",
+                                  **common)["rows"]
+    short, long = horizon[plan.uncertainty_s], horizon[plan.horizon_s]
+    pairs = list(zip(short, long))
+    assert all((a["control"], a["force_N"], a["sample"]) == (b["control"], b["force_N"],
+                                                             b["sample"]) for a, b in pairs)
+    differ = [{"control": a["control"], "force_N": a["force_N"], "sample": a["sample"],
+               "psi0": a["psi0"], "short": a["sustained_backward_whirl"],
+               "long": b["sustained_backward_whirl"], "long_whirl_s": b["backward_whirl_s"]}
+              for a, b in pairs if a["sustained_backward_whirl"] != b["sustained_backward_whirl"]]
+    latest_onset = max((f["start_s"] for r in long for f in r["forms"]
+                        if f["form"] == "backward_whirl"), default=None)
+    check = {"pairs": len(pairs), "agree": len(pairs) - len(differ), "differ": differ,
+             "short_s": plan.uncertainty_s, "long_s": plan.horizon_s,
+             "forces_N": list(plan.horizon_forces), "samples": plan.horizon_samples,
+             "latest_whirl_onset_s": latest_onset}
+    return {"studies": studies, "horizon": check,
+            "figure": probability_figure(studies, plan)}
+
+
+def probability_figure(studies: dict, plan: ReportPlan, thresholds=None) -> str:
+    """P(sustained backward whirl) against fm with the Wilson 95 % intervals, both strategies,
+    one panel a study; the paper's 10 N and the 5 % and 1 % levels marked."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(studies), figsize=(7.6, 2.9), layout="constrained",
+                             sharey=True, squeeze=False)
+    colours = {"velocity": "#1f77b4", "whirl": "#d62728"}
+    for ax, study in zip(axes[0], studies.values()):
+        table = study["result"]["probability"]
+        for k, control in enumerate(("velocity", "whirl")):
+            rows = [r for r in table if r["control"] == control]
+            f = np.array([r["force_N"] for r in rows]) + (k - 0.5) * 0.25
+            p = np.array([r["p"] for r in rows])
+            err = np.array([[r["p"] - r["p_low"] for r in rows],
+                            [r["p_high"] - r["p"] for r in rows]])
+            ax.errorbar(f, p, yerr=err, fmt="o-", ms=3, lw=1, capsize=2,
+                        color=colours[control], label=control)
+        ax.axvline(10.0, color="k", ls=":", lw=1, label="paper: about 10 N")
+        for level in (0.05, 0.01):
+            ax.axhline(level, color="#777777", ls="--", lw=0.6)
+        ax.set_xlabel("AMB force fm (N)")
+        ax.set_title(f"{study['title']} ({plan.samples} samples a point)", fontsize=7)
+    axes[0][0].set_ylabel("P(sustained backward whirl)")
+    axes[0][0].legend(fontsize=6)
+    return svg(fig)
+
+
 def _provenance(wall: float) -> dict:
     from .verification import provenance
     return {**provenance(), "build_s": wall}
@@ -500,6 +585,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
     decisions = _decision_rows(out, plan, workers)
     log("report: the recontrol maps")
     recontrol = _recontrol(out, plan, workers)
+    log("report: the uncertainty studies")
+    uncertainty = _uncertainty(out, plan, workers)
     verification = Path(verification)
     if verification.exists():
         checks = json.loads(verification.read_text())
@@ -513,6 +600,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
         "regime": svg(regime_figure(regime["regime"]["none"],
                                     f"response form without control, {plan.regime_s:g} s")),
         "convergence": convergence_figure(checks),
+        "uncertainty": uncertainty["figure"],
         "residuals": residual_figure(checks),
     }
     summary = []
@@ -529,18 +617,19 @@ def build_report(out="reports/site", verification="verification/results.json", q
     env.filters["ticks"] = _code_spans
     env.filters["g"] = lambda v, fmt="%.4g": "" if v is None else (
         fmt % v if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v))
-    expected_figures = (["sweep", "regime", "convergence", "residuals"]
+    expected_figures = (["sweep", "regime", "convergence", "residuals", "uncertainty"]
                         + [f"{c}-{k}" for c in cases for k in
                            ("orbit", "force", "spins", "control", "energy", "forms")]
                         + [f"recontrol-{s}" for s in recontrol["maps"]]
                         + [f"recontrol-example-{k}" for k in recontrol["example_figures"]])
     expected_tables = ["summary", "thresholds", "recontrol-answers", "recontrol-smallest",
+                       "design-force",
                        "checks", "decisions", "sensitivity", "parameters", "provenance"]
     if checks.get("reference_runs"):
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, regime=regime["regime"]["none"], checks=checks,
-        recontrol=recontrol,
+        recontrol=recontrol, uncertainty=uncertainty,
         decisions=decisions["decisions"], sensitivity=decisions["sensitivity"],
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import hashlib
 import io
 import itertools
@@ -136,6 +137,9 @@ class SweepPlan:
     cases: tuple = field(default=())
     then: str | None = None
     switch_at: float | str | None = None
+    samples: int | None = None    # with sampling: each grid point runs this many times
+    seed: int = 0
+    vary: tuple = ()              # uncertainty.Distribution, one a varied key
 
 
 def case_key(case: dict) -> str:
@@ -144,8 +148,10 @@ def case_key(case: dict) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 
-def _case(plan: SweepPlan, control: str, combo: dict) -> dict:
-    """The validated case of one grid point ``combo`` ({grid key: value})."""
+def _case(plan: SweepPlan, control: str, combo: dict, sample: int | None = None,
+          drawn: dict | None = None) -> dict:
+    """The validated case of one grid point ``combo`` ({grid key: value}); with sampling, its
+    sample index and the values drawn for it go into the parameters and the label."""
     overrides = dict(plan.base)
     force = plan.force
     for key, value in combo.items():
@@ -154,13 +160,29 @@ def _case(plan: SweepPlan, control: str, combo: dict) -> dict:
         else:
             for part in tied_keys(key):
                 overrides[part] = value
+    label = dict(combo)
+    if sample is not None:
+        overrides.update(drawn)
+        label.update({"sample": sample, **drawn})
+        try:
+            return make_case(control, force, overrides, plan.duration, plan.dt,
+                             plan.record_every, label=label, then=plan.then,
+                             switch_at=plan.switch_at)
+        except ParameterError as exc:
+            dists = ", ".join(d.text for d in plan.vary)
+            raise ParameterError(f"--vary {dists}: sample {sample} (seed {plan.seed}) drew a "
+                                 f"value that is not allowed: {exc}") from None
     return make_case(control, force, overrides, plan.duration, plan.dt, plan.record_every,
-                     label=combo, then=plan.then, switch_at=plan.switch_at)
+                     label=label, then=plan.then, switch_at=plan.switch_at)
 
 
 def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5.0, dt=1e-6,
-              record_every=10, then=None, switch_at=None) -> SweepPlan:
-    """Validate a sweep and expand its cases (every value is checked before any run)."""
+              record_every=10, then=None, switch_at=None, samples=None, seed=0,
+              vary=None) -> SweepPlan:
+    """Validate a sweep and expand its cases (every value, and every draw, is checked before
+    any run). With ``samples``, each grid point runs ``samples`` times, sample j with the
+    values that :func:`rotordrop.uncertainty.draws` gives it."""
+    from . import uncertainty as U
     controls = tuple(controls)
     if not controls:
         raise ParameterError("--control '' is not allowed: give one or more of "
@@ -174,14 +196,28 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
     keys = [key for key, _ in grid]
     if len(set(keys)) != len(keys):
         raise ParameterError(f"--grid keys {keys} are not allowed: each key once")
+    dists = U.distributions(vary)
+    if samples is None and dists:
+        raise ParameterError("--vary is not allowed without --samples N: give how many draws "
+                             "each grid point runs")
+    if samples is not None:
+        samples, seed = U.check_sampling(samples, seed)
+        grid_parts = {part for key in keys for part in tied_keys(key)}
+        for d in dists:
+            if d.key in grid_parts:
+                raise ParameterError(f"--vary key {d.key!r} is not allowed: it is a grid key "
+                                     "too")
     sweep_plan = SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
-                           then=then, switch_at=switch_at)
+                           then=then, switch_at=switch_at, samples=samples, seed=int(seed),
+                           vary=dists)
+    drawn = U.draws(dists, samples, seed) if samples is not None else [None]
     cases = []
     for control in controls:
         for values in itertools.product(*[v for _, v in grid]) if grid else [()]:
-            cases.append(_case(sweep_plan, control, dict(zip(keys, values))))
-    return SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
-                     tuple(cases), then, switch_at)
+            for j, values_j in enumerate(drawn):
+                cases.append(_case(sweep_plan, control, dict(zip(keys, values)),
+                                   None if samples is None else j, values_j))
+    return dataclasses.replace(sweep_plan, cases=tuple(cases))
 
 
 def _grid_axis(key, values) -> list:
@@ -584,7 +620,8 @@ def make_case(control="none", force=40.0, params: dict | None = None, duration=5
 def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | None = None,
           duration=5.0, dt=1e-6, record_every=10, out="runs/sweep", rrd=True, name="sweep",
           rrd_interval_s=1e-3, workers=None, scheduler=None, threshold=True,
-          threshold_resolution=0.25, progress=False, then=None, switch_at=None) -> dict:
+          threshold_resolution=0.25, progress=False, then=None, switch_at=None, samples=None,
+          seed=0, vary=None) -> dict:
     """Run a sweep (see the module docstring) and return its summary.
 
     Parameters
@@ -616,12 +653,22 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
         Bisection resolution (N).
     then, switch_at
         A second law for every case and when it takes over, as for :func:`rotordrop.simulate`.
+    samples : int, optional
+        Run each grid point this many times with the parameters of ``vary`` drawn at random
+        (:mod:`rotordrop.uncertainty`); writes ``probability.csv`` and ``design_force.json``
+        instead of the threshold search and the regime map.
+    seed : int
+        Seed of the draws: the same seed gives the same table.
+    vary : dict or sequence, optional
+        ``{"psi0": "uniform:0:6.283185"}`` or ``["psi0=uniform:0:6.283185", ...]``; the
+        distributions are ``uniform:LOW:HIGH``, ``normal:MEAN:SD``, ``lognormal:MEDIAN:SIGMA``.
 
     Returns
     -------
     dict
-        ``rows`` (grid order), ``thresholds``, ``regime``, ``cases_run`` (how many were missing),
-        ``wall_s``, ``out``.
+        ``rows`` (grid order; with sampling, the samples of each grid point in turn),
+        ``thresholds``, ``regime``, ``probability`` and ``design_force`` (with sampling),
+        ``cases_run`` (how many were missing), ``wall_s``, ``out``.
     """
     if isinstance(params, Params):
         defaults = Params().to_dict()
@@ -635,7 +682,8 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
         raise ParameterError(f"threshold_resolution={threshold_resolution!r} is not allowed: "
                              "give a force > 0 in N")
     sweep_plan = make_plan(controls, force, grid, base, duration, dt, record_every, then,
-                           switch_at)
+                           switch_at, samples, seed, vary)
+    sampled = sweep_plan.samples is not None
     out = Path(out)
     cases_dir = out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
@@ -653,15 +701,23 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
         swept = [k for k, _ in sweep_plan.grid]
         _write_tables(out, rows)
         thresholds = None
-        if threshold and "force" in swept:
+        if threshold and "force" in swept and not sampled:
             thresholds = _thresholds(sweep_plan, rows_by_key, cases_dir, executor, rrd_dir,
                                      rrd_interval_s, threshold_resolution)
             write_json_atomic(out / "thresholds.json", thresholds)
-    regime = _regime(out, sweep_plan, rows)
+    regime = None if sampled else _regime(out, sweep_plan, rows)
+    probability = None
+    if sampled:
+        from .uncertainty import write_probability
+        probability = write_probability(out, rows, swept, sweep_plan.samples)
     summary = {"name": name, "cases": len(rows), "cases_run": ran,
                "wall_s": time.perf_counter() - start, "out": str(out),
                "workers": None if scheduler else (workers or os.cpu_count()),
                "scheduler": scheduler, "grid": [[k, list(v)] for k, v in sweep_plan.grid],
-               "controls": list(sweep_plan.controls), "thresholds": thresholds}
+               "controls": list(sweep_plan.controls), "thresholds": thresholds,
+               "samples": sweep_plan.samples, "seed": sweep_plan.seed if sampled else None,
+               "vary": [d.text for d in sweep_plan.vary],
+               "design_force": probability["design_force"] if sampled else None}
     write_json_atomic(out / "summary.json", summary)
-    return {**summary, "rows": rows, "regime": regime}
+    return {**summary, "rows": rows, "regime": regime,
+            "probability": probability["probability"] if sampled else None}
