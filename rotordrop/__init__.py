@@ -1,8 +1,8 @@
 """rotordrop: a magnetic-bearing rotor falling onto its touch-down bearings (Zhang & Xu 2024).
 
 The public API, with the names of the command's subcommands: :func:`simulate` one drop,
-:func:`sweep` a grid of drops, :func:`recontrol` the recontrol maps, :func:`report` the HTML
-report; :class:`Params` (Table 1 and the actuator, ``docs/model.md``) and :class:`Result`.
+:func:`sweep` a grid of drops, :func:`recontrol` the recontrol maps, :func:`discrepancy` the
+search for a slip in Table 1, :func:`report` the HTML report; :class:`Params` (Table 1 and the actuator, ``docs/model.md``) and :class:`Result`.
 
 The names are imported on first use (PEP 562), so that ``import rotordrop`` is light and the
 command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy and numba load.
@@ -12,7 +12,7 @@ __version__ = "0.1.0"
 
 _LAZY = {"ParameterError": "params", "Params": "params", "load_toml": "params",
          "Result": "simulation", "simulate": "simulation", "sweep": "sweeps",
-         "recontrol": "recontrol_maps"}
+         "recontrol": "recontrol_maps", "discrepancy": "fidelity"}
 
 
 def __getattr__(name):
@@ -36,5 +36,5 @@ def report(out="reports/site", verification="verification/results.json", quick=F
     return build_report(out=out, verification=verification, quick=quick, workers=workers)
 
 
-__all__ = ["ParameterError", "Params", "Result", "load_toml", "recontrol", "report", "simulate",
-           "sweep", "__version__"]
+__all__ = ["ParameterError", "Params", "Result", "discrepancy", "load_toml", "recontrol",
+           "report", "simulate", "sweep", "__version__"]

@@ -1,5 +1,6 @@
 """The ``rotordrop`` command: ``rotordrop simulate`` runs one drop, ``rotordrop sweep`` a grid of
-drops, ``rotordrop recontrol`` the recontrol maps, ``rotordrop report`` renders the HTML report,
+drops, ``rotordrop recontrol`` the recontrol maps, ``rotordrop discrepancy`` the search for a
+slip in Table 1, ``rotordrop report`` renders the HTML report,
 ``rotordrop params`` lists the parameter keys.
 
 Bad input is answered with one line on stderr that names the parameter, the value and what is
@@ -85,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "touch-down bearings (Zhang & Xu 2024), verified and reported.")
     parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
-                                metavar="{simulate,sweep,recontrol,report,params}")
+                                metavar="{simulate,sweep,recontrol,discrepancy,report,params}")
     sim = sub.add_parser("simulate", help="simulate one drop")
     _add_run_flags(sim)
     sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
@@ -144,6 +145,20 @@ def build_parser() -> argparse.ArgumentParser:
     rc.add_argument("--workers", type=_whole("--workers"), metavar="N",
                     help="local worker processes (default: every core)")
     rc.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
+    dc = sub.add_parser("discrepancy", help="which single change of Table 1 gives the paper's "
+                        "six numbers")
+    dc.add_argument("--out", default="runs/discrepancy", metavar="DIR",
+                    help="output folder; an existing one is resumed (default: runs/discrepancy)")
+    dc.add_argument("--keys", metavar="K1,K2", help="keys to scale (default: every Table 1 key)")
+    dc.add_argument("--factors", metavar="F1,F2", help="factors (default: 0.01,0.1,10,100)")
+    dc.add_argument("--duration", type=_float("--duration"), default=5.0, metavar="S",
+                    help="simulated time of each case in s (default: 5)")
+    dc.add_argument("--refine", type=_whole("--refine", 0), default=3, metavar="N",
+                    help="root search on the factor of the N best changes (default: 3)")
+    dc.add_argument("--workers", type=_whole("--workers"), metavar="N",
+                    help="local worker processes (default: every core)")
+    dc.add_argument("--scheduler", metavar="ADDRESS",
                     help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
     rep = sub.add_parser("report", help="run what is missing and render the HTML report")
     rep.add_argument("--out", default="reports/site", metavar="DIR",
@@ -318,6 +333,23 @@ def cmd_recontrol(args) -> int:
     return EXIT_OK
 
 
+def cmd_discrepancy(args) -> int:
+    from .fidelity import FACTORS, discrepancy
+    from .params import TABLE1_KEYS
+    keys = [k.strip() for k in args.keys.split(",") if k.strip()] if args.keys else TABLE1_KEYS
+    result = discrepancy(out=args.out, keys=keys,
+                         factors=_numbers("--factors", args.factors) or FACTORS,
+                         duration=args.duration, refine=args.refine, workers=args.workers,
+                         scheduler=args.scheduler, progress=sys.stderr.isatty())
+    print(f"rotordrop discrepancy: {result['changes']} changes ({result['cases']} runs) in "
+          f"{result['wall_s']:.1f} s; table in {result['out']}/candidates.csv")
+    for row in result["rows"][:10]:
+        value = f"{row['score']:.3f}" if row["score"] is not None else row["status"]
+        print(f"  {value:>8}  {row['change']}")
+    print(f"  {result['conclusion']}")
+    return EXIT_OK
+
+
 def cmd_report(args) -> int:
     from .reporting import build_report
     path = build_report(out=args.out, verification=args.verification, quick=args.quick,
@@ -346,6 +378,8 @@ def main(argv=None) -> int:
             return cmd_report(args)
         if args.command == "recontrol":
             return cmd_recontrol(args)
+        if args.command == "discrepancy":
+            return cmd_discrepancy(args)
         return cmd_params(args)
     except ParameterError as exc:
         sys.stderr.write(f"rotordrop: error: {exc}\n")

@@ -51,6 +51,30 @@ def write_text_atomic(path, text: str) -> None:
     write_bytes_atomic(path, text.encode("utf-8"))
 
 
+def write_csv_atomic(path, rows, fieldnames) -> None:
+    """Write ``rows`` (dicts) as CSV with the columns ``fieldnames`` (other keys ignored) to
+    ``path`` atomically."""
+    import csv
+    import io
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(fieldnames), extrasaction="ignore",
+                            lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow(row)
+    write_text_atomic(path, buffer.getvalue())
+
+
+def write_svg_atomic(path, fig) -> None:
+    """Write a matplotlib figure as SVG to ``path`` atomically, and close it."""
+    import io
+    import matplotlib.pyplot as plt
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg")
+    plt.close(fig)
+    write_text_atomic(path, buffer.getvalue())
+
+
 def write_json_atomic(path, obj) -> None:
     """Write ``obj`` as indented JSON to ``path`` atomically (non-finite floats as null)."""
     write_text_atomic(path, json.dumps(json_safe(obj), indent=2) + "\n")

@@ -149,6 +149,8 @@ class Params:
 
 
 FIELDS = {f.name: f for f in dataclasses.fields(Params)}
+# the keys of the paper's Table 1 (the fields from Md to omega0)
+TABLE1_KEYS = tuple(list(FIELDS)[:list(FIELDS).index("omega0") + 1])
 
 
 def describe() -> list[dict]:

@@ -30,8 +30,6 @@ a strategy) and ``cases/`` (the resumable cache of the shared case engine).
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import time
 from dataclasses import dataclass, field
@@ -39,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import write_json_atomic, write_text_atomic
+from .io import write_csv_atomic, write_json_atomic, write_svg_atomic
 from .params import ParameterError, Params, from_mapping
 from .simulation import RELEVITATION_HOLD_S
 from .sweeps import case_runner, make_case
@@ -303,21 +301,11 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
                                                          for s in smallest),
                "smallest_capacity": smallest, "answers": answers,
                "wall_s": time.perf_counter() - start, "out": str(out)}
-    _write_csv(out / "recontrol.csv", rows)
+    write_csv_atomic(out / "recontrol.csv", rows, CSV_COLUMNS)
     write_json_atomic(out / "recontrol.json", summary)
     for strategy in plan.strategies:
-        _write_figure(out / f"recontrol_{strategy}.svg", rows, strategy)
+        write_svg_atomic(out / f"recontrol_{strategy}.svg", map_figure(rows, strategy))
     return {**summary, "rows": rows}
-
-
-def _write_csv(path: Path, rows: list[dict]) -> None:
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=CSV_COLUMNS, extrasaction="ignore",
-                            lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow(row)
-    write_text_atomic(path, buffer.getvalue())
 
 
 def map_figure(rows: list[dict], strategy: str):
@@ -368,12 +356,3 @@ def map_figure(rows: list[dict], strategy: str):
     fig.suptitle("colour: time from the AMB's return to re-levitation; grey: stays down; "
                  "numbers: peak radial force (kN); outlined: a neighbour disagrees", fontsize=7)
     return fig
-
-
-def _write_figure(path: Path, rows: list[dict], strategy: str) -> None:
-    import matplotlib.pyplot as plt
-    fig = map_figure(rows, strategy)
-    buffer = io.StringIO()
-    fig.savefig(buffer, format="svg")
-    plt.close(fig)
-    write_text_atomic(path, buffer.getvalue())

@@ -1,6 +1,6 @@
 """The HTML report: uncontrolled, velocity-damped and whirl-damped drops against the paper, the
-force sweep, the regime map, the recontrol maps, the verification, the model's decisions, and
-provenance.
+force sweep, the regime map, the uncertainty studies, the recontrol maps, the discrepancy study,
+the verification, the model's decisions, and provenance.
 
 :func:`build_report` (also ``rotordrop report`` and ``rotordrop.report``) runs whatever is
 missing in the output folder (each piece is cached there and resumed), draws the figures with
@@ -25,36 +25,13 @@ from . import kernels as K
 from .io import write_text_atomic
 from .params import FIELDS, Params
 from .simulation import Result, simulate
-from .sweeps import make_case, run_cases, sweep
+from .sweeps import sweep
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
          "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
          "whirl": {"max_radial_force_N": 1490.0, "mean_radial_force_N": 52.20}}
 CASE_TITLES = {"none": "No control", "velocity": "Velocity damping, fm = 40 N",
                "whirl": "Whirl damping, fm = 40 N"}
-DECISIONS = [
-    ("D1", "journal weight Md g, as printed in the paper", {"journal_gravity": "Md"}),
-    ("D2", "the paper's literal contact law (N may pull)", {"contact_force": "literal"}),
-    ("D3", "Stribeck friction instead of the regularised Coulomb law",
-     {"friction_law": "stribeck"}),
-    ("D3", "friction regularisation speed v_eps doubled", {"v_eps": 2e-3}),
-    ("D4", "the paper's constant load torque +Td", {"load_torque": "constant"}),
-    ("D5", "no inner-ring rotational damping (Cb_psi = 0)", {"Cb_psi": 0.0}),
-    ("D6", "spin regularisation w_eps = 0.1 rad/s", {"w_eps": 0.1}),
-    ("D7", "gravity on the rings and the housing", {"ring_gravity": True}),
-    ("D8", "fully coupled unbalance (energy-conserving)", {"unbalance": "coupled"}),
-]
-SENSITIVITY = [
-    ("ring stiffness Kb x 10", {"Kb": 3e7}),
-    ("ring damping Cb x 10", {"Cb": 900.0}),
-    ("housing damping Chx = Chy x 100", {"Chx": 200.0, "Chy": 200.0}),
-    ("contact stiffness Kc x 4", {"Kc": 2e9}),
-    ("contact damping Cc x 10", {"Cc": 2e4}),
-    ("dynamic friction mu_d = 0.2", {"mu_d": 0.2}),
-    ("inner ring inertia Jb x 10", {"Jb": 1e-3}),
-]
-
-
 @dataclass(frozen=True)
 class ReportPlan:
     """Durations and grids of the report's runs (``quick`` shrinks them for tests)."""
@@ -80,6 +57,8 @@ class ReportPlan:
     horizon_forces: tuple = (8.0, 10.0, 12.0)
     horizon_samples: int = 30
     horizon_s: float = 5.0
+    # the discrepancy study: discrepancy()'s arguments; empty: its defaults (every Table 1 key)
+    discrepancy: dict = field(default_factory=dict)
 
     @classmethod
     def quick(cls):
@@ -91,7 +70,9 @@ class ReportPlan:
                                   duration=0.3),
                    recontrol_example=dict(capacity=150.0, outage=0.05, duration=0.3),
                    uncertainty_forces=(0.0, 20.0), samples=3, uncertainty_s=0.05,
-                   horizon_forces=(10.0,), horizon_samples=2, horizon_s=0.1)
+                   horizon_forces=(10.0,), horizon_samples=2, horizon_s=0.1,
+                   discrepancy=dict(keys=("Jb", "Kb"), factors=(10.0,), duration=0.02,
+                                    refine=1, iterations=2))
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -393,31 +374,18 @@ def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
     return result
 
 
-def _decision_rows(out: Path, plan: ReportPlan, workers) -> dict:
-    cases, labels = [], []
-    for control in ("none", "velocity"):
-        force = 40.0 if control == "velocity" else 0.0
-        cases.append(make_case(control, force, {}, plan.decision_s, 1e-6, 100,
-                               {"change": "Table 1 (baseline)"}))
-        labels.append(("baseline", "Table 1 and the decisions of docs/model.md", control))
-        for code, text, change in DECISIONS:
-            cases.append(make_case(control, force, change, plan.decision_s, 1e-6, 100,
-                                   {"change": text}))
-            labels.append((code, text, control))
-    for text, change in SENSITIVITY:
-        cases.append(make_case("none", 0.0, change, plan.decision_s, 1e-6, 100,
-                               {"change": text}))
-        labels.append(("sensitivity", text, "none"))
-    cases.append(make_case("none", 0.0, {}, plan.decision_s, 5e-7, 200,
-                           {"change": "dt = 0.5 us"}))
-    labels.append(("sensitivity", "step dt = 0.5 us", "none"))
-    rows = run_cases(cases, out / "decisions", workers=workers)
-    table = []
-    for (code, text, control), row in zip(labels, rows):
-        table.append({"code": code, "change": text, "control": control, **row})
-    return {"decisions": [r for r in table if r["code"] != "sensitivity"],
-            "sensitivity": [r for r in table if r["code"] == "sensitivity"
-                            or (r["code"] == "baseline" and r["control"] == "none")]}
+def _discrepancy(out: Path, plan: ReportPlan, workers) -> dict:
+    """The discrepancy study (cached in ``out/discrepancy``): its best ten changes, its
+    refinement and conclusion, and the decisions' rows (the switches) for the model section."""
+    from .fidelity import discrepancy
+    study = discrepancy(out=out / "discrepancy", workers=workers, **plan.discrepancy)
+    baseline = next(r for r in study["rows"] if r["key"] == "" and r["factor"] is None)
+    decisions = [r for r in study["rows"] if r["factor"] is None and r["key"]]
+    order = {code: i for i, code in enumerate(["D1", "D2", "D3", "D4", "D5", "D6", "D7",
+                                               "D8", "contact law"])}
+    decisions.sort(key=lambda r: order.get(r["key"], 99))
+    return {"study": study, "best": study["rows"][:10], "baseline": baseline,
+            "decisions": [baseline] + decisions}
 
 
 def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
@@ -581,8 +549,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
                                              ("Cb", list(plan.regime_y))],
                    duration=plan.regime_s, record_every=1000, out=out / "regime", rrd=False,
                    workers=workers, threshold=False, name="regime map")
-    log("report: the decisions and the sensitivity study")
-    decisions = _decision_rows(out, plan, workers)
+    log("report: the discrepancy study (the decisions and what the peak is sensitive to)")
+    fidelity = _discrepancy(out, plan, workers)
     log("report: the recontrol maps")
     recontrol = _recontrol(out, plan, workers)
     log("report: the uncertainty studies")
@@ -623,14 +591,14 @@ def build_report(out="reports/site", verification="verification/results.json", q
                         + [f"recontrol-{s}" for s in recontrol["maps"]]
                         + [f"recontrol-example-{k}" for k in recontrol["example_figures"]])
     expected_tables = ["summary", "thresholds", "recontrol-answers", "recontrol-smallest",
-                       "design-force",
-                       "checks", "decisions", "sensitivity", "parameters", "provenance"]
+                       "design-force", "checks", "decisions", "sensitivity", "refinement",
+                       "parameters", "provenance"]
     if checks.get("reference_runs"):
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, regime=regime["regime"]["none"], checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
-        decisions=decisions["decisions"], sensitivity=decisions["sensitivity"],
+        fidelity=fidelity,
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)

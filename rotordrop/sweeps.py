@@ -42,7 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from .compiled import interrupts_deferred
-from .io import json_safe, remove_stale_temporaries, write_json_atomic, write_text_atomic
+from .io import (json_safe, remove_stale_temporaries, write_json_atomic, write_svg_atomic,
+                 write_text_atomic)
 from .params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
 
 GRID_KEYS_EXTRA = ("force",)
@@ -567,12 +568,7 @@ def regime_figure(regime: dict, title: str):
 
 
 def _draw_regime(path: Path, regime: dict, control: str) -> None:
-    import matplotlib.pyplot as plt
-    fig = regime_figure(regime, f"response form, control = {control}")
-    buffer = io.StringIO()
-    fig.savefig(buffer, format="svg")
-    plt.close(fig)
-    write_text_atomic(path, buffer.getvalue())
+    write_svg_atomic(path, regime_figure(regime, f"response form, control = {control}"))
 
 
 @contextlib.contextmanager

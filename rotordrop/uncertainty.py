@@ -17,15 +17,13 @@ whose upper bound ``p_high`` is below 5 % and below 1 %.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .forms import FORMS
-from .io import write_json_atomic, write_text_atomic
+from .io import write_csv_atomic, write_json_atomic
 from .params import FIELDS, ParameterError
 
 DISTRIBUTIONS = ("uniform", "normal", "lognormal")
@@ -209,12 +207,7 @@ def write_probability(out, rows: list[dict], grid_keys: list[str], samples: int)
     from pathlib import Path
     out = Path(out)
     table = probability_rows(rows, grid_keys)
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(table[0]), lineterminator="\n")
-    writer.writeheader()
-    for row in table:
-        writer.writerow(row)
-    write_text_atomic(out / "probability.csv", buffer.getvalue())
+    write_csv_atomic(out / "probability.csv", table, list(table[0]))
     design = design_forces(table, grid_keys, samples)
     write_json_atomic(out / "design_force.json", design)
     return {"probability": table, "design_force": design}

@@ -1,0 +1,110 @@
+"""The discrepancy study: its score, its table, its handling of changes that cannot run, its
+refinement and its validation."""
+
+import csv
+import math
+import subprocess
+import sys
+
+import pytest
+
+import rotordrop as rd
+from rotordrop.fidelity import COLUMNS, PAPER, consistent, score
+from rotordrop.params import ParameterError
+
+SMALL = dict(keys=("Jb", "Rs", "Cb_psi"), factors=(0.01, 10.0), duration=0.02, refine=1,
+             iterations=2, workers=1)
+
+
+def numbers(scale_none=1.0, scale_rest=1.0):
+    out = {}
+    for control, paper in PAPER.items():
+        k = scale_none if control == "none" else scale_rest
+        out[f"{control}_max_N"] = paper["max_radial_force_N"] * k
+        out[f"{control}_mean_N"] = paper["mean_radial_force_N"] * k
+    return out
+
+
+def test_score_is_the_rms_of_the_log_ratios():
+    assert score(numbers()) == 0.0
+    assert score(numbers(math.e, math.e)) == pytest.approx(1.0)
+    # two of six numbers off by a factor e: sqrt(2/6)
+    assert score(numbers(math.e, 1.0)) == pytest.approx(math.sqrt(2 / 6))
+    assert score({**numbers(), "whirl_max_N": None}) is None
+    assert consistent(numbers()) and consistent(numbers(1.04, 1.04))
+    assert not consistent(numbers(1.06, 1.0))  # an average 6 % off
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    out = tmp_path_factory.mktemp("discrepancy")
+    return out, rd.discrepancy(out=out, **SMALL)
+
+
+def test_table_has_every_change_sorted_by_score(small):
+    out, result = small
+    with open(out / "candidates.csv", newline="") as handle:
+        reader = csv.DictReader(handle)
+        assert tuple(reader.fieldnames) == COLUMNS
+        rows = list(reader)
+    changes = [r["change"] for r in rows]
+    # the baseline, 3 keys x 2 factors, and the ten switches
+    assert len(rows) == 1 + 3 * 2 + 10 and "Table 1 (unchanged)" in changes
+    assert {"Jb x0.01", "Jb x10", "Rs x10", "Cb_psi x0.01"} <= set(changes)
+    scores = [float(r["score"]) for r in rows if r["score"]]
+    assert scores == sorted(scores)
+    assert all(not r["score"] for r in rows[len(scores):])  # those that could not run, last
+    baseline = next(r for r in result["rows"] if r["change"] == "Table 1 (unchanged)")
+    assert baseline["score"] == pytest.approx(score(baseline))
+
+
+def test_changes_that_cannot_run_are_rows_with_their_status(small):
+    _, result = small
+    by_name = {r["change"]: r for r in result["rows"]}
+    assert by_name["Rs x10"]["status"] == "invalid"  # the journal would not fit the ring
+    assert "Rs=" in by_name["Rs x10"]["message"]
+    # Jb x0.01 makes the ring's slip mobility 100 times larger: 1 us is beyond RK4's limit
+    small_ring = by_name["Jb x0.01"]
+    assert small_ring["status"] == "unstable" or small_ring["dt_s"] < 1e-6
+
+
+def test_refinement_of_the_best_change(small):
+    out, result = small
+    (entry,) = result["refinement"]
+    best = next(r for r in result["rows"] if r["factor"] is not None and r["score"] is not None)
+    assert entry["change"] == best["change"]
+    assert set(entry["tried"]) == {"0.01", "1", "10"}
+    assert entry["root_factor"] is None or entry["bracket"][0] <= entry["root_factor"] \
+        <= entry["bracket"][1]
+    assert (out / "refinement.json").exists() and result["conclusion"]
+
+
+def test_a_second_run_resumes(small):
+    out, first = small
+    before = sorted(p.name for p in (out / "cases").iterdir())
+    again = rd.discrepancy(out=out, **SMALL)
+    assert sorted(p.name for p in (out / "cases").iterdir()) == before
+    assert [r["change"] for r in again["rows"]] == [r["change"] for r in first["rows"]]
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(keys=("Jbb",)), ["--keys 'Jbb'", "did you mean 'Jb'"]),
+    (dict(keys=("friction_law",)), ["--keys 'friction_law'", "numeric"]),
+    (dict(factors=(0.0,)), ["--factors value 0.0"]),
+    (dict(factors=(1.0,)), ["other than 1"]),
+    (dict(duration=-1.0), ["duration=-1.0"]),
+])
+def test_bad_studies_are_refused_before_any_run(tmp_path, kwargs, words):
+    with pytest.raises(ParameterError) as info:
+        rd.discrepancy(out=tmp_path / "d", **{**SMALL, **kwargs})
+    for word in words:
+        assert word in str(info.value)
+    assert not (tmp_path / "d").exists()
+
+
+def test_the_command_refuses_bad_factors_in_one_line(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "rotordrop", "discrepancy", "--factors",
+                           "10,x", "--out", str(tmp_path / "d")], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert "--factors='10,x'" in proc.stderr
