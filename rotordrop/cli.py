@@ -3,8 +3,11 @@ drops, ``rotordrop recontrol`` the recontrol maps, ``rotordrop discrepancy`` the
 slip in Table 1, ``rotordrop report`` renders the HTML report,
 ``rotordrop params`` lists the parameter keys.
 
-Bad input is answered with one line on stderr that names the parameter, the value and what is
-allowed, and exit code 2; a run that diverges exits with 3, one interrupted with Ctrl-C with 130.
+Bad input, and an output path that cannot be written, are answered before any work with one
+line on stderr that names the parameter or path, the value and what is allowed, and exit code
+2; a run that diverges exits with 3; an output that fails while or after it is written (a full
+disk) with 4, after one line naming the file and the reason, with every other output written
+and the metrics on stdout (and in ``--json``, status ``write_failed``); Ctrl-C exits with 130.
 Whatever was computed is written before the command exits.
 """
 
@@ -14,10 +17,10 @@ import argparse
 import sys
 
 from . import __version__
-from .io import write_json_atomic
+from .io import OutputError, check_file, check_folder, write_json_atomic
 from .params import CONTROLS, ParameterError, Params, describe, load_toml, parse_assignment
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_WRITE_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -237,17 +240,32 @@ def _rrd_target(args):
 
 
 def cmd_simulate(args) -> int:
-    from .simulation import simulate
+    from .simulation import simulate, write_failed
     params = params_from_args(args)
+    for flag, path in (("--json", args.json), ("--save", args.save)):
+        if path:
+            check_file(path, flag)
     result = simulate(params, control=args.control, force=args.force,
                       duration=args.duration, dt=args.dt, record_every=args.record_every,
                       name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty(),
                       then=args.then, switch_at=args.switch_at)
-    if args.json:
-        write_json_atomic(args.json, result.to_json())
+    failures = list(result.metrics.get("write_errors", []))
     if args.save:
-        result.save(args.save)
+        try:
+            result.save(args.save)
+        except OutputError as exc:
+            failures.append(str(exc))
+            write_failed(result, [str(exc)])
+    if args.json:
+        try:
+            write_json_atomic(args.json, result.to_json())
+        except OutputError as exc:
+            failures.append(str(exc))
     print(_summary(result.metrics))
+    for failure in failures:
+        sys.stderr.write(f"rotordrop: error: {failure}\n")
+    if failures:
+        return EXIT_WRITE_FAILED
     if result.status == "diverged":
         return EXIT_DIVERGED
     if result.status == "interrupted":
@@ -352,6 +370,7 @@ def cmd_discrepancy(args) -> int:
 
 def cmd_report(args) -> int:
     from .reporting import build_report
+    check_folder(args.out, "--out")
     path = build_report(out=args.out, verification=args.verification, quick=args.quick,
                         workers=args.workers)
     print(f"rotordrop report: {path}")
@@ -384,6 +403,9 @@ def main(argv=None) -> int:
     except ParameterError as exc:
         sys.stderr.write(f"rotordrop: error: {exc}\n")
         return EXIT_BAD_INPUT
+    except OutputError as exc:
+        sys.stderr.write(f"rotordrop: error: {exc}\n")
+        return EXIT_WRITE_FAILED
     except KeyboardInterrupt:
         sys.stderr.write("rotordrop: interrupted\n")
         return EXIT_INTERRUPTED

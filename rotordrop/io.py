@@ -1,11 +1,111 @@
-"""Atomic file output: every file rotordrop writes appears whole or not at all."""
+"""File output: every file rotordrop writes appears whole or not at all; outputs are checked
+before any work; a write that fails says which file and why; an output folder is locked while
+a sweep uses it.
+
+:class:`OutputError` is what a failed write raises (the message names the file and the reason;
+the command exits with 4). :func:`check_file` and :func:`check_folder` probe an output before
+any work by creating a temporary file beside it, and raise
+:class:`~rotordrop.params.ParameterError` (exit 2). :func:`folder_lock` holds an ``flock`` on
+``FOLDER/.rotordrop.lock``, which the kernel releases when the process ends however it ends.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
 import os
+import sys
 import tempfile
 from pathlib import Path
+
+
+class OutputError(OSError):
+    """An output that could not be written: the message names the file and the reason."""
+
+
+def _reason(exc: BaseException) -> str:
+    return exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+
+
+def _probe(folder: Path) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=".rotordrop-probe.", suffix=".tmp", dir=folder)
+    os.close(fd)
+    os.unlink(tmp)
+
+
+def check_file(path, flag: str) -> Path:
+    """Check before any work that ``path`` can be written (its folder created if need be);
+    raise ParameterError naming ``flag`` otherwise. Returns the path."""
+    from .params import ParameterError
+    path = Path(path)
+    try:
+        if path.is_dir():
+            raise ParameterError(f"{flag} {str(path)!r} cannot be written: it is a folder")
+        if path.exists():
+            if not os.access(path, os.W_OK):
+                raise ParameterError(f"{flag} {str(path)!r} cannot be written: permission "
+                                     "denied")
+            if not path.is_file():
+                return path  # a device such as /dev/null: writable, nothing to probe
+        path.parent.mkdir(parents=True, exist_ok=True)
+        _probe(path.parent)
+    except OSError as exc:
+        raise ParameterError(f"{flag} {str(path)!r} cannot be written: {_reason(exc)}") from None
+    return path
+
+
+def check_folder(path, flag: str) -> Path:
+    """Check before any work that the folder ``path`` can be created and written; raise
+    ParameterError naming ``flag`` otherwise. Returns the path."""
+    from .params import ParameterError
+    path = Path(path)
+    try:
+        if path.exists() and not path.is_dir():
+            raise ParameterError(f"{flag} {str(path)!r} cannot be used: it is a file, not a "
+                                 "folder")
+        path.mkdir(parents=True, exist_ok=True)
+        _probe(path)
+    except OSError as exc:
+        raise ParameterError(f"{flag} {str(path)!r} cannot be written: {_reason(exc)}") from None
+    return path
+
+
+_held: dict[str, int] = {}
+
+
+@contextlib.contextmanager
+def folder_lock(folder, flag: str = "--out"):
+    """Hold the folder's lock inside the block (re-entrant in one process); raise
+    ParameterError naming the folder and the process that holds it when another does."""
+    import fcntl
+    from .params import ParameterError
+    folder = Path(folder)
+    key = str(folder.resolve())
+    if key in _held:
+        yield
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    lock = folder / ".rotordrop.lock"
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        holder = os.pread(fd, 4096, 0).decode(errors="replace").strip() or "another process"
+        os.close(fd)
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise ParameterError(f"{flag} {str(folder)!r} is in use by a running sweep "
+                                 f"({holder}): wait for it to end, or give another folder"
+                                 ) from None
+        raise
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"pid {os.getpid()}: {' '.join(sys.argv)}".encode(), 0)
+    _held[key] = fd
+    try:
+        yield
+    finally:
+        del _held[key]
+        os.close(fd)  # releases the lock; a killed process's lock is released by the kernel
 
 
 def _umask() -> int:
@@ -15,8 +115,20 @@ def _umask() -> int:
 
 
 def _replace_atomic(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    if path.exists() and not path.is_file():
+        # a device or a pipe (/dev/null, /dev/full): write into it; a rename would replace it
+        try:
+            with open(path, "wb") as handle:
+                write(handle)
+                handle.flush()
+        except OSError as exc:
+            raise OutputError(f"{path} cannot be written: {_reason(exc)}") from exc
+        return
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise OutputError(f"{path} cannot be written: {_reason(exc)}") from exc
     os.chmod(tmp, 0o666 & ~_umask())  # as open() would create it, not mkstemp's 0600
     try:
         with os.fdopen(fd, "wb") as handle:
@@ -24,11 +136,13 @@ def _replace_atomic(path: Path, write) -> None:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+            raise OutputError(f"{path} cannot be written: {_reason(exc)}") from exc
         raise
 
 

@@ -38,8 +38,10 @@ Entities, all on the timeline ``sim_time`` (positions in micrometres, X down dra
 
 from __future__ import annotations
 
+import os
 import queue
 import threading
+import time
 import uuid
 from pathlib import Path
 
@@ -141,6 +143,9 @@ class RunRecording:
 
     def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S,
                  solver: dict | None = None):
+        # rerun's own log lines on stderr (a failed write prints three): the run reports its
+        # outputs' faults itself, in one line; RUST_LOG set by the user is kept
+        os.environ.setdefault("RUST_LOG", "off")
         import rerun as rr
         self.rr = rr
         self.path = Path(path)
@@ -151,26 +156,45 @@ class RunRecording:
             stepping = dict(dt_s=result.dt, record_every=result.record_every)
         else:
             self.stride, self.interval_s, stepping = 1, interval_s, dict(solver)
-        self.rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()))
-        self.rec.save(str(self.path), default_blueprint=blueprint())
-        self.rec.send_recording_name(result.name)
-        params = result.params.to_dict()
-        self.rec.send_property("params", rr.AnyValues(**params))
-        self.rec.send_property("run", rr.AnyValues(
-            control=result.control, force_N=float(result.force), duration_s=result.duration,
-            **stepping, rerun_interval_s=self.interval_s, version=result.version))
         from .params import prepare
         self._q = prepare(result.params, result.control, result.force, result.then)
         self.magnetic = result.params.actuator == "magnetic"
         self._e0 = None
-        self._static(result)
         self.rows_sent = 0
         self.closed = False
+        self.failure: str | None = None  # why the file could not be written, once it could not
+        # its properties and layout are sent once the file is open: a stream that buffered
+        # them before a failed save() would print a warning of dropping them
+        self.rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()),
+                                      send_properties=False)
+        try:
+            self.rec.save(str(self.path))
+            self.rec.send_blueprint(blueprint(), make_active=False, make_default=True)
+            self.rec.send_recording_start_time_nanos(time.time_ns())
+            self.rec.send_recording_name(result.name)
+            params = result.params.to_dict()
+            self.rec.send_property("params", rr.AnyValues(**params))
+            self.rec.send_property("run", rr.AnyValues(
+                control=result.control, force_N=float(result.force), duration_s=result.duration,
+                **stepping, rerun_interval_s=self.interval_s, version=result.version))
+            self._static(result)
+        except (RuntimeError, OSError) as exc:  # rerun reports a failed write so
+            self._fail(exc)
         self._queue: queue.Queue = queue.Queue()
         self._error: BaseException | None = None
         self._writer = threading.Thread(target=self._write_loop, name="rrd-writer",
                                         daemon=True)
         self._writer.start()
+
+    def _fail(self, exc: BaseException) -> None:
+        """Note why the file cannot be written; nothing more is sent."""
+        if self.failure is None:
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            if "os error" not in reason:  # rerun's writer thread ended: ask the disk why
+                cause = _write_problem(self.path.parent)
+                if cause:
+                    reason = f"{cause} ({reason})"
+            self.failure = f"the recording {self.path} cannot be written: {reason}"
 
     def _write_loop(self) -> None:
         while True:
@@ -231,7 +255,7 @@ class RunRecording:
 
     def send_rows(self, result, first: int, end: int) -> None:
         """Send recorded rows [first, end) of ``result.records``, decimated to the interval."""
-        if self.closed:
+        if self.closed or self.failure is not None or self._error is not None:
             return
         start = -(-max(first, self.rows_sent) // self.stride) * self.stride
         if start >= end:
@@ -289,44 +313,68 @@ class RunRecording:
         return self._e0
 
     def close(self, result) -> None:
-        """Send the impact markers, the form stretches and the metrics, then close the file."""
+        """Send the impact markers, the form stretches and the metrics, then close the file.
+        A write that fails here or before is noted in ``failure``, not raised."""
         if self.closed:
             return
-        rr = self.rr
         self._queue.put(None)
         self._writer.join()
+        if self._error is not None:
+            self._fail(self._error)
         try:
-            if self._error is not None:
-                raise self._error
-            if len(result.impacts):
-                t = result.impacts[:, K.IMP_T_PEAK]
-                self.rec.send_columns("/force/impacts", _times(t),
-                                      rr.Scalars.columns(scalars=result.impacts[:, K.IMP_PEAK]))
-            laws = law_changes(result)
-            if laws:
-                self.rec.send_columns("/forms/laws", _times(np.array([t for t, _ in laws])),
-                                      rr.TextLog.columns(text=[f"law in force: {law}"
-                                                               for _, law in laws],
-                                                         level=["INFO"] * len(laws)))
-            forms = result.metrics.get("forms", [])
-            if forms:
-                starts = np.array([s["start_s"] for s in forms])
-                text = [f"{s['form']} from {s['start_s']:.3f} s to {s['end_s']:.3f} s"
-                        for s in forms]
-                self.rec.send_columns("/forms", _times(starts),
-                                      rr.TextLog.columns(text=text, level=["INFO"] * len(text)))
-            metrics = {k: _scalar_values(v) for k, v in result.metrics.items()}
-            if metrics.get("switch_at") is not None:
-                # a time or "auto": always text, since rerun fixes a property's type per name
-                metrics["switch_at"] = str(metrics["switch_at"])
-            metrics = {k: v for k, v in metrics.items() if v is not None}
-            metrics["relative_energy_residual"] = result.metrics.get("energy", {}).get(
-                "relative_residual", float("nan"))
-            self.rec.send_property("metrics", rr.AnyValues(**metrics))
+            if self.failure is None:
+                self._send_summary(result)
+        except (RuntimeError, OSError) as exc:
+            self._fail(exc)
         finally:
-            self.rec.flush()
-            self.rec.disconnect()
+            try:
+                self.rec.flush()
+                self.rec.disconnect()
+            except (RuntimeError, OSError) as exc:
+                self._fail(exc)
             self.closed = True
+
+    def _send_summary(self, result) -> None:
+        rr = self.rr
+        if len(result.impacts):
+            t = result.impacts[:, K.IMP_T_PEAK]
+            self.rec.send_columns("/force/impacts", _times(t),
+                                  rr.Scalars.columns(scalars=result.impacts[:, K.IMP_PEAK]))
+        laws = law_changes(result)
+        if laws:
+            self.rec.send_columns("/forms/laws", _times(np.array([t for t, _ in laws])),
+                                  rr.TextLog.columns(text=[f"law in force: {law}"
+                                                           for _, law in laws],
+                                                     level=["INFO"] * len(laws)))
+        forms = result.metrics.get("forms", [])
+        if forms:
+            starts = np.array([s["start_s"] for s in forms])
+            text = [f"{s['form']} from {s['start_s']:.3f} s to {s['end_s']:.3f} s"
+                    for s in forms]
+            self.rec.send_columns("/forms", _times(starts),
+                                  rr.TextLog.columns(text=text, level=["INFO"] * len(text)))
+        metrics = {k: _scalar_values(v) for k, v in result.metrics.items()}
+        if metrics.get("switch_at") is not None:
+            # a time or "auto": always text, since rerun fixes a property's type per name
+            metrics["switch_at"] = str(metrics["switch_at"])
+        metrics = {k: v for k, v in metrics.items() if v is not None}
+        metrics["relative_energy_residual"] = result.metrics.get("energy", {}).get(
+            "relative_residual", float("nan"))
+        self.rec.send_property("metrics", rr.AnyValues(**metrics))
+
+
+def _write_problem(folder: Path) -> str | None:
+    """Why a file cannot be written in ``folder`` (OSError's text, e.g. "No space left on
+    device"), found by writing 64 KiB there, or None if that works."""
+    import tempfile
+    try:
+        with tempfile.TemporaryFile(dir=folder) as probe:
+            probe.write(b"\0" * 65536)
+            probe.flush()
+            os.fsync(probe.fileno())
+    except OSError as exc:
+        return exc.strerror or str(exc)
+    return None
 
 
 def law_changes(result) -> list[tuple[float, str]]:

@@ -328,29 +328,6 @@ class Result:
                        switch_at=meta.get("switch_at"))
 
 
-class Progress:
-    """A one-line progress display on stderr: per cent done, simulated time, time left."""
-
-    def __init__(self, total_steps: int, enabled: bool):
-        self.total = total_steps
-        self.enabled = enabled
-        self.start = time.perf_counter()
-
-    def __call__(self, done: int, dt: float) -> None:
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self.start
-        left = elapsed * (self.total - done) / done if done else float("nan")
-        sys.stderr.write(f"\r  {100 * done / self.total:5.1f} %  t = {done * dt:.3f} s  "
-                         f"{elapsed:5.1f} s elapsed, {left:5.1f} s left ")
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-
-
 def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              record_every=10, *, name=None, rrd=True, rrd_interval_s=1e-4,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
@@ -398,22 +375,33 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     -------
     Result
         ``status`` is "ok", "diverged" (non-finite state or penetration beyond the clearance;
-        the arrays stop there) or "interrupted" (KeyboardInterrupt; the arrays stop at the last
-        finished chunk).
+        the arrays stop there), "interrupted" (KeyboardInterrupt; the arrays stop at the last
+        finished chunk) or "write_failed" (the run is whole, but its recording could not be
+        written: ``metrics["write_errors"]`` says which file and why).
+
+    Raises
+    ------
+    ParameterError
+        On bad input, and when the recording's path cannot be written, before any work.
     """
     run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at)
+    force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
+    name = name or default_name(run.laws, force)
+    rrd_path = None
     if rrd is not False and rrd is not None:
         interval = _number("rrd_interval_s", rrd_interval_s, "give a finite interval > 0 in s")
         if interval <= 0:
             raise ParameterError(f"rrd_interval_s={interval} is not allowed: give a finite "
                                  "interval > 0 in s")
+        from .io import check_file
+        rrd_path = check_file(Path(f"{_file_name(name)}.rrd") if rrd is True else Path(rrd),
+                              "--rrd")
     try:
         compile_kernels()  # before any file is opened: a Ctrl-C while LLVM runs is held
         interrupted = False
     except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
         interrupted = True
     p = run.params
-    force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
     q = prepare(p, run.control, force, run.then, run.switch_auto)
     y = initial_state(p)
     rec = record_array(run.records)
@@ -423,17 +411,22 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     n_windows = -(-run.steps // run.steps_per_window)
     windows = np.zeros((n_windows, K.NWIN))
     impacts = np.zeros((impact_capacity, K.NIMP))
-    result = Result(name=name or default_name(run.laws, force), params=p, control=run.control,
+    result = Result(name=name, params=p, control=run.control,
                     force=force, duration=run.duration, dt=run.dt, record_every=run.record_every,
                     records=rec, windows=windows, impacts=impacts, metrics={}, then=run.then,
                     switch_at=run.switch_at)
     recording = None
-    if rrd is not False and rrd is not None:
+    write_errors = []
+    if rrd_path is not None:
         from .recording import RunRecording, save_blueprint
-        path = Path(f"{_file_name(result.name)}.rrd") if rrd is True else Path(rrd)
-        recording = RunRecording(path, result, interval_s=rrd_interval_s)
-        save_blueprint(path.parent / "rotordrop.rbl")
-        result.rrd_path = str(path)
+        recording = RunRecording(rrd_path, result, interval_s=rrd_interval_s)
+        if rrd_path.is_file() or not rrd_path.exists():  # no layout beside /dev/null
+            try:
+                save_blueprint(rrd_path.parent / "rotordrop.rbl")
+            except OSError as exc:
+                write_errors.append(f"the layout {rrd_path.parent / 'rotordrop.rbl'} cannot be "
+                                    f"written: {exc.strerror or exc}")
+        result.rrd_path = str(rrd_path)
         user_on_chunk = on_chunk
 
         def on_chunk(res, first, end):
@@ -446,7 +439,21 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     finally:
         if recording is not None:
             recording.close(result)
+            if recording.failure:
+                write_errors.insert(0, recording.failure)
+        if write_errors and result.metrics:
+            write_failed(result, write_errors)
     return result
+
+
+def write_failed(result: "Result", errors: list[str]) -> None:
+    """Book outputs that could not be written into ``result``: ``write_errors`` lists them, and
+    a run that was otherwise ok gets the status ``write_failed`` with the first as message."""
+    result.metrics["write_errors"] = list(result.metrics.get("write_errors", [])) + list(errors)
+    if result.status == "ok":
+        result.status = "write_failed"
+        result.metrics["status"] = "write_failed"
+        result.metrics["status_message"] = errors[0]
 
 
 def default_name(laws, force: float) -> str:
@@ -481,7 +488,10 @@ def _file_name(name: str) -> str:
 
 def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk,
                interrupted=False):
-    show = Progress(run.steps, progress)
+    from tqdm import tqdm
+    # steps on stderr with the simulated time; tqdm gives the rate and the time left
+    show = tqdm(total=run.steps, disable=not progress, unit="step", unit_scale=True,
+                file=sys.stderr, leave=True, dynamic_ncols=True)
     chunk_steps = max(1, int(chunk_steps))
     wall = time.perf_counter()
     done = 0
@@ -497,7 +507,8 @@ def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_step
             done += advanced
             if status_code != K.STATUS_OK:
                 break
-            show(done, run.dt)
+            show.update(advanced)
+            show.set_postfix_str(f"t = {done * run.dt:.3f} s", refresh=False)
             if on_chunk is not None:
                 rows = (done - 1) // run.record_every + 1  # samples 0 .. done-1 are in
                 on_chunk(result, rows_sent, rows)
@@ -580,6 +591,7 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
         "name": result.name,
         "status": status,
         "status_message": reason or "ok",
+        "write_errors": [],
         "warnings": warnings,
         "friction_chatter_steps": chatter,
         "max_radial_force_N": float(m[K.M_MAXN]),

@@ -42,8 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from .compiled import interrupts_deferred
-from .io import (json_safe, remove_stale_temporaries, write_json_atomic, write_svg_atomic,
-                 write_text_atomic)
+from .io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
+                 write_json_atomic, write_svg_atomic, write_text_atomic)
 from .params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
 
 GRID_KEYS_EXTRA = ("force",)
@@ -306,24 +306,6 @@ def _sigint_blocked():
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
-class _Progress:
-    def __init__(self, total, enabled):
-        self.total, self.enabled, self.start, self.done = total, enabled, time.perf_counter(), 0
-
-    def step(self, n=1):
-        self.done += n
-        if not self.enabled or not self.total:
-            return
-        elapsed = time.perf_counter() - self.start
-        left = elapsed / self.done * (self.total - self.done) if self.done else float("nan")
-        bar = "#" * int(30 * self.done / self.total)
-        sys.stderr.write(f"\r  [{bar:<30}] {self.done}/{self.total} cases, "
-                         f"{elapsed:5.0f} s elapsed, {left:5.0f} s left ")
-        sys.stderr.flush()
-        if self.done >= self.total:
-            sys.stderr.write("\n")
-
-
 class _Executor:
     """Runs cases on local processes or on a Dask cluster, yielding rows as they finish.
 
@@ -419,11 +401,15 @@ def _run_missing(cases, cases_dir: Path, executor, rrd_dir, rrd_interval_s, prog
             except (json.JSONDecodeError, OSError):
                 pass  # an unreadable case is run again
         missing.append(case)
-    bar = _Progress(len(missing), progress)
-    for row in executor.map(missing, rrd_dir, rrd_interval_s):
-        write_json_atomic(cases_dir / f"{row['case']}.json", row)
-        rows[row["case"]] = row
-        bar.step()
+    from tqdm import tqdm
+    with tqdm(total=len(missing), disable=not progress or not missing, unit="case",
+              file=sys.stderr, dynamic_ncols=True) as bar:
+        for row in executor.map(missing, rrd_dir, rrd_interval_s):
+            if row.get("write_errors"):  # its recording failed (a full disk): not a result
+                raise OutputError(row["write_errors"][0])
+            write_json_atomic(cases_dir / f"{row['case']}.json", row)
+            rows[row["case"]] = row
+            bar.update()
     return rows, len(missing)
 
 
@@ -578,9 +564,9 @@ def case_runner(out, workers=None, scheduler=None, rrd_dir=None, rrd_interval_s=
     (dicts as made by :func:`make_case`) that ``out/cases`` does not hold yet, on one set of
     local workers or a Dask cluster kept for the whole block, and returns every case's row in
     the order given. Cases that appear twice run once."""
-    cases_dir = Path(out) / "cases"
+    cases_dir = check_folder(out, "--out") / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
-    with _Executor(workers, scheduler) as executor:
+    with folder_lock(out), _Executor(workers, scheduler) as executor:
         def run(cases):
             unique = list({case_key(c): c for c in cases}.values())
             rows, _ = _run_missing(unique, cases_dir, executor, rrd_dir, rrd_interval_s,
@@ -680,17 +666,17 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
     sweep_plan = make_plan(controls, force, grid, base, duration, dt, record_every, then,
                            switch_at, samples, seed, vary)
     sampled = sweep_plan.samples is not None
-    out = Path(out)
+    out = check_folder(out, "--out")
     cases_dir = out / "cases"
-    cases_dir.mkdir(parents=True, exist_ok=True)
     rrd_dir = None
     if rrd is not False and rrd is not None:
-        rrd_dir = str(out / "rrd") if rrd is True else str(rrd)
-        Path(rrd_dir).mkdir(parents=True, exist_ok=True)
-        from .recording import save_blueprint
-        save_blueprint(Path(rrd_dir) / "rotordrop.rbl")
+        rrd_dir = str(check_folder(out / "rrd" if rrd is True else rrd, "--rrd"))
     start = time.perf_counter()
-    with _Executor(workers, scheduler) as executor:
+    with folder_lock(out), _Executor(workers, scheduler) as executor:
+        cases_dir.mkdir(parents=True, exist_ok=True)
+        if rrd_dir is not None:
+            from .recording import save_blueprint
+            save_blueprint(Path(rrd_dir) / "rotordrop.rbl")
         rows_by_key, ran = _run_missing(sweep_plan.cases, cases_dir, executor, rrd_dir,
                                         rrd_interval_s, progress)
         rows = [rows_by_key[case_key(c)] for c in sweep_plan.cases]
