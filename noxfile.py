@@ -14,6 +14,7 @@ nox.options.reuse_existing_virtualenvs = False
 
 PYPROJECT = nox.project.load_toml("pyproject.toml")
 TEST_DEPS = nox.project.dependency_groups(PYPROJECT, "test")
+VERIFY_DEPS = nox.project.dependency_groups(PYPROJECT, "verify")
 
 
 def _fresh_numba_cache(session) -> dict:
@@ -36,8 +37,9 @@ def tests(session):
 
 @nox.session
 def verify(session):
-    """Run the verification checks, build the HTML report, check it and a recording render."""
-    session.install(".")
+    """Run the verification checks, build the HTML report, check it, its embedded viewer and a
+    recording in the viewer that rerun-sdk serves."""
+    session.install(".", *VERIFY_DEPS)
     env = _fresh_numba_cache(session)
     # a failed check still gets its report; check_report.py fails the session afterwards
     session.run("python", "verification/run.py", env=env, success_codes=[0, 1])

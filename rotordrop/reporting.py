@@ -62,7 +62,8 @@ class ReportPlan:
 
     @classmethod
     def quick(cls):
-        return cls(case_s=0.05, sweep_forces=(0.0, 20.0, 40.0), sweep_s=0.05,
+        # 0.3 s cases: enough trace for the embedded viewer's pixel check
+        return cls(case_s=0.3, sweep_forces=(0.0, 20.0, 40.0), sweep_s=0.05,
                    regime_x=(200.0, 1000.0), regime_y=(30.0, 3000.0), regime_s=0.05,
                    decision_s=0.02, record_every=10,
                    recontrol=dict(capacities=(72.0, 150.0), outages=(0.0, 0.05),
@@ -352,40 +353,86 @@ def residual_figure(results: dict) -> str:
 
 
 # --- data -----------------------------------------------------------------------------------------
-def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
+def work_folder(out: Path) -> Path:
+    """Where the report's studies keep their caches (``cases/``): beside the site, not in it,
+    so that the published site carries the tables and figures alone."""
+    return out.parent / f"{out.name}-work"
+
+
+def _work(out: Path, study: str) -> Path:
+    return work_folder(out) / study
+
+
+def _publish(out: Path) -> None:
+    """Copy each study's tables and figures (CSV, JSON, JSONL, SVG at its top level) from the
+    work folder into the site, under the same names."""
+    import shutil
+    work = work_folder(out)
+    for path in work.rglob("*"):
+        if path.is_file() and path.suffix in (".csv", ".json", ".jsonl", ".svg") \
+                and "cases" not in path.relative_to(work).parts:
+            target = out / path.relative_to(work)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(path, target)
+
+
+def site_bytes(out: Path) -> int:
+    """Bytes of every file in the site folder."""
+    return sum(p.stat().st_size for p in Path(out).rglob("*") if p.is_file())
+
+
+def recorded(out: Path, name: str, duration: float, record_every: int, params=None,
+             interval_s: float = 1e-4, **kwargs) -> Result:
+    """One run of the report with its recording on the site (``out/runs/NAME.rrd``), cached
+    as ``out/runs/NAME.npz`` and run again only when its inputs or the version changed."""
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
-    cache = runs / f"paper-{control}.npz"
-    force = 40.0 if control != "none" else 0.0
-    if cache.exists():
+    cache = runs / f"{name}.npz"
+    params = Params() if params is None else params
+    inputs = (params, kwargs.get("control", "velocity"), duration, record_every,
+              kwargs.get("then"), kwargs.get("switch_at"), __version__)
+    if cache.exists() and (runs / f"{name}.rrd").exists():
         try:
             result = Result.load(cache)
-            if (result.duration, result.record_every, result.version) == (
-                    plan.case_s, plan.record_every, __version__) and result.status == "ok":
+            if (result.params, result.control, result.duration, result.record_every,
+                    result.then, result.switch_at, result.version) == inputs \
+                    and result.status == "ok":
                 return result
         except (OSError, ValueError, KeyError):
             pass
-    result = simulate(control=control, force=force, duration=plan.case_s, dt=1e-6,
-                      record_every=plan.record_every, name=f"paper-{control}",
-                      rrd=runs / f"paper-{control}.rrd")
-    result.rrd_path = f"runs/paper-{control}.rrd"
+    result = simulate(params, duration=duration, dt=1e-6, record_every=record_every, name=name,
+                      rrd=runs / f"{name}.rrd", rrd_interval_s=interval_s, **kwargs)
+    result.rrd_path = f"runs/{name}.rrd"
     result.metrics["rrd"] = result.rrd_path
     result.save(cache)
     return result
+
+
+def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
+    return recorded(out, f"paper-{control}", plan.case_s, plan.record_every, control=control,
+                    force=40.0 if control != "none" else 0.0)
 
 
 def _discrepancy(out: Path, plan: ReportPlan, workers) -> dict:
     """The discrepancy study (cached in ``out/discrepancy``): its best ten changes, its
     refinement and conclusion, and the decisions' rows (the switches) for the model section."""
     from .fidelity import discrepancy
-    study = discrepancy(out=out / "discrepancy", workers=workers, **plan.discrepancy)
+    study = discrepancy(out=_work(out, "discrepancy"), workers=workers, **plan.discrepancy)
     baseline = next(r for r in study["rows"] if r["key"] == "" and r["factor"] is None)
     decisions = [r for r in study["rows"] if r["factor"] is None and r["key"]]
     order = {code: i for i, code in enumerate(["D1", "D2", "D3", "D4", "D5", "D6", "D7",
                                                "D8", "contact law"])}
     decisions.sort(key=lambda r: order.get(r["key"], 99))
+    best = next((r for r in study["rows"] if r["factor"] is not None and r["status"] == "ok"),
+                None)
+    example = None
+    if best is not None:
+        value = getattr(Params(), best["key"]) * best["factor"]
+        example = recorded(out, "discrepancy-best", study["duration_s"], 1000,
+                           Params().replace(**{best["key"]: value}), interval_s=1e-3,
+                           control="none", force=0.0)
     return {"study": study, "best": study["rows"][:10], "baseline": baseline,
-            "decisions": [baseline] + decisions}
+            "decisions": [baseline] + decisions, "example": example}
 
 
 def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
@@ -393,28 +440,11 @@ def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
     then pd at ``plan.recontrol_example``'s capacity after its outage, recorded in
     ``out/runs``."""
     from .recontrol_maps import map_figure, recontrol
-    study = recontrol(out=out / "recontrol", workers=workers, **plan.recontrol)
+    study = recontrol(out=_work(out, "recontrol"), workers=workers, **plan.recontrol)
     ex = plan.recontrol_example
     params = Params(actuator="magnetic", amb_capacity=ex["capacity"], amb_off_s=ex["outage"])
-    runs = out / "runs"
-    cache = runs / "recontrol-example.npz"
-    result = None
-    if cache.exists():
-        try:
-            result = Result.load(cache)
-            if (result.params, result.duration, result.version) != (params, ex["duration"],
-                                                                    __version__):
-                result = None
-        except (OSError, ValueError, KeyError):
-            result = None
-    if result is None:
-        result = simulate(params, control="velocity", force=ex["capacity"], then="pd",
-                          switch_at="auto", duration=ex["duration"], dt=1e-6,
-                          record_every=plan.record_every, name="recontrol-example",
-                          rrd=runs / "recontrol-example.rrd")
-        result.rrd_path = "runs/recontrol-example.rrd"
-        result.metrics["rrd"] = result.rrd_path
-        result.save(cache)
+    result = recorded(out, "recontrol-example", ex["duration"], plan.record_every, params,
+                      control="velocity", force=ex["capacity"], then="pd", switch_at="auto")
     maps = {s: svg(map_figure(study["rows"], s)) for s in study["plan"]["strategies"]}
     return {"study": study, "maps": maps, "example": result,
             "example_figures": recontrol_figures(result), "example_plan": ex}
@@ -436,7 +466,7 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
             ("scattered", [PSI0_UNIFORM, *plan.scatter],
              "psi0 uniform, " + ", ".join(f"{k} {v}" for k, v in plan.scatter))):
         result = sweep(grid=forces, samples=plan.samples, vary=dict(vary),
-                       duration=plan.uncertainty_s, out=out / "uncertainty" / name,
+                       duration=plan.uncertainty_s, out=_work(out, f"uncertainty/{name}"),
                        name=f"uncertainty: {title}", **common)
         studies[name] = {"title": title, "result": result,
                          "drops_per_s": result["cases_run"] / result["wall_s"]
@@ -446,7 +476,7 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
         horizon[duration] = sweep(grid=[("force", list(plan.horizon_forces))],
                                   samples=plan.horizon_samples, vary=dict([PSI0_UNIFORM]),
                                   duration=duration, name="uncertainty: horizon check",
-                                  out=out / "uncertainty" / f"horizon-{duration:g}s",
+                                  out=_work(out, f"uncertainty/horizon-{duration:g}s"),
                                   **common)["rows"]
     short, long = horizon[plan.uncertainty_s], horizon[plan.horizon_s]
     pairs = list(zip(short, long))
@@ -462,7 +492,16 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
              "short_s": plan.uncertainty_s, "long_s": plan.horizon_s,
              "forces_N": list(plan.horizon_forces), "samples": plan.horizon_samples,
              "latest_whirl_onset_s": latest_onset}
-    return {"studies": studies, "horizon": check,
+    rows = studies["psi0"]["result"]["rows"]
+    near = min((r["force_N"] for r in rows), key=lambda f: abs(f - 10.0))
+    whirling = [r for r in rows if r["control"] == "velocity" and r["force_N"] == near
+                and r["sustained_backward_whirl"]] or [r for r in rows if r["force_N"] == near]
+    pick = whirling[0]
+    example = recorded(out, "uncertainty-example", plan.uncertainty_s, 1000,
+                       Params(psi0=pick["psi0"]), interval_s=1e-3, control=pick["control"],
+                       force=pick["force_N"])
+    return {"studies": studies, "horizon": check, "example": example,
+            "example_sample": pick["sample"],
             "figure": probability_figure(studies, plan)}
 
 
@@ -538,16 +577,24 @@ def build_report(out="reports/site", verification="verification/results.json", q
     out.mkdir(parents=True, exist_ok=True)
     from .recording import save_blueprint
     save_blueprint(out / "runs" / "rotordrop.rbl")
+    log("report: the Rerun web viewer, copied beside the page")
+    from .webviewer import copy_viewer
+    copy_viewer(out / "viewer")
     log("report: the three paper cases")
     cases = {c: _paper_case(out, c, plan) for c in ("none", "velocity", "whirl")}
     log("report: the force sweep")
     force_sweep = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
-                        duration=plan.sweep_s, out=out / "sweep", rrd=True, workers=workers,
+                        duration=plan.sweep_s, out=_work(out, "sweep"), rrd=False,
+                        workers=workers,
                         name="force sweep (paper Figs. 13-14)")
+    lows = [e["refined_bracket_N"][0] for e in force_sweep["thresholds"] or []
+            if e["control"] == "velocity" and e.get("refined_bracket_N")]
+    sweep_example = recorded(out, "sweep-example", plan.sweep_s, 1000, interval_s=1e-3,
+                             control="velocity", force=lows[0] if lows else 0.0)
     log("report: the regime map")
     regime = sweep(controls=("none",), grid=[("omega0", list(plan.regime_x)),
                                              ("Cb", list(plan.regime_y))],
-                   duration=plan.regime_s, record_every=1000, out=out / "regime", rrd=False,
+                   duration=plan.regime_s, record_every=1000, out=_work(out, "regime"), rrd=False,
                    workers=workers, threshold=False, name="regime map")
     log("report: the discrepancy study (the decisions and what the peak is sensitive to)")
     fidelity = _discrepancy(out, plan, workers)
@@ -580,6 +627,18 @@ def build_report(out="reports/site", verification="verification/results.json", q
             "max_diff": 100 * (m["max_radial_force_N"] / paper["max_radial_force_N"] - 1),
             "mean_diff": 100 * (m["mean_radial_force_N"] / paper["mean_radial_force_N"] - 1),
             "figures": case_figures(result), "rrd": m.get("rrd")})
+    write_text_atomic(out / "model.md", model_text())
+    import shutil
+    for stale in ("sweep", "regime", "recontrol", "uncertainty", "discrepancy"):
+        # what earlier builds kept in the site (caches, the sweep's recordings)
+        if (out / stale).exists():
+            shutil.rmtree(out / stale)
+    _publish(out)
+    from .webviewer import size_bytes
+    site = {"bytes": site_bytes(out) - ((out / "index.html").stat().st_size
+                                        if (out / "index.html").exists() else 0),
+            "viewer_bytes": size_bytes(out / "viewer"),
+            "recordings_bytes": sum(p.stat().st_size for p in (out / "runs").glob("*.rrd"))}
     env = Environment(loader=PackageLoader("rotordrop", "templates"),
                       autoescape=select_autoescape(["html", "j2"]))
     env.filters["ticks"] = _code_spans
@@ -596,14 +655,14 @@ def build_report(out="reports/site", verification="verification/results.json", q
     if checks.get("reference_runs"):
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
-        summary=summary, sweep=force_sweep, regime=regime["regime"]["none"], checks=checks,
+        summary=summary, sweep=force_sweep, sweep_example=sweep_example,
+        regime=regime["regime"]["none"], checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
-        fidelity=fidelity,
+        fidelity=fidelity, site=site,
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)
     path = out / "index.html"
-    write_text_atomic(out / "model.md", model_text())
     write_text_atomic(path, html)
     log(f"report: wrote {path} ({len(html) / 1e6:.1f} MB) in {time.perf_counter() - start:.0f} s")
     return path

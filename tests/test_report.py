@@ -46,6 +46,35 @@ def test_report_renders_in_chromium(report, tmp_path):
     problems = check_report.check(page, tmp_path / "shot.png", results)
     assert problems == []
     assert (tmp_path / "shot.png").stat().st_size > 10_000
+    # the embedded viewer drew the velocity case: its screenshot is beside the page
+    assert (page.parent / "viewer-embedded-paper-velocity.png").stat().st_size > 50_000
+
+
+def test_embedded_viewer_check_fails_without_the_viewer(report, tmp_path):
+    """A site whose copied viewer lost its .wasm: the page renders, the viewer draws nothing."""
+    if check_report.chromium() is None:
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    import shutil
+    page, _ = report
+    site = tmp_path / "site"
+    shutil.copytree(page.parent, site, ignore=shutil.ignore_patterns("re_viewer_bg.wasm"))
+    problems = check_report.check(site / page.name, tmp_path / "shot.png",
+                                  viewer_timeout=15)
+    assert any(p.startswith("embedded viewer:") for p in problems), problems
+
+
+def test_the_site_carries_the_viewer_and_stays_small(report):
+    page, _ = report
+    site = page.parent
+    from rotordrop.webviewer import FILES
+    for name in FILES:
+        assert (site / "viewer" / name).stat().st_size > 0
+    index = (site / "viewer" / "index.html").read_text()
+    assert "fonts.googleapis" not in index and "re_viewer_bg.wasm" in index
+    size = sum(p.stat().st_size for p in site.rglob("*") if p.is_file())
+    assert size < 150e6
+    assert not list(site.rglob("cases"))  # the studies' caches stay in the work folder
+    assert "viewer/index.html" in page.read_text()
 
 
 def test_render_check_catches_a_missing_figure(report, tmp_path):
@@ -57,7 +86,7 @@ def test_render_check_catches_a_missing_figure(report, tmp_path):
     start = html.index('<figure data-figure="sweep">')
     end = html.index("</figure>", start) + len("</figure>")
     broken.write_text(html[:start] + html[end:])
-    problems = check_report.check(broken, tmp_path / "shot.png")
+    problems = check_report.check(broken, tmp_path / "shot.png", viewer_case=None)
     assert any("missing figure sweep" in p for p in problems)
 
 

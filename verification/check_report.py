@@ -1,9 +1,13 @@
-"""Check that the HTML report renders in headless Chromium (Debian's ``chromium``).
+"""Check that the HTML report renders in headless Chromium (Debian's ``chromium``), and that
+the Rerun viewer copied into it draws a recording.
 
-Loads the page, takes a screenshot, reads the DOM after its scripts ran, and checks that the
-page's own render check (every expected figure and table present) passed, that no script
-error was raised and that Chromium logged no console error; with ``--results`` it also checks
-that no verification check failed. Exits 0 when all is well, 1 with one line a problem.
+Serves the site folder on loopback (as a published site is served), loads the page through
+Playwright for Python, takes a screenshot, and checks that the page's own render check (every
+expected figure and table present) passed, that no script error was raised and that the page
+logged no console error; with ``--results`` it also checks that no verification check failed.
+Then it follows the page's link that opens the velocity case in the embedded viewer and checks
+its pixels as ``check_viewer.py`` does (screenshot ``viewer-embedded-paper-velocity.png``
+beside the page). Exits 0 when all is well, 1 with one line a problem.
 
 Without Chromium (a newcomer's machine) it checks the HTML text for every expected figure and
 table instead, says that the rendering was not checked, and passes; under CI (``CI`` set),
@@ -16,24 +20,11 @@ import argparse
 import json
 import os
 import re
-import shutil
-import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--hide-scrollbars", "--enable-logging=stderr", "--v=0"]
-
-
-def chromium() -> str | None:
-    """The Chromium executable, or None."""
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from browser import HEIGHT, WIDTH, browser, chromium, serve_folder  # noqa: E402
 
 
 def static_check(html: str) -> list[str]:
@@ -60,32 +51,53 @@ def _results_problems(results: Path | None) -> list[str]:
     return [f"verification checks failed: {', '.join(failed)}"] if failed else []
 
 
-def check(page: Path, screenshot: Path, results: Path | None = None) -> list[str]:
-    """Problems found (empty when the report renders and every check passed)."""
+def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case="velocity",
+          viewer_timeout: float = 120.0) -> list[str]:
+    """Problems found (empty when the report renders, its embedded viewer draws the
+    ``viewer_case`` recording, and every check passed; ``viewer_case=None`` skips the viewer)."""
     if not page.exists():
         return [f"{page} is missing"]
-    exe = chromium()
-    if exe is None:
+    if chromium() is None:
         return ["chromium is not installed (apt-get install chromium)"]
+    import check_viewer
     problems = []
-    url = page.resolve().as_uri()
-    with tempfile.TemporaryDirectory() as profile:
-        common = [exe, *FLAGS, f"--user-data-dir={profile}", "--window-size=1280,8000"]
-        shot = subprocess.run(common + [f"--screenshot={screenshot}", url], capture_output=True,
-                              text=True, timeout=180)
-        dom = subprocess.run(common + ["--virtual-time-budget=5000", "--dump-dom", url],
-                             capture_output=True, text=True, timeout=180)
-    if not screenshot.exists() or screenshot.stat().st_size < 10_000:
-        problems.append(f"no screenshot was taken: {shot.stderr.strip()[-300:]}")
-    for line in (shot.stderr + dom.stderr).splitlines():
-        if "CONSOLE" in line and ("ERROR" in line or "Uncaught" in line):
-            problems.append(f"console error: {line.strip()}")
-    match = re.search(r'data-render-check="(\w+)"', dom.stdout)
-    if not match:
-        problems.append("the page's render check did not run (no data-render-check)")
-    elif match.group(1) != "ok":
-        detail = re.search(r'data-render-problems="([^"]*)"', dom.stdout)
-        problems.append(f"render check failed: {detail.group(1) if detail else ''}")
+    errors = []
+    with serve_folder(page.parent) as base, browser() as chrome:
+        tab = chrome.new_page(viewport={"width": 1280, "height": 2000})
+        def console(message):
+            # Chromium's own request for /favicon.ico is not the page's
+            if message.type == "error" and not message.location.get("url", "").endswith(
+                    "/favicon.ico"):
+                errors.append(f"console error: {message.text} ({message.location.get('url')})")
+        tab.on("console", console)
+        tab.on("pageerror", lambda e: errors.append(f"script error: {e}"))
+        tab.goto(base + page.name, wait_until="load")
+        try:
+            tab.wait_for_selector("body[data-render-check]", timeout=30_000)
+        except Exception:  # Playwright's TimeoutError
+            problems.append("the page's render check did not run (no data-render-check)")
+        tab.screenshot(path=str(screenshot), full_page=True)
+        state = tab.get_attribute("body", "data-render-check")
+        if state is not None and state != "ok":
+            problems.append("render check failed: "
+                            + (tab.get_attribute("body", "data-render-problems") or ""))
+        if not screenshot.exists() or screenshot.stat().st_size < 10_000:
+            problems.append("no screenshot was taken")
+        problems += errors
+        if viewer_case is not None:
+            link = tab.query_selector(f'a.viewer-link[data-case="{viewer_case}"]')
+            if link is None:
+                problems.append(f"no link opens the {viewer_case} case in the embedded viewer")
+            else:
+                href = link.get_attribute("href") or ""
+                if "url=" not in href:
+                    problems.append(f"the viewer link was not made: {href!r}")
+                else:
+                    viewer = chrome.new_page(viewport={"width": WIDTH, "height": HEIGHT})
+                    shot = page.with_name(f"viewer-embedded-paper-{viewer_case}.png")
+                    pixels = check_viewer.watch(viewer, base + href, shot, viewer_timeout)
+                    problems += [f"embedded viewer: {p}"
+                                 for p in check_viewer.problems_of(pixels)]
     return problems + _results_problems(results)
 
 
@@ -111,7 +123,9 @@ def main(argv=None) -> int:
     else:
         problems = check(args.page, screenshot, args.results)
     return report_problems("check_report", problems, f"{args.page} renders; every figure and "
-                           f"table is there; screenshot {screenshot}")
+                           f"table is there; the embedded viewer draws the velocity case; "
+                           f"screenshots {screenshot}, "
+                           f"{args.page.with_name('viewer-embedded-paper-velocity.png')}")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 
 ``rerun --web-viewer`` (the viewer inside the rerun-sdk wheel) serves the ``.rrd`` and its
 ``.rbl`` layout; Chromium (Debian's ``chromium``, WebGL through SwiftShader) loads the viewer,
-driven through its DevTools pipe so that the page gets real time to load and draw. The viewer
+driven by Playwright for Python (:mod:`browser`), so that the page gets real time to load and
+draw. The viewer
 paints on a canvas, so the check is on pixels: the screenshot must show the clearance circle's
 colour in the orbit view (the left part of the layout) and the series' colours in the time
 series (the right part), once two screenshots 3 s apart are the same (the recording has
@@ -17,90 +18,24 @@ Without Chromium (a newcomer's machine) it says so and passes; under CI (``CI`` 
 from __future__ import annotations
 
 import argparse
-import base64
-import json
 import os
 import re
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from check_report import chromium, report_problems  # noqa: E402
+from browser import HEIGHT, WIDTH, browser, chromium  # noqa: E402
+from check_report import report_problems  # noqa: E402
 
 # the styles of rotordrop.recording: the clearance circle, and the time series' colours (radial
 # force and disk spin, friction and journal spin, AMB fx and ring spin, impact markers)
 CLEARANCE_RGB = (200, 40, 40)
 TRACE_RGBS = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40))
 MIN_CIRCLE_PX, MIN_TRACE_PX = 500, 2000
-WIDTH, HEIGHT = 1600, 1000
-
-
-class DevTools:
-    """The smallest DevTools-protocol client: JSON messages ended by NUL on fds 3 and 4."""
-
-    def __init__(self, exe: str, profile: str):
-        to_browser, self._to_browser = os.pipe()
-        self._from_browser, from_browser = os.pipe()
-        for fd in (to_browser, from_browser):
-            os.set_inheritable(fd, True)
-
-        def child_fds():
-            os.dup2(to_browser, 3)
-            os.dup2(from_browser, 4)
-
-        self.proc = subprocess.Popen(
-            [exe, "--headless", "--no-sandbox", "--remote-debugging-pipe",
-             f"--user-data-dir={profile}", "--use-gl=angle", "--use-angle=swiftshader",
-             "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist", "--no-first-run",
-             "--disable-background-networking", f"--window-size={WIDTH},{HEIGHT}",
-             "about:blank"],
-            close_fds=False, preexec_fn=child_fds, stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL, start_new_session=True)
-        os.close(to_browser)
-        os.close(from_browser)
-        self._buffer = b""
-        self._next_id = 0
-
-    def send(self, method: str, params: dict | None = None, session: str | None = None,
-             timeout: float = 60.0) -> dict:
-        self._next_id += 1
-        message = {"id": self._next_id, "method": method, "params": params or {}}
-        if session:
-            message["sessionId"] = session
-        os.write(self._to_browser, json.dumps(message).encode() + b"\0")
-        deadline = time.monotonic() + timeout
-        while True:
-            while b"\0" not in self._buffer:
-                if time.monotonic() > deadline:
-                    raise TimeoutError(f"no answer to {method} in {timeout:g} s")
-                chunk = os.read(self._from_browser, 1 << 20)
-                if not chunk:
-                    raise RuntimeError("chromium closed its DevTools pipe")
-                self._buffer += chunk
-            raw, self._buffer = self._buffer.split(b"\0", 1)
-            reply = json.loads(raw)
-            if reply.get("id") == self._next_id:
-                if "error" in reply:
-                    raise RuntimeError(f"{method}: {reply['error']}")
-                return reply["result"]
-
-    def close(self) -> None:
-        try:
-            self.send("Browser.close", timeout=10)
-        except (OSError, RuntimeError, TimeoutError):
-            pass
-        try:
-            self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            pass
-        stop_group(self.proc)  # renderer and GPU processes too
-        os.close(self._to_browser)
-        os.close(self._from_browser)
 
 
 def serve(rrd: Path, rbl: Path) -> tuple[subprocess.Popen, str]:
@@ -109,7 +44,8 @@ def serve(rrd: Path, rbl: Path) -> tuple[subprocess.Popen, str]:
                              "127.0.0.1", "--port", "auto", "--web-viewer-port", "0",
                              "--renderer", "webgl", str(rrd), str(rbl)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=dict(os.environ, RERUN_TELEMETRY="0", NO_COLOR="1"),
+                            env=dict(os.environ, RERUN_TELEMETRY="0", NO_COLOR="1",
+                                     RUST_LOG="info"),  # it says where it serves
                             start_new_session=True)  # the wrapper runs the binary as a child
     deadline = time.monotonic() + 60
     for line in proc.stdout:
@@ -168,45 +104,27 @@ def _enough(pixels: dict) -> bool:
             and pixels.get("trace_px", 0) >= MIN_TRACE_PX)
 
 
-def check(rrd: Path, rbl: Path, screenshot: Path, timeout: float,
-          settle: bool = True) -> list[str]:
-    """Problems found (empty when the viewer drew the orbit and the force traces). With
-    ``settle``, wait until the page is still, so that the screenshot shows the whole run."""
-    for path in (rrd, rbl):
-        if not path.exists():
-            return [f"{path} is missing"]
-    exe = chromium()
-    if exe is None:
-        return ["chromium is not installed (apt-get install chromium)"]
-    server, url = serve(rrd, rbl)
-    pixels: dict = {}
-    try:
-        with tempfile.TemporaryDirectory() as profile:
-            browser = DevTools(exe, profile)
-            try:
-                target = browser.send("Target.createTarget", {"url": "about:blank"})
-                session = browser.send("Target.attachToTarget", {
-                    "targetId": target["targetId"], "flatten": True})["sessionId"]
-                browser.send("Page.enable", session=session)
-                browser.send("Page.navigate", {"url": url}, session=session)
-                deadline = time.monotonic() + timeout
-                previous = None
-                while True:  # until both are drawn and the page is still (fully loaded)
-                    time.sleep(3.0)
-                    png = base64.b64decode(browser.send("Page.captureScreenshot",
-                                                        {"format": "png"},
-                                                        session=session)["data"])
-                    screenshot.parent.mkdir(parents=True, exist_ok=True)
-                    screenshot.write_bytes(png)
-                    pixels = drawn(screenshot)
-                    done = _enough(pixels) and (png == previous or not settle)
-                    if done or time.monotonic() > deadline:
-                        break
-                    previous = png
-            finally:
-                browser.close()
-    finally:
-        stop_group(server)
+def watch(page, url: str, screenshot: Path, timeout: float, settle: bool = True) -> dict:
+    """Open ``url`` in the Playwright ``page`` and take a screenshot every 3 s until the orbit
+    and the traces are drawn (and, with ``settle``, two screenshots in a row are the same: the
+    recording has finished loading) or ``timeout`` s have passed; the last screenshot stays in
+    ``screenshot``. Returns the pixel counts of :func:`drawn`."""
+    page.goto(url)
+    deadline = time.monotonic() + timeout
+    previous, pixels = None, {}
+    while True:
+        time.sleep(3.0)
+        screenshot.parent.mkdir(parents=True, exist_ok=True)
+        png = page.screenshot(path=str(screenshot))
+        pixels = drawn(screenshot)
+        if (_enough(pixels) and (png == previous or not settle)) \
+                or time.monotonic() > deadline:
+            return pixels
+        previous = png
+
+
+def problems_of(pixels: dict) -> list[str]:
+    """What the pixel counts of :func:`drawn` say is missing."""
     problems = []
     if pixels.get("clearance_circle_px", 0) < MIN_CIRCLE_PX:
         problems.append(f"the orbit view shows no clearance circle ({pixels}; need "
@@ -214,6 +132,25 @@ def check(rrd: Path, rbl: Path, screenshot: Path, timeout: float,
     if pixels.get("trace_px", 0) < MIN_TRACE_PX:
         problems.append(f"the time series show no traces ({pixels}; need {MIN_TRACE_PX} px)")
     return problems
+
+
+def check(rrd: Path, rbl: Path, screenshot: Path, timeout: float,
+          settle: bool = True) -> list[str]:
+    """Problems found (empty when the viewer drew the orbit and the force traces). With
+    ``settle``, wait until the page is still, so that the screenshot shows the whole run."""
+    for path in (rrd, rbl):
+        if not path.exists():
+            return [f"{path} is missing"]
+    if chromium() is None:
+        return ["chromium is not installed (apt-get install chromium)"]
+    server, url = serve(rrd, rbl)
+    try:
+        with browser() as chrome:
+            page = chrome.new_page(viewport={"width": WIDTH, "height": HEIGHT})
+            pixels = watch(page, url, screenshot, timeout, settle)
+    finally:
+        stop_group(server)
+    return problems_of(pixels)
 
 
 def main(argv=None) -> int:

@@ -18,8 +18,9 @@ jobs:
       - uses: actions/setup-python@v5
         with:
           python-version: "3.11"
-      - run: sudo apt-get update && sudo apt-get install -y chromium-browser || sudo apt-get install -y chromium
-      - run: python -m pip install nox
+      # Playwright's own Chromium, for the report's and the viewer's checks (the sessions use a
+      # system Chromium when there is one)
+      - run: python -m pip install nox playwright && python -m playwright install --with-deps chromium
       - run: nox -s tests
       - run: nox -s verify
       - uses: actions/upload-pages-artifact@v3
