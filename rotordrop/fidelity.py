@@ -10,14 +10,15 @@ by the RMS of the log-ratios,
 
     score = sqrt( (1/6) sum_i ln(x_i / x_paper,i)^2 ),
 
-so 0 is a perfect match and 0.1 is about 10 % off on average. For the three best key-factor
-changes a bracketing root search on the factor (bisection in log factor between two tried
+so 0 is a perfect match and 0.1 is about 10 % off on average. For the best key-factor changes
+of the three best keys a bracketing root search on the factor (bisection in log factor between two tried
 factors whose uncontrolled peaks straddle 11.78 kN) finds the factor that gives 11.78 kN, if
 any, and the other five numbers there.
 
 A change that the RK4 step of 1 us cannot integrate stably is run at the largest step of 0.5,
-0.2 or 0.1 us that it can (the row says which); one that needs less, or whose parameters are
-not allowed (Rs above Rb, say), or that diverges, is a row with its status. Nothing is tuned
+0.2 or 0.1 us that it can (the row says which), and a case that diverges runs again at the
+next smaller step; one that needs less than 0.1 us, whose parameters are not allowed (Rs above
+Rb, say), or that diverges at 0.1 us too, is a row with its status. Nothing is tuned
 into the defaults: this is a study.
 
 Written to the output folder: ``candidates.csv`` (one row a change, sorted by score, the
@@ -168,6 +169,29 @@ def _cases(change: Change, duration: float):
     return out
 
 
+def _run_all(planned: list[list[tuple]], run) -> list[list]:
+    """Run every planned case (the lists that :func:`_cases` makes); a case that diverges runs
+    again at the next smaller step of STEPS, since the friction's stick slope at the loads it
+    met can exceed RK4's limit where the static load did not, until it finishes or no step is
+    left. Returns the rows (None where no case could be made) and updates the plans' steps."""
+    rows = [[None] * len(plan) for plan in planned]
+    todo = [(i, j) for i, plan in enumerate(planned) for j, entry in enumerate(plan)
+            if entry[0] is not None]
+    while todo:
+        retry = []
+        for (i, j), row in zip(todo, run([planned[i][j][0] for i, j in todo])):
+            rows[i][j] = row
+            case, dt, status, message = planned[i][j]
+            smaller = [step for step in STEPS if step < dt]
+            if row["status"] == "diverged" and smaller:
+                planned[i][j] = (make_case(case["control"], case["force_N"], case["params"],
+                                           case["duration_s"], smaller[0], 1000), smaller[0],
+                                 status, message)
+                retry.append((i, j))
+        todo = retry
+    return rows
+
+
 def _numbers(rows: list[dict | None]) -> dict:
     numbers = {}
     for (control, _), row in zip(CASES, rows):
@@ -214,7 +238,7 @@ def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, durat
     duration : float
         Simulated time of each case (s; the paper's 5).
     refine : int
-        How many of the best key-factor changes get the root search on their factor.
+        How many keys get the root search on the factor of their best change.
     iterations : int
         Bisection steps of each root search (in log factor).
     workers, scheduler
@@ -239,18 +263,18 @@ def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, durat
     planned = [_cases(c, duration) for c in todo]
     out = Path(out)
     with case_runner(out, workers, scheduler, progress=progress) as run:
+        table = [_row(change, plan, rows)
+                 for change, plan, rows in zip(todo, planned, _run_all(planned, run))]
         flat = [case for plan in planned for case, _, _, _ in plan if case is not None]
-        done = iter(run(flat))  # in the order given
-        table = []
-        for change, plan in zip(todo, planned):
-            rows = [next(done) if case is not None else None for case, _, _, _ in plan]
-            table.append(_row(change, plan, rows))
         table.sort(key=lambda r: (r["score"] is None, r["score"] if r["score"] is not None
                                   else 0.0))
         write_csv_atomic(out / "candidates.csv", table, COLUMNS)  # before the refinement: kept if it fails
+        best_of_each_key = {}
+        for r in table:  # sorted: the first row of a key is its best
+            if r["factor"] is not None and r["score"] is not None:
+                best_of_each_key.setdefault(r["key"], r)
         refinement = [_refine(row, keys, factors, duration, run, iterations)
-                      for row in [r for r in table if r["factor"] is not None
-                                  and r["score"] is not None][:refine]]
+                      for row in list(best_of_each_key.values())[:refine]]
     from .sweeps import case_key
     cases = len({case_key(c) for c in flat}) + sum(r.get("runs", 0) for r in refinement)
     conclusion = _conclusion(table, refinement)
@@ -275,11 +299,9 @@ def _refine(row: dict, keys, factors, duration: float, run, iterations: int) -> 
     def peak(f):
         """The uncontrolled peak (N) with the key times ``f``, or None if it cannot run."""
         change = Change(f"{key} x{f:.6g}", {key: default * f} if f != 1 else {}, key, f)
-        case = _cases(change, duration)[0][0]
-        if case is None:
-            return None
-        row = run([case])[0]
-        return row["max_radial_force_N"] if row["status"] == "ok" else None
+        plan = _cases(change, duration)[:1]
+        row = _run_all([plan], run)[0][0]
+        return row["max_radial_force_N"] if row is not None and row["status"] == "ok" else None
 
     tried = sorted(set(factors) | {1.0})
     values = {f: peak(f) for f in tried}
@@ -311,11 +333,8 @@ def _refine(row: dict, keys, factors, duration: float, run, iterations: int) -> 
     root = math.sqrt(lo * hi)
     change = Change(f"{key} x{root:.4g}", {key: default * root}, key, root)
     plan = _cases(change, duration)
-    cases = [c for c, _, _, _ in plan if c is not None]
-    rows = iter(run(cases))
-    numbers_row = _row(change, plan, [next(rows) if c is not None else None
-                                      for c, _, _, _ in plan])
-    runs += len(cases)
+    numbers_row = _row(change, plan, _run_all([plan], run)[0])
+    runs += sum(c is not None for c, _, _, _ in plan)
     return {**entry, "bracket": [lo, hi], "root_factor": root, "bisection": history,
             "at_root": numbers_row, "runs": runs,
             "note": "the uncontrolled peak is the peak of a chaotic whirl: it is not monotonic "

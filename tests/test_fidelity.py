@@ -108,3 +108,22 @@ def test_the_command_refuses_bad_factors_in_one_line(tmp_path):
                           text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
     assert "--factors='10,x'" in proc.stderr
+
+
+def test_a_diverged_case_runs_again_at_smaller_steps():
+    """A stub engine: diverges at 1 us, finishes at 0.5 us; another diverges at every step."""
+    from rotordrop.fidelity import STEPS, Change, _cases, _run_all
+    plans = [_cases(Change("a", {}), 0.01), _cases(Change("b", {"Cb": 9.0}), 0.01)]
+    seen = []
+
+    def run(cases):
+        seen.append([c["dt_s"] for c in cases])
+        return [{"status": "diverged" if c["dt_s"] == 1e-6 or c["params"] else "ok",
+                 "max_radial_force_N": 1.0, "mean_radial_force_N": 1.0} for c in cases]
+
+    rows = _run_all(plans, run)
+    assert [r["status"] for r in rows[0]] == ["ok"] * 3
+    assert [dt for _, dt, _, _ in plans[0]] == [5e-7] * 3
+    assert [r["status"] for r in rows[1]] == ["diverged"] * 3
+    assert [dt for _, dt, _, _ in plans[1]] == [STEPS[-1]] * 3
+    assert seen == [[1e-6] * 6, [5e-7] * 6, [2e-7] * 3, [1e-7] * 3]
