@@ -163,13 +163,13 @@ class RunRecording:
         self.rows_sent = 0
         self.closed = False
         self.failure: str | None = None  # why the file could not be written, once it could not
-        # its properties and layout are sent once the file is open: a stream that buffered
-        # them before a failed save() would print a warning of dropping them
+        # its properties are sent once the file is open (a stream that buffered them before a
+        # failed save() drops them); the layout goes with save(), as the file's default
+        # blueprint, which is what a viewer given the .rrd alone applies
         self.rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()),
                                       send_properties=False)
         try:
-            self.rec.save(str(self.path))
-            self.rec.send_blueprint(blueprint(), make_active=False, make_default=True)
+            self.rec.save(str(self.path), default_blueprint=blueprint())
             self.rec.send_recording_start_time_nanos(time.time_ns())
             self.rec.send_recording_name(result.name)
             params = result.params.to_dict()

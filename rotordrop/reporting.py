@@ -47,12 +47,15 @@ class ReportPlan:
     recontrol: dict = field(default_factory=dict)  # recontrol()'s grids; empty: its defaults
     recontrol_example: dict = field(default_factory=lambda: dict(
         capacity=150.0, outage=0.5, duration=1.0))
-    # the uncertainty studies: drops of uncertainty_s over the forces, `samples` draws each;
-    # the horizon check runs the first horizon_samples draws at horizon_forces for horizon_s
+    # the uncertainty studies: drops of uncertainty_s over the forces, `samples` draws each
+    # (scatter_samples for the scattered study); the horizon check runs the first
+    # horizon_samples draws at horizon_forces for horizon_s. 2.5 s: 1 s is not enough, the
+    # check found whirls that start as late as 1.9 s (30 of 180 drops at 8-12 N).
     uncertainty_forces: tuple = tuple(float(f) for f in range(0, 21, 2))
     samples: int = 100
+    scatter_samples: int = 50
     seed: int = 2024
-    uncertainty_s: float = 1.0
+    uncertainty_s: float = 2.5
     scatter: tuple = (("omega0", "normal:1000:50"), ("mu_d", "normal:0.3:0.03"))
     horizon_forces: tuple = (8.0, 10.0, 12.0)
     horizon_samples: int = 30
@@ -70,7 +73,8 @@ class ReportPlan:
                                   unbalances=(0.0, 3e-5), unbalance_outage_s=0.05,
                                   duration=0.3),
                    recontrol_example=dict(capacity=150.0, outage=0.05, duration=0.3),
-                   uncertainty_forces=(0.0, 20.0), samples=3, uncertainty_s=0.05,
+                   uncertainty_forces=(0.0, 20.0), samples=3, scatter_samples=2,
+                   uncertainty_s=0.05,
                    horizon_forces=(10.0,), horizon_samples=2, horizon_s=0.1,
                    discrepancy=dict(keys=("Jb", "Kb"), factors=(10.0,), duration=0.02,
                                     refine=1, iterations=2))
@@ -364,13 +368,16 @@ def _work(out: Path, study: str) -> Path:
 
 
 def _publish(out: Path) -> None:
-    """Copy each study's tables and figures (CSV, JSON, JSONL, SVG at its top level) from the
-    work folder into the site, under the same names."""
+    """Copy each study's tables and figures (CSV, JSON, JSONL, SVG) from the work folder into
+    the site, under the same names: not their caches, nor the uncertainty studies' JSONL."""
     import shutil
     work = work_folder(out)
     for path in work.rglob("*"):
+        parts = path.relative_to(work).parts
+        # the uncertainty studies' full rows (JSONL, several MB) stay out: their CSV is there
         if path.is_file() and path.suffix in (".csv", ".json", ".jsonl", ".svg") \
-                and "cases" not in path.relative_to(work).parts:
+                and "cases" not in parts and parts[0] != "runs" \
+                and not (parts[0] == "uncertainty" and path.suffix == ".jsonl"):
             target = out / path.relative_to(work)
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(path, target)
@@ -384,10 +391,12 @@ def site_bytes(out: Path) -> int:
 def recorded(out: Path, name: str, duration: float, record_every: int, params=None,
              interval_s: float = 1e-4, **kwargs) -> Result:
     """One run of the report with its recording on the site (``out/runs/NAME.rrd``), cached
-    as ``out/runs/NAME.npz`` and run again only when its inputs or the version changed."""
+    in the work folder as ``runs/NAME.npz`` and run again only when its inputs or the version
+    changed."""
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
-    cache = runs / f"{name}.npz"
+    cache = work_folder(out) / "runs" / f"{name}.npz"
+    cache.parent.mkdir(parents=True, exist_ok=True)
     params = Params() if params is None else params
     inputs = (params, kwargs.get("control", "velocity"), duration, record_every,
               kwargs.get("then"), kwargs.get("switch_at"), __version__)
@@ -409,8 +418,9 @@ def recorded(out: Path, name: str, duration: float, record_every: int, params=No
 
 
 def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
-    return recorded(out, f"paper-{control}", plan.case_s, plan.record_every, control=control,
-                    force=40.0 if control != "none" else 0.0)
+    # one row a 0.2 ms on the site (12 MB a 5 s case); the metrics use every step regardless
+    return recorded(out, f"paper-{control}", plan.case_s, plan.record_every, interval_s=2e-4,
+                    control=control, force=40.0 if control != "none" else 0.0)
 
 
 def _discrepancy(out: Path, plan: ReportPlan, workers) -> dict:
@@ -461,11 +471,11 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
                   workers=workers, threshold=False)
     forces = [("force", list(plan.uncertainty_forces))]
     studies = {}
-    for name, vary, title in (
-            ("psi0", [PSI0_UNIFORM], "psi0 uniform"),
-            ("scattered", [PSI0_UNIFORM, *plan.scatter],
+    for name, vary, samples, title in (
+            ("psi0", [PSI0_UNIFORM], plan.samples, "psi0 uniform"),
+            ("scattered", [PSI0_UNIFORM, *plan.scatter], plan.scatter_samples,
              "psi0 uniform, " + ", ".join(f"{k} {v}" for k, v in plan.scatter))):
-        result = sweep(grid=forces, samples=plan.samples, vary=dict(vary),
+        result = sweep(grid=forces, samples=samples, vary=dict(vary),
                        duration=plan.uncertainty_s, out=_work(out, f"uncertainty/{name}"),
                        name=f"uncertainty: {title}", **common)
         studies[name] = {"title": title, "result": result,
@@ -526,7 +536,8 @@ def probability_figure(studies: dict, plan: ReportPlan, thresholds=None) -> str:
         for level in (0.05, 0.01):
             ax.axhline(level, color="#777777", ls="--", lw=0.6)
         ax.set_xlabel("AMB force fm (N)")
-        ax.set_title(f"{study['title']} ({plan.samples} samples a point)", fontsize=7)
+        ax.set_title(f"{study['title']} ({study['result']['samples']} samples a point)",
+                     fontsize=7)
     axes[0][0].set_ylabel("P(sustained backward whirl)")
     axes[0][0].legend(fontsize=6)
     return svg(fig)

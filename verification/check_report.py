@@ -98,7 +98,17 @@ def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case
                     pixels = check_viewer.watch(viewer, base + href, shot, viewer_timeout)
                     problems += [f"embedded viewer: {p}"
                                  for p in check_viewer.problems_of(pixels)]
-    return problems + _results_problems(results)
+    return problems + site_problems(page.parent) + _results_problems(results)
+
+
+SITE_LIMIT_BYTES = 150e6
+
+
+def site_problems(site: Path) -> list[str]:
+    """The published site must stay under 150 MB, its viewer included."""
+    size = sum(p.stat().st_size for p in site.rglob("*") if p.is_file())
+    return [] if size < SITE_LIMIT_BYTES else [
+        f"the site {site} is {size / 1e6:.1f} MB: keep it under {SITE_LIMIT_BYTES / 1e6:g} MB"]
 
 
 def report_problems(tool: str, problems: list[str], success: str) -> int:
@@ -117,7 +127,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     screenshot = args.screenshot or args.page.with_name("screenshot.png")
     if chromium() is None and not os.environ.get("CI") and args.page.exists():
-        problems = static_check(args.page.read_text()) + _results_problems(args.results)
+        problems = (static_check(args.page.read_text()) + site_problems(args.page.parent)
+                    + _results_problems(args.results))
         print("check_report: chromium is not installed (Debian: apt-get install chromium): "
               "the rendering was not checked, only the HTML text")
     else:
