@@ -92,7 +92,7 @@ NREC = 1 + NY + NAUX
  M_NY_PREV, M_THETA, M_THETA_REF, M_BACK_REVS, M_FWD_REVS, M_DELTA_PREV, M_EP_T0, M_EP_PEAK,
  M_EP_TPEAK, M_IMPACTS, M_MINN, M_FRICTION_EXCESS, M_MIN_FRICTION_POWER, M_MAXN_FREE,
  M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD, M_CHATTER_STEPS,
- # the AMB: largest |f| (N) and |i| (A), steps with a clipped current command, the switch time
+ # the AMB: largest |f|^2 (N^2) and |i| (A), steps with a clipped current command, the switch time
  # (s; inf until it happens), since when the journal is in the lower half (s; -1: it is not),
  # since when the rotor is levitated (s; -1: it is not)
  M_MAX_AMB_F, M_MAX_I, M_CLIPPED_STEPS, M_SWITCH_T, M_LOWER_SINCE, M_LEVITATED_SINCE) = range(33)
@@ -506,12 +506,13 @@ def _sample_amb(t, dt, y, aux, q, m, counted):
     the switch time is ``t + dt``. The rotor is levitated at a step when N = 0 and the journal
     lies within half the clearance of the centre.
     """
-    f = math.sqrt(aux[A_FX] * aux[A_FX] + aux[A_FY] * aux[A_FY])
-    if f > m[M_MAX_AMB_F]:
-        m[M_MAX_AMB_F] = f
-    i = max(abs(y[IX]), abs(y[IY]))
-    if i > m[M_MAX_I]:
-        m[M_MAX_I] = i
+    f2 = aux[A_FX] * aux[A_FX] + aux[A_FY] * aux[A_FY]  # |f|^2: the root is taken at the end
+    if f2 > m[M_MAX_AMB_F]:
+        m[M_MAX_AMB_F] = f2
+    if q[Q_ACTUATOR] == ACTUATOR_MAGNETIC:  # with the ideal actuator the currents stay 0
+        i = max(abs(y[IX]), abs(y[IY]))
+        if i > m[M_MAX_I]:
+            m[M_MAX_I] = i
     xs = y[XS]
     ys = y[YS]
     if aux[A_N] == 0.0 and xs * xs + ys * ys <= 0.25 * q[Q_CLEARANCE] * q[Q_CLEARANCE]:

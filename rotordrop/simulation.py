@@ -628,7 +628,7 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
         "impacts": int(m[K.M_IMPACTS]),
         "relevitated": relevitated,
         "relevitation_time_s": float(t_lev) if relevitated else None,
-        "max_amb_force_N": float(max(m[K.M_MAX_AMB_F], 0.0)),
+        "max_amb_force_N": float(math.sqrt(max(m[K.M_MAX_AMB_F], 0.0))),
         "max_control_current_A": float(max(m[K.M_MAX_I], 0.0)),
         "amb_saturated_fraction": float(m[K.M_CLIPPED_STEPS] / samples) if samples else 0.0,
         "switch_time_s": (float(switch_t) if math.isfinite(switch_t) and switch_t <= t_end
