@@ -42,7 +42,6 @@ class ReportPlan:
     regime_x: tuple = (200.0, 400.0, 600.0, 800.0, 1000.0)
     regime_y: tuple = (30.0, 300.0, 3000.0, 30000.0)
     regime_s: float = 1.0
-    decision_s: float = 5.0
     record_every: int = 100
     recontrol: dict = field(default_factory=dict)  # recontrol()'s grids; empty: its defaults
     recontrol_example: dict = field(default_factory=lambda: dict(
@@ -68,7 +67,7 @@ class ReportPlan:
         # 0.3 s cases: enough trace for the embedded viewer's pixel check
         return cls(case_s=0.3, sweep_forces=(0.0, 20.0, 40.0), sweep_s=0.05,
                    regime_x=(200.0, 1000.0), regime_y=(30.0, 3000.0), regime_s=0.05,
-                   decision_s=0.02, record_every=10,
+                   record_every=10,
                    recontrol=dict(capacities=(72.0, 150.0), outages=(0.0, 0.05),
                                   unbalances=(0.0, 3e-5), unbalance_outage_s=0.05,
                                   duration=0.3),
