@@ -165,16 +165,15 @@ def _case(plan: SweepPlan, control: str, combo: dict, sample: int | None = None,
     if sample is not None:
         overrides.update(drawn)
         label.update({"sample": sample, **drawn})
-        try:
-            return make_case(control, force, overrides, plan.duration, plan.dt,
-                             plan.record_every, label=label, then=plan.then,
-                             switch_at=plan.switch_at)
-        except ParameterError as exc:
-            dists = ", ".join(d.text for d in plan.vary)
-            raise ParameterError(f"--vary {dists}: sample {sample} (seed {plan.seed}) drew a "
-                                 f"value that is not allowed: {exc}") from None
-    return make_case(control, force, overrides, plan.duration, plan.dt, plan.record_every,
-                     label=label, then=plan.then, switch_at=plan.switch_at)
+    try:
+        return make_case(control, force, overrides, plan.duration, plan.dt, plan.record_every,
+                         label=label, then=plan.then, switch_at=plan.switch_at)
+    except ParameterError as exc:
+        if sample is None:
+            raise
+        dists = ", ".join(d.text for d in plan.vary)
+        raise ParameterError(f"--vary {dists}: sample {sample} (seed {plan.seed}) drew a "
+                             f"value that is not allowed: {exc}") from None
 
 
 def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5.0, dt=1e-6,
