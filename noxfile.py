@@ -18,7 +18,8 @@ VERIFY_DEPS = nox.project.dependency_groups(PYPROJECT, "verify")
 
 
 def _fresh_numba_cache(session) -> dict:
-    cache = Path(session.create_tmp()) / "numba-cache"
+    # absolute: the tests run the command in temporary folders, which must share this cache
+    cache = Path(session.create_tmp()).resolve() / "numba-cache"
     if cache.exists():
         for item in sorted(cache.rglob("*"), reverse=True):
             item.unlink() if item.is_file() else item.rmdir()
