@@ -64,7 +64,8 @@ def test_uncontrolled_matches_the_independent_implementation(paper_runs):
 @pytest.mark.xfail(strict=True, reason=(
     "not reproduced: we measure 1.61 kN against the paper's 11.78 kN (-86 %); an independent "
     "implementation of the model measures 1.6 kN too. The peak of a chaotic whirl is set by the "
-    "support damping and the friction law; the report's sensitivity study shows which."))
+    "ring and its support; the report's discrepancy study asks which single change of Table 1 "
+    "would give the paper's."))
 def test_uncontrolled_max_force_as_in_paper(paper_runs):
     m = paper_runs["none"].metrics
     assert rel(m["max_radial_force_N"], PAPER["none"]["max_radial_force_N"]) < 0.25
