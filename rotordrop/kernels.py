@@ -68,8 +68,10 @@ LAST_WORK = W_AMB
  Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS, Q_AMB_RATE,
  # PD gains (N/m, N s/m), the weight it carries (N), the outage (s), the second law, whether the
  # switch is automatic, and how long the journal must stay in the lower half first (s)
- Q_PD_P, Q_PD_D, Q_WEIGHT, Q_AMB_OFF, Q_THEN, Q_SWITCH_AUTO, Q_SWITCH_HOLD) = range(71)
-NQP = 71
+ Q_PD_P, Q_PD_D, Q_WEIGHT, Q_AMB_OFF, Q_THEN, Q_SWITCH_AUTO, Q_SWITCH_HOLD,
+ # the adaptive solver's stick relaxation time tau (s; 0: the friction law as it is)
+ Q_STICK_TAU) = range(72)
+NQP = 72
 
 FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
 CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
@@ -112,7 +114,7 @@ NWIN = 7
 IMP_T_ONSET, IMP_T_PEAK, IMP_PEAK, IMP_T_END = range(4)
 NIMP = 4
 
-STATUS_OK, STATUS_NONFINITE, STATUS_PENETRATION = 0, 1, 2
+STATUS_OK, STATUS_NONFINITE, STATUS_PENETRATION, STATUS_STEP_UNDERFLOW = 0, 1, 2, 3
 NWORK = 7  # rows of integrate_chunk's scratch array
 
 TWO_PI = 2.0 * math.pi
@@ -146,13 +148,13 @@ def initial_metrics():
 @njit(**KERNEL, _nrt=False)
 def as_tuple(q):
     """The prepared parameters, shape (NQP,), as a tuple: the compiler then keeps them in
-    registers instead of reloading them after every store to the state arrays (NQP = 71)."""
+    registers instead of reloading them after every store to the state arrays (NQP = 72)."""
     return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12], q[13],
             q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24], q[25],
             q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36], q[37],
             q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48], q[49],
             q[50], q[51], q[52], q[53], q[54], q[55], q[56], q[57], q[58], q[59], q[60], q[61],
-            q[62], q[63], q[64], q[65], q[66], q[67], q[68], q[69], q[70])
+            q[62], q[63], q[64], q[65], q[66], q[67], q[68], q[69], q[70], q[71])
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -190,6 +192,25 @@ def friction_coefficient(u, q):
         return mus * u / veps
     mag = mud + (mus - mud) * veps / au
     return mag if u > 0.0 else -mag
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def friction_slope(u, q):
+    """d mu / d u (s/m) of :func:`friction_coefficient` at slip speed u (m/s): mu_s / v_eps on
+    the ramp of ``coulomb``, the derivative of the Stribeck curve otherwise."""
+    veps = q[Q_VEPS]
+    mus = q[Q_MUS]
+    mud = q[Q_MUD]
+    if q[Q_FRICTION] == FRICTION_STRIBECK:
+        x = u / q[Q_VSTRIBECK]
+        e = math.exp(-x * x)
+        root = math.sqrt(u * u + veps * veps)
+        return (veps * veps / (root * root * root) * (mud + (mus - mud) * e)
+                - u / root * (mus - mud) * e * 2.0 * x / q[Q_VSTRIBECK])
+    au = abs(u)
+    if au <= veps:
+        return mus / veps
+    return -(mus - mud) * veps / (au * au)
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -283,6 +304,61 @@ def current_command(f_cmd, x, q):
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
+def stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r, fx, fy, sign_wb, q):
+    """The adaptive solver's semi-implicit treatment of sticking: the change (N) of the
+    friction force that a linearly implicit Euler step of ``tau`` (s) gives the slip.
+
+    With slope k = N mu'(u) > 0 (N s/m) and m* the slip's effective mass, the friction law
+    relaxes the slip at the rate lambda = k / m*, beyond the explicit step's stability when
+    lambda h > 3.3. The force is taken at the slip the implicit step predicts,
+    F + k (u_pred - u) with u_pred - u = tau du/dt / (1 + tau lambda): the quasi-steady slip,
+    where du/dt = 0, and so the force on the slow motion, are those of the law itself, while
+    the fast relaxation slows from lambda to lambda / (1 + tau lambda) < 1/tau.
+    du/dt is the slip's acceleration under every force, the friction ``f_mu`` included, and
+    the turning of the contact normal; ``fx``, ``fy`` is the AMB force on the journal (N).
+    """
+    xs, ys, ps = y[XS], y[YS], y[PS]
+    xd, yd, pd = y[XD], y[YD], y[PD]
+    xb, yb = y[XB], y[YB]
+    xh, yh = y[XH], y[YH]
+    vxs, vys, ws = y[VXS], y[VYS], y[WS]
+    vxb, vyb, wb = y[VXB], y[VYB], y[WB]
+    g = q[Q_G]
+    # accelerations of journal and ring under the forces other than friction
+    axs = (-q[Q_CS] * (vxs - y[VXD]) - q[Q_KS] * (xs - xd) + q[Q_MGS] * g - n_force * nx
+           + fx) * q[Q_IMS]
+    ays = (-q[Q_CS] * (vys - y[VYD]) - q[Q_KS] * (ys - yd) - n_force * ny + fy) * q[Q_IMS]
+    aws = (-q[Q_CSPSI] * (ws - y[WD]) - q[Q_KSPSI] * (ps - pd)) * q[Q_IJS]
+    axb = (-q[Q_CB] * (vxb - y[VXH]) - q[Q_KB] * (xb - xh) + n_force * nx
+           + q[Q_MB] * q[Q_RINGGRAVITY] * g) * q[Q_IMB]
+    ayb = (-q[Q_CB] * (vyb - y[VYH]) - q[Q_KB] * (yb - yh) + n_force * ny) * q[Q_IMB]
+    awb = (-q[Q_CBPSI] * wb - q[Q_MUPSI] * (q[Q_N0] + n_force) * q[Q_RM] * sign_wb) * q[Q_IJB]
+    dvx = vxs - vxb
+    dvy = vys - vyb
+    tangential = -dvx * ny + dvy * nx
+    udot = (-(axs - axb) * ny + (ays - ayb) * nx + q[Q_RS] * aws - q[Q_RB] * awb
+            - ddot * tangential / r - q[Q_SLIP_MOBILITY] * f_mu)
+    lam = slope * q[Q_SLIP_MOBILITY]
+    return slope * tau * udot / (1.0 + tau * lam)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def normal_force(delta, ddot, q):
+    """Radial contact force (N) at penetration ``delta`` > 0 (m) and penetration rate ``ddot``
+    (m/s), and its elastic part (N): Kc delta + Cc ddot, or Hunt-Crossley
+    Kc_hc delta^1.5 (1 + 1.5 alpha ddot); clipped at 0 when ``clip`` is on."""
+    if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
+        n_elastic = q[Q_KCHC] * delta * math.sqrt(delta)
+        n_force = n_elastic * (1.0 + 1.5 * q[Q_ALPHAHC] * ddot)
+    else:
+        n_elastic = q[Q_KC] * delta
+        n_force = n_elastic + q[Q_CC] * ddot
+    if q[Q_CLIP] != 0.0 and n_force < 0.0:
+        n_force = 0.0
+    return n_force, n_elastic
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
 def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     """Right-hand side of the 11 equations of docs/model.md plus the energy quadratures.
 
@@ -321,35 +397,6 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     sign_wd = _spin_sign(wd, q[Q_WEPS])
     sign_wb = _spin_sign(wb, q[Q_WEPS])
 
-    # contact between journal and inner ring
-    delta = r - q[Q_CLEARANCE]
-    n_force = 0.0
-    n_elastic = 0.0
-    f_mu = 0.0
-    slip = 0.0
-    ddot = 0.0
-    nx = 1.0
-    ny = 0.0
-    if delta > 0.0:
-        nx = ex * inv_r
-        ny = ey * inv_r
-        dvx = vxs - vxb
-        dvy = vys - vyb
-        ddot = dvx * nx + dvy * ny
-        if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
-            n_elastic = q[Q_KCHC] * delta * math.sqrt(delta)
-            n_force = n_elastic * (1.0 + 1.5 * q[Q_ALPHAHC] * ddot)
-        else:
-            n_elastic = q[Q_KC] * delta
-            n_force = n_elastic + q[Q_CC] * ddot
-        if q[Q_CLIP] != 0.0 and n_force < 0.0:
-            n_force = 0.0
-        slip = -dvx * ny + dvy * nx + q[Q_RS] * ws - q[Q_RB] * wb
-        f_mu = friction_coefficient(slip, q) * n_force
-    # contact force on the journal: -N n - F_mu t, with t = (-ny, nx)
-    fjx = -n_force * nx + f_mu * ny
-    fjy = -n_force * ny - f_mu * nx
-
     # magnetic bearing force on the journal: what the law commands, then what the AMB delivers
     fcx, fcy = law_force(law, xs, ys, vxs, vys, q)
     fx = 0.0
@@ -373,6 +420,34 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
         else:
             fx = fcx
             fy = fcy
+
+    # contact between journal and inner ring
+    delta = r - q[Q_CLEARANCE]
+    n_force = 0.0
+    n_elastic = 0.0
+    f_mu = 0.0
+    slip = 0.0
+    ddot = 0.0
+    nx = 1.0
+    ny = 0.0
+    if delta > 0.0:
+        nx = ex * inv_r
+        ny = ey * inv_r
+        dvx = vxs - vxb
+        dvy = vys - vyb
+        ddot = dvx * nx + dvy * ny
+        n_force, n_elastic = normal_force(delta, ddot, q)
+        slip = -dvx * ny + dvy * nx + q[Q_RS] * ws - q[Q_RB] * wb
+        f_mu = friction_coefficient(slip, q) * n_force
+        tau = q[Q_STICK_TAU]
+        if tau > 0.0:
+            slope = friction_slope(slip, q) * n_force
+            if slope > 0.0:
+                f_mu += stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r,
+                                         fx, fy, sign_wb, q)
+    # contact force on the journal: -N n - F_mu t, with t = (-ny, nx)
+    fjx = -n_force * nx + f_mu * ny
+    fjy = -n_force * ny - f_mu * nx
 
     # disk: rotation first, its acceleration enters the translation
     if q[Q_LOADCONST] != 0.0:
@@ -496,7 +571,7 @@ def auxiliary_series(ts, ys, q, switch_t, out):
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
-def _sample_amb(t, dt, y, aux, q, m, counted):
+def _sample_amb(t, dt, y, aux, q, m, counted, wt):
     """Fold the AMB's part of the sample at time ``t`` into ``m``: the largest delivered force
     and current, the clipped steps, the automatic switch and the levitation.
 
@@ -504,7 +579,8 @@ def _sample_amb(t, dt, y, aux, q, m, counted):
     half of the bearing (Xs > 0) for ``Q_SWITCH_HOLD`` s with the AMB on: a backward whirl
     would have carried it over the top. The first step of the second law is the next one, so
     the switch time is ``t + dt``. The rotor is levitated at a step when N = 0 and the journal
-    lies within half the clearance of the centre.
+    lies within half the clearance of the centre. ``wt`` weighs the clipped-step count as in
+    :func:`_sample`.
     """
     f2 = aux[A_FX] * aux[A_FX] + aux[A_FY] * aux[A_FY]  # |f|^2: the root is taken at the end
     if f2 > m[M_MAX_AMB_F]:
@@ -522,7 +598,7 @@ def _sample_amb(t, dt, y, aux, q, m, counted):
         m[M_LEVITATED_SINCE] = -1.0
     if not counted:
         return
-    m[M_CLIPPED_STEPS] += aux[A_CLIPPED]
+    m[M_CLIPPED_STEPS] += wt * aux[A_CLIPPED]
     if q[Q_SWITCH_AUTO] != 0.0 and m[M_SWITCH_T] == np.inf and t >= q[Q_AMB_OFF]:
         if xs > 0.0:
             if m[M_LOWER_SINCE] < 0.0:
@@ -534,12 +610,14 @@ def _sample_amb(t, dt, y, aux, q, m, counted):
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
-def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
-    """Fold the sample at step ``n`` (time ``t``) into the metric accumulators.
+def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted, wt):
+    """Fold the sample at step ``n`` (time ``t``, step ``dt`` s) into the metric accumulators.
 
     ``w`` is the index of the window that holds step ``n``. ``counted`` is False for the closing
     sample at the end of the run: it enters the maxima and closes an open contact episode, but
-    not the per-step counts (which cover [0, T)).
+    not the per-step counts (which cover [0, T)). ``wt`` is the step's weight in those counts:
+    1 for RK4's equal steps, the step's length in RK4 steps for the adaptive solver, so that
+    every count is a time in units of the nominal step and every fraction a time fraction.
     """
     n_force = aux[A_N]
     delta = aux[A_DELTA]
@@ -552,17 +630,17 @@ def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
     contact = delta > 0.0
     prev_contact = m[M_PREV_CONTACT] != 0.0
     if counted:
-        m[M_SAMPLES] += 1.0
-        windows[w, WIN_STEPS] += 1.0
+        m[M_SAMPLES] += wt
+        windows[w, WIN_STEPS] += wt
         if delta < windows[w, WIN_MINDELTA]:
             windows[w, WIN_MINDELTA] = delta
     if contact:
         nx = aux[A_NX]
         ny = aux[A_NY]
         if counted:
-            m[M_CONTACT_STEPS] += 1.0
-            windows[w, WIN_CONTACT_STEPS] += 1.0
-            windows[w, WIN_NSUM] += n_force
+            m[M_CONTACT_STEPS] += wt
+            windows[w, WIN_CONTACT_STEPS] += wt
+            windows[w, WIN_NSUM] += wt * n_force
             if n_force > windows[w, WIN_NMAX]:
                 windows[w, WIN_NMAX] = n_force
         if not prev_contact:
@@ -606,7 +684,7 @@ def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted):
         # the slip's effective mass puts RK4 beyond its stability radius: friction chatters
         if (abs(aux[A_SLIP]) < q[Q_VEPS] and q[Q_MUS] * n_force * q[Q_SLIP_MOBILITY] * dt
                 > RK4_STABILITY_RADIUS * q[Q_VEPS]):
-            m[M_CHATTER_STEPS] += 1.0
+            m[M_CHATTER_STEPS] += wt
         excess = abs(aux[A_FMU]) - q[Q_MUS] * abs(n_force)
         if excess > m[M_FRICTION_EXCESS]:
             m[M_FRICTION_EXCESS] = excess
@@ -699,8 +777,8 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
             next_window += steps_per_window
         law = law_at(t, qt, m[M_SWITCH_T])
         rhs(y, s0, c0, qt, law, k1, aux)
-        _sample(n, t, dt, aux, qt, m, windows, window, impacts, True)
-        _sample_amb(t, dt, y, aux, qt, m, True)
+        _sample(n, t, dt, aux, qt, m, windows, window, impacts, True, 1.0)
+        _sample_amb(t, dt, y, aux, qt, m, True, 1.0)
         if n == next_record:
             _record(rec, n // record_every, t, y, aux)
             next_record += record_every
@@ -737,10 +815,516 @@ def finish(y, q, dt, n_total, record_every, rec, m, windows, impacts):
     aux = np.empty(NAUX)
     t = n_total * dt
     rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)
-    _sample(n_total, t, dt, aux, q, m, windows, 0, impacts, False)
-    _sample_amb(t, dt, y, aux, q, m, False)
+    _sample(n_total, t, dt, aux, q, m, windows, 0, impacts, False, 1.0)
+    _sample_amb(t, dt, y, aux, q, m, False, 1.0)
     if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
         _record(rec, n_total // record_every, t, y, aux)
+    return _check(y, k, aux, q[Q_CLEARANCE])
+
+
+# --- the adaptive solver: Dormand-Prince 5(4) -----------------------------------------------------
+# The pair of Dormand & Prince (1980): nodes DP_C, stage matrix DP_A (row j: the weights of
+# k_1 .. k_j in stage j+1), 5th-order weights DP_B (the 7th stage is f at the new state: first
+# same as last), error weights DP_E = 5th minus 4th order (k_1 .. k_7), and the 4th-order dense
+# output of Shampine (1986), y(t + theta h) = y + h sum_j k_j sum_p DP_P[j][p] theta^(p+1), as in
+# Hairer, Norsett & Wanner (1993), II.6 and scipy's RK45.
+DP_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
+DP_A = ((1 / 5,),
+        (3 / 40, 9 / 40),
+        (44 / 45, -56 / 15, 32 / 9),
+        (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+        (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+        (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84))
+DP_B = DP_A[5] + (0.0,)
+DP_E = (-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40)
+DP_P = ((1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432),
+        (0.0, 0.0, 0.0, 0.0),
+        (0.0, 131558114200 / 32700410799, -68118460800 / 10900136933,
+         87487479700 / 32700410799),
+        (0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072),
+        (0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+         701980252875 / 199316789632),
+        (0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844),
+        (0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423))
+# the same numbers by name, as compile-time constants of the kernel
+(A21,), (A31, A32), (A41, A42, A43), (A51, A52, A53, A54), (A61, A62, A63, A64, A65), \
+    (A71, A72, A73, A74, A75, A76) = DP_A
+E1, E2, E3, E4, E5, E6, E7 = DP_E
+(P10, P11, P12, P13), _, (P30, P31, P32, P33), (P40, P41, P42, P43), (P50, P51, P52, P53), \
+    (P60, P61, P62, P63), (P70, P71, P72, P73) = DP_P
+# the order of the error estimate (4) plus one, and the PI controller of Hairer, Norsett and
+# Wanner (DOPRI5): h_new = h err^-(1/5 - 0.75 beta) err_prev^beta / safety, within
+# [h/DP_SHRINK_MAX, h * DP_GROW_MAX]
+DP_BETA = 0.04
+DP_ALPHA = 0.2 - 0.75 * DP_BETA
+DP_SAFETY = 0.9
+DP_GROW_MAX = 5.0
+DP_SHRINK_MAX = 10.0
+DP_STABILITY_RADIUS = 3.3  # on the negative real axis (3.31)
+# gap (in clearances) beyond which a trial step that stays clear of the ring at its ends and its
+# stages is not searched for a contact in between
+DP_FAR = 0.02
+# the adaptive solver gives up (STATUS_STEP_UNDERFLOW) when the error test rejects a step this
+# short (s)
+DP_MIN_STEP = 1e-13
+# at most this many trial steps to land one contact entry or exit within its tolerance
+DP_EVENT_TRIES = 12
+
+# --- the adaptive solver's carried state (float64 array, caller-owned, across chunks) -----------
+(S_T, S_H, S_ERR_PREV, S_STEPS, S_REJECTED, S_RHS, S_MIN_H, S_MAX_H, S_NEXT_ROW, S_WINDOW,
+ S_EVENTS, S_EVENT_MISSES, S_EVENT_TRIES, S_MAX_EVENT_DELTA, S_LANDING_TOL, S_REJECTED_LAST,
+ S_H_PREV) = range(17)
+NSTATE = 17
+# rows of integrate_adaptive's scratch array (NWORK_DP, NY): k1..k7, stage state, new state,
+# dense state, and four rows of auxiliary values
+NWORK_DP = 14
+# tolerance array rows: absolute tolerance of each state, relative tolerance of each state
+TOL_ABS, TOL_REL = 0, 1
+
+
+def initial_solver_state(h0, landing_tol):
+    """A fresh carried state of :func:`integrate_adaptive`: t = 0, first trial step ``h0`` (s),
+    contact entries and exits landed within ``landing_tol`` (m) of delta = 0."""
+    st = np.zeros(NSTATE)
+    st[S_H] = h0
+    st[S_ERR_PREV] = 1e-4
+    st[S_MIN_H] = np.inf
+    st[S_LANDING_TOL] = landing_tol
+    st[S_H_PREV] = h0
+    return st
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dense_weights(theta):
+    """The weights b_j(theta) / 1 of k_1 .. k_7 in the dense output at theta in [0, 1]."""
+    b1 = theta * (P10 + theta * (P11 + theta * (P12 + theta * P13)))
+    t2 = theta * theta
+    b3 = t2 * (P31 + theta * (P32 + theta * P33))
+    b4 = t2 * (P41 + theta * (P42 + theta * P43))
+    b5 = t2 * (P51 + theta * (P52 + theta * P53))
+    b6 = t2 * (P61 + theta * (P62 + theta * P63))
+    b7 = t2 * (P71 + theta * (P72 + theta * P73))
+    return b1, b3, b4, b5, b6, b7
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dense_one(i, y, h, k, b1, b3, b4, b5, b6, b7):
+    """State ``i`` of the dense output with the weights of :func:`_dense_weights`."""
+    return y[i] + h * (b1 * k[0, i] + b3 * k[2, i] + b4 * k[3, i] + b5 * k[4, i]
+                       + b6 * k[5, i] + b7 * k[6, i])
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dense_difference(i, j, y, h, k, w):
+    """State ``i`` minus state ``j`` of the dense output with the weights ``w``."""
+    b1, b3, b4, b5, b6, b7 = w
+    return (_dense_one(i, y, h, k, b1, b3, b4, b5, b6, b7)
+            - _dense_one(j, y, h, k, b1, b3, b4, b5, b6, b7))
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dense_contact(y, h, k, theta, q):
+    """Penetration delta (m) and radial force N (N) on the dense output at ``theta``."""
+    w = _dense_weights(theta)
+    ex = _dense_difference(XS, XB, y, h, k, w)
+    ey = _dense_difference(YS, YB, y, h, k, w)
+    r = math.sqrt(ex * ex + ey * ey)
+    delta = r - q[Q_CLEARANCE]
+    if delta <= 0.0:
+        return delta, 0.0
+    dvx = _dense_difference(VXS, VXB, y, h, k, w)
+    dvy = _dense_difference(VYS, VYB, y, h, k, w)
+    n_force, _ = normal_force(delta, (dvx * ex + dvy * ey) / r, q)
+    return delta, n_force
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dense_delta(y, h, k, theta, q):
+    """Penetration delta (m) on the dense output at ``theta``."""
+    w = _dense_weights(theta)
+    ex = _dense_difference(XS, XB, y, h, k, w)
+    ey = _dense_difference(YS, YB, y, h, k, w)
+    return math.sqrt(ex * ex + ey * ey) - q[Q_CLEARANCE]
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dense_root(y, h, k, lo, hi, target, q):
+    """theta in [lo, hi] where the dense output's delta equals ``target`` (m), by the Illinois
+    variant of regula falsi; delta - target must change sign between lo and hi."""
+    f_lo = _dense_delta(y, h, k, lo, q) - target
+    f_hi = _dense_delta(y, h, k, hi, q) - target
+    side = 0
+    x = hi
+    for _ in range(60):
+        if f_hi == f_lo:
+            break
+        x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        f = _dense_delta(y, h, k, x, q) - target
+        if f == 0.0 or hi - lo < 1e-14:
+            break
+        if (f > 0.0) == (f_hi > 0.0):
+            hi, f_hi = x, f
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        else:
+            lo, f_lo = x, f
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+    return x
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dp_step(y, h, s0, c0, q, law, k, yt, y_new, aux_stage, aux_new, tol):
+    """One Dormand-Prince trial step of ``h`` (s) from ``y`` with k[0] = f(y) given.
+
+    Writes the stages k[1] .. k[6] (k[6] = f(y_new), with its auxiliary values in ``aux_new``)
+    and the new state ``y_new``. Returns the scaled RMS error of the motion states (accept at
+    <= 1) and the largest penetration (m) met in the inner stages (2 to 6), which reveals a
+    contact entered and left within the step.
+    """
+    p0 = y[PD]
+    # the stages written out: a loop over the tableau as an array costs 10-15 % of the step
+    for j in range(NMOTION):
+        yt[j] = y[j] + h * A21 * k[0, j]
+    s, c = _rotate(s0, c0, yt[PD] - p0)
+    rhs(yt, s, c, q, law, k[1], aux_stage)
+    stage_delta = aux_stage[A_DELTA]
+    for j in range(NMOTION):
+        yt[j] = y[j] + h * (A31 * k[0, j] + A32 * k[1, j])
+    s, c = _rotate(s0, c0, yt[PD] - p0)
+    rhs(yt, s, c, q, law, k[2], aux_stage)
+    stage_delta = max(stage_delta, aux_stage[A_DELTA])
+    for j in range(NMOTION):
+        yt[j] = y[j] + h * (A41 * k[0, j] + A42 * k[1, j] + A43 * k[2, j])
+    s, c = _rotate(s0, c0, yt[PD] - p0)
+    rhs(yt, s, c, q, law, k[3], aux_stage)
+    stage_delta = max(stage_delta, aux_stage[A_DELTA])
+    for j in range(NMOTION):
+        yt[j] = y[j] + h * (A51 * k[0, j] + A52 * k[1, j] + A53 * k[2, j] + A54 * k[3, j])
+    s, c = _rotate(s0, c0, yt[PD] - p0)
+    rhs(yt, s, c, q, law, k[4], aux_stage)
+    stage_delta = max(stage_delta, aux_stage[A_DELTA])
+    for j in range(NMOTION):
+        yt[j] = y[j] + h * (A61 * k[0, j] + A62 * k[1, j] + A63 * k[2, j] + A64 * k[3, j]
+                            + A65 * k[4, j])
+    s, c = _rotate(s0, c0, yt[PD] - p0)
+    rhs(yt, s, c, q, law, k[5], aux_stage)
+    stage_delta = max(stage_delta, aux_stage[A_DELTA])
+    for j in range(NY):
+        y_new[j] = y[j] + h * (A71 * k[0, j] + A73 * k[2, j] + A74 * k[3, j] + A75 * k[4, j]
+                               + A76 * k[5, j])
+    s, c = _rotate(s0, c0, y_new[PD] - p0)
+    rhs(y_new, s, c, q, law, k[6], aux_new)
+    total = 0.0
+    for j in range(NMOTION):
+        e = h * (E1 * k[0, j] + E3 * k[2, j] + E4 * k[3, j] + E5 * k[4, j] + E6 * k[5, j]
+                 + E7 * k[6, j])
+        scale = tol[TOL_ABS, j] + tol[TOL_REL, j] * max(abs(y[j]), abs(y_new[j]))
+        total += (e / scale) * (e / scale)
+    return math.sqrt(total / NMOTION), stage_delta
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _refine_peak(y, h, k, t, n_ends, q, m):
+    """Refine the largest radial force and penetration of an accepted contact step between its
+    ends on the dense output: N at theta = 1/4, 1/2, 3/4, then a golden-section search around
+    the largest when it exceeds both ends' ``n_ends`` (N) and beats a running maximum."""
+    best_theta = 0.0
+    best_n = -1.0
+    for j in range(1, 4):
+        theta = 0.25 * j
+        delta, n_force = _dense_contact(y, h, k, theta, q)
+        if n_force > best_n:
+            best_n, best_theta = n_force, theta
+        if delta > m[M_MAXDELTA]:
+            m[M_MAXDELTA] = delta
+            m[M_TMAXDELTA] = t + theta * h
+    if best_n <= n_ends or (best_n <= m[M_EP_PEAK] and best_n <= m[M_MAXN]):
+        return
+    lo = best_theta - 0.25
+    hi = best_theta + 0.25
+    g = 0.6180339887498949
+    x1 = hi - g * (hi - lo)
+    x2 = lo + g * (hi - lo)
+    f1 = _dense_contact(y, h, k, x1, q)[1]
+    f2 = _dense_contact(y, h, k, x2, q)[1]
+    for _ in range(24):
+        if f1 > f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - g * (hi - lo)
+            f1 = _dense_contact(y, h, k, x1, q)[1]
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + g * (hi - lo)
+            f2 = _dense_contact(y, h, k, x2, q)[1]
+    theta = 0.5 * (lo + hi)
+    delta, n_force = _dense_contact(y, h, k, theta, q)
+    if n_force < best_n:
+        n_force, theta = best_n, best_theta
+    if n_force > m[M_MAXN]:
+        m[M_MAXN] = n_force
+        m[M_TMAXN] = t + theta * h
+    if n_force > m[M_EP_PEAK]:
+        m[M_EP_PEAK] = n_force
+        m[M_EP_TPEAK] = t + theta * h
+    if delta > m[M_MAXDELTA]:
+        m[M_MAXDELTA] = delta
+        m[M_TMAXDELTA] = t + theta * h
+
+
+@njit(**KERNEL, _nrt=False, nogil=True)
+def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, rec, m, windows,
+                       window_s, impacts, work, st):
+    """Advance ``y`` with error-controlled Dormand-Prince 5(4) steps until t >= ``t_stop``.
+
+    The carried state ``st`` (shape (NSTATE,), from :func:`initial_solver_state`) holds the time,
+    the next trial step, the controller's memory and the counters; calling again with a later
+    ``t_stop`` continues exactly where the call stopped, so that chunking does not change a run.
+    ``tol`` (shape (2, NMOTION)) holds the absolute and relative tolerance of each motion state;
+    a step is accepted when the RMS of its error estimates scaled by
+    atol_i + rtol_i max(|y_i|, |y_new_i|) is at most 1, and the next step follows from the PI
+    controller. Steps never exceed ``h_max`` and end exactly on the form windows' boundaries
+    (``window_s``), on the outage's end and on a fixed switch time, and at ``t_end``.
+
+    Contact: a trial step whose end lies on the other side of delta = 0 than its start (or whose
+    inner stages or dense output touch the ring) is not accepted until it ends past the crossing
+    by at most ``st[S_LANDING_TOL]`` m (a contact entry lands with 0 < delta <= tol, an exit
+    with -tol <= delta < 0): the crossing is found on the dense output, then by regula falsi on
+    retaken steps. So no impact is stepped over, and every step sees a smooth right-hand side.
+
+    Every accepted step's starting state is folded into ``m``, ``windows`` and ``impacts`` with
+    the step's length in units of ``dt_nominal`` as its weight, the largest force and
+    penetration are refined on the dense output, and the states on the recording grid
+    (multiples of ``record_dt``) are written to ``rec`` from the dense output.
+
+    Returns
+    -------
+    status : int
+        STATUS_OK, or STATUS_NONFINITE / STATUS_PENETRATION at the state that failed, or
+        STATUS_STEP_UNDERFLOW when the error test rejects steps shorter than DP_MIN_STEP.
+    """
+    k = work[0:7]
+    yt = work[7]
+    y_new = work[8]
+    yd = work[9]
+    aux = work[10, :NAUX]
+    aux_stage = work[11, :NAUX]
+    aux_new = work[12, :NAUX]
+    aux_rec = work[13, :NAUX]
+    qt = as_tuple(q)
+    clearance = q[Q_CLEARANCE]
+    land = st[S_LANDING_TOL]
+    # a step whose ends and stages all keep this far from the ring cannot touch it in between
+    # (the dense output's bulge between nodes at most 50 us apart under 1000 m/s^2 of relative
+    # acceleration is 3e-7 m)
+    far = DP_FAR * clearance
+    t = st[S_T]
+    h = st[S_H]
+    err_prev = st[S_ERR_PREV]
+    rejected_last = st[S_REJECTED_LAST] != 0.0
+    window = int(st[S_WINDOW])
+    next_window_t = (window + 1) * window_s
+    row = int(st[S_NEXT_ROW])
+    n_rows = rec.shape[0]
+    law = law_at(t, qt, m[M_SWITCH_T])
+    s0 = math.sin(y[PD])
+    c0 = math.cos(y[PD])
+    rhs(y, s0, c0, qt, law, k[0], aux)
+    st[S_RHS] += 1.0
+    status = _check(y, k[0], aux, clearance)
+    if status != STATUS_OK:
+        return status
+    while t < t_stop and t < t_end:
+        # the next boundary that a step must land on: window, law change, end
+        bound = min(next_window_t, t_end)
+        if t < q[Q_AMB_OFF]:
+            bound = min(bound, q[Q_AMB_OFF])
+        elif t < m[M_SWITCH_T] and q[Q_SWITCH_AUTO] == 0.0:
+            bound = min(bound, m[M_SWITCH_T])
+        delta0 = aux[A_DELTA]
+        inside = delta0 > 0.0
+        target = -0.5 * land if inside else 0.5 * land
+        h_try = min(h, h_max)
+        cut = False
+        if t + h_try >= bound:
+            h_try = bound - t
+            cut = True
+        # crossing bookkeeping of this step: the longest step known to stay on this side (and
+        # the delta it reached), the shortest known to cross
+        lo = 0.0
+        d_lo = delta0
+        hi = np.inf
+        d_hi = 0.0
+        tries = 0
+        side = 0
+        while True:
+            err, stage_delta = _dp_step(y, h_try, s0, c0, qt, law, k, yt, y_new, aux_stage,
+                                        aux_new, tol)
+            st[S_RHS] += 6.0
+            if not math.isfinite(err):
+                err = 1e10
+            delta1 = aux_new[A_DELTA]
+            crossed = (delta1 > 0.0) != inside
+            hidden = False
+            theta_b = 1.0
+            if not crossed and not inside and max(delta0, delta1, stage_delta) > -far:
+                # a contact entered and left inside the step: look on the dense output
+                if stage_delta > 0.0:
+                    hidden = True
+                for j in range(1, 4):
+                    if _dense_delta(y, h_try, k, 0.25 * j, qt) > 0.0:
+                        hidden = True
+                        theta_b = 0.25 * j
+                        break
+            landed = crossed and abs(delta1 - target) <= 0.5 * land
+            if (crossed or hidden) and not landed and tries < DP_EVENT_TRIES:
+                tries += 1
+                st[S_EVENT_TRIES] += 1.0
+                if crossed:
+                    if h_try < hi:
+                        hi, d_hi = h_try, delta1
+                    if hi == h_try and side == 0:
+                        # first estimate from this step's dense output
+                        theta = _dense_root(y, h_try, k, 0.0, 1.0, target, qt)
+                        h_next = theta * h_try
+                    else:
+                        h_next = lo + (target - d_lo) * (hi - lo) / (d_hi - d_lo)
+                        if side == 1:  # Illinois: the same end twice, halve the other's weight
+                            d_lo = target + 0.5 * (d_lo - target)
+                    side = 1
+                elif hidden:
+                    if stage_delta > 0.0 and theta_b == 1.0:
+                        h_next = 0.5 * h_try  # the dense output misses it: halve
+                    else:
+                        theta = _dense_root(y, h_try, k, 0.0, theta_b, target, qt)
+                        h_next = theta * h_try
+                        hi = h_try * theta_b
+                        d_hi = _dense_delta(y, h_try, k, theta_b, qt)
+                else:
+                    lo, d_lo = h_try, delta1
+                    if hi < np.inf:
+                        h_next = lo + (target - d_lo) * (hi - lo) / (d_hi - d_lo)
+                        if side == -1:
+                            d_hi = target + 0.5 * (d_hi - target)
+                    else:
+                        h_next = 2.0 * h_try
+                    side = -1
+                if not (h_next > lo and h_next < hi):
+                    h_next = 0.5 * (lo + min(hi, 2.0 * h_try))
+                cut = False
+                if t + h_next >= bound:
+                    h_next = bound - t
+                    cut = True
+                h_try = h_next
+                continue
+            if err <= 1.0:
+                if (crossed and not landed) or hidden:
+                    st[S_EVENT_MISSES] += 1.0
+                break
+            if h_try < DP_MIN_STEP:
+                status = STATUS_STEP_UNDERFLOW
+                break
+            # rejected: the controller shrinks the step (and forgets the crossing bookkeeping:
+            # a shorter step starts the search again)
+            st[S_REJECTED] += 1.0
+            h_try = h_try / min(DP_SHRINK_MAX, err ** DP_ALPHA / DP_SAFETY)
+            rejected_last = True
+            cut = False
+            lo = 0.0
+            d_lo = delta0
+            hi = np.inf
+            tries = 0
+            side = 0
+        if status != STATUS_OK:
+            break
+        # accepted: the sample at the step's start, weighted by its length
+        if crossed:
+            st[S_EVENTS] += 1.0
+            if abs(delta1) > st[S_MAX_EVENT_DELTA]:
+                st[S_MAX_EVENT_DELTA] = abs(delta1)
+        wt = h_try / dt_nominal
+        n = int(st[S_STEPS])
+        _sample(n, t, st[S_H_PREV], aux, qt, m, windows, window, impacts, True, wt)
+        _sample_amb(t, h_try, y, aux, qt, m, True, wt)
+        if inside or delta1 > 0.0:
+            _refine_peak(y, h_try, k, t, max(aux[A_N], aux_new[A_N]), qt, m)
+        t_new = bound if cut else t + h_try
+        while row < n_rows and row * record_dt < t_new:
+            theta = (row * record_dt - t) / h_try
+            b1, b3, b4, b5, b6, b7 = _dense_weights(theta)
+            for j in range(NY):
+                yd[j] = _dense_one(j, y, h_try, k, b1, b3, b4, b5, b6, b7)
+            s, c = _rotate(s0, c0, yd[PD] - y[PD])
+            rhs(yd, s, c, qt, law, yt, aux_rec)
+            st[S_RHS] += 1.0
+            _record(rec, row, row * record_dt, yd, aux_rec)
+            row += 1
+        st[S_STEPS] += 1.0
+        st[S_H_PREV] = h_try
+        if not cut and tries == 0:
+            if h_try < st[S_MIN_H]:
+                st[S_MIN_H] = h_try
+            if h_try > st[S_MAX_H]:
+                st[S_MAX_H] = h_try
+        # the next trial step from the PI controller
+        e = max(err, 1e-10)
+        fac = e ** DP_ALPHA / err_prev ** DP_BETA / DP_SAFETY
+        fac = max(1.0 / DP_GROW_MAX, min(DP_SHRINK_MAX, fac))
+        h_next = h_try / fac
+        if rejected_last:
+            h_next = min(h_next, h_try)
+        if cut or tries > 0:  # a step shortened to land somewhere says little of the next
+            h_next = max(h_next, h)
+        h = h_next
+        err_prev = max(err, 1e-4)
+        rejected_last = False
+        for j in range(NY):
+            y[j] = y_new[j]
+        t = t_new
+        if cut and t == next_window_t:
+            window += 1
+            next_window_t = (window + 1) * window_s
+        s0 = math.sin(y[PD])
+        c0 = math.cos(y[PD])
+        new_law = law_at(t, qt, m[M_SWITCH_T])
+        if new_law != law:
+            law = new_law
+            rhs(y, s0, c0, qt, law, k[0], aux)
+            st[S_RHS] += 1.0
+        else:
+            for j in range(NY):
+                k[0, j] = k[6, j]
+            for j in range(NAUX):
+                aux[j] = aux_new[j]
+        status = _check(y, k[0], aux, clearance)
+        if status != STATUS_OK:
+            break
+    st[S_T] = t
+    st[S_H] = h
+    st[S_ERR_PREV] = err_prev
+    st[S_REJECTED_LAST] = 1.0 if rejected_last else 0.0
+    st[S_WINDOW] = window
+    st[S_NEXT_ROW] = row
+    return status
+
+
+@njit(**KERNEL)
+def finish_adaptive(y, q, t, dt_nominal, record_dt, rec, m, windows, impacts, st):
+    """The adaptive run's :func:`finish`: fold the state at time ``t`` (s) into the maxima,
+    close a contact episode still open, and record it if ``t`` is the next time on the
+    recording grid. Returns the status of that state."""
+    k = np.empty(NY)
+    aux = np.empty(NAUX)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)
+    st[S_RHS] += 1.0
+    _sample(int(st[S_STEPS]), t, st[S_H_PREV], aux, q, m, windows, 0, impacts, False, 1.0)
+    _sample_amb(t, st[S_H_PREV], y, aux, q, m, False, 1.0)
+    row = int(st[S_NEXT_ROW])
+    if row < rec.shape[0] and row * record_dt <= t * (1.0 + 1e-12):
+        _record(rec, row, t, y, aux)
+        st[S_NEXT_ROW] = row + 1
     return _check(y, k, aux, q[Q_CLEARANCE])
 
 
