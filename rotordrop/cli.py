@@ -19,6 +19,7 @@ import sys
 from . import __version__
 from .io import OutputError, check_file, check_folder, write_json_atomic
 from .params import CONTROLS, ParameterError, Params, describe, load_toml, parse_assignment
+from .solvers import DEFAULTS, SOLVERS
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_WRITE_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 
@@ -50,6 +51,28 @@ def _whole(flag, low=1):
     return convert
 
 
+def _add_solver_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--solver", default="rk4", choices=SOLVERS,
+                        help="rk4: the fixed step --dt (default, the reference); adaptive: "
+                             "Dormand-Prince 5(4) with error control and contact events")
+    parser.add_argument("--rtol", type=_float("--rtol"), metavar="R",
+                        help=f"adaptive: relative tolerance (default {DEFAULTS['rtol']:g})")
+    parser.add_argument("--atol", type=_float("--atol"), metavar="M",
+                        help=f"adaptive: absolute tolerance of the displacements in m (default "
+                             f"{DEFAULTS['atol']:g}; the other states' follow)")
+    parser.add_argument("--max-step", type=_float("--max-step"), metavar="S",
+                        help=f"adaptive: largest step in s (default {DEFAULTS['max_step']:g})")
+    parser.add_argument("--stick-tau", type=_float("--stick-tau"), metavar="S",
+                        help="adaptive: relaxation time of the semi-implicit stick treatment "
+                             f"in s, 0 for none (default {DEFAULTS['stick_tau']:g})")
+
+
+def solver_from_args(args) -> dict:
+    """The integrator keyword arguments of simulate(), sweep() and the studies."""
+    return {"solver": args.solver, "rtol": args.rtol, "atol": args.atol,
+            "max_step": args.max_step, "stick_tau": args.stick_tau}
+
+
 def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False) -> None:
     if controls_list:
         parser.add_argument("--control", default="velocity", metavar="C1,C2",
@@ -71,6 +94,7 @@ def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False)
                         help="RK4 step in s (default: 1e-6)")
     parser.add_argument("--record-every", type=_whole("--record-every"), default=10,
                         metavar="K", help="record every K steps (default: 10)")
+    _add_solver_flags(parser)
     parser.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override one parameter (repeatable)")
@@ -142,6 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="force the damping laws ask for (default: the capacity)")
     rc.add_argument("--resolution", type=_float("--resolution"), default=2.0, metavar="N",
                     help="bisection resolution of the smallest capacity (default: 2)")
+    _add_solver_flags(rc)
     rc.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
     rc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override one parameter (repeatable)")
@@ -159,6 +184,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="simulated time of each case in s (default: 5)")
     dc.add_argument("--refine", type=_whole("--refine", 0), default=3, metavar="N",
                     help="root search on the factor of the N best changes (default: 3)")
+    _add_solver_flags(dc)
     dc.add_argument("--workers", type=_whole("--workers"), metavar="N",
                     help="local worker processes (default: every core)")
     dc.add_argument("--scheduler", metavar="ADDRESS",
@@ -186,10 +212,18 @@ def params_from_args(args) -> Params:
 
 def _summary(metrics: dict) -> str:
     first = metrics["first_contact_s"]
+    if metrics.get("solver") == "adaptive":
+        how = (f"adaptive, rtol = {metrics['rtol']:g}, atol = {metrics['atol']:g} m: "
+               f"{metrics['steps']} steps ({metrics['rejected_steps']} rejected) of "
+               + (f"{metrics['min_step_s']:.3g} to {metrics['max_step_s']:.3g} s"
+                  if metrics["min_step_s"] is not None else "-")
+               + f", {metrics['rhs_evaluations']} evaluations")
+    else:
+        how = f"at dt = {metrics['dt_s']:g} s, {metrics['steps']} steps"
     lines = [
         f"rotordrop {metrics['version']}: {metrics['name']}  ({metrics['control']}, "
-        f"fm = {metrics['force_N']:g} N, {metrics['duration_s']:g} s at dt = "
-        f"{metrics['dt_s']:g} s, {metrics['steps']} steps in {metrics['wall_s']:.2f} s)",
+        f"fm = {metrics['force_N']:g} N, {metrics['duration_s']:g} s {how} in "
+        f"{metrics['wall_s']:.2f} s)",
         f"  status                 {metrics['status_message']}",
         f"  max radial force       {metrics['max_radial_force_N']:10.1f} N   at t = "
         f"{metrics['max_radial_force_time_s']:.6f} s",
@@ -248,7 +282,7 @@ def cmd_simulate(args) -> int:
     result = simulate(params, control=args.control, force=args.force,
                       duration=args.duration, dt=args.dt, record_every=args.record_every,
                       name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty(),
-                      then=args.then, switch_at=args.switch_at)
+                      then=args.then, switch_at=args.switch_at, **solver_from_args(args))
     failures = list(result.metrics.get("write_errors", []))
     if args.save:
         try:
@@ -286,7 +320,8 @@ def cmd_sweep(args) -> int:
                    scheduler=args.scheduler, threshold=not args.no_threshold,
                    threshold_resolution=args.threshold_resolution,
                    progress=sys.stderr.isatty(), then=args.then, switch_at=args.switch_at,
-                   samples=args.samples, seed=args.seed, vary=args.vary)
+                   samples=args.samples, seed=args.seed, vary=args.vary,
+                   **solver_from_args(args))
     print(f"rotordrop sweep: {result['cases']} cases ({result['cases_run']} run now) in "
           f"{result['wall_s']:.1f} s; tables in {result['out']}/results.csv and results.jsonl")
     for entry in result["thresholds"] or []:
@@ -336,7 +371,8 @@ def cmd_recontrol(args) -> int:
         unbalances=_numbers("--unbalances", args.unbalances) or UNBALANCES_M,
         unbalance_outage_s=args.unbalance_outage, duration=args.duration, dt=args.dt,
         damping_force=args.damping_force, params=params, resolution=args.resolution,
-        workers=args.workers, scheduler=args.scheduler, progress=sys.stderr.isatty())
+        workers=args.workers, scheduler=args.scheduler, progress=sys.stderr.isatty(),
+        **solver_from_args(args))
     print(f"rotordrop recontrol: {result['cells']} cells ({result['cases']} drops) in "
           f"{result['wall_s']:.1f} s; table in {result['out']}/recontrol.csv")
     for entry in result["smallest_capacity"]:
@@ -358,7 +394,8 @@ def cmd_discrepancy(args) -> int:
     result = discrepancy(out=args.out, keys=keys,
                          factors=_numbers("--factors", args.factors) or FACTORS,
                          duration=args.duration, refine=args.refine, workers=args.workers,
-                         scheduler=args.scheduler, progress=sys.stderr.isatty())
+                         scheduler=args.scheduler, progress=sys.stderr.isatty(),
+                         **solver_from_args(args))
     print(f"rotordrop discrepancy: {result['changes']} changes ({result['cases']} runs) in "
           f"{result['wall_s']:.1f} s; table in {result['out']}/candidates.csv")
     for row in result["rows"][:10]:

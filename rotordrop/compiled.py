@@ -40,10 +40,12 @@ def interrupts_deferred():
             signal.raise_signal(signal.SIGINT)
 
 
-def compile_kernels(reference: bool = False) -> None:
+def compile_kernels(reference: bool = False, adaptive: bool = False) -> None:
     """Compile (or load from Numba's cache) the kernels that :func:`rotordrop.simulate` calls,
-    and with ``reference`` those of the scipy reference path; a no-op once done in a process."""
-    wanted = {"simulate"} | ({"reference"} if reference else set())
+    with ``reference`` those of the scipy reference path and with ``adaptive`` those of the
+    adaptive solver; a no-op once done in a process."""
+    wanted = ({"simulate"} | ({"reference"} if reference else set())
+              | ({"adaptive"} if adaptive else set()))
     if wanted <= _done:
         return
     from .params import Params, initial_state, prepare
@@ -61,6 +63,18 @@ def compile_kernels(reference: bool = False) -> None:
             K.energy_terms(y, q, np.zeros(K.NEN))
             K.energy_series(rec, q, np.zeros((2, K.NEN)))
             _done.add("simulate")
+        if adaptive and "adaptive" not in _done:
+            rec = np.zeros((2, K.NREC))
+            m = K.initial_metrics()
+            windows = np.zeros((1, K.NWIN))
+            impacts = np.zeros((1, K.NIMP))
+            st = K.initial_solver_state(1e-6, 1e-10)
+            tol = np.full((2, K.NMOTION), 1e-6)
+            work = np.zeros((K.NWORK_DP, K.NY))
+            K.integrate_adaptive(y.copy(), q, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6, rec, m,
+                                 windows, 0.01, impacts, work, st)
+            K.finish_adaptive(y.copy(), q, 1e-6, 1e-6, 1e-6, rec, m, windows, impacts, st)
+            _done.add("adaptive")
         if reference and "reference" not in _done:
             K.rhs_ode(0.0, y, q, K.CONTROL_VELOCITY)
             K.auxiliary(y, q, K.CONTROL_VELOCITY, np.zeros(K.NAUX))

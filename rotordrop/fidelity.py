@@ -35,6 +35,7 @@ from pathlib import Path
 
 from .io import write_csv_atomic, write_json_atomic
 from .params import FIELDS, TABLE1_KEYS, ParameterError, Params
+from .solvers import SolverOptions, solver_options
 from .sweeps import case_runner, make_case
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
@@ -152,20 +153,25 @@ def _stable_dt(overrides: dict, control: str, force: float, duration: float):
     return None, reason
 
 
-def _cases(change: Change, duration: float):
-    """(case or None, dt, status, message) of the three paper cases of one change."""
+def _cases(change: Change, duration: float, solver: SolverOptions = SolverOptions()):
+    """(case or None, dt, status, message) of the three paper cases of one change. With the
+    adaptive solver dt is the nominal 1 us: no stability limit applies."""
     out = []
     for control, force in CASES:
         try:
-            dt, reason = _stable_dt(change.overrides, control, force, duration)
+            if solver.adaptive:
+                dt, reason = STEPS[0], ""
+                make_case(control, force, change.overrides, duration, dt, 1000, solver=solver)
+            else:
+                dt, reason = _stable_dt(change.overrides, control, force, duration)
         except ParameterError as exc:
             out.append((None, None, "invalid", str(exc)))
             continue
         if dt is None:
             out.append((None, None, "unstable", reason))
             continue
-        out.append((make_case(control, force, change.overrides, duration, dt, 1000), dt, "ok",
-                    ""))
+        out.append((make_case(control, force, change.overrides, duration, dt, 1000,
+                              solver=solver), dt, "ok", ""))
     return out
 
 
@@ -183,7 +189,7 @@ def _run_all(planned: list[list[tuple]], run) -> list[list]:
             rows[i][j] = row
             case, dt, status, message = planned[i][j]
             smaller = [step for step in STEPS if step < dt]
-            if row["status"] == "diverged" and smaller:
+            if row["status"] == "diverged" and smaller and "solver" not in case:
                 planned[i][j] = (make_case(case["control"], case["force_N"], case["params"],
                                            case["duration_s"], smaller[0], 1000), smaller[0],
                                  status, message)
@@ -224,7 +230,8 @@ def _row(change: Change, planned, rows) -> dict:
 
 def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, duration=5.0,
                 refine=3, workers=None, scheduler=None, progress=False,
-                iterations=10) -> dict:
+                iterations=10, solver="rk4", rtol=None, atol=None, max_step=None,
+                stick_tau=None) -> dict:
     """Run the discrepancy study (see the module docstring) and return its summary.
 
     Parameters
@@ -243,6 +250,9 @@ def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, durat
         Bisection steps of each root search (in log factor).
     workers, scheduler
         As for :func:`rotordrop.sweep`.
+    solver, rtol, atol, max_step, stick_tau
+        The integrator of every case, as for :func:`rotordrop.simulate` (with RK4 each change
+        runs at the largest stable step of 1, 0.5, 0.25 us).
 
     Returns
     -------
@@ -260,7 +270,8 @@ def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, durat
         raise ParameterError(f"refine={refine!r} is not allowed: give a whole number >= 0")
     start = time.perf_counter()
     todo = changes(keys, factors)
-    planned = [_cases(c, duration) for c in todo]
+    options = solver_options(solver, rtol, atol, max_step, stick_tau)
+    planned = [_cases(c, duration, options) for c in todo]
     out = Path(out)
     with case_runner(out, workers, scheduler, progress=progress) as run:
         table = [_row(change, plan, rows)
@@ -273,12 +284,13 @@ def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, durat
         for r in table:  # sorted: the first row of a key is its best
             if r["factor"] is not None and r["score"] is not None:
                 best_of_each_key.setdefault(r["key"], r)
-        refinement = [_refine(row, keys, factors, duration, run, iterations)
+        refinement = [_refine(row, keys, factors, duration, run, iterations, options)
                       for row in list(best_of_each_key.values())[:refine]]
     from .sweeps import case_key
     cases = len({case_key(c) for c in flat}) + sum(r.get("runs", 0) for r in refinement)
     conclusion = _conclusion(table, refinement)
     summary = {"keys": list(keys), "factors": list(factors), "duration_s": duration,
+               **options.to_dict(),
                "changes": len(table), "cases": cases, "paper": PAPER,
                "score": "sqrt(mean over the six numbers of ln(x / x_paper)^2)",
                "consistent_if": "each average within 5 % and each maximum within 25 %",
@@ -289,7 +301,8 @@ def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, durat
     return {**summary, "rows": table}
 
 
-def _refine(row: dict, keys, factors, duration: float, run, iterations: int) -> dict:
+def _refine(row: dict, keys, factors, duration: float, run, iterations: int,
+            options: SolverOptions = SolverOptions()) -> dict:
     """Bisect log(factor) of ``row``'s key between the two tried factors nearest to its own
     whose uncontrolled peaks straddle 11.78 kN; then the paper's three cases at the root."""
     key = row["key"]
@@ -299,7 +312,7 @@ def _refine(row: dict, keys, factors, duration: float, run, iterations: int) -> 
     def peak(f):
         """The uncontrolled peak (N) with the key times ``f``, or None if it cannot run."""
         change = Change(f"{key} x{f:.6g}", {key: default * f} if f != 1 else {}, key, f)
-        plan = _cases(change, duration)[:1]
+        plan = _cases(change, duration, options)[:1]
         row = _run_all([plan], run)[0][0]
         return row["max_radial_force_N"] if row is not None and row["status"] == "ok" else None
 
@@ -332,7 +345,7 @@ def _refine(row: dict, keys, factors, duration: float, run, iterations: int) -> 
             lo, v_lo = mid, v_mid
     root = math.sqrt(lo * hi)
     change = Change(f"{key} x{root:.4g}", {key: default * root}, key, root)
-    plan = _cases(change, duration)
+    plan = _cases(change, duration, options)
     numbers_row = _row(change, plan, _run_all([plan], run)[0])
     runs += sum(c is not None for c, _, _, _ in plan)
     return {**entry, "bracket": [lo, hi], "root_factor": root, "bisection": history,

@@ -40,6 +40,7 @@ import numpy as np
 from .io import write_csv_atomic, write_json_atomic, write_svg_atomic
 from .params import ParameterError, Params, from_mapping
 from .simulation import RELEVITATION_HOLD_S
+from .solvers import SolverOptions, solver_options
 from .sweeps import case_runner, make_case
 
 STRATEGIES = {"pd": ("pd", None), "velocity-pd": ("velocity", "pd"),
@@ -70,6 +71,7 @@ class RecontrolPlan:
     damping_force: float | None = None
     base: dict = field(default_factory=dict)
     resolution: float = 2.0
+    solver: SolverOptions = SolverOptions()
 
     def case(self, strategy: str, capacity: float, outage: float, ed: float) -> dict:
         """The drop of one cell; the same physical drop in both maps is the same case."""
@@ -79,7 +81,7 @@ class RecontrolPlan:
                   "amb_off_s": float(outage), "ed": float(ed)}
         return make_case(control, force if control != "pd" else 0.0, params, self.duration,
                          self.dt, 1000, label={"strategy": strategy},
-                         then=then, switch_at="auto" if then else None)
+                         then=then, switch_at="auto" if then else None, solver=self.solver)
 
     @property
     def table1_ed(self) -> float:
@@ -104,7 +106,8 @@ def _values(name: str, values, low: float, low_ok: bool, unit: str) -> tuple:
 
 def make_plan(strategies=tuple(STRATEGIES), capacities=CAPACITIES_N, outages=OUTAGES_S,
               unbalances=UNBALANCES_M, unbalance_outage_s=0.5, duration=1.0, dt=1e-6,
-              damping_force=None, params=None, resolution=2.0) -> RecontrolPlan:
+              damping_force=None, params=None, resolution=2.0,
+              solver: SolverOptions | None = None) -> RecontrolPlan:
     """Validate a recontrol study before any run; raise ParameterError on the first problem."""
     strategies = tuple(strategies)
     for s in strategies or ("",):
@@ -135,7 +138,8 @@ def make_plan(strategies=tuple(STRATEGIES), capacities=CAPACITIES_N, outages=OUT
     if not (isinstance(resolution, (int, float)) and resolution > 0):
         raise ParameterError(f"resolution={resolution!r} is not allowed: give a force > 0 in N")
     plan = RecontrolPlan(strategies, capacities, outages, unbalances, float(unbalance_outage_s),
-                         float(duration), dt, damping_force, base, float(resolution))
+                         float(duration), dt, damping_force, base, float(resolution),
+                         solver or SolverOptions())
     for strategy in strategies:  # every combination of inputs is checked by make_case
         plan.case(strategy, capacities[0], longest, unbalances[-1])
     return plan
@@ -240,7 +244,8 @@ def paper_questions(plan: RecontrolPlan) -> list[tuple]:
 def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAPACITIES_N,
               outages=OUTAGES_S, unbalances=UNBALANCES_M, unbalance_outage_s=0.5,
               duration=1.0, dt=1e-6, damping_force=None, params=None, resolution=2.0,
-              workers=None, scheduler=None, progress=False) -> dict:
+              workers=None, scheduler=None, progress=False, solver="rk4", rtol=None, atol=None,
+              max_step=None, stick_tau=None) -> dict:
     """Run the recontrol maps (see the module docstring) and return their summary.
 
     Parameters
@@ -268,6 +273,8 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
         Bisection resolution of the smallest capacity (N).
     workers, scheduler
         As for :func:`rotordrop.sweep`.
+    solver, rtol, atol, max_step, stick_tau
+        The integrator of every drop, as for :func:`rotordrop.simulate`.
 
     Returns
     -------
@@ -276,7 +283,8 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
         ``answers``, ``cases``, ``wall_s``, ``out``.
     """
     plan = make_plan(strategies, capacities, outages, unbalances, unbalance_outage_s, duration,
-                     dt, damping_force, params, resolution)
+                     dt, damping_force, params, resolution,
+                     solver_options(solver, rtol, atol, max_step, stick_tau))
     out = Path(out)
     start = time.perf_counter()
     cells = _cells(plan)
@@ -296,7 +304,8 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
                         "outages_s": list(plan.outages), "unbalances_m": list(plan.unbalances),
                         "unbalance_outage_s": plan.unbalance_outage_s,
                         "duration_s": plan.duration, "dt_s": plan.dt,
-                        "damping_force_N": plan.damping_force, "params": plan.base},
+                        "damping_force_N": plan.damping_force, "params": plan.base,
+                        **plan.solver.to_dict()},
                "cells": len(rows), "cases": unique + sum(len(s.get("bisection", []))
                                                          for s in smallest),
                "smallest_capacity": smallest, "answers": answers,

@@ -27,13 +27,14 @@ from .compiled import compile_kernels
 from .io import write_with
 from .params import (CONTROLS, ParameterError, Params, initial_state, prepare, slip_mobility,
                      validate)
+from .solvers import SolverOptions, solver_options, tolerances
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
 # relevitated: N = 0 and the journal within c/2 of the centre at every step from t_r to the end,
 # and at least this much of the run after t_r (s)
 RELEVITATION_HOLD_S = 0.2
 STATUS_TEXT = {K.STATUS_OK: "ok", K.STATUS_NONFINITE: "diverged",
-               K.STATUS_PENETRATION: "diverged"}
+               K.STATUS_PENETRATION: "diverged", K.STATUS_STEP_UNDERFLOW: "diverged"}
 
 STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "Xh", "Yh",
                "Xd_dot", "Yd_dot", "psi_d_dot", "Xs_dot", "Ys_dot", "psi_s_dot", "Xb_dot",
@@ -161,6 +162,7 @@ class RunPlan:
     steps_per_window: int
     then: str | None = None
     switch_at: float | str | None = None   # s, "auto", or None
+    solver: SolverOptions = SolverOptions()
 
     @property
     def switch_auto(self) -> bool:
@@ -199,8 +201,14 @@ def _switch(then, switch_at):
 
 
 def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
-         criteria: F.FormCriteria | None = None, then=None, switch_at=None) -> RunPlan:
-    """Validate every input of a run before any work; raise ParameterError on the first problem."""
+         criteria: F.FormCriteria | None = None, then=None, switch_at=None,
+         solver: SolverOptions | None = None) -> RunPlan:
+    """Validate every input of a run before any work; raise ParameterError on the first problem.
+
+    With the adaptive ``solver``, ``dt`` is the nominal step: the recording's grid is
+    ``record_every * dt`` and the per-step counts are in units of ``dt``; RK4's stability limit
+    does not apply."""
+    solver = SolverOptions() if solver is None else solver
     params = Params() if params is None else params
     if isinstance(params, dict):
         from .params import from_mapping
@@ -234,7 +242,7 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
                              "must be a whole number of steps")
     laws = (control,) + ((then,) if then else ())
     limit, element = stability_limit(params, force if control != "none" else 0.0, laws=laws)
-    if dt > limit:
+    if dt > limit and not solver.adaptive:
         raise ParameterError(f"dt={dt:g} s is not allowed: RK4 is stable only for dt <= "
                              f"{limit:.3g} s, set by the {element}")
     records = steps // record_every + 1
@@ -248,7 +256,7 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
     criteria = F.FormCriteria() if criteria is None else criteria
     steps_per_window = max(1, int(round(criteria.window_s / dt)))
     return RunPlan(params, control, force, duration, dt, record_every, steps, records, criteria,
-                   steps_per_window, then, switch_at)
+                   steps_per_window, then, switch_at, solver)
 
 
 @dataclass
@@ -331,7 +339,8 @@ class Result:
 def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              record_every=10, *, name=None, rrd=True, rrd_interval_s=1e-4,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
-             impact_capacity=200_000, then=None, switch_at=None) -> Result:
+             impact_capacity=200_000, then=None, switch_at=None, solver="rk4", rtol=None,
+             atol=None, max_step=None, stick_tau=None, landing_tol=None) -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (docs/model.md).
 
     Parameters
@@ -345,9 +354,10 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     force : float
         Magnitude fm of the AMB force (N) of the velocity and whirl laws.
     duration, dt : float
-        Simulated time and RK4 step (s); duration must be a whole number of steps.
+        Simulated time and RK4 step (s); duration must be a whole number of steps. With the
+        adaptive solver ``dt`` is the nominal step of the recording grid and the counts.
     record_every : int
-        Record every this many steps (the metrics always use every step).
+        Record every this many steps of ``dt`` (the metrics always use every step).
     name : str, optional
         Name of the run (recordings, files); by default ``"{control}-{force}N"``.
     rrd : bool or path-like
@@ -370,6 +380,14 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     switch_at : float or "auto", optional
         Time of the switch to ``then`` (s), or "auto": once the journal has stayed in the lower
         half of the bearing (Xs > 0) for ``switch_hold_s`` with the AMB on. Needs ``then``.
+    solver : {"rk4", "adaptive"}
+        RK4 at the fixed step ``dt`` (the default and the reference), or the error-controlled
+        Dormand-Prince 5(4) pair with contact events located (:mod:`rotordrop.solvers`).
+    rtol, atol, max_step, stick_tau, landing_tol : float, optional
+        The adaptive solver's relative tolerance, absolute tolerance (m; the other units
+        follow), largest step (s), stick relaxation time (s; 0: off) and the tolerance (m) to
+        which contact entries and exits land on delta = 0; defaults in
+        :mod:`rotordrop.solvers`. Refused with ``rk4``.
 
     Returns
     -------
@@ -384,7 +402,9 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     ParameterError
         On bad input, and when the recording's path cannot be written, before any work.
     """
-    run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at)
+    options = solver_options(solver, rtol, atol, max_step, stick_tau, landing_tol)
+    run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at,
+               options)
     force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
     name = name or default_name(run.laws, force)
     rrd_path = None
@@ -397,12 +417,15 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         rrd_path = check_file(Path(f"{_file_name(name)}.rrd") if rrd is True else Path(rrd),
                               "--rrd")
     try:
-        compile_kernels()  # before any file is opened: a Ctrl-C while LLVM runs is held
+        # before any file is opened: a Ctrl-C while LLVM runs is held
+        compile_kernels(adaptive=run.solver.adaptive)
         interrupted = False
     except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
         interrupted = True
     p = run.params
     q = prepare(p, run.control, force, run.then, run.switch_auto)
+    if run.solver.adaptive:
+        q[K.Q_STICK_TAU] = run.solver.stick_tau
     y = initial_state(p)
     rec = record_array(run.records)
     m = K.initial_metrics()
@@ -433,9 +456,10 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
             recording.send_rows(res, first, end)
             if user_on_chunk is not None:
                 user_on_chunk(res, first, end)
+    integrate = _integrate_adaptive if run.solver.adaptive else _integrate
     try:
-        _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk,
-                   interrupted)
+        integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk,
+                  interrupted)
     finally:
         if recording is not None:
             recording.close(result)
@@ -519,14 +543,81 @@ def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_step
         status_code = K.finish(y, q, run.dt, done, run.record_every, rec, m, windows, impacts)
     show.close()
     wall = time.perf_counter() - wall
-    rows = done // run.record_every + 1
+    status = _close(result, rec, done // run.record_every + 1, impacts, m, interrupted,
+                    status_code, on_chunk, rows_sent)
+    counts = {"steps": int(done), "t_end": done * run.dt,
+              "rhs_evaluations": 4 * int(done) + (1 if status_code == K.STATUS_OK else 0),
+              "rejected_steps": 0, "min_step_s": run.dt if done else None,
+              "max_step_s": run.dt if done else None}
+    result.metrics = _metrics(result, run, q, y, m, windows, counts, status_code, status, wall)
+
+
+def _close(result, rec, rows, impacts, m, interrupted, status_code, on_chunk, rows_sent) -> str:
+    """Trim the arrays to what was computed, set the status, send the last rows; the status."""
     result.records = rec[:rows]
     result.impacts = impacts[:min(int(m[K.M_IMPACTS]), impacts.shape[0])]
     status = "interrupted" if interrupted else STATUS_TEXT[status_code]
     result.status = status
     if on_chunk is not None and rows > rows_sent:
         on_chunk(result, rows_sent, rows)
-    result.metrics = _metrics(result, run, q, y, m, windows, done, status_code, status, wall)
+    return status
+
+
+def _integrate_adaptive(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps,
+                        on_chunk, interrupted=False):
+    """:func:`_integrate` for the adaptive solver: chunks of ``chunk_steps * dt`` simulated
+    seconds (a chunk ends after the first step that reaches its end, so chunking does not
+    change the run)."""
+    from tqdm import tqdm
+    options = run.solver
+    show = tqdm(total=run.steps, disable=not progress, unit="step", unit_scale=True,
+                file=sys.stderr, leave=True, dynamic_ncols=True)
+    t_end = run.steps * run.dt
+    chunk_s = max(1, int(chunk_steps)) * run.dt
+    record_dt = run.record_every * run.dt
+    window_s = run.steps_per_window * run.dt
+    tol = tolerances(run.params, options)
+    st = K.initial_solver_state(min(run.dt, options.max_step), options.landing_tol)
+    work = np.zeros((K.NWORK_DP, K.NY))
+    wall = time.perf_counter()
+    status_code = K.STATUS_OK
+    rows_sent = 0
+    shown = 0
+    try:
+        while not interrupted and st[K.S_T] < t_end:
+            t_stop = min(t_end, st[K.S_T] + chunk_s)
+            status_code = K.integrate_adaptive(y, q, t_stop, t_end, tol, options.max_step,
+                                               run.dt, record_dt, rec, m, windows, window_s,
+                                               impacts, work, st)
+            if status_code != K.STATUS_OK:
+                break
+            nominal = min(run.steps, int(round(st[K.S_T] / run.dt)))
+            show.update(nominal - shown)
+            shown = nominal
+            show.set_postfix_str(f"t = {st[K.S_T]:.3f} s", refresh=False)
+            if on_chunk is not None:
+                rows = int(st[K.S_NEXT_ROW])
+                on_chunk(result, rows_sent, rows)
+                rows_sent = rows
+    except KeyboardInterrupt:
+        interrupted = True
+    t = float(st[K.S_T])
+    if status_code == K.STATUS_OK:
+        status_code = K.finish_adaptive(y, q, t, run.dt, record_dt, rec, m, windows, impacts, st)
+    show.close()
+    wall = time.perf_counter() - wall
+    status = _close(result, rec, int(st[K.S_NEXT_ROW]), impacts, m, interrupted, status_code,
+                    on_chunk, rows_sent)
+    steps = int(st[K.S_STEPS])
+    counts = {"steps": steps, "t_end": t,
+              "rhs_evaluations": int(st[K.S_RHS]), "rejected_steps": int(st[K.S_REJECTED]),
+              "min_step_s": float(st[K.S_MIN_H]) if math.isfinite(st[K.S_MIN_H]) else None,
+              "max_step_s": float(st[K.S_MAX_H]) if steps else None,
+              "contact_events": int(st[K.S_EVENTS]),
+              "event_retakes": int(st[K.S_EVENT_TRIES]),
+              "unlanded_events": int(st[K.S_EVENT_MISSES]),
+              "max_landing_delta_m": float(st[K.S_MAX_EVENT_DELTA])}
+    result.metrics = _metrics(result, run, q, y, m, windows, counts, status_code, status, wall)
 
 
 def _energy(q, y0, y) -> dict:
@@ -556,10 +647,11 @@ def _energy(q, y0, y) -> dict:
     }
 
 
-def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, status,
+def _metrics(result: Result, run: RunPlan, q, y, m, windows, counts, status_code, status,
              wall) -> dict:
     p = run.params
-    t_end = done * run.dt
+    t_end = counts["t_end"]
+    done = counts["steps"]
     labels = F.classify_windows(windows, run.criteria, p.clearance)
     window_s = run.steps_per_window * run.dt
     timeline = F.stretches(labels, window_s, t_end)
@@ -567,7 +659,8 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
     samples = m[K.M_SAMPLES]
     y0 = initial_state(p)
     warnings = []
-    chatter = int(m[K.M_CHATTER_STEPS])
+    # the adaptive solver's error control keeps its steps within their stability: no chatter
+    chatter = 0 if run.solver.adaptive else int(m[K.M_CHATTER_STEPS])
     if chatter:
         n_crit = RK4_STABILITY_RADIUS * p.v_eps / (p.mu_s * slip_mobility(p) * run.dt)
         warnings.append(
@@ -578,6 +671,9 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
     reason = ""
     if status_code == K.STATUS_NONFINITE:
         reason = f"diverged: non-finite state at t = {t_end:.9g} s"
+    elif status_code == K.STATUS_STEP_UNDERFLOW:
+        reason = (f"diverged: the adaptive solver's step fell below {K.DP_MIN_STEP:g} s at "
+                  f"t = {t_end:.9g} s")
     elif status_code == K.STATUS_PENETRATION:
         reason = (f"diverged: penetration beyond the clearance ({p.clearance:g} m) at "
                   f"t = {t_end:.9g} s")
@@ -634,6 +730,13 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, done, status_code, 
         "switch_time_s": (float(switch_t) if math.isfinite(switch_t) and switch_t <= t_end
                           else None),
         "steps": int(done),
+        "rhs_evaluations": counts["rhs_evaluations"],
+        "rejected_steps": counts["rejected_steps"],
+        "min_step_s": counts["min_step_s"],
+        "max_step_s": counts["max_step_s"],
+        **{key: counts[key] for key in ("contact_events", "event_retakes", "unlanded_events",
+                                        "max_landing_delta_m") if key in counts},
+        **run.solver.to_dict(),
         "wall_s": wall,
         "ns_per_step": 1e9 * wall / done if done else None,
         "params": p.to_dict(),

@@ -45,6 +45,7 @@ from .compiled import interrupts_deferred
 from .io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
                  write_json_atomic, write_svg_atomic, write_text_atomic)
 from .params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
+from .solvers import SolverOptions, solver_options
 
 GRID_KEYS_EXTRA = ("force",)
 TIMING_KEYS = ("wall_s", "ns_per_step", "rrd")
@@ -141,6 +142,7 @@ class SweepPlan:
     samples: int | None = None    # with sampling: each grid point runs this many times
     seed: int = 0
     vary: tuple = ()              # uncertainty.Distribution, one a varied key
+    solver: SolverOptions = SolverOptions()
 
 
 def case_key(case: dict) -> str:
@@ -167,7 +169,8 @@ def _case(plan: SweepPlan, control: str, combo: dict, sample: int | None = None,
         label.update({"sample": sample, **drawn})
     try:
         return make_case(control, force, overrides, plan.duration, plan.dt, plan.record_every,
-                         label=label, then=plan.then, switch_at=plan.switch_at)
+                         label=label, then=plan.then, switch_at=plan.switch_at,
+                         solver=plan.solver)
     except ParameterError as exc:
         if sample is None:
             raise
@@ -178,7 +181,7 @@ def _case(plan: SweepPlan, control: str, combo: dict, sample: int | None = None,
 
 def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5.0, dt=1e-6,
               record_every=10, then=None, switch_at=None, samples=None, seed=0,
-              vary=None) -> SweepPlan:
+              vary=None, solver: SolverOptions | None = None) -> SweepPlan:
     """Validate a sweep and expand its cases (every value, and every draw, is checked before
     any run). With ``samples``, each grid point runs ``samples`` times, sample j with the
     values that :func:`rotordrop.uncertainty.draws` gives it."""
@@ -209,7 +212,7 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
                                      "too")
     sweep_plan = SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
                            then=then, switch_at=switch_at, samples=samples, seed=int(seed),
-                           vary=dists)
+                           vary=dists, solver=solver or SolverOptions())
     drawn = U.draws(dists, samples, seed) if samples is not None else [None]
     cases = []
     for control in controls:
@@ -262,7 +265,8 @@ def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-
                       record_every=case["record_every"], name=f"{case['control']}-{key}",
                       rrd=rrd, rrd_interval_s=rrd_interval_s,
                       on_chunk=None if _stop is None else _stop_if_asked,
-                      then=case.get("then"), switch_at=case.get("switch_at"))
+                      then=case.get("then"), switch_at=case.get("switch_at"),
+                      **case.get("solver", {}))
     if result.status == "interrupted":
         raise KeyboardInterrupt
     row = {"case": key, "control": case["control"], "force_N": case["force_N"]}
@@ -583,18 +587,22 @@ def run_cases(cases: list[dict], out, workers=None, scheduler=None, rrd_dir=None
 
 
 def make_case(control="none", force=40.0, params: dict | None = None, duration=5.0, dt=1e-6,
-              record_every=10, label: dict | None = None, then=None, switch_at=None) -> dict:
+              record_every=10, label: dict | None = None, then=None, switch_at=None,
+              solver: SolverOptions | None = None) -> dict:
     """One validated case for :func:`run_cases`; ``label`` goes into its row as inputs. A
-    sequence (``then``, ``switch_at``) is part of the case only when given, so that the keys
-    of single-law cases, and their caches, stay as they were."""
+    sequence (``then``, ``switch_at``) and the adaptive solver's options are part of the case
+    only when given, so that the keys of single-law RK4 cases, and their caches, stay as they
+    were."""
     from .simulation import plan as plan_run
     case = {"control": control, "force_N": float(force), "params": dict(params or {}),
             "duration_s": duration, "dt_s": dt, "record_every": record_every,
             "swept": dict(label or {})}
     run = plan_run(from_mapping(case["params"]), control, force, duration, dt, record_every,
-                   then=then, switch_at=switch_at)
+                   then=then, switch_at=switch_at, solver=solver)
     if run.then is not None:
         case.update(then=run.then, switch_at=run.switch_at)
+    if run.solver.adaptive:
+        case["solver"] = run.solver.to_dict()
     return case
 
 
@@ -602,7 +610,8 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
           duration=5.0, dt=1e-6, record_every=10, out="runs/sweep", rrd=True, name="sweep",
           rrd_interval_s=1e-3, workers=None, scheduler=None, threshold=True,
           threshold_resolution=0.25, progress=False, then=None, switch_at=None, samples=None,
-          seed=0, vary=None) -> dict:
+          seed=0, vary=None, solver="rk4", rtol=None, atol=None, max_step=None,
+          stick_tau=None) -> dict:
     """Run a sweep (see the module docstring) and return its summary.
 
     Parameters
@@ -643,6 +652,8 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
     vary : dict or sequence, optional
         ``{"psi0": "uniform:0:6.283185"}`` or ``["psi0=uniform:0:6.283185", ...]``; the
         distributions are ``uniform:LOW:HIGH``, ``normal:MEAN:SD``, ``lognormal:MEDIAN:SIGMA``.
+    solver, rtol, atol, max_step, stick_tau
+        The integrator of every case, as for :func:`rotordrop.simulate`.
 
     Returns
     -------
@@ -662,8 +673,9 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
     if not (isinstance(threshold_resolution, (int, float)) and threshold_resolution > 0):
         raise ParameterError(f"threshold_resolution={threshold_resolution!r} is not allowed: "
                              "give a force > 0 in N")
+    options = solver_options(solver, rtol, atol, max_step, stick_tau)
     sweep_plan = make_plan(controls, force, grid, base, duration, dt, record_every, then,
-                           switch_at, samples, seed, vary)
+                           switch_at, samples, seed, vary, options)
     sampled = sweep_plan.samples is not None
     out = check_folder(out, "--out")
     cases_dir = out / "cases"

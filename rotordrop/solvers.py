@@ -1,0 +1,148 @@
+"""The two integrators of a drop and their options: RK4 at a fixed step, or adaptive.
+
+``rk4`` is the paper's method: classical Runge-Kutta at the fixed step ``dt`` (1 us), the
+default and the reference. ``adaptive`` is the Dormand-Prince 5(4) pair of
+:func:`rotordrop.kernels.integrate_adaptive`: error-controlled steps, contact entries and exits
+landed on delta = 0, and the friction's stick handled semi-implicitly. This module validates
+its options and turns them into what the kernel reads; :mod:`rotordrop.simulation` drives it.
+
+Defaults, and why
+-----------------
+``rtol = 1e-7``
+    relative tolerance of every state but the three angles.
+``atol = 1e-10`` (m)
+    absolute tolerance of the displacements: 5e-7 of the clearance, 0.05 N of contact force at
+    Kc = 5e8 N/m. The velocities get ``atol * omega_c``, omega_c = sqrt(Kc (1/Ms + 1/Mb)) the
+    contact's own frequency (39500 rad/s with Table 1), so that a displacement error and a
+    velocity error of one tolerance carry the same energy in contact; the angles and spins get
+    ``atol / Rs`` and ``atol * omega_c / Rs`` (the arc at the journal's radius) and no relative
+    part, because the disk angle grows to thousands of radians while the shaft's twist, which
+    the torsion spring reads, is 1e-5 rad; the currents get ``atol / amb_gap * amb_i0``.
+    Measured on the three paper cases (5 s): the steps are set by the contact events and the
+    force's kinks, not by the error test, so these cost what rtol = 1e-6, atol = 1e-9 cost
+    (120000-128000 steps) while the energy balance closes to 2e-7 instead of 2e-5 and the
+    uncontrolled whirl's rejected steps fall from 23800 to 280.
+``max_step = 1e-4`` (s)
+    0.1 rad of the disk's phase at 1000 rad/s, and 100 steps in each 10 ms form window.
+``stick_tau = 1e-5`` (s)
+    the relaxation time of the semi-implicit stick treatment (:func:`rotordrop.kernels.
+    stick_correction`): without it, the friction slope mu_s N / v_eps makes the explicit step
+    stable only below 3.3 v_eps / (mu_s N m*^-1), about 1 us at 1.5 kN, and an uncontrolled
+    whirl then takes 535000 steps a second. With it the fast slip mode relaxes in at most 10 us
+    instead of 0.4 us while the quasi-steady slip, and the force on the slow motion, stay those
+    of the friction law; 0 switches it off.
+``landing_tol = 1e-10`` (m)
+    a contact entry ends its step with 0 < delta <= 1e-10 m, an exit with -1e-10 <= delta < 0
+    (0.05 N of elastic force at Kc = 5e8 N/m).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernels as K
+from .params import ParameterError, Params
+
+SOLVERS = ("rk4", "adaptive")
+DEFAULTS = {"rtol": 1e-7, "atol": 1e-10, "max_step": 1e-4, "stick_tau": 1e-5,
+            "landing_tol": 1e-10}
+# allowed ranges: below rtol 1e-12 the error estimate is rounding; above 1e-2 it is not a drop
+RTOL_RANGE = (1e-12, 1e-2)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Validated integrator options of one run (see the module docstring for the defaults)."""
+
+    solver: str = "rk4"
+    rtol: float = DEFAULTS["rtol"]
+    atol: float = DEFAULTS["atol"]
+    max_step: float = DEFAULTS["max_step"]
+    stick_tau: float = DEFAULTS["stick_tau"]
+    landing_tol: float = DEFAULTS["landing_tol"]
+
+    @property
+    def adaptive(self) -> bool:
+        return self.solver == "adaptive"
+
+    def to_dict(self) -> dict:
+        """The options as JSON keys (``solver`` alone for RK4)."""
+        if not self.adaptive:
+            return {"solver": self.solver}
+        return {"solver": self.solver, "rtol": self.rtol, "atol": self.atol,
+                "max_step": self.max_step, "stick_tau": self.stick_tau,
+                "landing_tol": self.landing_tol}
+
+
+def _positive(name: str, value, allowed: str, zero: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ParameterError(f"{name}={value!r} is not allowed: {allowed}")
+    value = float(value)
+    if not math.isfinite(value) or value < 0 or (value == 0 and not zero):
+        raise ParameterError(f"{name}={value} is not allowed: {allowed}")
+    return value
+
+
+def solver_options(solver="rk4", rtol=None, atol=None, max_step=None, stick_tau=None,
+                   landing_tol=None) -> SolverOptions:
+    """Validate the integrator options; ``None`` means the default. The tolerances belong to
+    the adaptive solver: given with ``rk4`` they are refused."""
+    if solver not in SOLVERS:
+        raise ParameterError(f"solver={solver!r} is not allowed: choose one of "
+                             + ", ".join(SOLVERS))
+    given = {"rtol": rtol, "atol": atol, "max_step": max_step, "stick_tau": stick_tau,
+             "landing_tol": landing_tol}
+    if solver == "rk4":
+        for name, value in given.items():
+            if value is not None:
+                raise ParameterError(f"{name}={value!r} is not allowed with solver=rk4: RK4 "
+                                     "takes the fixed step dt; tolerances need --solver "
+                                     "adaptive")
+        return SolverOptions("rk4")
+    values = {name: DEFAULTS[name] if value is None else value for name, value in given.items()}
+    low, high = RTOL_RANGE
+    rtol = _positive("rtol", values["rtol"], f"give a relative tolerance in [{low:g}, {high:g}]")
+    if not low <= rtol <= high:
+        raise ParameterError(f"rtol={rtol:g} is not allowed: give a relative tolerance in "
+                             f"[{low:g}, {high:g}]")
+    atol = _positive("atol", values["atol"], "give an absolute tolerance > 0 in m")
+    max_step = _positive("max_step", values["max_step"], "give a largest step > 0 in s")
+    stick_tau = _positive("stick_tau", values["stick_tau"],
+                          "give a relaxation time >= 0 in s (0: the friction law unchanged)",
+                          zero=True)
+    landing_tol = _positive("landing_tol", values["landing_tol"],
+                            "give a landing tolerance > 0 in m")
+    return SolverOptions("adaptive", rtol, atol, max_step, stick_tau, landing_tol)
+
+
+def contact_frequency(p: Params) -> float:
+    """omega_c = sqrt(k (1/Ms + 1/Mb)) (rad/s): the contact's frequency, k = Kc (linear law) or
+    the Hunt-Crossley stiffness at the static load."""
+    if p.contact_law == "hunt_crossley":
+        load = max((p.Md + p.Ms) * p.g, p.N0)
+        k = 1.5 * p.Kc_hc * math.sqrt((load / p.Kc_hc) ** (2.0 / 3.0))
+    else:
+        k = p.Kc
+    return math.sqrt(k * (1.0 / p.Ms + 1.0 / p.Mb))
+
+
+def tolerances(p: Params, options: SolverOptions) -> np.ndarray:
+    """The kernel's tolerance array, shape (2, NMOTION): absolute and relative tolerance of
+    each motion state, in that state's unit (module docstring)."""
+    tol = np.zeros((2, K.NMOTION))
+    omega_c = contact_frequency(p)
+    atol = options.atol
+    for i in range(K.NDOF):
+        tol[K.TOL_ABS, i] = atol
+        tol[K.TOL_ABS, K.NDOF + i] = atol * omega_c
+    for i in (K.PD, K.PS, K.PB):
+        tol[K.TOL_ABS, i] = atol / p.Rs
+        tol[K.TOL_ABS, K.NDOF + i] = atol * omega_c / p.Rs
+    tol[K.TOL_ABS, K.IX] = tol[K.TOL_ABS, K.IY] = atol / p.amb_gap * p.amb_i0
+    tol[K.TOL_REL, :] = options.rtol
+    for i in (K.PD, K.PS, K.PB):
+        tol[K.TOL_REL, i] = 0.0
+    return tol
