@@ -1,4 +1,5 @@
-"""Verification: named checks of the RK4 solver against scipy's adaptive solvers and physics.
+"""Verification: named checks of the RK4 solver against scipy's adaptive solvers and physics,
+and of the adaptive solver against RK4.
 
 Each check has an id, a measured figure, a stated tolerance and a verdict. :func:`run_checks`
 runs them all (or, with ``quick=True``, the fast subset that the mutation test uses) and
@@ -33,8 +34,12 @@ returns the object written to ``verification/results.json``:
     An outage, velocity damping and pd through the magnets: RK4 at 1 us against DOP853 (which
     restarts at the outage's end and at the switch), and a 1 s re-levitation whose energy
     audit joins ``energy_balance``.
+``adaptive_order``, ``adaptive_paper_cases``, ``adaptive_contact_events``, ``adaptive_stick``,
+``adaptive_force_sweep``
+    The adaptive solver (:mod:`rotordrop.adaptive_checks`): its order at fixed steps, the paper
+    cases and the force sweep against RK4 at 1 us, its contact landings, its stick treatment.
 ``energy_balance``
-    The energy audit of every RK4 run: |residual| / energy that flowed.
+    The energy audit of every run, RK4 and adaptive: |residual| / energy that flowed.
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from . import adaptive_checks as A
 from . import kernels as K
 from .params import Params
 from .reference import solve_reference
@@ -92,7 +98,8 @@ class Runner:
         rrd = False if self.rrd_dir is None else self.rrd_dir / f"{name}.rrd"
         result = simulate(name=name, rrd=rrd, **kwargs)
         energy = result.metrics["energy"]
-        self.audits.append({"run": name, "dt_s": result.dt, "duration_s": result.duration,
+        self.audits.append({"run": name, "solver": result.metrics["solver"],
+                            "dt_s": result.dt, "duration_s": result.duration,
                             "relative_residual": energy["relative_residual"],
                             "residual_J": energy["residual_J"], "flow_J": energy["flow_J"],
                             "warned": bool(result.metrics["warnings"]),
@@ -380,14 +387,15 @@ def check_recontrol_reference(runner: Runner, duration: float = 0.03) -> Check:
 
 
 def check_energy_balance(runner: Runner) -> Check:
-    """Every RK4 run's energy audit closes: 1e-6 of the energy that flowed, or 1e-3 where the
-    run warned that the step is beyond the friction's stability limit (chatter)."""
+    """Every run's energy audit (RK4 and adaptive) closes: 1e-6 of the energy that flowed, or
+    1e-3 where an RK4 run warned that its step is beyond the friction's stability limit
+    (chatter)."""
     worst_clean = max((abs(a["relative_residual"]) for a in runner.audits if not a["warned"]),
                       default=0.0)
     worst_warned = max((abs(a["relative_residual"]) for a in runner.audits if a["warned"]),
                        default=0.0)
     passed = worst_clean < 1e-6 and worst_warned < 1e-3
-    return Check("energy_balance", f"energy audit of all {len(runner.audits)} RK4 runs",
+    return Check("energy_balance", f"energy audit of all {len(runner.audits)} runs",
                  worst_clean, "largest |residual| / energy that flowed",
                  "< 1e-6 (< 1e-3 for runs that warn of friction chatter)", passed,
                  {"worst_warned_run": worst_warned, "audits": runner.audits})
@@ -434,6 +442,15 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
             full_runs[control] = {k: r.metrics for k, r in runs.items()}
         for control, force in (("none", 0.0), ("velocity", 40.0)):
             add(check_v_eps(runner, control, force))
+    add(A.check_adaptive_order(runner, Check))
+    if not quick:
+        rk4 = {c: runs["base"] for c, runs in full_runs.items()}
+        check, adaptive = A.check_adaptive_paper_cases(runner, Check, CASES, rk4)
+        add(check)
+        stick = A.check_stick(runner, Check, rk4["none"])
+        add(stick)
+        add(A.check_contact_events(Check, adaptive))
+        add(A.check_force_sweep(Check))
     add(check_energy_balance(runner))
     out = {"provenance": provenance(), "quick": quick,
            "checks": [asdict(c) for c in checks], "reference_runs": runner.references,

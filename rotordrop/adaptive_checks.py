@@ -1,0 +1,186 @@
+"""Verification of the adaptive solver against RK4 at 1 us, the reference (part of
+``nox -s verify``; :func:`rotordrop.verification.run_checks` calls these).
+
+- ``adaptive_order``: Dormand-Prince at fixed steps (tolerances so loose that ``max_step``
+  sets every step) on the smooth first 3 ms of the uncontrolled drop, against DOP853 at
+  rtol 1e-13: the error must fall as h^5.
+- ``adaptive_paper_cases``: the three paper cases, 5 s, against RK4 at 1 us: mean force within
+  0.5 %, the same response form and sustained-whirl verdict, backward-whirl time within
+  0.05 s, max force within 5 %; with each solver's wall time and right-hand-side evaluations.
+- ``adaptive_contact_events``: every contact entry and exit of those runs landed within the
+  landing tolerance.
+- ``adaptive_stick``: the semi-implicit stick treatment on the uncontrolled whirl, where it
+  matters: the default relaxation time against the friction law unchanged (``stick_tau = 0``)
+  and against RK4 at 0.25 us (RK4 at 1 us is beyond the friction's stability while sticking).
+- ``adaptive_force_sweep``: the force sweep of Figs. 13-14 (velocity and whirl damping,
+  0-40 N in 2 N steps, 5 s) with both solvers: the per-run criteria above and the same
+  threshold bracket.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+
+from .solvers import DEFAULTS
+
+AGREEMENT = {  # metric: (kind, tolerance) of the adaptive solver against RK4 at 1 us
+    "mean_radial_force_N": ("relative", 0.005),
+    "max_radial_force_N": ("relative", 0.05),
+    "backward_whirl_s": ("absolute", 0.05),
+    "response_form": ("equal", None),
+    "sustained_backward_whirl": ("equal", None),
+}
+TOLERANCE_TEXT = ("mean force within 0.5 %, max force within 5 %, backward-whirl time within "
+                  "0.05 s, the same response form and sustained-whirl verdict")
+ORDER_STEPS = (64e-6, 32e-6, 16e-6)   # below 16 us the error reaches DOP853's floor
+SWEEP_FORCES = tuple(float(f) for f in range(0, 41, 2))
+
+
+def agreement(rk4: dict, adaptive: dict) -> tuple[bool, dict]:
+    """(all within AGREEMENT, {metric: difference}) of two runs' metrics."""
+    ok, diffs = True, {}
+    for metric, (kind, tol) in AGREEMENT.items():
+        a, b = rk4[metric], adaptive[metric]
+        if kind == "equal":
+            diffs[metric] = b == a
+            ok &= a == b
+        elif kind == "relative":
+            diffs[metric] = abs(b - a) / abs(a) if a else abs(b)
+            ok &= diffs[metric] <= tol
+        else:
+            diffs[metric] = abs(b - a)
+            ok &= diffs[metric] <= tol
+    return bool(ok), diffs
+
+
+def _row(m: dict) -> dict:
+    keys = ("mean_radial_force_N", "max_radial_force_N", "backward_whirl_s", "response_form",
+            "sustained_backward_whirl", "steps", "rhs_evaluations", "rejected_steps",
+            "min_step_s", "max_step_s", "wall_s")
+    return {k: m.get(k) for k in keys}
+
+
+def check_adaptive_order(runner, Check):
+    from .params import Params
+    from . import kernels as K
+    p = Params()
+    stretch = 3e-3
+    ref = runner.reference("adaptive-order-DOP853", p, "none", 0.0, stretch, method="DOP853",
+                           rtol=1e-13, atol=1e-20, dense_output=False)
+    y_ref = ref.y[:, -1]
+    errors = []
+    for h in ORDER_STEPS:
+        r = runner.simulate(f"adaptive-order-h{h * 1e6:g}us", params=p, control="none",
+                            duration=stretch, dt=1e-6, record_every=1, solver="adaptive",
+                            rtol=1e-2, atol=1e-3, max_step=h)
+        y = r.records[-1, K.REC_Y:K.REC_Y + K.NY]
+        errors.append(math.hypot(y[K.XS] - y_ref[K.XS], y[K.YS] - y_ref[K.YS]) / p.clearance)
+    slope = math.log(errors[0] / errors[-1]) / math.log(ORDER_STEPS[0] / ORDER_STEPS[-1])
+    return Check("adaptive_order", "Dormand-Prince 5(4) order at fixed steps (smooth stretch)",
+                 slope, "", "5 +/- 0.3", abs(slope - 5.0) <= 0.3,
+                 {"h_s": list(ORDER_STEPS), "journal_error_over_clearance": errors,
+                  "reference": "DOP853 rtol 1e-13", "stretch_s": stretch})
+
+
+def check_adaptive_paper_cases(runner, Check, cases, rk4_runs: dict):
+    """``rk4_runs``: {control: metrics of the 5 s RK4 run at 1 us}."""
+    rows, verdicts, diffs, adaptive = {}, {}, {}, {}
+    for control, force in cases:
+        result = runner.simulate(f"paper-{control}-adaptive", control=control, force=force,
+                                 duration=5.0, dt=1e-6, record_every=10, solver="adaptive")
+        adaptive[control] = result.metrics
+        ok, diff = agreement(rk4_runs[control], result.metrics)
+        verdicts[control] = ok
+        diffs[control] = diff
+        rk4 = rk4_runs[control]
+        rows[control] = {"rk4": _row(rk4), "adaptive": _row(result.metrics),
+                         "wall_ratio": rk4["wall_s"] / result.metrics["wall_s"],
+                         "evaluation_ratio": rk4["rhs_evaluations"]
+                         / result.metrics["rhs_evaluations"]}
+    worst = max(d["mean_radial_force_N"] for d in diffs.values())
+    check = Check("adaptive_paper_cases", "the three paper cases: adaptive against RK4 at 1 us",
+                  worst, "relative difference of the mean radial force", TOLERANCE_TEXT,
+                  all(verdicts.values()), {"rows": rows, "differences": diffs,
+                                           "verdicts": verdicts,
+                                           "defaults": dict(DEFAULTS)})
+    return check, adaptive
+
+
+def check_contact_events(Check, runs: dict):
+    """``runs``: {name: metrics of an adaptive run}."""
+    tol = DEFAULTS["landing_tol"]
+    rows = {name: {k: m[k] for k in ("contact_events", "event_retakes", "unlanded_events",
+                                     "max_landing_delta_m")} for name, m in runs.items()}
+    worst = max(r["max_landing_delta_m"] for r in rows.values())
+    unlanded = sum(r["unlanded_events"] for r in rows.values())
+    events = sum(r["contact_events"] for r in rows.values())
+    return Check("adaptive_contact_events", f"contact entries and exits landed ({events} in "
+                 f"{len(rows)} runs)", worst, "m, largest |delta| at a landed step",
+                 f"<= {tol:g} m, no event unlanded", worst <= tol and unlanded == 0,
+                 {"runs": rows, "unlanded": unlanded, "events": events})
+
+
+def check_stick(runner, Check, rk4_1us: dict):
+    """The stick treatment on the uncontrolled whirl (5 s)."""
+    fine = runner.simulate("paper-none-dt0.25us", control="none", force=0.0, duration=5.0,
+                           dt=2.5e-7, record_every=40)
+    off = runner.simulate("paper-none-adaptive-stick-off", control="none", force=0.0,
+                          duration=5.0, dt=1e-6, record_every=10, solver="adaptive",
+                          stick_tau=0.0)
+    on = runner.simulate("paper-none-adaptive", control="none", force=0.0, duration=5.0,
+                         dt=1e-6, record_every=10, solver="adaptive")
+    ok_fine, diff_fine = agreement(fine.metrics, on.metrics)
+    ok_off, diff_off = agreement(off.metrics, on.metrics)
+    rows = {"RK4 0.25 us": _row(fine.metrics), "RK4 1 us": _row(rk4_1us),
+            "adaptive, stick_tau = 0": _row(off.metrics),
+            f"adaptive, stick_tau = {DEFAULTS['stick_tau']:g} s": _row(on.metrics)}
+    return Check("adaptive_stick", "stick treatment on the uncontrolled whirl, 5 s",
+                 diff_fine["mean_radial_force_N"], "relative difference of the mean force "
+                 "against RK4 at 0.25 us", TOLERANCE_TEXT + " (against RK4 0.25 us and "
+                 "against stick_tau = 0)", ok_fine and ok_off,
+                 {"rows": rows, "against_rk4_0.25us": diff_fine,
+                  "against_stick_off": diff_off,
+                  "steps_ratio_off_over_on": off.metrics["steps"] / on.metrics["steps"],
+                  "wall_ratio_off_over_on": off.metrics["wall_s"] / on.metrics["wall_s"]})
+
+
+def check_force_sweep(Check, workers=None):
+    """The force sweep of Figs. 13-14 with both solvers (no recordings)."""
+    from .sweeps import sweep
+    grid = [("force", list(SWEEP_FORCES))]
+    results = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for solver in ("rk4", "adaptive"):
+            results[solver] = sweep(controls=("velocity", "whirl"), grid=grid, duration=5.0,
+                                    dt=1e-6, record_every=1000, out=Path(folder) / solver,
+                                    rrd=False, workers=workers, threshold=True,
+                                    solver=solver)
+    rk4_rows = {(r["control"], r["force_N"]): r for r in results["rk4"]["rows"]}
+    disagree, worst_mean, wall = [], 0.0, {"rk4": 0.0, "adaptive": 0.0}
+    for row in results["adaptive"]["rows"]:
+        base = rk4_rows[(row["control"], row["force_N"])]
+        ok, diff = agreement(base, row)
+        worst_mean = max(worst_mean, diff["mean_radial_force_N"])
+        wall["rk4"] += base["wall_s"]
+        wall["adaptive"] += row["wall_s"]
+        if not ok:
+            disagree.append({"control": row["control"], "force_N": row["force_N"], **{
+                k: v for k, v in diff.items()}, "rk4_form": base["response_form"],
+                "adaptive_form": row["response_form"]})
+    brackets, refined = {}, {}
+    for solver, result in results.items():
+        for entry in result["thresholds"] or []:
+            brackets.setdefault(entry["control"], {})[solver] = entry["bracket_N"]
+            refined.setdefault(entry["control"], {})[solver] = entry.get("refined_bracket_N")
+    same_bracket = all(b.get("rk4") == b.get("adaptive") for b in brackets.values())
+    runs = len(results["adaptive"]["rows"])
+    return Check("adaptive_force_sweep", f"force sweep, {runs} runs of 5 s: adaptive against "
+                 "RK4 at 1 us", len(disagree), f"runs of {runs} outside the agreement",
+                 TOLERANCE_TEXT + "; the same threshold bracket",
+                 not disagree and same_bracket,
+                 {"disagreeing_runs": disagree, "worst_mean_difference": worst_mean,
+                  "threshold_brackets_N": brackets, "refined_brackets_N": refined,
+                  "kernel_wall_s": wall,
+                  "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})
