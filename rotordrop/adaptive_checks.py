@@ -13,8 +13,9 @@
   matters: the default relaxation time against the friction law unchanged (``stick_tau = 0``)
   and against RK4 at 0.25 us (RK4 at 1 us is beyond the friction's stability while sticking).
 - ``adaptive_force_sweep``: the force sweep of Figs. 13-14 (velocity and whirl damping,
-  0-40 N in 2 N steps, 5 s) with both solvers: the per-run criteria above and the same
-  threshold bracket.
+  0-40 N in 2 N steps, 5 s) with both solvers: the same form and verdict in every run, the
+  same threshold bracket, and the numbers outside the criteria above in no more runs than RK4
+  at 0.5 us is from RK4 at 1 us: the bouncing is chaotic, and a run is one sample of it.
 """
 
 from __future__ import annotations
@@ -146,41 +147,63 @@ def check_stick(runner, Check, rk4_1us: dict):
                   "wall_ratio_off_over_on": off.metrics["wall_s"] / on.metrics["wall_s"]})
 
 
+def _outside(base_rows: dict, rows: list[dict]) -> tuple[list[dict], list[dict], float]:
+    """Rows outside AGREEMENT against ``base_rows`` ({(control, force): row}): those whose form
+    or verdict differs, those whose numbers alone differ, and the worst mean difference."""
+    categorical, numeric, worst = [], [], 0.0
+    for row in rows:
+        base = base_rows[(row["control"], row["force_N"])]
+        ok, diff = agreement(base, row)
+        worst = max(worst, diff["mean_radial_force_N"])
+        if ok:
+            continue
+        entry = {"control": row["control"], "force_N": row["force_N"], **diff,
+                 "base_form": base["response_form"], "form": row["response_form"]}
+        if diff["response_form"] and diff["sustained_backward_whirl"]:
+            numeric.append(entry)
+        else:
+            categorical.append(entry)
+    return categorical, numeric, worst
+
+
 def check_force_sweep(Check, workers=None):
-    """The force sweep of Figs. 13-14 with both solvers (no recordings)."""
+    """The force sweep of Figs. 13-14 with both solvers, and with RK4 at 0.5 us: the bouncing
+    is chaotic, so how far RK4 at half the step lands from RK4 at 1 us is the floor that no
+    integrator can beat."""
     from .sweeps import sweep
     grid = [("force", list(SWEEP_FORCES))]
     results = {}
     with tempfile.TemporaryDirectory() as folder:
-        for solver in ("rk4", "adaptive"):
-            results[solver] = sweep(controls=("velocity", "whirl"), grid=grid, duration=5.0,
-                                    dt=1e-6, record_every=1000, out=Path(folder) / solver,
-                                    rrd=False, workers=workers, threshold=True,
-                                    solver=solver)
-    rk4_rows = {(r["control"], r["force_N"]): r for r in results["rk4"]["rows"]}
-    disagree, worst_mean, wall = [], 0.0, {"rk4": 0.0, "adaptive": 0.0}
-    for row in results["adaptive"]["rows"]:
-        base = rk4_rows[(row["control"], row["force_N"])]
-        ok, diff = agreement(base, row)
-        worst_mean = max(worst_mean, diff["mean_radial_force_N"])
-        wall["rk4"] += base["wall_s"]
-        wall["adaptive"] += row["wall_s"]
-        if not ok:
-            disagree.append({"control": row["control"], "force_N": row["force_N"], **{
-                k: v for k, v in diff.items()}, "rk4_form": base["response_form"],
-                "adaptive_form": row["response_form"]})
+        for label, solver, dt in (("rk4", "rk4", 1e-6), ("adaptive", "adaptive", 1e-6),
+                                  ("rk4_half", "rk4", 5e-7)):
+            results[label] = sweep(controls=("velocity", "whirl"), grid=grid, duration=5.0,
+                                   dt=dt, record_every=1000, out=Path(folder) / label,
+                                   rrd=False, workers=workers, threshold=label != "rk4_half",
+                                   solver=solver)
+    base = {(r["control"], r["force_N"]): r for r in results["rk4"]["rows"]}
+    categorical, numeric, worst = _outside(base, results["adaptive"]["rows"])
+    half_categorical, half_numeric, half_worst = _outside(base, results["rk4_half"]["rows"])
+    wall = {label: sum(r["wall_s"] for r in results[label]["rows"]) for label in results}
     brackets, refined = {}, {}
-    for solver, result in results.items():
-        for entry in result["thresholds"] or []:
+    for solver in ("rk4", "adaptive"):
+        for entry in results[solver]["thresholds"] or []:
             brackets.setdefault(entry["control"], {})[solver] = entry["bracket_N"]
             refined.setdefault(entry["control"], {})[solver] = entry.get("refined_bracket_N")
     same_bracket = all(b.get("rk4") == b.get("adaptive") for b in brackets.values())
     runs = len(results["adaptive"]["rows"])
+    outside = len(categorical) + len(numeric)
+    half_outside = len(half_categorical) + len(half_numeric)
+    passed = not categorical and same_bracket and outside <= half_outside
     return Check("adaptive_force_sweep", f"force sweep, {runs} runs of 5 s: adaptive against "
-                 "RK4 at 1 us", len(disagree), f"runs of {runs} outside the agreement",
-                 TOLERANCE_TEXT + "; the same threshold bracket",
-                 not disagree and same_bracket,
-                 {"disagreeing_runs": disagree, "worst_mean_difference": worst_mean,
+                 "RK4 at 1 us", outside, f"runs of {runs} outside the agreement (RK4 at 0.5 us: "
+                 f"{half_outside})", TOLERANCE_TEXT + "; the same threshold bracket. The same "
+                 "form and verdict in every run; numbers outside in no more runs than RK4 at "
+                 "0.5 us is from RK4 at 1 us (the bouncing's chaos)", passed,
+                 {"outside_numbers": numeric, "outside_form_or_verdict": categorical,
+                  "worst_mean_difference": worst,
+                  "rk4_half_step": {"outside_numbers": half_numeric,
+                                    "outside_form_or_verdict": half_categorical,
+                                    "worst_mean_difference": half_worst},
                   "threshold_brackets_N": brackets, "refined_brackets_N": refined,
                   "kernel_wall_s": wall,
                   "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})

@@ -873,8 +873,8 @@ DP_EVENT_TRIES = 12
 # --- the adaptive solver's carried state (float64 array, caller-owned, across chunks) -----------
 (S_T, S_H, S_ERR_PREV, S_STEPS, S_REJECTED, S_RHS, S_MIN_H, S_MAX_H, S_NEXT_ROW, S_WINDOW,
  S_EVENTS, S_EVENT_MISSES, S_EVENT_TRIES, S_MAX_EVENT_DELTA, S_LANDING_TOL, S_REJECTED_LAST,
- S_H_PREV) = range(17)
-NSTATE = 17
+ S_H_PREV, S_HAVE_K1) = range(18)
+NSTATE = 18
 # rows of integrate_adaptive's scratch array (NWORK_DP, NY): k1..k7, stage state, new state,
 # dense state, and four rows of auxiliary values
 NWORK_DP = 14
@@ -1131,11 +1131,13 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
     law = law_at(t, qt, m[M_SWITCH_T])
     s0 = math.sin(y[PD])
     c0 = math.cos(y[PD])
-    rhs(y, s0, c0, qt, law, k[0], aux)
-    st[S_RHS] += 1.0
-    status = _check(y, k[0], aux, clearance)
-    if status != STATUS_OK:
-        return status
+    if st[S_HAVE_K1] == 0.0:  # a continued run finds f(y) and its auxiliaries in ``work``
+        rhs(y, s0, c0, qt, law, k[0], aux)
+        st[S_RHS] += 1.0
+        st[S_HAVE_K1] = 1.0
+        status = _check(y, k[0], aux, clearance)
+        if status != STATUS_OK:
+            return status
     while t < t_stop and t < t_end:
         # the next boundary that a step must land on: window, law change, end
         bound = min(next_window_t, t_end)

@@ -9,6 +9,10 @@ and the paper's force sweep on one worker against all workers.
 4. The magnetic actuator: a 1 s recontrol run (150 N magnet, 0.5 s outage, velocity damping
    then pd) against the plain RK4 run of 1 s (velocity damping, ideal actuator), and the same
    law (velocity, 40 N) through the ideal and the magnetic actuator, in kernel time per step.
+5. The adaptive solver against RK4 at 1 us on the three paper cases (5 s, a row every 10 us
+   as RK4 records): wall time of simulate() and of the kernel, right-hand-side evaluations,
+   best of three interleaved, and the agreement of the metrics; and the same without the
+   dense recording (a row every 1 ms), which is what a study's case costs.
 
 Everything is measured in this one run, and the figures that matter are ratios, because the
 machines are shared and noisy. The cold compilation time is measured in a subprocess with an
@@ -20,6 +24,7 @@ Writes ``verification/bench.json`` (or the path given with ``--out``).
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import statistics
 import subprocess
@@ -107,6 +112,51 @@ def recontrol_overhead(repeats: int = 5) -> dict:
             "magnetic_over_ideal": best["magnetic_velocity"] / best["plain"] - 1}
 
 
+def adaptive_against_rk4(repeats: int = 3) -> dict:
+    """The three paper cases with both solvers, interleaved, best of ``repeats``."""
+    import rotordrop as rd
+    from rotordrop.adaptive_checks import agreement
+    rd.simulate(duration=1e-3, rrd=False, solver="adaptive")
+    cases = (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0))
+    out = {}
+    for record_every in (10, 1000):
+        rows = {}
+        for control, force in cases:
+            best = {"rk4": None, "adaptive": None}
+            calls = {"rk4": math.inf, "adaptive": math.inf}
+            for _ in range(repeats):
+                for solver in best:
+                    start = time.perf_counter()
+                    m = rd.simulate(control=control, force=force, duration=5.0, dt=1e-6,
+                                    record_every=record_every, rrd=False,
+                                    solver=solver).metrics
+                    calls[solver] = min(calls[solver], time.perf_counter() - start)
+                    if best[solver] is None or m["wall_s"] < best[solver]["wall_s"]:
+                        best[solver] = m
+            ok, diff = agreement(best["rk4"], best["adaptive"])
+            rows[control] = {
+                "rk4_kernel_s": best["rk4"]["wall_s"],
+                "adaptive_kernel_s": best["adaptive"]["wall_s"],
+                "rk4_simulate_s": calls["rk4"], "adaptive_simulate_s": calls["adaptive"],
+                "rk4_rhs_evaluations": best["rk4"]["rhs_evaluations"],
+                "adaptive_rhs_evaluations": best["adaptive"]["rhs_evaluations"],
+                "adaptive_steps": best["adaptive"]["steps"],
+                "adaptive_rejected_steps": best["adaptive"]["rejected_steps"],
+                "adaptive_min_step_s": best["adaptive"]["min_step_s"],
+                "kernel_ratio": best["rk4"]["wall_s"] / best["adaptive"]["wall_s"],
+                "simulate_ratio": calls["rk4"] / calls["adaptive"],
+                "evaluation_ratio": (best["rk4"]["rhs_evaluations"]
+                                     / best["adaptive"]["rhs_evaluations"]),
+                "agrees": ok, "differences": diff,
+                "rk4": {k: best["rk4"][k] for k in ("mean_radial_force_N", "max_radial_force_N",
+                                                    "backward_whirl_s", "response_form")},
+                "adaptive": {k: best["adaptive"][k] for k in (
+                    "mean_radial_force_N", "max_radial_force_N", "backward_whirl_s",
+                    "response_form")}}
+        out[f"record_every_{record_every}"] = rows
+    return out
+
+
 def sweep_benchmark() -> dict:
     """The 42-run force sweep of Figs. 13-14 on one worker and on every core."""
     import rotordrop as rd
@@ -174,8 +224,23 @@ def main(argv=None) -> int:
           f"({actuator['recontrol_over_plain'] * 100:+.1f} %), the plain law through the magnets "
           f"{ns_act['magnetic_velocity']:.0f} ns/step "
           f"({actuator['magnetic_over_ideal'] * 100:+.1f} %) (goal: at most +25 %)")
+    adaptive = adaptive_against_rk4()
+    for key, rows in adaptive.items():
+        every = key.rsplit("_", 1)[1]
+        print(f"adaptive against RK4 at 1 us, 5 s, a row every {every} us:")
+        for control, r in rows.items():
+            d = r["differences"]
+            print(f"  {control:<9} simulate() {r['rk4_simulate_s']:.3f} s -> "
+                  f"{r['adaptive_simulate_s']:.3f} s ({r['simulate_ratio']:.1f}x), kernel "
+                  f"{r['kernel_ratio']:.1f}x, evaluations {r['rk4_rhs_evaluations']} -> "
+                  f"{r['adaptive_rhs_evaluations']} ({r['evaluation_ratio']:.1f}x); mean "
+                  f"{100 * d['mean_radial_force_N']:.3f} %, max {100 * d['max_radial_force_N']:.2f} "
+                  f"%, whirl time {d['backward_whirl_s']:.3f} s, same form "
+                  f"{d['response_form']} (goal: 5x less wall time, agreement "
+                  f"{'met' if r['agrees'] else 'NOT met'})")
     sweep_times = None if args.no_sweep else sweep_benchmark()
     result = {"rerun": recording, "sweep": sweep_times, "actuator": actuator,
+              "adaptive": adaptive,
               "cold_start_s": cold,
               "warm_start_s": warm, "rk4_ns_per_step": ns,
               "rk4_kernel_s": kernel, "rk4_simulate_s": walls, "rk4_steps": steps,
