@@ -445,6 +445,9 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
             if slope > 0.0:
                 f_mu += stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r,
                                          fx, fy, sign_wb, q)
+                # a predicted slip beyond the ramp slides: no more than the law's largest force
+                limit = q[Q_MUS] * n_force
+                f_mu = min(limit, max(-limit, f_mu))
     # contact force on the journal: -N n - F_mu t, with t = (-ny, nx)
     fjx = -n_force * nx + f_mu * ny
     fjy = -n_force * ny - f_mu * nx
@@ -536,6 +539,13 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     aux[A_ICY] = icy
     aux[A_CLIPPED] = clipped
     aux[A_LAW] = law
+
+
+@njit(**KERNEL, _nrt=False)
+def rhs_called(y, sin_pd, cos_pd, q, law, dy, aux):
+    """:func:`rhs` as a called function (``q`` the array), for call sites that run seldom:
+    each inlined copy of the right-hand side costs seconds of compilation."""
+    rhs(y, sin_pd, cos_pd, q, law, dy, aux)
 
 
 @njit(**KERNEL)
@@ -985,38 +995,38 @@ def _dp_step(y, h, s0, c0, q, law, k, yt, y_new, aux_stage, aux_new, tol):
     contact entered and left within the step.
     """
     p0 = y[PD]
-    # the stages written out: a loop over the tableau as an array costs 10-15 % of the step
-    for j in range(NMOTION):
-        yt[j] = y[j] + h * A21 * k[0, j]
-    s, c = _rotate(s0, c0, yt[PD] - p0)
-    rhs(yt, s, c, q, law, k[1], aux_stage)
-    stage_delta = aux_stage[A_DELTA]
-    for j in range(NMOTION):
-        yt[j] = y[j] + h * (A31 * k[0, j] + A32 * k[1, j])
-    s, c = _rotate(s0, c0, yt[PD] - p0)
-    rhs(yt, s, c, q, law, k[2], aux_stage)
-    stage_delta = max(stage_delta, aux_stage[A_DELTA])
-    for j in range(NMOTION):
-        yt[j] = y[j] + h * (A41 * k[0, j] + A42 * k[1, j] + A43 * k[2, j])
-    s, c = _rotate(s0, c0, yt[PD] - p0)
-    rhs(yt, s, c, q, law, k[3], aux_stage)
-    stage_delta = max(stage_delta, aux_stage[A_DELTA])
-    for j in range(NMOTION):
-        yt[j] = y[j] + h * (A51 * k[0, j] + A52 * k[1, j] + A53 * k[2, j] + A54 * k[3, j])
-    s, c = _rotate(s0, c0, yt[PD] - p0)
-    rhs(yt, s, c, q, law, k[4], aux_stage)
-    stage_delta = max(stage_delta, aux_stage[A_DELTA])
-    for j in range(NMOTION):
-        yt[j] = y[j] + h * (A61 * k[0, j] + A62 * k[1, j] + A63 * k[2, j] + A64 * k[3, j]
-                            + A65 * k[4, j])
-    s, c = _rotate(s0, c0, yt[PD] - p0)
-    rhs(yt, s, c, q, law, k[5], aux_stage)
-    stage_delta = max(stage_delta, aux_stage[A_DELTA])
-    for j in range(NY):
-        y_new[j] = y[j] + h * (A71 * k[0, j] + A73 * k[2, j] + A74 * k[3, j] + A75 * k[4, j]
-                               + A76 * k[5, j])
-    s, c = _rotate(s0, c0, y_new[PD] - p0)
-    rhs(y_new, s, c, q, law, k[6], aux_new)
+    stage_delta = -np.inf
+    # one call site of the inlined rhs for the six stages (each inlined copy costs seconds of
+    # compilation), with each stage's sum written out (a loop over the tableau as an array
+    # costs 10-15 % of the step)
+    for i in range(1, 7):
+        if i == 1:
+            for j in range(NMOTION):
+                yt[j] = y[j] + h * A21 * k[0, j]
+        elif i == 2:
+            for j in range(NMOTION):
+                yt[j] = y[j] + h * (A31 * k[0, j] + A32 * k[1, j])
+        elif i == 3:
+            for j in range(NMOTION):
+                yt[j] = y[j] + h * (A41 * k[0, j] + A42 * k[1, j] + A43 * k[2, j])
+        elif i == 4:
+            for j in range(NMOTION):
+                yt[j] = y[j] + h * (A51 * k[0, j] + A52 * k[1, j] + A53 * k[2, j]
+                                    + A54 * k[3, j])
+        elif i == 5:
+            for j in range(NMOTION):
+                yt[j] = y[j] + h * (A61 * k[0, j] + A62 * k[1, j] + A63 * k[2, j]
+                                    + A64 * k[3, j] + A65 * k[4, j])
+        else:
+            for j in range(NY):
+                y_new[j] = y[j] + h * (A71 * k[0, j] + A73 * k[2, j] + A74 * k[3, j]
+                                       + A75 * k[4, j] + A76 * k[5, j])
+        state = yt if i < 6 else y_new
+        out = aux_stage if i < 6 else aux_new
+        s, c = _rotate(s0, c0, state[PD] - p0)
+        rhs(state, s, c, q, law, k[i], out)
+        if i < 6:
+            stage_delta = max(stage_delta, out[A_DELTA])
     total = 0.0
     for j in range(NMOTION):
         e = h * (E1 * k[0, j] + E3 * k[2, j] + E4 * k[3, j] + E5 * k[4, j] + E6 * k[5, j]
@@ -1132,7 +1142,7 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
     s0 = math.sin(y[PD])
     c0 = math.cos(y[PD])
     if st[S_HAVE_K1] == 0.0:  # a continued run finds f(y) and its auxiliaries in ``work``
-        rhs(y, s0, c0, qt, law, k[0], aux)
+        rhs_called(y, s0, c0, q, law, k[0], aux)
         st[S_RHS] += 1.0
         st[S_HAVE_K1] = 1.0
         status = _check(y, k[0], aux, clearance)
@@ -1259,7 +1269,7 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
             for j in range(NY):
                 yd[j] = _dense_one(j, y, h_try, k, b1, b3, b4, b5, b6, b7)
             s, c = _rotate(s0, c0, yd[PD] - y[PD])
-            rhs(yd, s, c, qt, law, yt, aux_rec)
+            rhs_called(yd, s, c, q, law, yt, aux_rec)
             st[S_RHS] += 1.0
             _record(rec, row, row * record_dt, yd, aux_rec)
             row += 1
@@ -1293,7 +1303,7 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
         new_law = law_at(t, qt, m[M_SWITCH_T])
         if new_law != law:
             law = new_law
-            rhs(y, s0, c0, qt, law, k[0], aux)
+            rhs_called(y, s0, c0, q, law, k[0], aux)
             st[S_RHS] += 1.0
         else:
             for j in range(NY):
@@ -1319,7 +1329,7 @@ def finish_adaptive(y, q, t, dt_nominal, record_dt, rec, m, windows, impacts, st
     recording grid. Returns the status of that state."""
     k = np.empty(NY)
     aux = np.empty(NAUX)
-    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)
+    rhs_called(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)
     st[S_RHS] += 1.0
     _sample(int(st[S_STEPS]), t, st[S_H_PREV], aux, q, m, windows, 0, impacts, False, 1.0)
     _sample_amb(t, st[S_H_PREV], y, aux, q, m, False, 1.0)

@@ -442,8 +442,8 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
             full_runs[control] = {k: r.metrics for k, r in runs.items()}
         for control, force in (("none", 0.0), ("velocity", 40.0)):
             add(check_v_eps(runner, control, force))
-    add(A.check_adaptive_order(runner, Check))
-    if not quick:
+    if not quick:  # the quick subset (the mutation test) keeps to RK4: fewer compilations
+        add(A.check_adaptive_order(runner, Check))
         rk4 = {c: runs["base"] for c, runs in full_runs.items()}
         check, adaptive = A.check_adaptive_paper_cases(runner, Check, CASES, rk4)
         add(check)

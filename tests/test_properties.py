@@ -54,6 +54,11 @@ def run(params, control, force, **kwargs):
                        record_every=kwargs.pop("record_every", 10), rrd=False, **kwargs)
 
 
+def run_adaptive(params, control, force, **kwargs):
+    """The same drop with the adaptive solver at its defaults (dt the recording's unit)."""
+    return run(params, control, force, solver="adaptive", **kwargs)
+
+
 def residual_bound(result):
     """The energy balance's tolerance: 1e-3 of the drop's energy budget (what flowed, the
     initial kinetic energy and the weight over the clearance). The contact force is continuous
@@ -174,4 +179,70 @@ def test_same_inputs_give_bit_identical_metrics(case):
     assert np.array_equal(a.records, b.records)
     for key in ("max_radial_force_N", "mean_radial_force_N", "max_penetration_m", "energy",
                 "forms", "backward_whirl_revolutions", "invariants"):
+        assert a.metrics[key] == b.metrics[key]
+
+
+# --- the adaptive solver: the same properties ------------------------------------------------
+# Not the rotation test: the adaptive solver's error norm weighs X and Y by their own magnitudes,
+# so a rotated drop takes other steps and the two agree to the tolerance (1e-10 m), not to
+# rounding.
+
+@given(drop_conditions(power_free=True))
+def test_adaptive_mechanical_energy_never_increases_without_power(case):
+    result = run_adaptive(*case)
+    energy = energy_rows(result, result.records).sum(axis=1)
+    scale = np.abs(energy_rows(result, result.records)).sum(axis=1).max()
+    tolerance = 10 * abs(result.metrics["energy"]["residual_J"]) + 1e-12 * scale
+    assert np.max(np.diff(energy)) <= tolerance
+    assert energy[-1] <= energy[0] + tolerance
+
+
+@given(drop_conditions())
+@example((rd.Params(Kc=246218753.0, Cb=0.0, Cc=0.0, Chx=0.0, Chy=0.0, ed=0.0, omega0=0.0,
+                    mu_d=0.5, mu_s=0.5, x0=6.753778823351706e-06, y0=1.0518387310098642e-05),
+          "none", 0.0))  # sticks under N > 1000 N, where RK4 at 1 us chatters
+def test_adaptive_energy_balance_closes(case):
+    """No step of the adaptive solver is beyond its stability (error control), so its balance
+    closes without the exception that RK4's chatter needs."""
+    result = run_adaptive(*case)
+    assert abs(result.metrics["energy"]["residual_J"]) <= residual_bound(result) + 1e-12
+
+
+@given(drop_conditions())
+def test_adaptive_penetration_within_the_energy_that_entered(case):
+    params, control, force = case
+    m = run_adaptive(params, control, force).metrics
+    kinetic = sum(v for k, v in m["energy"]["initial_J"].items() if k.startswith("kinetic"))
+    fall = (params.Md + params.Ms) * params.g * 2 * params.clearance
+    work_in = sum(max(0.0, v) for v in m["energy"]["external_work_J"].values())
+    assert m["max_penetration_m"] <= math.sqrt(2 * (kinetic + fall + work_in) / params.Kc)
+
+
+@given(drop_conditions())
+def test_adaptive_contact_and_friction_laws_and_landings(case):
+    """N >= 0 in contact and 0 outside, |F_mu| <= mu_s N, every contact entry and exit landed
+    within 1e-10 m. Friction power: the stick treatment takes the force at the slip that the
+    implicit step predicts, which can point against the slip that is while it relaxes; it acts
+    only on the Coulomb ramp (|u| <= v_eps) and is clamped to mu_s N, so the power it can feed
+    back is at most mu_s N v_eps (and the energy audit books it)."""
+    result = run_adaptive(*case)
+    m = result.metrics
+    inv = m["invariants"]
+    mu_s = case[0].mu_s
+    if inv["min_N_in_contact_N"] is not None:
+        assert inv["min_N_in_contact_N"] >= 0.0
+        assert inv["max_friction_excess_N"] <= 1e-9 * mu_s * max(1.0, m["max_radial_force_N"])
+        assert inv["min_friction_power_W"] >= -mu_s * m["max_radial_force_N"] * case[0].v_eps
+    assert inv["max_N_out_of_contact_N"] == 0.0
+    assert m["unlanded_events"] == 0
+    assert m["max_landing_delta_m"] <= 1e-10
+
+
+@given(drop_conditions())
+def test_adaptive_same_inputs_give_bit_identical_runs(case):
+    a = run_adaptive(*case)
+    b = run_adaptive(*case)
+    assert np.array_equal(a.records, b.records)
+    for key in ("max_radial_force_N", "mean_radial_force_N", "energy", "forms",
+                "rhs_evaluations", "rejected_steps", "invariants"):
         assert a.metrics[key] == b.metrics[key]
