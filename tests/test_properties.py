@@ -74,15 +74,27 @@ def residual_bound(result):
     return 1e-3 * budget
 
 
-@given(drop_conditions(power_free=True))
-def test_mechanical_energy_never_increases_without_power(case):
-    params, control, force = case
-    result = run(params, control, force)
+def assert_energy_never_increases(result):
     energy = energy_rows(result, result.records).sum(axis=1)
     scale = np.abs(energy_rows(result, result.records)).sum(axis=1).max()
     tolerance = 10 * abs(result.metrics["energy"]["residual_J"]) + 1e-12 * scale
     assert np.max(np.diff(energy)) <= tolerance
     assert energy[-1] <= energy[0] + tolerance
+
+
+def assert_penetration_within_the_energy_that_entered(params, metrics):
+    kinetic = sum(v for k, v in metrics["energy"]["initial_J"].items()
+                  if k.startswith("kinetic"))
+    # gravity can release at most the weight over the clearance plus the deflections (< c)
+    fall = (params.Md + params.Ms) * params.g * 2 * params.clearance
+    work_in = sum(max(0.0, v) for v in metrics["energy"]["external_work_J"].values())
+    e_in = kinetic + fall + work_in
+    assert metrics["max_penetration_m"] <= math.sqrt(2 * e_in / params.Kc)
+
+
+@given(drop_conditions(power_free=True))
+def test_mechanical_energy_never_increases_without_power(case):
+    assert_energy_never_increases(run(*case))
 
 
 @given(drop_conditions())
@@ -106,16 +118,7 @@ def test_energy_balance_closes_or_the_run_says_why(case):
 
 @given(drop_conditions())
 def test_penetration_within_the_energy_that_entered(case):
-    params, control, force = case
-    result = run(params, control, force)
-    m = result.metrics
-    initial = m["energy"]["initial_J"]
-    kinetic = sum(v for k, v in initial.items() if k.startswith("kinetic"))
-    # gravity can release at most the weight over the clearance plus the deflections (< c)
-    fall = (params.Md + params.Ms) * params.g * 2 * params.clearance
-    work_in = sum(max(0.0, v) for v in m["energy"]["external_work_J"].values())
-    e_in = kinetic + fall + work_in
-    assert m["max_penetration_m"] <= math.sqrt(2 * e_in / params.Kc)
+    assert_penetration_within_the_energy_that_entered(case[0], run(*case).metrics)
 
 
 @given(drop_conditions())
@@ -189,12 +192,7 @@ def test_same_inputs_give_bit_identical_metrics(case):
 
 @given(drop_conditions(power_free=True))
 def test_adaptive_mechanical_energy_never_increases_without_power(case):
-    result = run_adaptive(*case)
-    energy = energy_rows(result, result.records).sum(axis=1)
-    scale = np.abs(energy_rows(result, result.records)).sum(axis=1).max()
-    tolerance = 10 * abs(result.metrics["energy"]["residual_J"]) + 1e-12 * scale
-    assert np.max(np.diff(energy)) <= tolerance
-    assert energy[-1] <= energy[0] + tolerance
+    assert_energy_never_increases(run_adaptive(*case))
 
 
 @given(drop_conditions())
@@ -210,12 +208,7 @@ def test_adaptive_energy_balance_closes(case):
 
 @given(drop_conditions())
 def test_adaptive_penetration_within_the_energy_that_entered(case):
-    params, control, force = case
-    m = run_adaptive(params, control, force).metrics
-    kinetic = sum(v for k, v in m["energy"]["initial_J"].items() if k.startswith("kinetic"))
-    fall = (params.Md + params.Ms) * params.g * 2 * params.clearance
-    work_in = sum(max(0.0, v) for v in m["energy"]["external_work_J"].values())
-    assert m["max_penetration_m"] <= math.sqrt(2 * (kinetic + fall + work_in) / params.Kc)
+    assert_penetration_within_the_energy_that_entered(case[0], run_adaptive(*case).metrics)
 
 
 @given(drop_conditions())
