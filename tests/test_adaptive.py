@@ -197,3 +197,20 @@ def test_sweep_case_carries_the_solver_only_when_adaptive(tmp_path):
                    out=tmp_path / "s", rrd=False, workers=1, threshold=False,
                    solver="adaptive")
     assert [r["solver"] for r in out["rows"]] == ["adaptive", "adaptive"]
+
+
+def test_recontrol_sequence_matches_rk4():
+    """A 150 N magnet, a 0.5 s outage, velocity damping, then pd from the automatic switch: the
+    same switch, re-levitation, peak force and AMB force as RK4 at 1 us (the sequence runs
+    through the law changes, which the adaptive steps land on)."""
+    p = rd.Params(actuator="magnetic", amb_capacity=150.0, amb_off_s=0.5)
+    rk4, adaptive = (rd.simulate(p, control="velocity", force=150.0, then="pd",
+                                 switch_at="auto", duration=1.0, rrd=False, solver=s).metrics
+                     for s in ("rk4", "adaptive"))
+    assert rk4["relevitated"] and adaptive["relevitated"]
+    assert adaptive["switch_time_s"] == pytest.approx(rk4["switch_time_s"], abs=1e-3)
+    assert adaptive["relevitation_time_s"] == pytest.approx(rk4["relevitation_time_s"],
+                                                            abs=1e-3)
+    assert adaptive["max_radial_force_N"] == pytest.approx(rk4["max_radial_force_N"], rel=0.01)
+    assert adaptive["max_amb_force_N"] == pytest.approx(rk4["max_amb_force_N"], rel=0.01)
+    assert abs(adaptive["energy"]["relative_residual"]) < 1e-6
