@@ -1,10 +1,11 @@
-"""Run one drop: validate the inputs, drive the RK4 kernel chunk by chunk, and collect a Result.
+"""Run one drop: validate the inputs, drive the RK4 or the adaptive kernel chunk by chunk, and
+collect a Result.
 
 :func:`simulate` is the public entry point (also ``rotordrop simulate``). It checks every input
-before any work (:class:`~rotordrop.params.ParameterError` on bad input, including a step beyond
-RK4's stability limit and a recording larger than the memory), integrates in chunks so that
-callers can stream and show progress, and returns a :class:`Result` whose metrics were
-accumulated at every integration step inside the kernel.
+before any work (:class:`~rotordrop.params.ParameterError` on bad input, including an RK4 step
+beyond RK4's stability limit, bad solver options and a recording larger than the memory),
+integrates in chunks so that callers can stream and show progress, and returns a
+:class:`Result` whose metrics were accumulated at every integration step inside the kernel.
 """
 
 from __future__ import annotations
