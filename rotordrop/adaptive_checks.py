@@ -11,7 +11,8 @@
   landing tolerance.
 - ``adaptive_stick``: the semi-implicit stick treatment on the uncontrolled whirl, where it
   matters: the default relaxation time against the friction law unchanged (``stick_tau = 0``)
-  and against RK4 at 0.25 us (RK4 at 1 us is beyond the friction's stability while sticking).
+  (at 10x tighter tolerances) and against RK4 at 0.25 us (RK4 at 1 us is beyond the
+  friction's stability while sticking).
 - ``adaptive_force_sweep``: the force sweep of Figs. 13-14 (velocity and whirl damping,
   0-40 N in 2 N steps, 5 s) with both solvers: the same form and verdict in every run, the
   same threshold bracket, and the numbers outside the criteria above in no more runs than RK4
@@ -127,15 +128,18 @@ def check_stick(runner, Check, rk4_1us: dict):
     """The stick treatment on the uncontrolled whirl (5 s)."""
     fine = runner.simulate("paper-none-dt0.25us", control="none", force=0.0, duration=5.0,
                            dt=2.5e-7, record_every=40)
+    # the law unchanged, as a reference at 10x tighter tolerances (its steps are set by the
+    # stick's stability, 1.95 million either way; its energy audit then closes to 2e-8)
     off = runner.simulate("paper-none-adaptive-stick-off", control="none", force=0.0,
                           duration=5.0, dt=1e-6, record_every=10, solver="adaptive",
-                          stick_tau=0.0)
+                          stick_tau=0.0, rtol=DEFAULTS["rtol"] / 10,
+                          atol=DEFAULTS["atol"] / 10)
     on = runner.simulate("paper-none-adaptive", control="none", force=0.0, duration=5.0,
                          dt=1e-6, record_every=10, solver="adaptive")
     ok_fine, diff_fine = agreement(fine.metrics, on.metrics)
     ok_off, diff_off = agreement(off.metrics, on.metrics)
     rows = {"RK4 0.25 us": _row(fine.metrics), "RK4 1 us": _row(rk4_1us),
-            "adaptive, stick_tau = 0": _row(off.metrics),
+            "adaptive, stick_tau = 0, tolerances / 10": _row(off.metrics),
             f"adaptive, stick_tau = {DEFAULTS['stick_tau']:g} s": _row(on.metrics)}
     return Check("adaptive_stick", "stick treatment on the uncontrolled whirl, 5 s",
                  diff_fine["mean_radial_force_N"], "relative difference of the mean force "
