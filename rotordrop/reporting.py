@@ -59,6 +59,10 @@ class ReportPlan:
     horizon_forces: tuple = (8.0, 10.0, 12.0)
     horizon_samples: int = 30
     horizon_s: float = 5.0
+    # the integrator of the uncertainty studies' 5000 drops: adaptive, 10-13 times faster than
+    # RK4 at a study's recording, with the same whirl verdicts and threshold brackets over the
+    # force sweep (check adaptive_force_sweep)
+    uncertainty_solver: str = "adaptive"
     # the discrepancy study: discrepancy()'s arguments; empty: its defaults (every Table 1 key)
     discrepancy: dict = field(default_factory=dict)
 
@@ -398,12 +402,14 @@ def recorded(out: Path, name: str, duration: float, record_every: int, params=No
     cache.parent.mkdir(parents=True, exist_ok=True)
     params = Params() if params is None else params
     inputs = (params, kwargs.get("control", "velocity"), duration, record_every,
-              kwargs.get("then"), kwargs.get("switch_at"), __version__)
+              kwargs.get("then"), kwargs.get("switch_at"), kwargs.get("solver", "rk4"),
+              __version__)
     if cache.exists() and (runs / f"{name}.rrd").exists():
         try:
             result = Result.load(cache)
             if (result.params, result.control, result.duration, result.record_every,
-                    result.then, result.switch_at, result.version) == inputs \
+                    result.then, result.switch_at, result.metrics.get("solver", "rk4"),
+                    result.version) == inputs \
                     and result.status == "ok":
                 return result
         except (OSError, ValueError, KeyError):
@@ -467,7 +473,7 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
     ``out/uncertainty``): psi0 uniform; psi0 with omega0 and mu_d scattered; and the check that
     ``uncertainty_s`` decides the whirl (the same draws run for ``horizon_s``)."""
     common = dict(controls=("velocity", "whirl"), seed=plan.seed, record_every=1000, rrd=False,
-                  workers=workers, threshold=False)
+                  workers=workers, threshold=False, solver=plan.uncertainty_solver)
     forces = [("force", list(plan.uncertainty_forces))]
     studies = {}
     for name, vary, samples, title in (
@@ -508,7 +514,7 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
     pick = whirling[0]
     example = recorded(out, "uncertainty-example", plan.uncertainty_s, 1000,
                        Params(psi0=pick["psi0"]), interval_s=1e-3, control=pick["control"],
-                       force=pick["force_N"])
+                       force=pick["force_N"], solver=plan.uncertainty_solver)
     return {"studies": studies, "horizon": check, "example": example,
             "example_sample": pick["sample"],
             "figure": probability_figure(studies, plan)}
