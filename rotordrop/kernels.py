@@ -1141,6 +1141,7 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
     law = law_at(t, qt, m[M_SWITCH_T])
     s0 = math.sin(y[PD])
     c0 = math.cos(y[PD])
+    status = STATUS_OK
     if st[S_HAVE_K1] == 0.0:  # a continued run finds f(y) and its auxiliaries in ``work``
         rhs_called(y, s0, c0, q, law, k[0], aux)
         st[S_RHS] += 1.0
