@@ -11,8 +11,8 @@ command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy an
 __version__ = "0.1.0"
 
 _LAZY = {"ParameterError": "params", "Params": "params", "load_toml": "params",
-         "Result": "simulation", "simulate": "simulation", "sweep": "sweeps",
-         "recontrol": "recontrol_maps", "discrepancy": "fidelity"}
+         "Result": "simulation", "simulate": "simulation", "sweep": "studies.sweeps",
+         "recontrol": "studies.recontrol_maps", "discrepancy": "studies.fidelity"}
 
 
 def __getattr__(name):
@@ -31,8 +31,8 @@ def __dir__():
 def report(out="reports/site", verification="verification/results.json", quick=False,
            workers=None):
     """Run what is missing and render ``out/index.html`` (``rotordrop report``); see
-    :func:`rotordrop.reporting.build_report`. Returns the page's path."""
-    from .reporting import build_report
+    :func:`rotordrop.reporting.page.build_report`. Returns the page's path."""
+    from .reporting.page import build_report
     return build_report(out=out, verification=verification, quick=quick, workers=workers)
 
 

@@ -308,7 +308,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .sweeps import parse_grid, sweep
+    from .studies.sweeps import parse_grid, sweep
     params = params_from_args(args)
     grid = [parse_grid(text) for text in args.grid]
     controls = [c.strip() for c in args.control.split(",") if c.strip()]
@@ -362,7 +362,7 @@ def _numbers(flag: str, text: str | None):
 
 
 def cmd_recontrol(args) -> int:
-    from .recontrol_maps import CAPACITIES_N, OUTAGES_S, UNBALANCES_M, recontrol
+    from .studies.recontrol_maps import CAPACITIES_N, OUTAGES_S, UNBALANCES_M, recontrol
     params = params_from_args(args)
     result = recontrol(
         out=args.out, strategies=[s.strip() for s in args.strategies.split(",") if s.strip()],
@@ -388,7 +388,7 @@ def cmd_recontrol(args) -> int:
 
 
 def cmd_discrepancy(args) -> int:
-    from .fidelity import FACTORS, discrepancy
+    from .studies.fidelity import FACTORS, discrepancy
     from .params import TABLE1_KEYS
     keys = [k.strip() for k in args.keys.split(",") if k.strip()] if args.keys else TABLE1_KEYS
     result = discrepancy(out=args.out, keys=keys,
@@ -406,7 +406,7 @@ def cmd_discrepancy(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .reporting import build_report
+    from .reporting.page import build_report
     check_folder(args.out, "--out")
     path = build_report(out=args.out, verification=args.verification, quick=args.quick,
                         workers=args.workers)

@@ -111,3 +111,8 @@ def summarise(forms: list[dict], criteria: FormCriteria) -> dict:
         "sustained_backward_whirl": longest["backward_whirl"] >= criteria.sustained_s,
         "bouncing_stops_s": max(jumps) if jumps else 0.0,
     }
+
+def whirl_rate(x, y, vx, vy) -> np.ndarray:
+    """Angular whirl rate (rad/s) of the journal about the bearing centre, 0 at the centre."""
+    rho2 = x * x + y * y
+    return np.divide(x * vy - y * vx, rho2, out=np.zeros_like(x), where=rho2 > 0)

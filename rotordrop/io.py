@@ -19,9 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-
-class OutputError(OSError):
-    """An output that could not be written: the message names the file and the reason."""
+from .errors import OutputError, ParameterError
 
 
 def _reason(exc: BaseException) -> str:
@@ -37,7 +35,6 @@ def _probe(folder: Path) -> None:
 def check_file(path, flag: str) -> Path:
     """Check before any work that ``path`` can be written (its folder created if need be);
     raise ParameterError naming ``flag`` otherwise. Returns the path."""
-    from .params import ParameterError
     path = Path(path)
     try:
         if path.is_dir():
@@ -58,7 +55,6 @@ def check_file(path, flag: str) -> Path:
 def check_folder(path, flag: str) -> Path:
     """Check before any work that the folder ``path`` can be created and written; raise
     ParameterError naming ``flag`` otherwise. Returns the path."""
-    from .params import ParameterError
     path = Path(path)
     try:
         if path.exists() and not path.is_dir():
@@ -79,7 +75,6 @@ def folder_lock(folder, flag: str = "--out"):
     """Hold the folder's lock inside the block (re-entrant in one process); raise
     ParameterError naming the folder and the process that holds it when another does."""
     import fcntl
-    from .params import ParameterError
     folder = Path(folder)
     key = str(folder.resolve())
     if key in _held:

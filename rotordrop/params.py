@@ -21,10 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from . import kernels as K
-
-
-class ParameterError(ValueError):
-    """Bad input: the message is one line naming the parameter, the value and what is allowed."""
+from .errors import ParameterError
+from .io import write_text_atomic
 
 
 def _p(default, unit, meaning, kind="positive", choices=None):
@@ -39,6 +37,8 @@ LOAD_TORQUES = ("opposing", "constant")
 UNBALANCE_FORMS = ("paper", "coupled")
 JOURNAL_GRAVITY = ("Ms", "Md")
 CONTROLS = ("none", "velocity", "whirl", "pd")
+# the kernel's law codes by name: off during an outage, then one of CONTROLS
+LAW_NAMES = {K.LAW_OFF: "off", **{i: c for i, c in enumerate(CONTROLS)}}
 ACTUATORS = ("ideal", "magnetic")
 
 
@@ -144,7 +144,6 @@ class Params:
 
     def save_toml(self, path) -> None:
         """Write every key as flat TOML (atomically: a temporary file, then a rename)."""
-        from .io import write_text_atomic
         write_text_atomic(path, to_toml(self))
 
 

@@ -137,7 +137,7 @@ class RunRecording:
         Simulated time between streamed rows (the traces are decimated to it; the metrics and
         the impact markers are not).
     solver : dict, optional
-        For a run of the scipy reference path (:func:`record_reference`): its method and
+        For a run of the scipy reference path (:func:`rotordrop.reference.record_reference`): its method and
         tolerances, sent in place of the RK4 step; the rows come thinned already.
     """
 
@@ -292,7 +292,7 @@ class RunRecording:
         send("/contact/penetration", times, rr.Scalars.columns(scalars=aux[:, K.A_DELTA] * UM))
         send("/spin/rates", times, rr.Scalars.columns(
             scalars=np.column_stack([y[:, K.WD], y[:, K.WS], y[:, K.WB]])))
-        from .simulation import whirl_rate
+        from .forms import whirl_rate
         whirl = whirl_rate(y[:, K.XS], y[:, K.YS], y[:, K.VXS], y[:, K.VYS])
         send("/spin/whirl", times, rr.Scalars.columns(scalars=whirl))
         mechanical = energy_rows(result, rows, self._q)
@@ -380,7 +380,7 @@ def _write_problem(folder: Path) -> str | None:
 def law_changes(result) -> list[tuple[float, str]]:
     """(time in s, law) at the start and at each change of the control law in force: the
     outage's end and the switch, from the run's parameters and metrics."""
-    from .simulation import LAW_NAMES
+    from .params import LAW_NAMES
     p = result.params
     off = min(p.amb_off_s, result.duration)
     changes = [(0.0, "off")] if off > 0 else []
@@ -390,39 +390,6 @@ def law_changes(result) -> list[tuple[float, str]]:
         changes.append((switch, result.then))
     return [(t, LAW_NAMES.get(law, law) if isinstance(law, int) else law) for t, law in changes]
 
-
-def record_reference(ref, path, name: str, interval_s: float = DEFAULT_INTERVAL_S) -> Path:
-    """Write a run of the scipy reference path (:class:`rotordrop.reference.Reference`) to
-    ``path`` with the entities and layout of a ``simulate`` run.
-
-    The traces hold the solver's own steps, at most one per ``interval_s`` of simulated time
-    (no interpolation); the impact markers are each contact episode's peak N, found on the
-    dense output where the solution has one and at the solver's steps otherwise; the ``run``
-    property names the method and tolerances. Returns ``path``.
-    """
-    from .simulation import Result
-    n = ref.radial_force()
-    impacts = ref.impacts(n)
-    records = ref.records(interval_s)
-    duration = float(ref.t[-1] - ref.t[0])
-    result = Result(name=name, params=ref.params, control=ref.control, force=ref.force,
-                    duration=duration, dt=interval_s, record_every=1, records=records,
-                    windows=np.zeros((0, K.NWIN)), impacts=impacts, status="ok",
-                    then=ref.then, switch_at=ref.switch_t if ref.then else None,
-                    metrics={"max_radial_force_N": float(max(n.max(), impacts[:, K.IMP_PEAK]
-                                                             .max(initial=0.0))),
-                             "mean_radial_force_N": ref.mean_radial_force_N,
-                             "switch_time_s": ref.switch_t if ref.then else None,
-                             "solver_steps": int(ref.t.size - 1), "nfev": ref.nfev,
-                             "wall_s": ref.wall_s, "status": ref.message})
-    solver = dict(method=ref.method, rtol=ref.rtol, atol=ref.atol, solver_steps=ref.t.size - 1,
-                  solver_status=ref.message)
-    recording = RunRecording(path, result, interval_s=interval_s, solver=solver)
-    try:
-        recording.send_rows(result, 0, records.shape[0])
-    finally:
-        recording.close(result)
-    return Path(path)
 
 
 def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:

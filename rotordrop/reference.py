@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -18,7 +19,8 @@ from scipy.integrate import solve_ivp
 from . import kernels as K
 from .compiled import compile_kernels
 from .params import Params, initial_state, prepare
-from .simulation import plan
+from .recording import DEFAULT_INTERVAL_S, RunRecording
+from .simulation import Result, plan
 
 METHODS = ("RK45", "DOP853", "Radau", "LSODA")
 
@@ -213,3 +215,36 @@ class _Segments:
             if mask.any():
                 out[:, mask] = sol(t[mask])
         return out
+
+
+def record_reference(ref, path, name: str, interval_s: float = DEFAULT_INTERVAL_S) -> Path:
+    """Write a run of the scipy reference path (:class:`rotordrop.reference.Reference`) to
+    ``path`` with the entities and layout of a ``simulate`` run.
+
+    The traces hold the solver's own steps, at most one per ``interval_s`` of simulated time
+    (no interpolation); the impact markers are each contact episode's peak N, found on the
+    dense output where the solution has one and at the solver's steps otherwise; the ``run``
+    property names the method and tolerances. Returns ``path``.
+    """
+    n = ref.radial_force()
+    impacts = ref.impacts(n)
+    records = ref.records(interval_s)
+    duration = float(ref.t[-1] - ref.t[0])
+    result = Result(name=name, params=ref.params, control=ref.control, force=ref.force,
+                    duration=duration, dt=interval_s, record_every=1, records=records,
+                    windows=np.zeros((0, K.NWIN)), impacts=impacts, status="ok",
+                    then=ref.then, switch_at=ref.switch_t if ref.then else None,
+                    metrics={"max_radial_force_N": float(max(n.max(), impacts[:, K.IMP_PEAK]
+                                                             .max(initial=0.0))),
+                             "mean_radial_force_N": ref.mean_radial_force_N,
+                             "switch_time_s": ref.switch_t if ref.then else None,
+                             "solver_steps": int(ref.t.size - 1), "nfev": ref.nfev,
+                             "wall_s": ref.wall_s, "status": ref.message})
+    solver = dict(method=ref.method, rtol=ref.rtol, atol=ref.atol, solver_steps=ref.t.size - 1,
+                  solver_status=ref.message)
+    recording = RunRecording(path, result, interval_s=interval_s, solver=solver)
+    try:
+        recording.send_rows(result, 0, records.shape[0])
+    finally:
+        recording.close(result)
+    return Path(path)

@@ -25,6 +25,7 @@ from . import __version__
 from . import forms as F
 from . import kernels as K
 from .compiled import compile_kernels
+from .forms import whirl_rate
 from .io import write_with
 from .params import (CONTROLS, ParameterError, Params, initial_state, prepare, slip_mobility,
                      validate)
@@ -49,7 +50,6 @@ STATE_UNITS = (("m", "m", "rad") * 3 + ("m", "m") + ("m/s", "m/s", "rad/s") * 3
 AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot",
              "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
 AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s", "N", "N", "A", "A", "1", "1")
-LAW_NAMES = {K.LAW_OFF: "off", **{i: c for i, c in enumerate(CONTROLS)}}
 ARRAY_NAMES = ("time",) + STATE_NAMES + AUX_NAMES
 ARRAY_UNITS = dict(zip(ARRAY_NAMES, ("s",) + STATE_UNITS + AUX_UNITS))
 DISSIPATION_NAMES = STATE_NAMES[K.FIRST_DISSIPATION:K.LAST_DISSIPATION + 1]
@@ -58,11 +58,6 @@ ENERGY_NAMES = ("kinetic_disk", "kinetic_journal", "kinetic_ring", "kinetic_hous
                 "spring_shaft", "spring_torsion", "spring_ring", "spring_housing",
                 "spring_contact", "gravity")
 
-
-def whirl_rate(x, y, vx, vy) -> np.ndarray:
-    """Angular whirl rate (rad/s) of the journal about the bearing centre, 0 at the centre."""
-    rho2 = x * x + y * y
-    return np.divide(x * vy - y * vx, rho2, out=np.zeros_like(x), where=rho2 > 0)
 
 
 def stability_limit(p: Params, force: float = 0.0, load: float | None = None,

@@ -3,7 +3,7 @@
 References: DOP853 at rtol 1e-13 on a smooth stretch; RK4 at small fixed steps through the first
 impacts (where the drop is not yet chaotic); closed forms (the free fall to first contact, the
 energy balance). The agreement over whole 5 s drops lives in ``nox -s verify``
-(:mod:`rotordrop.adaptive_checks`); here the runs are short.
+(:mod:`rotordrop.checks.adaptive_checks`); here the runs are short.
 """
 
 import math
@@ -189,7 +189,7 @@ def test_adaptive_needs_no_rk4_stability():
 
 def test_sweep_case_carries_the_solver_only_when_adaptive(tmp_path):
     from rotordrop.solvers import solver_options
-    from rotordrop.sweeps import make_case
+    from rotordrop.studies.sweeps import make_case
     assert "solver" not in make_case("velocity", 40.0)
     case = make_case("velocity", 40.0, solver=solver_options("adaptive", rtol=1e-6))
     assert case["solver"]["solver"] == "adaptive" and case["solver"]["rtol"] == 1e-6

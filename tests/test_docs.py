@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from rotordrop.params import describe
-from rotordrop.reporting import _decision_text, model_text
+from rotordrop.reporting.page import _decision_text, model_text
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "docs" / "model.md"

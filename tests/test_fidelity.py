@@ -9,7 +9,7 @@ import sys
 import pytest
 
 import rotordrop as rd
-from rotordrop.fidelity import COLUMNS, PAPER, consistent, score
+from rotordrop.studies.fidelity import COLUMNS, PAPER, consistent, score
 from rotordrop.params import ParameterError
 
 SMALL = dict(keys=("Jb", "Rs", "Cb_psi"), factors=(0.01, 10.0), duration=0.02, refine=1,
@@ -112,7 +112,7 @@ def test_the_command_refuses_bad_factors_in_one_line(tmp_path):
 
 def test_a_diverged_case_runs_again_at_smaller_steps():
     """A stub engine: diverges at 1 us, finishes at 0.5 us; another diverges at every step."""
-    from rotordrop.fidelity import STEPS, Change, _cases, _run_all
+    from rotordrop.studies.fidelity import STEPS, Change, _cases, _run_all
     plans = [_cases(Change("a", {}), 0.01), _cases(Change("b", {"Cb": 9.0}), 0.01)]
     seen = []
 

@@ -26,7 +26,7 @@ def verify_copy(tmp_path: Path, mutate: bool) -> tuple[int, dict]:
     package = tmp_path / "rotordrop"
     shutil.copytree(Path(rotordrop.__file__).parent, package,
                     ignore=shutil.ignore_patterns("__pycache__"))
-    kernels = package / "kernels.py"
+    kernels = package / "kernels" / "paper.py"
     source = kernels.read_text()
     assert source.count(FRICTION_TORQUE) == 1
     if mutate:

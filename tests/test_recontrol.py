@@ -10,7 +10,7 @@ import pytest
 
 import rotordrop as rd
 from rotordrop.params import ParameterError
-from rotordrop.recontrol_maps import CSV_COLUMNS, mark_disagreement
+from rotordrop.studies.recontrol_maps import CSV_COLUMNS, mark_disagreement
 
 SMALL = dict(strategies=("pd", "velocity-pd"), capacities=(72.0, 150.0), outages=(0.0, 0.05),
              unbalances=(0.0, 3e-5), unbalance_outage_s=0.05, duration=0.4, workers=1)
@@ -126,5 +126,5 @@ def test_the_command_runs_the_same_study(tmp_path):
 
 
 def test_the_api_name_is_the_function_after_its_module_is_imported():
-    import rotordrop.recontrol_maps  # noqa: F401
+    import rotordrop.studies.recontrol_maps  # noqa: F401
     assert callable(rd.recontrol) and rd.recontrol.__name__ == "recontrol"

@@ -205,7 +205,7 @@ def test_default_rrd_name_derives_from_name(tmp_path):
 
 @pytest.fixture(scope="module")
 def reference_recorded(tmp_path_factory):
-    from rotordrop.recording import record_reference
+    from rotordrop.reference import record_reference
     from rotordrop.reference import solve_reference
     ref = solve_reference(control="velocity", force=40.0, duration=0.03, method="DOP853",
                           rtol=1e-9, atol=1e-14, dense_output=True)

@@ -50,7 +50,7 @@ def test_unknown_method_is_refused():
 def test_verification_records_every_run_it_makes(tmp_path):
     from rerun.chunk import RrdReader
 
-    from rotordrop.verification import run_checks
+    from rotordrop.checks.verification import run_checks
     results = run_checks(rrd_dir=tmp_path, quick=True, log=lambda *_: None)
     audits = next(c["details"]["audits"] for c in results["checks"]
                   if c["id"] == "energy_balance")

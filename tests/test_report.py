@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from rotordrop.reporting import build_report
-from rotordrop.verification import run_checks
+from rotordrop.reporting.page import build_report
+from rotordrop.checks.verification import run_checks
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
 import check_report  # noqa: E402
@@ -66,7 +66,7 @@ def test_embedded_viewer_check_fails_without_the_viewer(report, tmp_path):
 def test_the_site_carries_the_viewer_and_stays_small(report):
     page, _ = report
     site = page.parent
-    from rotordrop.webviewer import FILES
+    from rotordrop.reporting.webviewer import FILES
     for name in FILES:
         assert (site / "viewer" / name).stat().st_size > 0
     index = (site / "viewer" / "index.html").read_text()

@@ -12,7 +12,7 @@ import pytest
 
 import rotordrop as rd
 from rotordrop.params import ParameterError
-from rotordrop.sweeps import parse_grid
+from rotordrop.studies.sweeps import parse_grid
 
 TIMING = ("wall_s", "ns_per_step", "rrd", "name")
 SMALL = dict(controls=("velocity", "whirl"), grid=[("force", [0.0, 10.0, 20.0])],

@@ -11,7 +11,7 @@ import pytest
 
 import rotordrop as rd
 from rotordrop.params import ParameterError
-from rotordrop.uncertainty import Z95, draws, distributions, wilson
+from rotordrop.studies.uncertainty import Z95, draws, distributions, wilson
 
 SAMPLED = dict(controls=("velocity", "whirl"), grid=[("force", [0.0, 20.0])], samples=4,
                seed=7, vary={"psi0": "uniform:0:6.283185", "mu_d": "normal:0.3:0.02"},

@@ -115,7 +115,7 @@ def recontrol_overhead(repeats: int = 5) -> dict:
 def adaptive_against_rk4(repeats: int = 3) -> dict:
     """The three paper cases with both solvers, interleaved, best of ``repeats``."""
     import rotordrop as rd
-    from rotordrop.adaptive_checks import agreement
+    from rotordrop.checks.adaptive_checks import agreement
     rd.simulate(duration=1e-3, rrd=False, solver="adaptive")
     cases = (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0))
     out = {}

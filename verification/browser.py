@@ -5,7 +5,8 @@ through ``executable_path``, so no browser is downloaded). :func:`browser` opens
 through SwiftShader (the Rerun viewer paints on a WebGL canvas) and none of Chromium's
 background traffic, which this machine's closed network refuses. :func:`serve_folder` serves a
 folder on 127.0.0.1 on a free port, as a published site is served (the Rerun web viewer fetches
-its ``.wasm``, which a ``file://`` page cannot).
+its ``.wasm``, which a ``file://`` page cannot). :func:`report_problems` prints a check's verdict,
+one line a problem.
 """
 
 from __future__ import annotations
@@ -68,3 +69,10 @@ def serve_folder(folder):
     finally:
         server.shutdown()
         server.server_close()
+
+
+def report_problems(tool: str, problems: list[str], success: str) -> int:
+    """Print one line a problem (or ``success``), each led by ``tool``; the exit code."""
+    for problem in problems or [success]:
+        print(f"{tool}: {problem}")
+    return 1 if problems else 0

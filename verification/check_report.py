@@ -24,7 +24,9 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import HEIGHT, WIDTH, browser, chromium, serve_folder  # noqa: E402
+import check_viewer  # noqa: E402
+from browser import (HEIGHT, WIDTH, browser, chromium, report_problems,  # noqa: E402
+                     serve_folder)
 
 
 def static_check(html: str) -> list[str]:
@@ -59,7 +61,6 @@ def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case
         return [f"{page} is missing"]
     if chromium() is None:
         return ["chromium is not installed (apt-get install chromium)"]
-    import check_viewer
     problems = []
     errors = []
     with serve_folder(page.parent) as base, browser() as chrome:
@@ -109,13 +110,6 @@ def site_problems(site: Path) -> list[str]:
     size = sum(p.stat().st_size for p in site.rglob("*") if p.is_file())
     return [] if size < SITE_LIMIT_BYTES else [
         f"the site {site} is {size / 1e6:.1f} MB: keep it under {SITE_LIMIT_BYTES / 1e6:g} MB"]
-
-
-def report_problems(tool: str, problems: list[str], success: str) -> int:
-    """Print one line a problem (or ``success``), each led by ``tool``; the exit code."""
-    for problem in problems or [success]:
-        print(f"{tool}: {problem}")
-    return 1 if problems else 0
 
 
 def main(argv=None) -> int:

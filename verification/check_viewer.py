@@ -28,8 +28,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import HEIGHT, WIDTH, browser, chromium  # noqa: E402
-from check_report import report_problems  # noqa: E402
+from browser import HEIGHT, WIDTH, browser, chromium, report_problems  # noqa: E402
 
 # the styles of rotordrop.recording: the clearance circle, and the time series' colours (radial
 # force and disk spin, friction and journal spin, AMB fx and ring spin, impact markers)

@@ -2,7 +2,7 @@
 
 import sys
 
-from rotordrop.verification import main
+from rotordrop.checks.verification import main
 
 if __name__ == "__main__":
     sys.exit(main())

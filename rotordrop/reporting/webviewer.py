@@ -24,7 +24,7 @@ import time
 import urllib.request
 from pathlib import Path
 
-from .io import write_bytes_atomic, write_json_atomic
+from ..io import write_bytes_atomic, write_json_atomic
 
 FILES = ("index.html", "re_viewer.js", "re_viewer_bg.wasm", "sw.js", "favicon.ico",
          "apple-touch-icon.png")

@@ -20,12 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from . import kernels as K
-from .io import write_text_atomic
-from .params import FIELDS, Params
-from .simulation import Result, simulate
-from .sweeps import sweep
+from .. import __version__
+from .. import kernels as K
+from ..io import write_text_atomic
+from ..params import FIELDS, Params
+from ..simulation import Result, simulate
+from ..studies.sweeps import sweep
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
          "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
@@ -191,7 +191,7 @@ def case_figures(result: Result) -> dict:
                  f"{energy['relative_residual']:.1e} of {energy['flow_J']:.4g} J that flowed")
     figs["energy"] = svg(fig)
 
-    from .sweeps import FORM_COLOURS
+    from ..studies.sweeps import FORM_COLOURS
     fig, ax = plt.subplots(figsize=(6.4, 0.9))
     for s in result.metrics["forms"]:
         ax.broken_barh([(s["start_s"], s["end_s"] - s["start_s"])], (0, 1),
@@ -211,7 +211,7 @@ def recontrol_figures(result: Result) -> dict:
     """The re-levitation run in full, as SVG text: the journal's orbit about the stator centre
     against the touch-down clearance and the AMB air gap; the control currents with their
     commands; the radial force with the delivered and commanded AMB force; the law in force."""
-    from .simulation import LAW_NAMES
+    from ..params import LAW_NAMES
     plt = _plt()
     p = result.params
     t = result.time
@@ -431,7 +431,7 @@ def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
 def _discrepancy(out: Path, plan: ReportPlan, workers) -> dict:
     """The discrepancy study (cached in ``out/discrepancy``): its best ten changes, its
     refinement and conclusion, and the decisions' rows (the switches) for the model section."""
-    from .fidelity import discrepancy
+    from ..studies.fidelity import discrepancy
     study = discrepancy(out=_work(out, "discrepancy"), workers=workers, **plan.discrepancy)
     baseline = next(r for r in study["rows"] if r["key"] == "" and r["factor"] is None)
     decisions = [r for r in study["rows"] if r["factor"] is None and r["key"]]
@@ -454,7 +454,7 @@ def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
     """The recontrol maps (cached in ``out/recontrol``) and the example run, velocity damping
     then pd at ``plan.recontrol_example``'s capacity after its outage, recorded in
     ``out/runs``."""
-    from .recontrol_maps import map_figure, recontrol
+    from ..studies.recontrol_maps import map_figure, recontrol
     study = recontrol(out=_work(out, "recontrol"), workers=workers, **plan.recontrol)
     ex = plan.recontrol_example
     params = Params(actuator="magnetic", amb_capacity=ex["capacity"], amb_off_s=ex["outage"])
@@ -549,7 +549,7 @@ def probability_figure(studies: dict, plan: ReportPlan, thresholds=None) -> str:
 
 
 def _provenance(wall: float) -> dict:
-    from .verification import provenance
+    from ..checks.verification import provenance
     return {**provenance(), "build_s": wall}
 
 
@@ -566,7 +566,7 @@ def model_text() -> str:
     try:
         return resources.files("rotordrop").joinpath("model.md").read_text(encoding="utf-8")
     except (FileNotFoundError, OSError):
-        return (Path(__file__).resolve().parents[1] / "docs" / "model.md").read_text(
+        return (Path(__file__).resolve().parents[2] / "docs" / "model.md").read_text(
             encoding="utf-8")
 
 
@@ -591,7 +591,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
     plan = ReportPlan.quick() if quick else ReportPlan()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    from .recording import save_blueprint
+    from ..recording import save_blueprint
     save_blueprint(out / "runs" / "rotordrop.rbl")
     log("report: the Rerun web viewer, copied beside the page")
     from .webviewer import copy_viewer
@@ -623,9 +623,9 @@ def build_report(out="reports/site", verification="verification/results.json", q
         checks = json.loads(verification.read_text())
     else:
         log(f"report: {verification} is missing; running the quick verification")
-        from .verification import run_checks
+        from ..checks.verification import run_checks
         checks = run_checks(rrd_dir=None, quick=True, log=lambda *_: None)
-    from .sweeps import regime_figure
+    from ..studies.sweeps import regime_figure
     figures = {
         "sweep": sweep_figure(force_sweep["rows"], force_sweep["thresholds"]),
         "regime": svg(regime_figure(regime["regime"]["none"],
@@ -655,7 +655,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
                                         if (out / "index.html").exists() else 0),
             "viewer_bytes": size_bytes(out / "viewer"),
             "recordings_bytes": sum(p.stat().st_size for p in (out / "runs").glob("*.rrd"))}
-    env = Environment(loader=PackageLoader("rotordrop", "templates"),
+    env = Environment(loader=PackageLoader("rotordrop.reporting", "templates"),
                       autoescape=select_autoescape(["html", "j2"]))
     env.filters["ticks"] = _code_spans
     env.filters["g"] = lambda v, fmt="%.4g": "" if v is None else (

@@ -33,9 +33,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .io import write_csv_atomic, write_json_atomic
-from .params import FIELDS, TABLE1_KEYS, ParameterError, Params
-from .solvers import SolverOptions, solver_options
+from ..io import write_csv_atomic, write_json_atomic
+from ..params import FIELDS, TABLE1_KEYS, ParameterError, Params
+from ..solvers import SolverOptions, solver_options
 from .sweeps import case_runner, make_case
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
@@ -138,8 +138,8 @@ def changes(keys=TABLE1_KEYS, factors=FACTORS) -> list[Change]:
 
 def _stable_dt(overrides: dict, control: str, force: float, duration: float):
     """The largest step of STEPS that RK4 can take for this change, or (None, the reason)."""
-    from .params import from_mapping
-    from .simulation import plan
+    from ..params import from_mapping
+    from ..simulation import plan
     params = from_mapping(overrides)
     reason = ""
     for dt in STEPS:

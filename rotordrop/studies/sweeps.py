@@ -41,11 +41,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .compiled import interrupts_deferred
-from .io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
+from ..compiled import interrupts_deferred
+from ..io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
                  write_json_atomic, write_svg_atomic, write_text_atomic)
-from .params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
-from .solvers import SolverOptions, solver_options
+from ..params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
+from ..solvers import SolverOptions, solver_options
 
 GRID_KEYS_EXTRA = ("force",)
 TIMING_KEYS = ("wall_s", "ns_per_step", "rrd")
@@ -184,7 +184,7 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
               vary=None, solver: SolverOptions | None = None) -> SweepPlan:
     """Validate a sweep and expand its cases (every value, and every draw, is checked before
     any run). With ``samples``, each grid point runs ``samples`` times, sample j with the
-    values that :func:`rotordrop.uncertainty.draws` gives it."""
+    values that :func:`rotordrop.studies.uncertainty.draws` gives it."""
     from . import uncertainty as U
     controls = tuple(controls)
     if not controls:
@@ -254,7 +254,7 @@ def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-
     stop event (Ctrl-C): an interrupted case is not a result, it raises KeyboardInterrupt and
     runs again on resume.
     """
-    from .simulation import simulate
+    from ..simulation import simulate
     if _stop is not None and _stop.is_set():
         raise KeyboardInterrupt
     key = case_key(case)
@@ -503,7 +503,7 @@ def _regime(out: Path, sweep_plan, rows: list[dict]) -> dict | None:
     keys = [k for k, _ in sweep_plan.grid]
     if len(keys) != 2:
         return None
-    from .forms import FORMS
+    from ..forms import FORMS
     (kx, xs), (ky, ys) = sweep_plan.grid
     maps = {}
     for control in sweep_plan.controls:
@@ -538,7 +538,7 @@ def regime_figure(regime: dict, title: str):
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    from .forms import FORMS
+    from ..forms import FORMS
     codes = np.array([[FORMS.index(f) if f else np.nan for f in row] for row in regime["forms"]],
                      dtype=float)
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
@@ -593,7 +593,7 @@ def make_case(control="none", force=40.0, params: dict | None = None, duration=5
     sequence (``then``, ``switch_at``) and the adaptive solver's options are part of the case
     only when given, so that the keys of single-law RK4 cases, and their caches, stay as they
     were."""
-    from .simulation import plan as plan_run
+    from ..simulation import plan as plan_run
     case = {"control": control, "force_N": float(force), "params": dict(params or {}),
             "duration_s": duration, "dt_s": dt, "record_every": record_every,
             "swept": dict(label or {})}
@@ -645,7 +645,7 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
         A second law for every case and when it takes over, as for :func:`rotordrop.simulate`.
     samples : int, optional
         Run each grid point this many times with the parameters of ``vary`` drawn at random
-        (:mod:`rotordrop.uncertainty`); writes ``probability.csv`` and ``design_force.json``
+        (:mod:`rotordrop.studies.uncertainty`); writes ``probability.csv`` and ``design_force.json``
         instead of the threshold search and the regime map.
     seed : int
         Seed of the draws: the same seed gives the same table.
@@ -686,7 +686,7 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
     with folder_lock(out), _Executor(workers, scheduler) as executor:
         cases_dir.mkdir(parents=True, exist_ok=True)
         if rrd_dir is not None:
-            from .recording import save_blueprint
+            from ..recording import save_blueprint
             save_blueprint(Path(rrd_dir) / "rotordrop.rbl")
         rows_by_key, ran = _run_missing(sweep_plan.cases, cases_dir, executor, rrd_dir,
                                         rrd_interval_s, progress)

@@ -36,7 +36,7 @@ returns the object written to ``verification/results.json``:
     audit joins ``energy_balance``.
 ``adaptive_order``, ``adaptive_paper_cases``, ``adaptive_contact_events``, ``adaptive_stick``,
 ``adaptive_force_sweep``
-    The adaptive solver (:mod:`rotordrop.adaptive_checks`): its order at fixed steps, the paper
+    The adaptive solver (:mod:`rotordrop.checks.adaptive_checks`): its order at fixed steps, the paper
     cases and the force sweep against RK4 at 1 us, its contact landings, its stick treatment.
 ``energy_balance``
     The energy audit of every run, RK4 and adaptive: |residual| / energy that flowed.
@@ -55,12 +55,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from .. import __version__
 from . import adaptive_checks as A
-from . import kernels as K
-from .params import Params
-from .reference import solve_reference
-from .simulation import simulate
+from .. import kernels as K
+from ..params import Params
+from ..reference import solve_reference
+from ..simulation import simulate
 
 CASES = (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0))
 SMOOTH_STRETCH_S = 3e-3
@@ -111,7 +111,7 @@ class Runner:
         ref = solve_reference(*args, **kwargs)
         rrd = None
         if self.rrd_dir is not None and ref.t.size > 1:
-            from .recording import record_reference
+            from ..reference import record_reference
             rrd = str(record_reference(ref, self.rrd_dir / f"{name}.rrd", name))
         self.references.append({"run": name, "method": ref.method, "rtol": ref.rtol,
                                 "atol": ref.atol, "steps": int(ref.t.size - 1),
@@ -302,7 +302,7 @@ def check_v_eps(runner: Runner, control: str, force: float, duration: float = 5.
 def check_amb_linearisation() -> Check:
     """Eq. 14's slopes at the centre against k_i = F_sat / i0 and k_s = F_sat / s0; oddness and
     saturation on a grid of positions and currents."""
-    from .params import prepare
+    from ..params import prepare
     p = Params(actuator="magnetic")
     q = prepare(p)
     f = K.magnet_pair_force
@@ -328,7 +328,7 @@ def check_amb_linearisation() -> Check:
 
 def check_closed_loop(runner: Runner) -> Check:
     """The levitated rotor's slowest modes against the linearised closed loop, both axes."""
-    from .actuator import closed_loop_modes, pencil_modes
+    from ..actuator import closed_loop_modes, pencil_modes
     p = Params(actuator="magnetic", ed=0.0, y0=2e-6)
     r = runner.simulate("closed-loop-levitated", params=p, control="pd", duration=0.3,
                         record_every=100)
@@ -412,7 +412,7 @@ def provenance() -> dict:
             "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
             "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()} "
                        f"{platform.release()}", "python": platform.python_version(),
-            "package_path": str(Path(__file__).resolve().parent)}
+            "package_path": str(Path(__file__).resolve().parents[1])}
 
 
 def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> dict:
@@ -485,7 +485,7 @@ def main(argv=None) -> int:
     """``python verification/run.py``: run the checks, write results.json, exit 1 on a failure."""
     import argparse
 
-    from .io import write_json_atomic
+    from ..io import write_json_atomic
     parser = argparse.ArgumentParser(description="Run rotordrop's verification checks.")
     parser.add_argument("--out", type=Path, default=Path("verification/results.json"))
     parser.add_argument("--rrd-dir", type=Path, default=Path("verification/runs"))

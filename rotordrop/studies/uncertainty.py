@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .forms import FORMS
-from .io import write_csv_atomic, write_json_atomic
-from .params import FIELDS, ParameterError
+from ..forms import FORMS
+from ..io import write_csv_atomic, write_json_atomic
+from ..params import FIELDS, ParameterError
 
 DISTRIBUTIONS = ("uniform", "normal", "lognormal")
 Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile

@@ -37,10 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import write_csv_atomic, write_json_atomic, write_svg_atomic
-from .params import ParameterError, Params, from_mapping
-from .simulation import RELEVITATION_HOLD_S
-from .solvers import SolverOptions, solver_options
+from ..io import write_csv_atomic, write_json_atomic, write_svg_atomic
+from ..params import ParameterError, Params, from_mapping
+from ..simulation import RELEVITATION_HOLD_S
+from ..solvers import SolverOptions, solver_options
 from .sweeps import case_runner, make_case
 
 STRATEGIES = {"pd": ("pd", None), "velocity-pd": ("velocity", "pd"),

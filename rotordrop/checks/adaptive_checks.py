@@ -1,5 +1,5 @@
 """Verification of the adaptive solver against RK4 at 1 us, the reference (part of
-``nox -s verify``; :func:`rotordrop.verification.run_checks` calls these).
+``nox -s verify``; :func:`rotordrop.checks.verification.run_checks` calls these).
 
 - ``adaptive_order``: Dormand-Prince at fixed steps (tolerances so loose that ``max_step``
   sets every step) on the smooth first 3 ms of the uncontrolled drop, against DOP853 at
@@ -25,7 +25,7 @@ import math
 import tempfile
 from pathlib import Path
 
-from .solvers import DEFAULTS
+from ..solvers import DEFAULTS
 
 AGREEMENT = {  # metric: (kind, tolerance) of the adaptive solver against RK4 at 1 us
     "mean_radial_force_N": ("relative", 0.005),
@@ -65,8 +65,8 @@ def _row(m: dict) -> dict:
 
 
 def check_adaptive_order(runner, Check):
-    from .params import Params
-    from . import kernels as K
+    from ..params import Params
+    from .. import kernels as K
     p = Params()
     stretch = 3e-3
     ref = runner.reference("adaptive-order-DOP853", p, "none", 0.0, stretch, method="DOP853",
@@ -174,7 +174,7 @@ def check_force_sweep(Check, workers=None):
     """The force sweep of Figs. 13-14 with both solvers, and with RK4 at 0.5 us: the bouncing
     is chaotic, so how far RK4 at half the step lands from RK4 at 1 us is the floor that no
     integrator can beat."""
-    from .sweeps import sweep
+    from ..studies.sweeps import sweep
     grid = [("force", list(SWEEP_FORCES))]
     results = {}
     with tempfile.TemporaryDirectory() as folder:

@@ -1,0 +1,32 @@
+"""Every Numba-compiled kernel of rotordrop, by role, and their array layouts.
+
+:mod:`~rotordrop.kernels.layout` (indices and flags), :mod:`~rotordrop.kernels.contact` (the
+journal-ring contact and friction), :mod:`~rotordrop.kernels.actuator` (control laws and the
+magnets), :mod:`~rotordrop.kernels.paper` (the paper's 11-DOF right-hand side and energy),
+:mod:`~rotordrop.kernels.metrics` (what every step folds in), :mod:`~rotordrop.kernels.rk4` and
+:mod:`~rotordrop.kernels.dopri` (the integrators). Validation and preparation happen in Python
+(:mod:`rotordrop.params`, :mod:`rotordrop.simulation`).
+
+Numba's ``cache=True`` checks only the source file of the function it compiles, not those of the
+functions it inlines from the other modules: the nox sessions compile into a fresh cache
+(``noxfile.py``); after editing a kernel by hand, empty ``NUMBA_CACHE_DIR`` or ``__pycache__``.
+This package's namespace holds every layout constant and the kernels that callers use, so that
+``from rotordrop import kernels as K`` gives ``K.XS``, ``K.integrate_chunk``, ...
+"""
+
+from .actuator import current_command, law_at, law_force, magnet_pair_force  # noqa: F401
+from .contact import friction_coefficient, friction_slope, normal_force  # noqa: F401
+from .dopri import *  # noqa: F401,F403
+from .dopri import finish_adaptive, initial_solver_state, integrate_adaptive  # noqa: F401
+from .layout import *  # noqa: F401,F403
+from .paper import (  # noqa: F401
+                    auxiliary,
+                    auxiliary_series,
+                    energy_series,
+                    energy_terms,
+                    rhs,
+                    rhs_called,
+                    rhs_ode,
+                    stick_correction,
+)
+from .rk4 import finish, integrate_chunk  # noqa: F401

@@ -1,0 +1,96 @@
+"""The magnetic bearing at one station: the control laws (what force they ask for, and which law
+is in force when), one axis's pair of opposed electromagnets (eq. 14 with saturation) and the
+current command that asks them for a force (eq. 17 inverted, clipped).
+
+The law in force is a function of time (:func:`law_at`): off before the outage ends, then the
+first law until the switch time, then the second. With the ``ideal`` actuator the journal gets
+the commanded force; with the ``magnetic`` one it gets what the magnet pair of each axis gives
+at that position and current (:func:`magnet_pair_force`), the current following its clipped
+command (:func:`current_command`) through a first-order amplifier.
+"""
+
+import math
+
+from numba import njit
+
+from .layout import (CONTROL_PD, CONTROL_VELOCITY, CONTROL_WHIRL, KERNEL, LAW_OFF, Q_AMB_FSAT,
+                     Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS, Q_AMB_OFF, Q_CONTROL, Q_FM,
+                     Q_PD_D, Q_PD_P, Q_RHOEPS, Q_THEN, Q_VEPS, Q_WEIGHT)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def law_at(t, q, switch_t):
+    """The control law in force at time ``t`` (s): LAW_OFF during the outage (t < amb_off_s),
+    then the first law until ``switch_t`` (s; inf for none), then the second."""
+    if t < q[Q_AMB_OFF]:
+        return LAW_OFF
+    if t >= switch_t:
+        return int(q[Q_THEN])
+    return int(q[Q_CONTROL])
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def law_force(law, xs, ys, vxs, vys, q):
+    """The force (N) that control law ``law`` asks for on the journal at position (xs, ys) (m)
+    and velocity (vxs, vys) (m/s), as (fx, fy).
+
+    ``velocity``: magnitude fm against the velocity; ``whirl``: magnitude fm against the whirl,
+    tangential; both with the regularised signs and unit vectors of D6. ``pd``:
+    -P x - D v - (W, 0), W the weight (Md + Ms) g that the AMB must carry to levitate (D12).
+    """
+    fx = 0.0
+    fy = 0.0
+    veps2 = q[Q_VEPS] * q[Q_VEPS]
+    if law == CONTROL_VELOCITY:
+        scale = q[Q_FM] / math.sqrt(vxs * vxs + vys * vys + veps2)
+        fx = -vxs * scale
+        fy = -vys * scale
+    elif law == CONTROL_WHIRL:
+        # regularised radius rho, and the sign of the whirl speed W = (x vy - y vx)/rho
+        rho2 = xs * xs + ys * ys + q[Q_RHOEPS] * q[Q_RHOEPS]
+        rho = math.sqrt(rho2)
+        cross = xs * vys - ys * vxs
+        scale = q[Q_FM] * cross / (rho * math.sqrt(cross * cross + veps2 * rho2))
+        fx = scale * ys
+        fy = -scale * xs
+    elif law == CONTROL_PD:
+        fx = -q[Q_PD_P] * xs - q[Q_PD_D] * vxs - q[Q_WEIGHT]
+        fy = -q[Q_PD_P] * ys - q[Q_PD_D] * vys
+    return fx, fy
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def magnet_pair_force(x, i, q):
+    """Force (N) of one axis's pair of opposed electromagnets on the journal (eq. 14 with flux
+    saturation), towards +axis.
+
+    ``x`` (m) is the journal's displacement from the stator centre along the axis, ``i`` (A) the
+    control current: the magnet on the + side carries i0 + i across the gap s0 - x, the one on
+    the - side i0 - i across s0 + x; each pulls k (current / gap)^2, capped at F_sat.
+    """
+    s0 = q[Q_AMB_GAP]
+    i0 = q[Q_AMB_I0]
+    k = q[Q_AMB_K]
+    fsat = q[Q_AMB_FSAT]
+    gp = s0 - x
+    gm = s0 + x
+    ip = i0 + i
+    im = i0 - i
+    f_plus = min(k * ip * ip / (gp * gp), fsat)
+    f_minus = min(k * im * im / (gm * gm), fsat)
+    return f_plus - f_minus
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def current_command(f_cmd, x, q):
+    """The control current (A) that asks one magnet pair for ``f_cmd`` (N) at displacement ``x``
+    (m), from the linearised force f = k_i i + k_s x (eq. 17 inverted), clipped to |i| <= i0;
+    returns (command, 1.0 if it was clipped else 0.0)."""
+    i0 = q[Q_AMB_I0]
+    i_cmd = (f_cmd - q[Q_AMB_KS] * x) / q[Q_AMB_KI]
+    if i_cmd > i0:
+        return i0, 1.0
+    if i_cmd < -i0:
+        return -i0, 1.0
+    return i_cmd, 0.0
+

@@ -1,0 +1,111 @@
+"""The contact between a journal and a touch-down bearing's inner ring: the radial force law,
+the friction law and its slope, and the regularised signs of D3 and D6.
+
+Each function reads the station's parameter row ``q`` (layout :mod:`rotordrop.kernels.layout`),
+so that the paper's one bearing and every bearing of a multi-station rotor share them.
+"""
+
+import math
+
+from numba import njit
+
+from .layout import (CONTACT_HUNT_CROSSLEY, FRICTION_STRIBECK, KERNEL, Q_ALPHAHC, Q_CC, Q_CLIP,
+                     Q_CONTACTLAW, Q_FRICTION, Q_KC, Q_KCHC, Q_MUD, Q_MUS, Q_VEPS, Q_VSTRIBECK)
+
+
+@njit(**KERNEL, _nrt=False)
+def as_tuple(q):
+    """The prepared parameters, shape (NQP,), as a tuple: the compiler then keeps them in
+    registers instead of reloading them after every store to the state arrays (NQP = 72)."""
+    return (q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12], q[13],
+            q[14], q[15], q[16], q[17], q[18], q[19], q[20], q[21], q[22], q[23], q[24], q[25],
+            q[26], q[27], q[28], q[29], q[30], q[31], q[32], q[33], q[34], q[35], q[36], q[37],
+            q[38], q[39], q[40], q[41], q[42], q[43], q[44], q[45], q[46], q[47], q[48], q[49],
+            q[50], q[51], q[52], q[53], q[54], q[55], q[56], q[57], q[58], q[59], q[60], q[61],
+            q[62], q[63], q[64], q[65], q[66], q[67], q[68], q[69], q[70], q[71])
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _sign(x, eps):
+    """Regularised sign x / sqrt(x^2 + eps^2): odd, continuous, |result| < 1 (D6)."""
+    return x / math.sqrt(x * x + eps * eps)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _spin_sign(x, eps):
+    """The regularised sign x / sqrt(x^2 + eps^2) (D6); for |x| > 100 eps by its series in
+    (eps/x)^2, which is exact to rounding there and needs no square root."""
+    if abs(x) > 100.0 * eps:
+        r = eps * eps / (x * x)
+        return math.copysign(1.0 - r * (0.5 - r * (0.375 - r * 0.3125)), x)
+    return x / math.sqrt(x * x + eps * eps)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _rotate(s0, c0, d):
+    """sin and cos of (psi + d) from s0 = sin psi, c0 = cos psi, by series for small d."""
+    if abs(d) > 0.3:
+        sd = math.sin(d)
+        cd = math.cos(d)
+    else:
+        d2 = d * d
+        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
+        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+    return s0 * cd + c0 * sd, c0 * cd - s0 * sd
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def friction_coefficient(u, q):
+    """Friction coefficient mu(u) for slip speed u (m/s); odd in u, |mu| <= mu_s (D3).
+
+    ``coulomb``: a linear ramp to mu_s at |u| = v_eps, then mu_d + (mu_s - mu_d) v_eps/|u|.
+    ``stribeck``: sign_eps(u) (mu_d + (mu_s - mu_d) exp(-(u/v_stribeck)^2)).
+    Both have the slope mu_s/v_eps at zero slip.
+    """
+    veps = q[Q_VEPS]
+    mus = q[Q_MUS]
+    mud = q[Q_MUD]
+    if q[Q_FRICTION] == FRICTION_STRIBECK:
+        x = u / q[Q_VSTRIBECK]
+        return _sign(u, veps) * (mud + (mus - mud) * math.exp(-x * x))
+    au = abs(u)
+    if au <= veps:
+        return mus * u / veps
+    mag = mud + (mus - mud) * veps / au
+    return mag if u > 0.0 else -mag
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def friction_slope(u, q):
+    """d mu / d u (s/m) of :func:`friction_coefficient` at slip speed u (m/s): mu_s / v_eps on
+    the ramp of ``coulomb``, the derivative of the Stribeck curve otherwise."""
+    veps = q[Q_VEPS]
+    mus = q[Q_MUS]
+    mud = q[Q_MUD]
+    if q[Q_FRICTION] == FRICTION_STRIBECK:
+        x = u / q[Q_VSTRIBECK]
+        e = math.exp(-x * x)
+        root = math.sqrt(u * u + veps * veps)
+        return (veps * veps / (root * root * root) * (mud + (mus - mud) * e)
+                - u / root * (mus - mud) * e * 2.0 * x / q[Q_VSTRIBECK])
+    au = abs(u)
+    if au <= veps:
+        return mus / veps
+    return -(mus - mud) * veps / (au * au)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def normal_force(delta, ddot, q):
+    """Radial contact force (N) at penetration ``delta`` > 0 (m) and penetration rate ``ddot``
+    (m/s), and its elastic part (N): Kc delta + Cc ddot, or Hunt-Crossley
+    Kc_hc delta^1.5 (1 + 1.5 alpha ddot); clipped at 0 when ``clip`` is on."""
+    if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
+        n_elastic = q[Q_KCHC] * delta * math.sqrt(delta)
+        n_force = n_elastic * (1.0 + 1.5 * q[Q_ALPHAHC] * ddot)
+    else:
+        n_elastic = q[Q_KC] * delta
+        n_force = n_elastic + q[Q_CC] * ddot
+    if q[Q_CLIP] != 0.0 and n_force < 0.0:
+        n_force = 0.0
+    return n_force, n_elastic
+

@@ -1,0 +1,149 @@
+"""The kernels' array layouts and compilation flags: every integer index that a kernel reads.
+
+The kernels take plain float64 arrays and write into arrays that the caller owns; they hold no
+state between calls and read no globals but these integer layout constants, so a run is a
+deterministic function of its inputs.
+
+Layouts of the paper's 11-degree-of-freedom model
+-------------------------------------------------
+State ``y`` (``NY`` = 38 floats): the 11 coordinates of the model (SI: m and rad), their 11
+velocities (m/s, rad/s), the two AMB control currents (A; they carry no mechanical energy), then
+``NQ`` = 14 quadrature states that RK4 integrates with the motion: the energy each dissipative
+element has taken out, the work each external source has put in (J), and the integral of the
+radial force (N s).
+
+Prepared parameters ``q`` (``NQP`` floats): Table 1 values, derived constants (inverse masses,
+clearance), the model switches as numbers and the control law; built by
+:func:`rotordrop.params.prepare`. A touch-down bearing or an AMB station of any rotor carries a
+row of the same layout, so that one contact and one actuator serve every rotor.
+
+Auxiliary ``aux`` (``NAUX`` floats): what one right-hand-side evaluation knows that the state does
+not: radial force N, friction force F_mu, slip speed u, penetration delta, contact normal (nx, ny),
+delivered AMB force (fx, fy), elastic part of N, penetration rate, the force the control law
+commands (fx, fy), the current commands (ix, iy), whether a current command was clipped, and the
+control law in force.
+
+Control laws
+------------
+``law`` codes: ``LAW_OFF`` (the AMB fails: no force, currents held), ``CONTROL_NONE``,
+``CONTROL_VELOCITY``, ``CONTROL_WHIRL``, ``CONTROL_PD``.
+"""
+
+import math
+
+import numpy as np
+
+# --- state layout -------------------------------------------------------------------------------
+XD, YD, PD, XS, YS, PS, XB, YB, PB, XH, YH = range(11)
+NDOF = 11
+VXD, VYD, WD, VXS, VYS, WS, VXB, VYB, WB, VXH, VYH = range(11, 22)
+IX, IY = 22, 23  # AMB control currents of the X and Y magnet pairs (A)
+NMOTION = 2 * NDOF + 2  # the states that the right-hand side reads
+# quadrature states: dissipated energies (>= 0), external works (signed), integral of N
+(E_SHAFT, E_DISK, E_SHAFT_TORSION, E_DISK_TORSION, E_RING, E_RING_ROTATION, E_HOUSING,
+ E_CONTACT, E_SLIDING, E_ROLLING, W_UNBALANCE, W_LOAD, W_AMB, INT_N) = range(NMOTION, NMOTION + 14)
+NY = NMOTION + 14
+NQ = NY - NMOTION
+FIRST_DISSIPATION = E_SHAFT
+LAST_DISSIPATION = E_ROLLING
+FIRST_WORK = W_UNBALANCE
+LAST_WORK = W_AMB
+
+# --- prepared-parameter layout ------------------------------------------------------------------
+(Q_MD, Q_MS, Q_MB, Q_MH, Q_JD, Q_JS, Q_JB, Q_KS, Q_KB, Q_KC, Q_KHX, Q_KHY, Q_KSPSI, Q_CSPSI,
+ Q_CDPSI, Q_CBPSI, Q_CS, Q_CB, Q_CC, Q_CD, Q_CHX, Q_CHY, Q_ED, Q_RS, Q_RB, Q_RM, Q_G, Q_TD, Q_N0,
+ Q_MUD, Q_MUS, Q_MUPSI, Q_VEPS, Q_WEPS, Q_VSTRIBECK, Q_KCHC, Q_ALPHAHC, Q_CLEARANCE, Q_RHOEPS,
+ Q_IMD, Q_IMS, Q_IMB, Q_IMH, Q_IJD, Q_IJS, Q_IJB,
+ Q_CLIP, Q_LOADCONST, Q_COUPLED, Q_FRICTION, Q_CONTACTLAW, Q_MGS, Q_RINGGRAVITY,
+ Q_CONTROL, Q_FM, Q_SLIP_MOBILITY,
+ # the actuator: switch, one magnet's saturated pull F_sat (N), air gap s0 (m), bias current i0
+ # (A), magnet constant k = F_sat s0^2 / (4 i0^2) (N m^2/A^2), k_i (N/A), k_s (N/m), 2 pi B (1/s)
+ Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS, Q_AMB_RATE,
+ # PD gains (N/m, N s/m), the weight it carries (N), the outage (s), the second law, whether the
+ # switch is automatic, and how long the journal must stay in the lower half first (s)
+ Q_PD_P, Q_PD_D, Q_WEIGHT, Q_AMB_OFF, Q_THEN, Q_SWITCH_AUTO, Q_SWITCH_HOLD,
+ # the adaptive solver's stick relaxation time tau (s; 0: the friction law as it is)
+ Q_STICK_TAU) = range(72)
+NQP = 72
+
+FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
+CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
+LAW_OFF, CONTROL_NONE, CONTROL_VELOCITY, CONTROL_WHIRL, CONTROL_PD = -1, 0, 1, 2, 3
+ACTUATOR_IDEAL, ACTUATOR_MAGNETIC = 0, 1
+
+# --- auxiliary layout ---------------------------------------------------------------------------
+(A_N, A_FMU, A_SLIP, A_DELTA, A_NX, A_NY, A_FX, A_FY, A_NEL, A_DDOT, A_FCX, A_FCY, A_ICX, A_ICY,
+ A_CLIPPED, A_LAW) = range(16)
+NAUX = 16
+
+# --- recording layout: one row a recorded sample --------------------------------------------------
+REC_T = 0
+REC_Y = 1
+REC_AUX = 1 + NY
+NREC = 1 + NY + NAUX
+
+# --- metric accumulator layout (float64 array carried across chunks) -----------------------------
+(M_MAXN, M_TMAXN, M_MAXDELTA, M_TFIRST, M_CONTACT_STEPS, M_ONSETS, M_PREV_CONTACT, M_NX_PREV,
+ M_NY_PREV, M_THETA, M_THETA_REF, M_BACK_REVS, M_FWD_REVS, M_DELTA_PREV, M_EP_T0, M_EP_PEAK,
+ M_EP_TPEAK, M_IMPACTS, M_MINN, M_FRICTION_EXCESS, M_MIN_FRICTION_POWER, M_MAXN_FREE,
+ M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD, M_CHATTER_STEPS,
+ # the AMB: largest |f|^2 (N^2) and |i| (A), steps with a clipped current command, the switch time
+ # (s; inf until it happens), since when the journal is in the lower half (s; -1: it is not),
+ # since when the rotor is levitated (s; -1: it is not)
+ M_MAX_AMB_F, M_MAX_I, M_CLIPPED_STEPS, M_SWITCH_T, M_LOWER_SINCE, M_LEVITATED_SINCE) = range(33)
+NM = 33
+# RK4's stability radius on the negative real axis (2.785), rounded down
+RK4_STABILITY_RADIUS = 2.78
+# sin and cos of the disk angle are carried from step to step by the angle-addition formula and
+# recomputed exactly at every step index that is a multiple of SINCOS_RESYNC
+SINCOS_RESYNC = 1024
+
+# --- per-window response statistics --------------------------------------------------------------
+# WIN_MINDELTA: the most negative penetration (largest gap, as -gap) of the window, 0 if none
+WIN_CONTACT_STEPS, WIN_ONSETS, WIN_ANGLE, WIN_NSUM, WIN_NMAX, WIN_STEPS, WIN_MINDELTA = range(7)
+NWIN = 7
+
+# --- impact episodes: one row a contact episode ---------------------------------------------------
+IMP_T_ONSET, IMP_T_PEAK, IMP_PEAK, IMP_T_END = range(4)
+NIMP = 4
+
+STATUS_OK, STATUS_NONFINITE, STATUS_PENETRATION, STATUS_STEP_UNDERFLOW = 0, 1, 2, 3
+NWORK = 7  # rows of integrate_chunk's scratch array
+
+TWO_PI = 2.0 * math.pi
+
+# Compilation flags of every kernel. error_model="numpy": no zero-division checks (a division
+# by zero gives inf, and the state check catches what follows). fastmath contract and arcp
+# only: fused multiply-adds and reciprocals (x / y as x * (1 / y)), about 18 % of a step; no
+# flag that assumes finite values, so NaN and infinity are still seen. Results stay
+# deterministic for one machine and build, not bit-equal to unfused IEEE arithmetic.
+# _nrt=False (on the kernels that allocate nothing) removes the reference counting of arrays
+# passed between kernels; inline="always" puts the stages into the RK4 loop.
+KERNEL = dict(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
+
+
+def initial_metrics():
+    """A fresh metric accumulator, shape (NM,), for a run that has not started."""
+    m = np.zeros(NM)
+    m[M_MAXN] = -np.inf
+    m[M_MAXDELTA] = -np.inf
+    m[M_TFIRST] = -1.0
+    m[M_MINN] = np.inf
+    m[M_FRICTION_EXCESS] = -np.inf
+    m[M_MIN_FRICTION_POWER] = np.inf
+    m[M_DELTA_PREV] = -np.inf
+    m[M_SWITCH_T] = np.inf
+    m[M_LOWER_SINCE] = -1.0
+    m[M_LEVITATED_SINCE] = -1.0
+    return m
+
+
+# --- energy -------------------------------------------------------------------------------------
+(EN_KIN_DISK, EN_KIN_JOURNAL, EN_KIN_RING, EN_KIN_HOUSING, EN_SHAFT, EN_TORSION, EN_RING,
+ EN_HOUSING, EN_CONTACT, EN_GRAVITY) = range(10)
+NEN = 10
+
+
+# every layout constant and flag, for ``from .layout import *`` in the package's namespace
+__all__ = [name for name in dir() if name.isupper() and not name.startswith("_")] + [
+    "initial_metrics"]

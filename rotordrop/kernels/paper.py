@@ -1,0 +1,341 @@
+"""The right-hand side of the paper's 11-degree-of-freedom model (docs/model.md), its energy terms,
+and the call sites of the scipy reference path: the fast path of the ``paper`` rotor.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .actuator import current_command, law_at, law_force, magnet_pair_force
+from .contact import _spin_sign, friction_coefficient, friction_slope, normal_force
+from .layout import (A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX, A_FY, A_ICX, A_ICY,
+                     A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, ACTUATOR_MAGNETIC,
+                     CONTACT_HUNT_CROSSLEY, CONTROL_NONE, E_CONTACT, E_DISK, E_DISK_TORSION,
+                     E_HOUSING, E_RING, E_RING_ROTATION, E_ROLLING, E_SHAFT, E_SHAFT_TORSION,
+                     E_SLIDING, EN_CONTACT, EN_GRAVITY, EN_HOUSING, EN_KIN_DISK, EN_KIN_HOUSING,
+                     EN_KIN_JOURNAL, EN_KIN_RING, EN_RING, EN_SHAFT, EN_TORSION, INT_N, IX, IY,
+                     KERNEL, NAUX, NDOF, NY, PD, PS, Q_ACTUATOR, Q_AMB_RATE, Q_CB, Q_CBPSI, Q_CD,
+                     Q_CDPSI, Q_CHX, Q_CHY, Q_CLEARANCE, Q_CONTACTLAW, Q_COUPLED, Q_CS, Q_CSPSI,
+                     Q_ED, Q_G, Q_IJB, Q_IJD, Q_IJS, Q_IMB, Q_IMD, Q_IMH, Q_IMS, Q_JB, Q_JD, Q_JS,
+                     Q_KB, Q_KC, Q_KCHC, Q_KHX, Q_KHY, Q_KS, Q_KSPSI, Q_LOADCONST, Q_MB, Q_MD,
+                     Q_MGS, Q_MH, Q_MS, Q_MUPSI, Q_MUS, Q_N0, Q_RB, Q_RINGGRAVITY, Q_RM, Q_RS,
+                     Q_SLIP_MOBILITY, Q_STICK_TAU, Q_TD, Q_WEPS, REC_Y, VXB, VXD, VXH, VXS, VYB,
+                     VYD, VYH, VYS, W_AMB, W_LOAD, W_UNBALANCE, WB, WD, WS, XB, XD, XH, XS, YB, YD,
+                     YH, YS)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r, fx, fy, sign_wb, q):
+    """The adaptive solver's semi-implicit treatment of sticking: the change (N) of the
+    friction force that a linearly implicit Euler step of ``tau`` (s) gives the slip.
+
+    With slope k = N mu'(u) > 0 (N s/m) and m* the slip's effective mass, the friction law
+    relaxes the slip at the rate lambda = k / m*, beyond the explicit step's stability when
+    lambda h > 3.3. The force is taken at the slip the implicit step predicts,
+    F + k (u_pred - u) with u_pred - u = tau du/dt / (1 + tau lambda): the quasi-steady slip,
+    where du/dt = 0, and so the force on the slow motion, are those of the law itself, while
+    the fast relaxation slows from lambda to lambda / (1 + tau lambda) < 1/tau.
+    du/dt is the slip's acceleration under every force, the friction ``f_mu`` included, and
+    the turning of the contact normal; ``fx``, ``fy`` is the AMB force on the journal (N).
+    """
+    xs, ys, ps = y[XS], y[YS], y[PS]
+    xd, yd, pd = y[XD], y[YD], y[PD]
+    xb, yb = y[XB], y[YB]
+    xh, yh = y[XH], y[YH]
+    vxs, vys, ws = y[VXS], y[VYS], y[WS]
+    vxb, vyb, wb = y[VXB], y[VYB], y[WB]
+    g = q[Q_G]
+    # accelerations of journal and ring under the forces other than friction
+    axs = (-q[Q_CS] * (vxs - y[VXD]) - q[Q_KS] * (xs - xd) + q[Q_MGS] * g - n_force * nx
+           + fx) * q[Q_IMS]
+    ays = (-q[Q_CS] * (vys - y[VYD]) - q[Q_KS] * (ys - yd) - n_force * ny + fy) * q[Q_IMS]
+    aws = (-q[Q_CSPSI] * (ws - y[WD]) - q[Q_KSPSI] * (ps - pd)) * q[Q_IJS]
+    axb = (-q[Q_CB] * (vxb - y[VXH]) - q[Q_KB] * (xb - xh) + n_force * nx
+           + q[Q_MB] * q[Q_RINGGRAVITY] * g) * q[Q_IMB]
+    ayb = (-q[Q_CB] * (vyb - y[VYH]) - q[Q_KB] * (yb - yh) + n_force * ny) * q[Q_IMB]
+    awb = (-q[Q_CBPSI] * wb - q[Q_MUPSI] * (q[Q_N0] + n_force) * q[Q_RM] * sign_wb) * q[Q_IJB]
+    dvx = vxs - vxb
+    dvy = vys - vyb
+    tangential = -dvx * ny + dvy * nx
+    udot = (-(axs - axb) * ny + (ays - ayb) * nx + q[Q_RS] * aws - q[Q_RB] * awb
+            - ddot * tangential / r - q[Q_SLIP_MOBILITY] * f_mu)
+    lam = slope * q[Q_SLIP_MOBILITY]
+    return slope * tau * udot / (1.0 + tau * lam)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
+    """Right-hand side of the 11 equations of docs/model.md plus the energy quadratures.
+
+    Parameters
+    ----------
+    y : ndarray, shape (NY,)
+        State (m, rad, m/s, rad/s, J, N s).
+    sin_pd, cos_pd : float
+        sin and cos of the disk angle y[PD] (passed in so that RK4 can avoid recomputing them).
+    q : ndarray, shape (NQP,)
+        Prepared parameters.
+    law : int
+        The control law in force (``LAW_OFF``, ``CONTROL_*``; see :func:`law_at`).
+    dy : ndarray, shape (NY,)
+        Output: time derivative of ``y``.
+    aux : ndarray, shape (NAUX,)
+        Output: contact and control quantities at this state.
+    """
+    xd, yd, pd = y[XD], y[YD], y[PD]
+    xs, ys, ps = y[XS], y[YS], y[PS]
+    xb, yb = y[XB], y[YB]
+    xh, yh = y[XH], y[YH]
+    vxd, vyd, wd = y[VXD], y[VYD], y[WD]
+    vxs, vys, ws = y[VXS], y[VYS], y[WS]
+    vxb, vyb, wb = y[VXB], y[VYB], y[WB]
+    vxh, vyh = y[VXH], y[VYH]
+
+    g = q[Q_G]
+    md = q[Q_MD]
+    ed = q[Q_ED]
+
+    ex = xs - xb
+    ey = ys - yb
+    r = math.sqrt(ex * ex + ey * ey)
+    inv_r = 1.0 / r
+    sign_wd = _spin_sign(wd, q[Q_WEPS])
+    sign_wb = _spin_sign(wb, q[Q_WEPS])
+
+    # magnetic bearing force on the journal: what the law commands, then what the AMB delivers
+    fcx, fcy = law_force(law, xs, ys, vxs, vys, q)
+    fx = 0.0
+    fy = 0.0
+    icx = 0.0
+    icy = 0.0
+    clipped = 0.0
+    dy[IX] = 0.0
+    dy[IY] = 0.0
+    if law > CONTROL_NONE:
+        if q[Q_ACTUATOR] == ACTUATOR_MAGNETIC:
+            ix = y[IX]
+            iy = y[IY]
+            fx = magnet_pair_force(xs, ix, q)
+            fy = magnet_pair_force(ys, iy, q)
+            icx, clip_x = current_command(fcx, xs, q)
+            icy, clip_y = current_command(fcy, ys, q)
+            clipped = max(clip_x, clip_y)
+            dy[IX] = q[Q_AMB_RATE] * (icx - ix)
+            dy[IY] = q[Q_AMB_RATE] * (icy - iy)
+        else:
+            fx = fcx
+            fy = fcy
+
+    # contact between journal and inner ring
+    delta = r - q[Q_CLEARANCE]
+    n_force = 0.0
+    n_elastic = 0.0
+    f_mu = 0.0
+    slip = 0.0
+    ddot = 0.0
+    nx = 1.0
+    ny = 0.0
+    if delta > 0.0:
+        nx = ex * inv_r
+        ny = ey * inv_r
+        dvx = vxs - vxb
+        dvy = vys - vyb
+        ddot = dvx * nx + dvy * ny
+        n_force, n_elastic = normal_force(delta, ddot, q)
+        slip = -dvx * ny + dvy * nx + q[Q_RS] * ws - q[Q_RB] * wb
+        f_mu = friction_coefficient(slip, q) * n_force
+        tau = q[Q_STICK_TAU]
+        if tau > 0.0:
+            slope = friction_slope(slip, q) * n_force
+            if slope > 0.0:
+                f_mu += stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r,
+                                         fx, fy, sign_wb, q)
+                # a predicted slip beyond the ramp slides: no more than the law's largest force
+                limit = q[Q_MUS] * n_force
+                f_mu = min(limit, max(-limit, f_mu))
+    # contact force on the journal: -N n - F_mu t, with t = (-ny, nx)
+    fjx = -n_force * nx + f_mu * ny
+    fjy = -n_force * ny - f_mu * nx
+
+    # disk: rotation first, its acceleration enters the translation
+    if q[Q_LOADCONST] != 0.0:
+        t_load = q[Q_TD]
+    else:
+        t_load = q[Q_TD] * sign_wd
+    cs = q[Q_CS]
+    cd_ = q[Q_CD]
+    ks = q[Q_KS]
+    cspsi = q[Q_CSPSI]
+    kspsi = q[Q_KSPSI]
+    torque_d = (-(cspsi + q[Q_CDPSI]) * wd + cspsi * ws - kspsi * (pd - ps) - t_load
+                - md * g * ed * sin_pd)
+    wd2 = wd * wd
+    fxd = -(cs + cd_) * vxd + cs * vxs - ks * (xd - xs) + md * g + md * ed * wd2 * cos_pd
+    fyd = -(cs + cd_) * vyd + cs * vys - ks * (yd - ys) + md * ed * wd2 * sin_pd
+    if q[Q_COUPLED] != 0.0:
+        ad = (torque_d + ed * (sin_pd * fxd - cos_pd * fyd)) * q[Q_IJD]
+    else:
+        ad = torque_d * q[Q_IJD]
+    dy[WD] = ad
+    dy[VXD] = (fxd + md * ed * ad * sin_pd) * q[Q_IMD]
+    dy[VYD] = (fyd - md * ed * ad * cos_pd) * q[Q_IMD]
+
+    # journal
+    dy[VXS] = (-cs * (vxs - vxd) - ks * (xs - xd) + q[Q_MGS] * g + fjx + fx) * q[Q_IMS]
+    dy[VYS] = (-cs * (vys - vyd) - ks * (ys - yd) + fjy + fy) * q[Q_IMS]
+    dy[WS] = (-cspsi * (ws - wd) - kspsi * (ps - pd) - f_mu * q[Q_RS]) * q[Q_IJS]
+
+    # inner ring
+    cb = q[Q_CB]
+    kb = q[Q_KB]
+    ring_g = q[Q_RINGGRAVITY] * g
+    dy[VXB] = (-cb * (vxb - vxh) - kb * (xb - xh) - fjx + q[Q_MB] * ring_g) * q[Q_IMB]
+    dy[VYB] = (-cb * (vyb - vyh) - kb * (yb - yh) - fjy) * q[Q_IMB]
+    t_roll = q[Q_MUPSI] * (q[Q_N0] + n_force) * q[Q_RM] * sign_wb
+    dy[WB] = (-q[Q_CBPSI] * wb + f_mu * q[Q_RB] - t_roll) * q[Q_IJB]
+
+    # outer ring / housing
+    dy[VXH] = (-(q[Q_CHX] + cb) * vxh + cb * vxb - (kb + q[Q_KHX]) * xh + kb * xb
+               + q[Q_MH] * ring_g) * q[Q_IMH]
+    dy[VYH] = (-(q[Q_CHY] + cb) * vyh + cb * vyb - (kb + q[Q_KHY]) * yh + kb * yb) * q[Q_IMH]
+
+    # kinematics
+    for i in range(NDOF):
+        dy[i] = y[NDOF + i]
+
+    # energy quadratures
+    dvsx = vxs - vxd
+    dvsy = vys - vyd
+    dvbx = vxb - vxh
+    dvby = vyb - vyh
+    dws = ws - wd
+    dy[E_SHAFT] = cs * (dvsx * dvsx + dvsy * dvsy)
+    dy[E_DISK] = cd_ * (vxd * vxd + vyd * vyd)
+    dy[E_SHAFT_TORSION] = cspsi * dws * dws
+    dy[E_DISK_TORSION] = q[Q_CDPSI] * wd2
+    dy[E_RING] = cb * (dvbx * dvbx + dvby * dvby)
+    dy[E_RING_ROTATION] = q[Q_CBPSI] * wb * wb
+    dy[E_HOUSING] = q[Q_CHX] * vxh * vxh + q[Q_CHY] * vyh * vyh
+    dy[E_CONTACT] = (n_force - n_elastic) * ddot
+    dy[E_SLIDING] = f_mu * slip
+    dy[E_ROLLING] = t_roll * wb
+    if q[Q_COUPLED] != 0.0:
+        dy[W_UNBALANCE] = 0.0
+    else:
+        dy[W_UNBALANCE] = md * ed * ((wd2 * cos_pd + ad * sin_pd) * vxd
+                                     + (wd2 * sin_pd - ad * cos_pd) * vyd)
+    dy[W_LOAD] = -t_load * wd
+    dy[W_AMB] = fx * vxs + fy * vys
+    dy[INT_N] = n_force
+
+    aux[A_N] = n_force
+    aux[A_FMU] = f_mu
+    aux[A_SLIP] = slip
+    aux[A_DELTA] = delta
+    aux[A_NX] = nx
+    aux[A_NY] = ny
+    aux[A_FX] = fx
+    aux[A_FY] = fy
+    aux[A_NEL] = n_elastic
+    aux[A_DDOT] = ddot
+    aux[A_FCX] = fcx
+    aux[A_FCY] = fcy
+    aux[A_ICX] = icx
+    aux[A_ICY] = icy
+    aux[A_CLIPPED] = clipped
+    aux[A_LAW] = law
+
+
+@njit(**KERNEL, _nrt=False)
+def rhs_called(y, sin_pd, cos_pd, q, law, dy, aux):
+    """:func:`rhs` as a called function (``q`` the array), for call sites that run seldom:
+    each inlined copy of the right-hand side costs seconds of compilation."""
+    rhs(y, sin_pd, cos_pd, q, law, dy, aux)
+
+
+@njit(**KERNEL)
+def rhs_ode(t, y, q, law):
+    """``fun(t, y)`` for scipy's ``solve_ivp`` under control law ``law``: the same right-hand
+    side, shape (NY,) -> (NY,)."""
+    dy = np.empty(NY)
+    aux = np.empty(NAUX)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law, dy, aux)
+    return dy
+
+
+@njit(**KERNEL)
+def auxiliary(y, q, law, aux):
+    """Fill ``aux`` (shape (NAUX,)) for state ``y`` under law ``law``; returns nothing."""
+    dy = np.empty(NY)
+    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law, dy, aux)
+
+
+@njit(**KERNEL)
+def auxiliary_series(ts, ys, q, switch_t, out):
+    """The auxiliary values of :func:`rhs` at each column of ``ys`` (shape (NY, n)), at times
+    ``ts`` (shape (n,), s; the law in force from :func:`law_at` with ``switch_t``), into ``out``
+    (shape (n, NAUX)): the reference path's forces at the solver's steps."""
+    y = np.empty(NY)
+    aux = np.empty(NAUX)
+    for j in range(ys.shape[1]):
+        for i in range(NY):
+            y[i] = ys[i, j]
+        auxiliary(y, q, law_at(ts[j], q, switch_t), aux)
+        for i in range(NAUX):
+            out[j, i] = aux[i]
+
+
+@njit(**KERNEL, _nrt=False)
+def energy_terms(y, q, out):
+    """Mechanical energy of state ``y`` by term (J), written to ``out`` (shape (NEN,)).
+
+    Kinetic energy of disk (its mass centre in the coupled unbalance form, its geometric centre
+    in the paper's form), journal, inner ring, housing; spring energy of shaft, torsion,
+    ring-to-housing, housing support and contact; gravity (reference: the bearing centre).
+    """
+    ed = q[Q_ED]
+    md = q[Q_MD]
+    g = q[Q_G]
+    pd = y[PD]
+    vxd = y[VXD]
+    vyd = y[VYD]
+    wd = y[WD]
+    if q[Q_COUPLED] != 0.0:
+        vcx = vxd - ed * wd * math.sin(pd)
+        vcy = vyd + ed * wd * math.cos(pd)
+    else:
+        vcx = vxd
+        vcy = vyd
+    out[EN_KIN_DISK] = 0.5 * md * (vcx * vcx + vcy * vcy) + 0.5 * q[Q_JD] * wd * wd
+    out[EN_KIN_JOURNAL] = (0.5 * q[Q_MS] * (y[VXS] ** 2 + y[VYS] ** 2)
+                           + 0.5 * q[Q_JS] * y[WS] ** 2)
+    out[EN_KIN_RING] = (0.5 * q[Q_MB] * (y[VXB] ** 2 + y[VYB] ** 2)
+                        + 0.5 * q[Q_JB] * y[WB] ** 2)
+    out[EN_KIN_HOUSING] = 0.5 * q[Q_MH] * (y[VXH] ** 2 + y[VYH] ** 2)
+    out[EN_SHAFT] = 0.5 * q[Q_KS] * ((y[XD] - y[XS]) ** 2 + (y[YD] - y[YS]) ** 2)
+    out[EN_TORSION] = 0.5 * q[Q_KSPSI] * (y[PD] - y[PS]) ** 2
+    out[EN_RING] = 0.5 * q[Q_KB] * ((y[XB] - y[XH]) ** 2 + (y[YB] - y[YH]) ** 2)
+    out[EN_HOUSING] = 0.5 * (q[Q_KHX] * y[XH] ** 2 + q[Q_KHY] * y[YH] ** 2)
+    delta = math.sqrt((y[XS] - y[XB]) ** 2 + (y[YS] - y[YB]) ** 2) - q[Q_CLEARANCE]
+    if delta > 0.0:
+        if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
+            out[EN_CONTACT] = 0.4 * q[Q_KCHC] * delta * delta * math.sqrt(delta)
+        else:
+            out[EN_CONTACT] = 0.5 * q[Q_KC] * delta * delta
+    else:
+        out[EN_CONTACT] = 0.0
+    ring_g = q[Q_RINGGRAVITY] * g
+    out[EN_GRAVITY] = (-md * g * (y[XD] + ed * math.cos(pd)) - q[Q_MGS] * g * y[XS]
+                       - ring_g * (q[Q_MB] * y[XB] + q[Q_MH] * y[XH]))
+
+
+@njit(**KERNEL)
+def energy_series(rec, q, out):
+    """``energy_terms`` of every row of ``rec`` (shape (n, NREC)) into ``out`` (shape (n, NEN))."""
+    y = np.empty(NY)
+    for row in range(rec.shape[0]):
+        for i in range(NY):
+            y[i] = rec[row, REC_Y + i]
+        energy_terms(y, q, out[row])
+
