@@ -1,5 +1,5 @@
 """Run one drop: validate the inputs, drive the RK4 or the adaptive kernel chunk by chunk, and
-collect a Result.
+collect a Result, for the paper's rotor or any other (:mod:`rotordrop.rotors`).
 
 :func:`simulate` is the public entry point (also ``rotordrop simulate``). It checks every input
 before any work (:class:`~rotordrop.params.ParameterError` on bad input, including an RK4 step
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import math
-import mmap
 import os
 import sys
 import time
@@ -25,11 +24,16 @@ from . import __version__
 from . import forms as F
 from . import kernels as K
 from .compiled import compile_kernels
+from .drivers import (ARRAY_NAMES, ARRAY_UNITS, PaperDriver, StructureDriver,  # noqa: F401
+                      record_array, stability_limit, structure_stability_limit, worst_station)
 from .forms import whirl_rate
 from .io import write_with
-from .params import (CONTROLS, ParameterError, Params, initial_state, prepare, slip_mobility,
-                     validate)
-from .solvers import SolverOptions, solver_options, tolerances
+from .params import CONTROLS, ParameterError, Params, validate
+from .rotors import Rotor
+from .rotors.description import split_keys
+from .rotors.structure import Layout
+from .rotors.structure import build as build_structure
+from .solvers import SolverOptions, solver_options, structure_tolerances, tolerances
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
 # relevitated: N = 0 and the journal within c/2 of the centre at every step from t_r to the end,
@@ -37,86 +41,6 @@ RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2
 RELEVITATION_HOLD_S = 0.2
 STATUS_TEXT = {K.STATUS_OK: "ok", K.STATUS_NONFINITE: "diverged",
                K.STATUS_PENETRATION: "diverged", K.STATUS_STEP_UNDERFLOW: "diverged"}
-
-STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "Xh", "Yh",
-               "Xd_dot", "Yd_dot", "psi_d_dot", "Xs_dot", "Ys_dot", "psi_s_dot", "Xb_dot",
-               "Yb_dot", "psi_b_dot", "Xh_dot", "Yh_dot", "i_x", "i_y",
-               "E_shaft_damping", "E_disk_damping", "E_shaft_torsion_damping",
-               "E_disk_torsion_damping", "E_ring_damping", "E_ring_rotation_damping",
-               "E_housing_damping", "E_contact_damping", "E_sliding_friction",
-               "E_rolling_friction", "W_unbalance", "W_load_torque", "W_amb", "impulse_N")
-STATE_UNITS = (("m", "m", "rad") * 3 + ("m", "m") + ("m/s", "m/s", "rad/s") * 3
-               + ("m/s", "m/s") + ("A", "A") + ("J",) * 13 + ("N s",))
-AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot",
-             "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
-AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s", "N", "N", "A", "A", "1", "1")
-ARRAY_NAMES = ("time",) + STATE_NAMES + AUX_NAMES
-ARRAY_UNITS = dict(zip(ARRAY_NAMES, ("s",) + STATE_UNITS + AUX_UNITS))
-DISSIPATION_NAMES = STATE_NAMES[K.FIRST_DISSIPATION:K.LAST_DISSIPATION + 1]
-WORK_NAMES = STATE_NAMES[K.FIRST_WORK:K.LAST_WORK + 1]
-ENERGY_NAMES = ("kinetic_disk", "kinetic_journal", "kinetic_ring", "kinetic_housing",
-                "spring_shaft", "spring_torsion", "spring_ring", "spring_housing",
-                "spring_contact", "gravity")
-
-
-
-def stability_limit(p: Params, force: float = 0.0, load: float | None = None,
-                    laws: tuple = ()) -> tuple[float, str]:
-    """Largest RK4 step (s) that the stiffest element allows, and that element's description.
-
-    Each element's fastest rate (rad/s or 1/s) is estimated from its stiffness or damping and the
-    masses it couples; friction counts as a damper of slope mu_s N / v_eps on the slip's
-    effective mass (D3), at the contact load N (default: the static load (Md + Ms) g + fm).
-    With ``pd`` among ``laws`` its gains count as a spring and a damper on the journal, and with
-    the magnetic actuator its current loop 2 pi B and negative stiffness k_s count too.
-    The limit is 2.78 / fastest rate. A sustained whirl presses far harder than the static
-    load, so :func:`simulate` checks the step again at the largest sustained contact force it
-    met and warns when the friction may have chattered.
-    """
-    pair = 1.0 / p.Ms + 1.0 / p.Mb
-    if load is None:
-        load = (p.Md + p.Ms) * p.g + force
-    if p.contact_law == "hunt_crossley":
-        deflection = (max(load, p.N0) / p.Kc_hc) ** (2.0 / 3.0)
-        k_contact = 1.5 * p.Kc_hc * math.sqrt(deflection)
-        c_contact = 1.5 * p.alpha_hc * max(load, p.N0)
-    else:
-        k_contact = p.Kc
-        c_contact = p.Cc
-    mobility = slip_mobility(p)
-    rates = {
-        f"contact stiffness (Kc={k_contact:g} N/m between journal and ring)":
-            math.sqrt(k_contact * pair),
-        f"contact damping (Cc={c_contact:g} N s/m)": c_contact * pair,
-        f"housing support stiffness (Khx={p.Khx:g}, Khy={p.Khy:g} N/m)":
-            math.sqrt((p.Kb + max(p.Khx, p.Khy)) / p.Mh),
-        f"ring stiffness (Kb={p.Kb:g} N/m)": math.sqrt(p.Kb * (1.0 / p.Mb + 1.0 / p.Mh)),
-        f"shaft stiffness (Ks={p.Ks:g} N/m)": math.sqrt(p.Ks * (1.0 / p.Md + 1.0 / p.Ms)),
-        f"shaft torsion (Ks_psi={p.Ks_psi:g} N m/rad)":
-            math.sqrt(p.Ks_psi * (1.0 / p.Jd + 1.0 / p.Js)),
-        f"ring damping (Cb={p.Cb:g} N s/m)": p.Cb * (1.0 / p.Mb + 1.0 / p.Mh),
-        f"housing damping (Chx={p.Chx:g}, Chy={p.Chy:g} N s/m)":
-            (max(p.Chx, p.Chy) + p.Cb) / p.Mh,
-        f"shaft damping (Cs={p.Cs:g} N s/m)": p.Cs * (1.0 / p.Md + 1.0 / p.Ms),
-        f"ring rotational damping (Cb_psi={p.Cb_psi:g} N m s/rad)": p.Cb_psi / p.Jb,
-        f"friction regularisation (mu_s*N/v_eps at N={load:.4g} N, v_eps={p.v_eps:g} m/s)":
-            p.mu_s * load / p.v_eps * mobility,
-        f"rolling-torque regularisation (w_eps={p.w_eps:g} rad/s)":
-            p.mu_psi * (p.N0 + load) * p.Rm / p.w_eps / p.Jb,
-    }
-    if "pd" in laws:
-        rates[f"pd gains (pd_P={p.pd_P:g} N/m, pd_D={p.pd_D:g} N s/m on the journal)"] = max(
-            math.sqrt(p.pd_P / p.Ms), p.pd_D / p.Ms)
-    if p.actuator == "magnetic" and any(law != "none" for law in laws):
-        rates[f"current loop (amb_bandwidth_hz={p.amb_bandwidth_hz:g} Hz)"] = (
-            2 * math.pi * p.amb_bandwidth_hz)
-        rates[f"magnet negative stiffness (k_s = amb_capacity/amb_gap = "
-              f"{p.amb_capacity / p.amb_gap:g} N/m)"] = math.sqrt(
-                  2 * p.amb_capacity / p.amb_gap / p.Ms)
-    element = max(rates, key=rates.get)
-    rate = rates[element]
-    return (RK4_STABILITY_RADIUS / rate if rate > 0 else math.inf), element
-
 
 def available_memory() -> int:
     """Bytes of memory available to a new allocation (MemAvailable), or a large number."""
@@ -159,6 +83,8 @@ class RunPlan:
     then: str | None = None
     switch_at: float | str | None = None   # s, "auto", or None
     solver: SolverOptions = SolverOptions()
+    rotor: Rotor = field(default_factory=Rotor.paper)
+    structure: object = None   # the engine's Structure; None: the paper's own kernels
 
     @property
     def switch_auto(self) -> bool:
@@ -196,23 +122,38 @@ def _switch(then, switch_at):
     return then, switch_at
 
 
-def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
-         criteria: F.FormCriteria | None = None, then=None, switch_at=None,
-         solver: SolverOptions | None = None) -> RunPlan:
-    """Validate every input of a run before any work; raise ParameterError on the first problem.
-
-    With the adaptive ``solver``, ``dt`` is the nominal step: the recording's grid is
-    ``record_every * dt`` and the per-step counts are in units of ``dt``; RK4's stability limit
-    does not apply."""
-    solver = SolverOptions() if solver is None else solver
+def resolve(params=None, rotor=None) -> tuple[Params, Rotor]:
+    """The run's parameters and rotor, validated together: ``params`` a Params or a dict of
+    parameter keys, whose dotted keys (``tdb.B.offset_x``, ``rotor.Jt``, ...) change the rotor;
+    ``rotor`` a Rotor, a shipped rotor's name or a rotor file (default ``paper``)."""
+    rotor = Rotor.paper() if rotor is None else Rotor.load(rotor)
     params = Params() if params is None else params
     if isinstance(params, dict):
         from .params import from_mapping
-        params = from_mapping(params)
+        flat, dotted = split_keys(params)
+        params = from_mapping(flat)
+        rotor = rotor.replace(dotted)
     if not isinstance(params, Params):
         raise ParameterError(f"params={params!r} is not allowed: give a rotordrop.Params or a "
                              "dict of parameter keys")
     validate(params)
+    rotor.check(params)
+    return params, rotor
+
+
+def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
+         criteria: F.FormCriteria | None = None, then=None, switch_at=None,
+         solver: SolverOptions | None = None, rotor=None, engine: str = "auto") -> RunPlan:
+    """Validate every input of a run before any work; raise ParameterError on the first problem.
+
+    With the adaptive ``solver``, ``dt`` is the nominal step: the recording's grid is
+    ``record_every * dt`` and the per-step counts are in units of ``dt``; RK4's stability limit
+    does not apply. ``engine`` is ``auto`` (the paper's own kernels for the rotor ``paper``, the
+    structure engine for any other) or ``structure`` (the engine for every rotor)."""
+    solver = SolverOptions() if solver is None else solver
+    params, rotor = resolve(params, rotor)
+    if engine not in ("auto", "structure"):
+        raise ParameterError(f"engine={engine!r} is not allowed: choose auto or structure")
     if control not in CONTROLS:
         raise ParameterError(f"control={control!r} is not allowed: choose one of "
                              + ", ".join(CONTROLS))
@@ -237,31 +178,46 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
         raise ParameterError(f"duration={duration} is not allowed with dt={dt}: the duration "
                              "must be a whole number of steps")
     laws = (control,) + ((then,) if then else ())
-    limit, element = stability_limit(params, force if control != "none" else 0.0, laws=laws)
+    structure = None
+    if engine == "structure" or not rotor.is_paper:
+        structure = build_structure(rotor, params)
+        if not structure.amb and any(law != "none" for law in laws):
+            raise ParameterError(f"control={control!r} is not allowed with rotor "
+                                 f"{rotor.name!r}: it has no [amb] station, so only none")
+        limit, element = structure_stability_limit(structure, force if control != "none"
+                                                   else 0.0, laws)
+        width = 1 + Layout.of(structure).ny + (len(structure.tdb) + len(structure.amb)) * K.NAUX
+    else:
+        limit, element = stability_limit(params, force if control != "none" else 0.0,
+                                         laws=laws)
+        width = K.NREC
     if dt > limit and not solver.adaptive:
         raise ParameterError(f"dt={dt:g} s is not allowed: RK4 is stable only for dt <= "
                              f"{limit:.3g} s, set by the {element}")
     records = steps // record_every + 1
-    need = records * K.NREC * 8
+    need = records * width * 8
     have = available_memory()
     if need > 0.8 * have:
         raise ParameterError(f"record_every={record_every} is not allowed for {steps} steps: "
                              f"the recording needs {need / 2**30:.2f} GiB and "
                              f"{have / 2**30:.2f} GiB are available; raise record_every to "
-                             f"at least {math.ceil(steps * K.NREC * 8 / (0.8 * have))}")
+                             f"at least {math.ceil(steps * width * 8 / (0.8 * have))}")
     criteria = F.FormCriteria() if criteria is None else criteria
     steps_per_window = max(1, int(round(criteria.window_s / dt)))
     return RunPlan(params, control, force, duration, dt, record_every, steps, records, criteria,
-                   steps_per_window, then, switch_at, solver)
+                   steps_per_window, then, switch_at, solver, rotor, structure)
 
 
 @dataclass
 class Result:
     """One drop: its inputs, its recorded arrays, its every-step metrics and its status.
 
-    ``records`` has shape (n_records, NREC): time, the NY states and the NAUX auxiliary values
-    every ``record_every`` steps; read them by name with ``result["Xs"]`` (units in
-    ``result.units``). ``metrics`` holds the JSON keys of ``rotordrop simulate``.
+    ``records`` has shape (n_records, width): time, the state and each station's auxiliary
+    values every ``record_every`` steps; read them by name with ``result["Xs"]`` (the paper's
+    rotor) or ``result["tdb.A.N"]`` (any rotor; ``result.names`` lists them, units in
+    ``result.units``). ``metrics`` holds the JSON keys of ``rotordrop simulate``; ``rotor`` the
+    rotor's description (``Rotor.to_dict``), ``impacts`` every contact episode (all stations)
+    and ``station_impacts`` each station's.
     """
 
     name: str
@@ -281,18 +237,60 @@ class Result:
     then: str | None = None
     switch_at: float | str | None = None
     units: dict = field(default_factory=lambda: dict(ARRAY_UNITS))
+    names: tuple = ARRAY_NAMES
+    rotor: dict = field(default_factory=lambda: Rotor.paper().to_dict())
+    engine: str = "paper"
+    station_impacts: dict = field(default_factory=dict)
+
+    @property
+    def is_paper(self) -> bool:
+        """Whether the paper's own kernels ran (the arrays of docs/model.md's 11 DOF)."""
+        return self.engine == "paper"
 
     def __getitem__(self, key: str) -> np.ndarray:
-        if key in ARRAY_NAMES:
-            return self.records[:, ARRAY_NAMES.index(key)]
-        if key == "contact_angle":
-            return np.arctan2(self["ny"], self["nx"])
-        if key == "whirl_rate":
-            return whirl_rate(self["Xs"], self["Ys"], self["Xs_dot"], self["Ys_dot"])
-        if key == "amb_force":
-            return np.hypot(self["fx"], self["fy"])
-        raise KeyError(f"no array '{key}': the arrays are {', '.join(ARRAY_NAMES)}, "
-                       "contact_angle, whirl_rate, amb_force")
+        if key in self.names:
+            return self.records[:, self.names.index(key)]
+        if self.is_paper:
+            if key == "contact_angle":
+                return np.arctan2(self["ny"], self["nx"])
+            if key == "whirl_rate":
+                return whirl_rate(self["Xs"], self["Ys"], self["Xs_dot"], self["Ys_dot"])
+            if key == "amb_force":
+                return np.hypot(self["fx"], self["fy"])
+        else:
+            parts = key.split(".")
+            if len(parts) == 3 and parts[0] in ("tdb", "amb"):
+                table, station, what = parts
+                if what in ("X", "Y", "X_dot", "Y_dot"):
+                    return self.point(f"{table}.{station}", what)
+                if table == "tdb" and what == "contact_angle":
+                    return np.arctan2(self[f"tdb.{station}.ny"], self[f"tdb.{station}.nx"])
+                if table == "tdb" and what == "whirl_rate":
+                    return whirl_rate(self[f"{key[:-10]}X"], self[f"{key[:-10]}Y"],
+                                      self[f"{key[:-10]}X_dot"], self[f"{key[:-10]}Y_dot"])
+                if table == "amb" and what == "amb_force":
+                    return np.hypot(self[f"amb.{station}.fx"], self[f"amb.{station}.fy"])
+            if key == "tilt":
+                return np.hypot(self["a"], self["b"]) if "a" in self.names else np.zeros(
+                    len(self.records))
+        raise KeyError(f"no array '{key}': the arrays are {', '.join(self.names)}" + (
+            ", contact_angle, whirl_rate, amb_force" if self.is_paper else
+            ", tdb.NAME.X, .Y, .X_dot, .Y_dot, .contact_angle, .whirl_rate, amb.NAME.amb_force,"
+            " tilt"))
+
+    def point(self, station: str, what: str = "X") -> np.ndarray:
+        """A station's point (``tdb.A``, ``amb.B``): its X or Y (m) or their rates (m/s), from
+        the recorded coordinates and the station's rows."""
+        from .rotors.structure import build
+        structure = build(Rotor.from_dict(self.rotor, name=self.metrics.get("rotor", "rotor")),
+                          self.params)
+        table, name = station.split(".")
+        stations = {st.name: st for st in (structure.tdb if table == "tdb" else structure.amb)}
+        rows = stations[name].rows
+        column = 0 if what.startswith("X") else 1
+        start = 1 + (Layout.of(structure).npos if what.endswith("_dot") else 0)
+        q = self.records[:, start:start + structure.n]
+        return q @ rows[column]
 
     @property
     def time(self) -> np.ndarray:
@@ -310,12 +308,14 @@ class Result:
                 "force": self.force, "duration": self.duration, "dt": self.dt,
                 "record_every": self.record_every, "metrics": self.metrics,
                 "status": self.status, "version": self.version, "then": self.then,
-                "switch_at": self.switch_at}
+                "switch_at": self.switch_at, "rotor": self.rotor, "engine": self.engine,
+                "names": list(self.names), "units": self.units}
         text = json.dumps(meta, allow_nan=True)
+        stations = {f"impacts_{k}": v for k, v in self.station_impacts.items()}
 
         def write(handle):
             np.savez(handle, records=self.records, windows=self.windows, impacts=self.impacts,
-                     meta=np.array(text))
+                     meta=np.array(text), **stations)
         write_with(Path(path), write)
 
     @classmethod
@@ -323,26 +323,35 @@ class Result:
         """Read a file written by :meth:`save`."""
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
+            names = tuple(meta.get("names", ARRAY_NAMES))
             return cls(name=meta["name"], params=Params(**meta["params"]),
                        control=meta["control"], force=meta["force"], duration=meta["duration"],
                        dt=meta["dt"], record_every=meta["record_every"],
                        records=data["records"], windows=data["windows"],
                        impacts=data["impacts"], metrics=meta["metrics"], status=meta["status"],
                        version=meta["version"], then=meta.get("then"),
-                       switch_at=meta.get("switch_at"))
+                       switch_at=meta.get("switch_at"),
+                       units=meta.get("units", dict(ARRAY_UNITS)), names=names,
+                       rotor=meta.get("rotor", Rotor.paper().to_dict()),
+                       engine=meta.get("engine", "paper"),
+                       station_impacts={k[len("impacts_"):]: data[k] for k in data.files
+                                        if k.startswith("impacts_")})
 
 
 def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              record_every=10, *, name=None, rrd=True, rrd_interval_s=1e-4,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
              impact_capacity=200_000, then=None, switch_at=None, solver="rk4", rtol=None,
-             atol=None, max_step=None, stick_tau=None, landing_tol=None) -> Result:
+             atol=None, max_step=None, stick_tau=None, landing_tol=None, rotor=None,
+             engine="auto") -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (docs/model.md).
 
     Parameters
     ----------
     params : Params or dict, optional
-        Model parameters (a dict changes those keys of Table 1); Table 1 when omitted.
+        Model parameters (a dict changes those keys of Table 1, and its dotted keys such as
+        ``tdb.B.offset_x`` or ``rotor.Jt`` those of the rotor); Table 1 when omitted. For a
+        rotor other than the paper's, they are its stations' defaults.
     control : {"none", "velocity", "whirl", "pd"}
         AMB control law (paper sections 4.1-4.2; ``pd`` carries the weight). Realised by the
         actuator that the parameter ``actuator`` names (``ideal`` or ``magnetic``), from the end
@@ -384,6 +393,13 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         follow), largest step (s), stick relaxation time (s; 0: off) and the tolerance (m) to
         which contact entries and exits land on delta = 0; defaults in
         :mod:`rotordrop.solvers`. Refused with ``rk4``.
+    rotor : Rotor, str or path-like, optional
+        The rotor: ``paper`` (the default), ``rigid-symmetric``, ``flywheel`` or a rotor file
+        (:mod:`rotordrop.rotors.description`).
+    engine : {"auto", "structure"}
+        ``auto`` runs the paper's own 11-DOF kernels for the rotor ``paper`` and the structure
+        engine for any other; ``structure`` the engine for every rotor (it reproduces the
+        paper's kernels: the verification compares them).
 
     Returns
     -------
@@ -400,7 +416,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     """
     options = solver_options(solver, rtol, atol, max_step, stick_tau, landing_tol)
     run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at,
-               options)
+               options, rotor, engine)
     force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
     name = name or default_name(run.laws, force)
     rrd_path = None
@@ -414,26 +430,20 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
                               "--rrd")
     try:
         # before any file is opened: a Ctrl-C while LLVM runs is held
-        compile_kernels(adaptive=run.solver.adaptive)
+        compile_kernels(adaptive=run.solver.adaptive, structure=run.structure is not None)
         interrupted = False
     except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
         interrupted = True
-    p = run.params
-    q = prepare(p, run.control, force, run.then, run.switch_auto)
-    if run.solver.adaptive:
-        q[K.Q_STICK_TAU] = run.solver.stick_tau
-    y = initial_state(p)
-    rec = record_array(run.records)
-    m = K.initial_metrics()
-    if run.then is not None and not run.switch_auto:
-        m[K.M_SWITCH_T] = run.switch_at
-    n_windows = -(-run.steps // run.steps_per_window)
-    windows = np.zeros((n_windows, K.NWIN))
-    impacts = np.zeros((impact_capacity, K.NIMP))
-    result = Result(name=name, params=p, control=run.control,
+    driver = (PaperDriver if run.structure is None else StructureDriver)(run, force,
+                                                                         impact_capacity)
+    y = driver.y0.copy()
+    result = Result(name=name, params=run.params, control=run.control,
                     force=force, duration=run.duration, dt=run.dt, record_every=run.record_every,
-                    records=rec, windows=windows, impacts=impacts, metrics={}, then=run.then,
-                    switch_at=run.switch_at)
+                    records=driver.records, windows=driver.windows,
+                    impacts=np.zeros((0, K.NIMP)), metrics={}, then=run.then,
+                    switch_at=run.switch_at, units=driver.units, names=driver.names,
+                    rotor=run.rotor.to_dict(),
+                    engine="paper" if run.structure is None else "structure")
     recording = None
     write_errors = []
     if rrd_path is not None:
@@ -454,8 +464,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
                 user_on_chunk(res, first, end)
     integrate = _integrate_adaptive if run.solver.adaptive else _integrate
     try:
-        integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk,
-                  interrupted)
+        integrate(result, run, driver, y, progress, chunk_steps, on_chunk, interrupted)
     finally:
         if recording is not None:
             recording.close(result)
@@ -482,32 +491,11 @@ def default_name(laws, force: float) -> str:
                          for law in laws)
 
 
-POPULATE_MIN_BYTES = 4 << 20
-
-
-def record_array(rows: int) -> np.ndarray:
-    """A zeroed float64 array of shape (rows, NREC) for the kernel to record into.
-
-    Large ones are mapped with their pages populated at once, in 4 KiB pages (Linux's
-    MAP_POPULATE, no transparent huge pages): numpy's zeros ask for huge pages, and a
-    fragmented machine then compacts memory inside the kernel's first writes, which cost
-    0.03-0.4 s for a 5 s run's 188 MB, varying from run to run; populating costs 0.045 s.
-    Elsewhere, and for small arrays, ``np.zeros``.
-    """
-    nbytes = rows * K.NREC * 8
-    populate = getattr(mmap, "MAP_POPULATE", None)
-    if populate is None or nbytes < POPULATE_MIN_BYTES:
-        return np.zeros((rows, K.NREC))
-    buffer = mmap.mmap(-1, nbytes, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS | populate)
-    return np.frombuffer(buffer, dtype=np.float64).reshape(rows, K.NREC)
-
-
 def _file_name(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_.+" else "_" for c in name) or "run"
 
 
-def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps, on_chunk,
-               interrupted=False):
+def _integrate(result, run, driver, y, progress, chunk_steps, on_chunk, interrupted=False):
     from tqdm import tqdm
     # steps on stderr with the simulated time; tqdm gives the rate and the time left
     show = tqdm(total=run.steps, disable=not progress, unit="step", unit_scale=True,
@@ -517,13 +505,10 @@ def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_step
     done = 0
     status_code = K.STATUS_OK
     rows_sent = 0
-    work = np.zeros((K.NWORK, K.NY))
     try:
         while not interrupted and done < run.steps:
             n = min(chunk_steps, run.steps - done)
-            status_code, advanced = K.integrate_chunk(y, q, run.dt, done, n, run.record_every,
-                                                      rec, m, windows, run.steps_per_window,
-                                                      impacts, work)
+            status_code, advanced = driver.rk4(y, done, n)
             done += advanced
             if status_code != K.STATUS_OK:
                 break
@@ -536,22 +521,24 @@ def _integrate(result, run, q, y, rec, m, windows, impacts, progress, chunk_step
     except KeyboardInterrupt:
         interrupted = True
     if status_code == K.STATUS_OK:
-        status_code = K.finish(y, q, run.dt, done, run.record_every, rec, m, windows, impacts)
+        status_code = driver.rk4_finish(y, done)
     show.close()
     wall = time.perf_counter() - wall
-    status = _close(result, rec, done // run.record_every + 1, impacts, m, interrupted,
-                    status_code, on_chunk, rows_sent)
+    status = _close(result, driver, done // run.record_every + 1, interrupted, status_code,
+                    on_chunk, rows_sent)
     counts = {"steps": int(done), "t_end": done * run.dt,
               "rhs_evaluations": 4 * int(done) + (1 if status_code == K.STATUS_OK else 0),
               "rejected_steps": 0, "min_step_s": run.dt if done else None,
               "max_step_s": run.dt if done else None}
-    result.metrics = _metrics(result, run, q, y, m, windows, counts, status_code, status, wall)
+    result.metrics = _metrics(result, run, driver, y, counts, status_code, status, wall)
 
 
-def _close(result, rec, rows, impacts, m, interrupted, status_code, on_chunk, rows_sent) -> str:
+def _close(result, driver, rows, interrupted, status_code, on_chunk, rows_sent) -> str:
     """Trim the arrays to what was computed, set the status, send the last rows; the status."""
-    result.records = rec[:rows]
-    result.impacts = impacts[:min(int(m[K.M_IMPACTS]), impacts.shape[0])]
+    result.records = driver.records[:rows]
+    result.impacts = driver.trimmed_impacts()
+    if hasattr(driver, "station_impacts"):
+        result.station_impacts = driver.station_impacts()
     status = "interrupted" if interrupted else STATUS_TEXT[status_code]
     result.status = status
     if on_chunk is not None and rows > rows_sent:
@@ -559,8 +546,8 @@ def _close(result, rec, rows, impacts, m, interrupted, status_code, on_chunk, ro
     return status
 
 
-def _integrate_adaptive(result, run, q, y, rec, m, windows, impacts, progress, chunk_steps,
-                        on_chunk, interrupted=False):
+def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
+                        interrupted=False):
     """:func:`_integrate` for the adaptive solver: chunks of ``chunk_steps * dt`` simulated
     seconds (a chunk ends after the first step that reaches its end, so chunking does not
     change the run)."""
@@ -570,11 +557,9 @@ def _integrate_adaptive(result, run, q, y, rec, m, windows, impacts, progress, c
                 file=sys.stderr, leave=True, dynamic_ncols=True)
     t_end = run.steps * run.dt
     chunk_s = max(1, int(chunk_steps)) * run.dt
-    record_dt = run.record_every * run.dt
-    window_s = run.steps_per_window * run.dt
-    tol = tolerances(run.params, options)
+    tol = (tolerances(run.params, options) if run.structure is None
+           else structure_tolerances(run.structure, options))
     st = K.initial_solver_state(min(run.dt, options.max_step), options.landing_tol)
-    work = np.zeros((K.NWORK_DP, K.NY))
     wall = time.perf_counter()
     status_code = K.STATUS_OK
     rows_sent = 0
@@ -582,9 +567,7 @@ def _integrate_adaptive(result, run, q, y, rec, m, windows, impacts, progress, c
     try:
         while not interrupted and st[K.S_T] < t_end:
             t_stop = min(t_end, st[K.S_T] + chunk_s)
-            status_code = K.integrate_adaptive(y, q, t_stop, t_end, tol, options.max_step,
-                                               run.dt, record_dt, rec, m, windows, window_s,
-                                               impacts, work, st)
+            status_code = driver.adaptive(y, t_stop, t_end, tol, st)
             if status_code != K.STATUS_OK:
                 break
             nominal = min(run.steps, int(round(st[K.S_T] / run.dt)))
@@ -599,11 +582,11 @@ def _integrate_adaptive(result, run, q, y, rec, m, windows, impacts, progress, c
         interrupted = True
     t = float(st[K.S_T])
     if status_code == K.STATUS_OK:
-        status_code = K.finish_adaptive(y, q, t, run.dt, record_dt, rec, m, windows, impacts, st)
+        status_code = driver.adaptive_finish(y, t, st)
     show.close()
     wall = time.perf_counter() - wall
-    status = _close(result, rec, int(st[K.S_NEXT_ROW]), impacts, m, interrupted, status_code,
-                    on_chunk, rows_sent)
+    status = _close(result, driver, int(st[K.S_NEXT_ROW]), interrupted, status_code, on_chunk,
+                    rows_sent)
     steps = int(st[K.S_STEPS])
     counts = {"steps": steps, "t_end": t,
               "rhs_evaluations": int(st[K.S_RHS]), "rejected_steps": int(st[K.S_REJECTED]),
@@ -613,57 +596,33 @@ def _integrate_adaptive(result, run, q, y, rec, m, windows, impacts, progress, c
               "event_retakes": int(st[K.S_EVENT_TRIES]),
               "unlanded_events": int(st[K.S_EVENT_MISSES]),
               "max_landing_delta_m": float(st[K.S_MAX_EVENT_DELTA])}
-    result.metrics = _metrics(result, run, q, y, m, windows, counts, status_code, status, wall)
+    result.metrics = _metrics(result, run, driver, y, counts, status_code, status, wall)
 
 
-def _energy(q, y0, y) -> dict:
-    start = np.zeros(K.NEN)
-    end = np.zeros(K.NEN)
-    K.energy_terms(y0, q, start)
-    K.energy_terms(y, q, end)
-    dissipated = {n[2:] + "_J": float(y[K.FIRST_DISSIPATION + i])
-                  for i, n in enumerate(DISSIPATION_NAMES)}
-    work = {n[2:] + "_J": float(y[K.FIRST_WORK + i]) for i, n in enumerate(WORK_NAMES)}
-    total_dissipated = sum(dissipated.values())
-    total_work = sum(work.values())
-    residual = float(end.sum() + total_dissipated - total_work - start.sum())
-    flow = total_dissipated + sum(abs(v) for v in work.values())
-    return {
-        "initial_J": {n + "_J": float(v) for n, v in zip(ENERGY_NAMES, start)},
-        "final_J": {n + "_J": float(v) for n, v in zip(ENERGY_NAMES, end)},
-        "initial_mechanical_J": float(start.sum()),
-        "final_mechanical_J": float(end.sum()),
-        "dissipated_J": dissipated,
-        "external_work_J": work,
-        "total_dissipated_J": total_dissipated,
-        "total_external_work_J": total_work,
-        "residual_J": residual,
-        "flow_J": flow,
-        "relative_residual": residual / flow if flow > 0 else 0.0,
-    }
+# the keys of each station in the JSON's ``stations`` (the top-level keys are the worst's)
+STATION_KEYS = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_force_N",
+                "max_penetration_m", "first_contact_s", "contact_fraction", "contact_onsets",
+                "backward_whirl_revolutions", "forward_whirl_revolutions", "response_form",
+                "backward_whirl_s", "sustained_backward_whirl", "bouncing_stops_s", "impacts",
+                "forms")
 
 
-def _metrics(result: Result, run: RunPlan, q, y, m, windows, counts, status_code, status,
+def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, status,
              wall) -> dict:
     p = run.params
     t_end = counts["t_end"]
     done = counts["steps"]
-    labels = F.classify_windows(windows, run.criteria, p.clearance)
-    window_s = run.steps_per_window * run.dt
-    timeline = F.stretches(labels, window_s, t_end)
-    summary = F.summarise(timeline, run.criteria)
-    samples = m[K.M_SAMPLES]
-    y0 = initial_state(p)
-    warnings = []
-    # the adaptive solver's error control keeps its steps within their stability: no chatter
-    chatter = 0 if run.solver.adaptive else int(m[K.M_CHATTER_STEPS])
-    if chatter:
-        n_crit = RK4_STABILITY_RADIUS * p.v_eps / (p.mu_s * slip_mobility(p) * run.dt)
-        warnings.append(
-            f"dt={run.dt:g} s is beyond RK4's stability limit of the friction law in {chatter} "
-            f"steps ({100 * chatter / max(1, m[K.M_CONTACT_STEPS]):.2g} % of the contact): "
-            f"sticking (|slip| < v_eps={p.v_eps:g} m/s) under N > {n_crit:.4g} N, where the "
-            "friction chatters; compare with a smaller dt or a larger v_eps")
+    stations = driver.station_metrics(y, t_end)
+    worst = worst_station(stations) if stations else None
+    top = stations[worst] if worst else {}
+    warnings = [w if len(stations) == 1 else f"tdb.{name}: {w}"
+                for name, m in stations.items() for w in m["warnings"]]
+    ambs = driver.amb_station_metrics()
+    if ambs:  # the AMB keys of the run: the largest over the planes
+        amb = {key: max(a[key] for a in ambs.values()) for key in next(iter(ambs.values()))}
+    else:
+        amb = {"max_amb_force_N": 0.0, "max_control_current_A": 0.0,
+               "amb_saturated_fraction": 0.0}
     reason = ""
     if status_code == K.STATUS_NONFINITE:
         reason = f"diverged: non-finite state at t = {t_end:.9g} s"
@@ -671,58 +630,45 @@ def _metrics(result: Result, run: RunPlan, q, y, m, windows, counts, status_code
         reason = (f"diverged: the adaptive solver's step fell below {K.DP_MIN_STEP:g} s at "
                   f"t = {t_end:.9g} s")
     elif status_code == K.STATUS_PENETRATION:
-        reason = (f"diverged: penetration beyond the clearance ({p.clearance:g} m) at "
+        clearance = (p.clearance if run.structure is None
+                     else ", ".join(f"{st.params.clearance:g}" for st in run.structure.tdb))
+        reason = (f"diverged: penetration beyond the clearance ({clearance} m) at "
                   f"t = {t_end:.9g} s")
     elif status == "interrupted":
         reason = f"interrupted at t = {t_end:.9g} s"
-    t_lev = m[K.M_LEVITATED_SINCE]
+    t_lev = driver.levitated_since()
     # to half a step: a run's end, steps times dt, is rounded (200000 x 1e-6 < 0.2)
     relevitated = bool(t_lev >= 0.0 and t_end - t_lev >= RELEVITATION_HOLD_S - 0.5 * run.dt)
-    switch_t = m[K.M_SWITCH_T]
+    switch_t = driver.switch_time()
     return {
         "name": result.name,
         "status": status,
         "status_message": reason or "ok",
         "write_errors": [],
         "warnings": warnings,
-        "friction_chatter_steps": chatter,
-        "max_radial_force_N": float(m[K.M_MAXN]),
-        "max_radial_force_time_s": float(m[K.M_TMAXN]),
-        "mean_radial_force_N": float(y[K.INT_N] / t_end) if t_end > 0 else 0.0,
-        "max_penetration_m": float(max(m[K.M_MAXDELTA], 0.0)),
-        "max_penetration_time_s": float(m[K.M_TMAXDELTA]),
-        "first_contact_s": float(m[K.M_TFIRST]) if m[K.M_TFIRST] >= 0 else None,
-        "contact_fraction": float(m[K.M_CONTACT_STEPS] / samples) if samples else 0.0,
-        "contact_onsets": int(m[K.M_ONSETS]),
-        "backward_whirl_revolutions": float(m[K.M_BACK_REVS]),
-        "forward_whirl_revolutions": float(m[K.M_FWD_REVS]),
-        "net_contact_angle_rad": float(m[K.M_THETA]),
-        "response_form": summary["response_form"],
-        "dominant_form": summary["dominant_form"],
-        "forms": timeline,
-        "form_time_s": summary["form_time_s"],
-        "longest_stretch_s": summary["longest_stretch_s"],
-        "backward_whirl_s": summary["backward_whirl_s"],
-        "sustained_backward_whirl": summary["sustained_backward_whirl"],
-        "bouncing_stops_s": summary["bouncing_stops_s"],
-        "final_spin_rad_s": float(y[K.WD]),
-        "final_journal_spin_rad_s": float(y[K.WS]),
-        "final_ring_spin_rad_s": float(y[K.WB]),
-        "energy": _energy(q, y0, y),
-        "invariants": {
-            "min_N_in_contact_N": float(m[K.M_MINN]) if math.isfinite(m[K.M_MINN]) else None,
-            "max_N_out_of_contact_N": float(m[K.M_MAXN_FREE]),
-            "max_friction_excess_N": (float(m[K.M_FRICTION_EXCESS])
-                                      if math.isfinite(m[K.M_FRICTION_EXCESS]) else None),
-            "min_friction_power_W": (float(m[K.M_MIN_FRICTION_POWER])
-                                     if math.isfinite(m[K.M_MIN_FRICTION_POWER]) else None),
-        },
-        "impacts": int(m[K.M_IMPACTS]),
+        "friction_chatter_steps": sum(m["friction_chatter_steps"] for m in stations.values()),
+        **{key: top[key] for key in (
+            "max_radial_force_N", "max_radial_force_time_s", "mean_radial_force_N",
+            "max_penetration_m", "max_penetration_time_s", "first_contact_s",
+            "contact_fraction", "contact_onsets", "backward_whirl_revolutions",
+            "forward_whirl_revolutions", "net_contact_angle_rad", "response_form",
+            "dominant_form", "forms", "form_time_s", "longest_stretch_s", "backward_whirl_s",
+            "sustained_backward_whirl", "bouncing_stops_s")},
+        **driver.spins(y),
+        "energy": driver.energy(y),
+        "invariants": top["invariants"],
+        "impacts": top["impacts"],
+        "rotor": run.rotor.name,
+        "engine": result.engine,
+        "worst_station": worst,
+        "stations": {name: {key: m[key] for key in STATION_KEYS} | (
+            {"amb": ambs[name]} if name in ambs and len(stations) > 1 else {})
+            for name, m in stations.items()},
+        "amb_stations": ambs,
+        "max_tilt_rad": driver.max_tilt(),
         "relevitated": relevitated,
         "relevitation_time_s": float(t_lev) if relevitated else None,
-        "max_amb_force_N": float(math.sqrt(max(m[K.M_MAX_AMB_F], 0.0))),
-        "max_control_current_A": float(max(m[K.M_MAX_I], 0.0)),
-        "amb_saturated_fraction": float(m[K.M_CLIPPED_STEPS] / samples) if samples else 0.0,
+        **amb,
         "switch_time_s": (float(switch_t) if math.isfinite(switch_t) and switch_t <= t_end
                           else None),
         "steps": int(done),

@@ -118,15 +118,17 @@ def solver_options(solver="rk4", rtol=None, atol=None, max_step=None, stick_tau=
     return SolverOptions("adaptive", rtol, atol, max_step, stick_tau, landing_tol)
 
 
-def contact_frequency(p: Params) -> float:
+def contact_frequency(p: Params, point_mobility: float | None = None) -> float:
     """omega_c = sqrt(k (1/Ms + 1/Mb)) (rad/s): the contact's frequency, k = Kc (linear law) or
-    the Hunt-Crossley stiffness at the static load."""
+    the Hunt-Crossley stiffness at the static load; ``point_mobility`` (1/kg) replaces 1/Ms
+    for a journal that is a point of a rotor structure."""
     if p.contact_law == "hunt_crossley":
         load = max((p.Md + p.Ms) * p.g, p.N0)
         k = 1.5 * p.Kc_hc * math.sqrt((load / p.Kc_hc) ** (2.0 / 3.0))
     else:
         k = p.Kc
-    return math.sqrt(k * (1.0 / p.Ms + 1.0 / p.Mb))
+    mobility = 1.0 / p.Ms if point_mobility is None else point_mobility
+    return math.sqrt(k * (mobility + 1.0 / p.Mb))
 
 
 def tolerances(p: Params, options: SolverOptions) -> np.ndarray:
@@ -145,4 +147,43 @@ def tolerances(p: Params, options: SolverOptions) -> np.ndarray:
     tol[K.TOL_REL, :] = options.rtol
     for i in (K.PD, K.PS, K.PB):
         tol[K.TOL_REL, i] = 0.0
+    return tol
+
+
+def structure_tolerances(s, options: SolverOptions) -> np.ndarray:
+    """:func:`tolerances` for a rotor structure (:class:`rotordrop.rotors.structure.Structure`),
+    shape (2, NMOTION): each lateral coordinate's absolute tolerance is ``atol`` metres at the
+    point that moves most with it (a slope's is atol / its largest arm), its rate's ``atol``
+    times the fastest contact frequency; the spins' and rings' as for the paper's rotor, at the
+    smallest journal radius; the AMB currents' ``atol / amb_gap * amb_i0``."""
+    from .rotors.structure import Layout
+    lay = Layout.of(s)
+    tol = np.zeros((2, lay.nmotion))
+    points = [st.rows for st in s.tdb + s.amb] + [u.rows for u in s.unbalances]
+    reach = np.abs(np.vstack(points)).max(axis=0)
+    omega_c = max(contact_frequency(st.params, float(np.linalg.eigvalsh(
+        s.point_mobility(st.rows)).max())) for st in s.tdb)
+    atol = options.atol
+    radius = min(st.params.Rs for st in s.tdb)
+    for i in range(lay.n):
+        tol[K.TOL_ABS, i] = atol / reach[i] if reach[i] > 0 else atol
+        tol[K.TOL_ABS, lay.npos + i] = tol[K.TOL_ABS, i] * omega_c
+    for j in range(lay.m):
+        tol[K.TOL_ABS, lay.n + j] = atol / radius
+        tol[K.TOL_ABS, lay.npos + lay.n + j] = atol * omega_c / radius
+    for i, st in enumerate(s.tdb):
+        b = lay.ring + K.NRING * i
+        for j in (K.RG_XB, K.RG_YB, K.RG_XH, K.RG_YH):
+            tol[K.TOL_ABS, b + j] = atol
+            tol[K.TOL_ABS, lay.npos + b + j] = atol * omega_c
+        tol[K.TOL_ABS, b + K.RG_PB] = atol / st.params.Rs
+        tol[K.TOL_ABS, lay.npos + b + K.RG_PB] = atol * omega_c / st.params.Rs
+    for a, st in enumerate(s.amb):
+        tol[K.TOL_ABS, lay.current + 2 * a:lay.current + 2 * a + 2] = (
+            atol / st.params.amb_gap * st.params.amb_i0)
+    tol[K.TOL_REL, :] = options.rtol
+    for j in range(lay.m):
+        tol[K.TOL_REL, lay.n + j] = 0.0
+    for i in range(len(s.tdb)):
+        tol[K.TOL_REL, lay.ring + K.NRING * i + K.RG_PB] = 0.0
     return tol

@@ -55,8 +55,8 @@ def test_save_load_round_trip(tmp_path, short_run):
 
 def test_populated_record_array_gives_the_same_run(tmp_path, short_run, monkeypatch):
     """Large recordings are mapped with MAP_POPULATE: the same bits, and they save and load."""
-    from rotordrop import simulation
-    monkeypatch.setattr(simulation, "POPULATE_MIN_BYTES", 0)
+    from rotordrop import drivers
+    monkeypatch.setattr(drivers, "POPULATE_MIN_BYTES", 0)
     mapped = rd.simulate(**SHORT)
     if hasattr(__import__("mmap"), "MAP_POPULATE"):
         assert not mapped.records.base.flags.owndata  # a view of the mapping, not np.zeros

@@ -3,8 +3,10 @@
 :mod:`~rotordrop.kernels.layout` (indices and flags), :mod:`~rotordrop.kernels.contact` (the
 journal-ring contact and friction), :mod:`~rotordrop.kernels.actuator` (control laws and the
 magnets), :mod:`~rotordrop.kernels.paper` (the paper's 11-DOF right-hand side and energy),
+:mod:`~rotordrop.kernels.structure` (any rotor: a linear structure joined to stations),
 :mod:`~rotordrop.kernels.metrics` (what every step folds in), :mod:`~rotordrop.kernels.rk4` and
-:mod:`~rotordrop.kernels.dopri` (the integrators). Validation and preparation happen in Python
+:mod:`~rotordrop.kernels.dopri` (the integrators; :mod:`~rotordrop.kernels.dopri_structure` for
+rotor structures). Validation and preparation happen in Python
 (:mod:`rotordrop.params`, :mod:`rotordrop.simulation`).
 
 Numba's ``cache=True`` checks only the source file of the function it compiles, not those of the
@@ -18,15 +20,12 @@ from .actuator import current_command, law_at, law_force, magnet_pair_force  # n
 from .contact import friction_coefficient, friction_slope, normal_force  # noqa: F401
 from .dopri import *  # noqa: F401,F403
 from .dopri import finish_adaptive, initial_solver_state, integrate_adaptive  # noqa: F401
+from .dopri_structure import (finish_structure_adaptive,  # noqa: F401
+                              integrate_structure_adaptive)
 from .layout import *  # noqa: F401,F403
-from .paper import (  # noqa: F401
-                    auxiliary,
-                    auxiliary_series,
-                    energy_series,
-                    energy_terms,
-                    rhs,
-                    rhs_called,
-                    rhs_ode,
-                    stick_correction,
-)
-from .rk4 import finish, integrate_chunk  # noqa: F401
+from .paper import (auxiliary, auxiliary_series, energy_series, energy_terms, rhs,  # noqa: F401
+                    rhs_called, rhs_ode, stick_correction)
+from .rk4 import (finish, finish_structure, integrate_chunk,  # noqa: F401
+                  integrate_structure_chunk)
+from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
+                        structure_energy_terms, structure_rhs_called, structure_rhs_ode)

@@ -13,9 +13,10 @@ import math
 
 from numba import njit
 
-from .layout import (CONTROL_PD, CONTROL_VELOCITY, CONTROL_WHIRL, KERNEL, LAW_OFF, Q_AMB_FSAT,
-                     Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS, Q_AMB_OFF, Q_CONTROL, Q_FM,
-                     Q_PD_D, Q_PD_P, Q_RHOEPS, Q_THEN, Q_VEPS, Q_WEIGHT)
+from .layout import (ACTUATOR_MAGNETIC, CONTROL_NONE, CONTROL_PD, CONTROL_VELOCITY, CONTROL_WHIRL,
+                     KERNEL, LAW_OFF, Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K,
+                     Q_AMB_KI, Q_AMB_KS, Q_AMB_OFF, Q_AMB_RATE, Q_CONTROL, Q_FM, Q_PD_D, Q_PD_P,
+                     Q_RHOEPS, Q_THEN, Q_VEPS, Q_WEIGHT)
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -94,3 +95,36 @@ def current_command(f_cmd, x, q):
         return -i0, 1.0
     return i_cmd, 0.0
 
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def amb_station(law, x, y, vx, vy, ix, iy, q):
+    """One AMB station: the force that control law ``law`` commands at the journal's position
+    (x, y) (m, from the stator centre) and velocity (vx, vy) (m/s), and what the AMB delivers:
+    exactly that with the ``ideal`` actuator, the magnet pairs' force at the control currents
+    (ix, iy) (A) with the ``magnetic`` one, whose currents follow their clipped commands
+    through the first-order amplifier. No force while the law is off or ``none``.
+
+    Returns (fx, fy, fcx, fcy, icx, icy, clipped, dix, diy): delivered and commanded force (N),
+    current commands (A), 1.0 if a command was clipped, and the currents' rates (A/s).
+    """
+    fcx, fcy = law_force(law, x, y, vx, vy, q)
+    fx = 0.0
+    fy = 0.0
+    icx = 0.0
+    icy = 0.0
+    clipped = 0.0
+    dix = 0.0
+    diy = 0.0
+    if law > CONTROL_NONE:
+        if q[Q_ACTUATOR] == ACTUATOR_MAGNETIC:
+            fx = magnet_pair_force(x, ix, q)
+            fy = magnet_pair_force(y, iy, q)
+            icx, clip_x = current_command(fcx, x, q)
+            icy, clip_y = current_command(fcy, y, q)
+            clipped = max(clip_x, clip_y)
+            dix = q[Q_AMB_RATE] * (icx - ix)
+            diy = q[Q_AMB_RATE] * (icy - iy)
+        else:
+            fx = fcx
+            fy = fcy
+    return fx, fy, fcx, fcy, icx, icy, clipped, dix, diy

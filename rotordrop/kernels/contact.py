@@ -9,8 +9,10 @@ import math
 
 from numba import njit
 
-from .layout import (CONTACT_HUNT_CROSSLEY, FRICTION_STRIBECK, KERNEL, Q_ALPHAHC, Q_CC, Q_CLIP,
-                     Q_CONTACTLAW, Q_FRICTION, Q_KC, Q_KCHC, Q_MUD, Q_MUS, Q_VEPS, Q_VSTRIBECK)
+from .layout import (CONTACT_HUNT_CROSSLEY, FRICTION_STRIBECK, KERNEL, Q_ALPHAHC, Q_CB, Q_CBPSI,
+                     Q_CC, Q_CHX, Q_CHY, Q_CLEARANCE, Q_CLIP, Q_CONTACTLAW, Q_FRICTION, Q_IJB,
+                     Q_IMB, Q_IMH, Q_KB, Q_KC, Q_KCHC, Q_KHX, Q_KHY, Q_MB, Q_MH, Q_MUD, Q_MUPSI,
+                     Q_MUS, Q_N0, Q_RB, Q_RM, Q_RS, Q_VEPS, Q_VSTRIBECK)
 
 
 @njit(**KERNEL, _nrt=False)
@@ -109,3 +111,83 @@ def normal_force(delta, ddot, q):
         n_force = 0.0
     return n_force, n_elastic
 
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def contact_forces(ex, ey, r, inv_r, dvx, dvy, w_journal, w_ring, q):
+    """The contact of one touch-down bearing (docs/model.md, "Contact").
+
+    ``(ex, ey)`` (m) is the journal centre relative to the inner ring's, ``r`` its length and
+    ``inv_r`` = 1 / r, ``(dvx, dvy)`` (m/s) the journal's velocity relative to the ring's,
+    ``w_journal`` and ``w_ring`` (rad/s) their spins. Returns (delta, N, N_elastic, F_mu, u,
+    delta_dot, nx, ny): penetration (m), radial force and its elastic part (N), friction force
+    (N), slip speed (m/s), penetration rate (m/s), and the contact normal (1, 0 out of contact).
+    The journal feels -N n - F_mu t (t = (-ny, nx)) and the torque -F_mu Rs; the ring the
+    opposite force and +F_mu Rb.
+    """
+    delta = r - q[Q_CLEARANCE]
+    n_force = 0.0
+    n_elastic = 0.0
+    f_mu = 0.0
+    slip = 0.0
+    ddot = 0.0
+    nx = 1.0
+    ny = 0.0
+    if delta > 0.0:
+        nx = ex * inv_r
+        ny = ey * inv_r
+        ddot = dvx * nx + dvy * ny
+        n_force, n_elastic = normal_force(delta, ddot, q)
+        slip = -dvx * ny + dvy * nx + q[Q_RS] * w_journal - q[Q_RB] * w_ring
+        f_mu = friction_coefficient(slip, q) * n_force
+    return delta, n_force, n_elastic, f_mu, slip, ddot, nx, ny
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def rolling_torque(n_force, sign_wb, q):
+    """The inner ring's rolling friction torque (N m), mu_psi (N0 + N) Rm sign(psi_b'), with the
+    regularised sign ``sign_wb`` of its spin."""
+    return q[Q_MUPSI] * (q[Q_N0] + n_force) * q[Q_RM] * sign_wb
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def ring_accelerations(xb, yb, vxb, vyb, wb, xh, yh, vxh, vyh, fjx, fjy, f_mu, t_roll, ring_g,
+                       off_x, off_y, q):
+    """Accelerations of one touch-down bearing's inner ring (m/s^2, rad/s^2) and outer ring with
+    its housing (m/s^2), given the contact force (fjx, fjy) (N) on the journal, the friction
+    force ``f_mu`` (N), the rolling torque ``t_roll`` (N m), the ring's gravity ``ring_g``
+    (m/s^2; 0 without D7) and the housing's seat (off_x, off_y) (m), where its support springs
+    pull it. Returns (axb, ayb, awb, axh, ayh)."""
+    cb = q[Q_CB]
+    kb = q[Q_KB]
+    axb = (-cb * (vxb - vxh) - kb * (xb - xh) - fjx + q[Q_MB] * ring_g) * q[Q_IMB]
+    ayb = (-cb * (vyb - vyh) - kb * (yb - yh) - fjy) * q[Q_IMB]
+    awb = (-q[Q_CBPSI] * wb + f_mu * q[Q_RB] - t_roll) * q[Q_IJB]
+    axh = (-(q[Q_CHX] + cb) * vxh + cb * vxb - (kb + q[Q_KHX]) * xh + kb * xb
+           + q[Q_KHX] * off_x + q[Q_MH] * ring_g) * q[Q_IMH]
+    ayh = (-(q[Q_CHY] + cb) * vyh + cb * vyb - (kb + q[Q_KHY]) * yh + kb * yb
+           + q[Q_KHY] * off_y) * q[Q_IMH]
+    return axb, ayb, awb, axh, ayh
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def station_dissipation(vxb, vyb, wb, vxh, vyh, n_force, n_elastic, ddot, f_mu, slip, t_roll,
+                        q):
+    """The power (W) that one touch-down bearing's elements take out of the motion: ring-to-
+    housing damping, the ring's rotational damping, the housing support's damping, the contact
+    damping, sliding friction and rolling friction, in that order."""
+    dvbx = vxb - vxh
+    dvby = vyb - vyh
+    return (q[Q_CB] * (dvbx * dvbx + dvby * dvby), q[Q_CBPSI] * wb * wb,
+            q[Q_CHX] * vxh * vxh + q[Q_CHY] * vyh * vyh, (n_force - n_elastic) * ddot,
+            f_mu * slip, t_roll * wb)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def contact_energy(delta, q):
+    """The elastic energy (J) of a contact at penetration ``delta`` (m; none at delta <= 0):
+    Kc delta^2 / 2, or 0.4 Kc_hc delta^2.5 for Hunt-Crossley."""
+    if delta <= 0.0:
+        return 0.0
+    if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
+        return 0.4 * q[Q_KCHC] * delta * delta * math.sqrt(delta)
+    return 0.5 * q[Q_KC] * delta * delta

@@ -90,8 +90,10 @@ NREC = 1 + NY + NAUX
  # the AMB: largest |f|^2 (N^2) and |i| (A), steps with a clipped current command, the switch time
  # (s; inf until it happens), since when the journal is in the lower half (s; -1: it is not),
  # since when the rotor is levitated (s; -1: it is not)
- M_MAX_AMB_F, M_MAX_I, M_CLIPPED_STEPS, M_SWITCH_T, M_LOWER_SINCE, M_LEVITATED_SINCE) = range(33)
-NM = 33
+ M_MAX_AMB_F, M_MAX_I, M_CLIPPED_STEPS, M_SWITCH_T, M_LOWER_SINCE, M_LEVITATED_SINCE,
+ # a rotor with tilt: the largest tilt |(a, b)|^2 (rad^2)
+ M_MAX_TILT2) = range(34)
+NM = 34
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
@@ -143,6 +145,68 @@ def initial_metrics():
  EN_HOUSING, EN_CONTACT, EN_GRAVITY) = range(10)
 NEN = 10
 
+
+# --- the structure engine: a linear rotor structure joined to stations ---------------------------
+# (docs/model.md, "Rotors beyond one plane"; prepared by rotordrop.rotors.structure.prepare)
+# Three arrays: ``qf`` (float64) the coefficients, ``qi`` (int64) the layout and the sparse
+# matrices' indices, ``qs`` (float64, one row a station in the paper's q layout: the tdb
+# stations, then the AMB stations, then the run's own row: its law, outage, switch, load
+# torque, gravity, stick). n lateral coordinates, m spins, nt tdb and na AMB stations, nu
+# unbalances. The points whose (X, Y) the rows B give are, in order, the tdb stations, the AMB
+# stations, the unbalances and the tilt (a, b).
+(SI_N, SI_M, SI_NT, SI_NA, SI_NU, SI_MAIN, SI_LOAD, SI_GYRO, SI_NE, SI_NES, SI_NPOS, SI_RING,
+ SI_CUR, SI_NMOTION, SI_QUAD, SI_NY, SI_TILT, SI_NSCRATCH,
+ # where the spin index of each tdb station, then of each unbalance, starts in qi
+ SI_SPINS,
+ # dense blocks in qf: M^-1 f_g (n), J^-1, J^-1 Kp, J^-1 Cp (m x m each), the unbalances (nu x
+ # NUNB), the stations' extras (nt + na x NEXTRA); for the energy: M, K (n x n), f_g (n), J, Kp
+ # (m x m)
+ SI_F_AGRAV, SI_F_JINV, SI_F_JK, SI_F_JC, SI_F_UNB, SI_F_EXTRA, SI_F_MASS, SI_F_STIFF, SI_F_FG,
+ SI_F_SPIN_J, SI_F_SPIN_K,
+ # dense matrices in qf, row-major: LAT the lateral accelerations, -M^-1 [K C] then M^-1 B^T
+ # (the forcing points) then, when G != 0, -M^-1 G twice (on W q' and W' q), acting on
+ # z = [q, q', f, W q', W' q] (shape (n, SI_NZ)); PTS the rows B of every point (2 per point,
+ # n columns); GYE G
+ SI_NZ, SI_F_LAT, SI_F_PTS, SI_F_GYE,
+ # the damping elements as sums of rank-one terms c (b . v)^2 (their eigendecompositions): in
+ # qf one record (c, b) a term, lateral (n + 1 floats) then spin (m + 1); in qi how many, and
+ # from SI_DMP_ELEM and SI_SDM_ELEM the element of each term
+ SI_F_DMP, SI_NDMP, SI_DMP_ELEM, SI_F_SDM, SI_NSDM, SI_SDM_ELEM,
+ # where the scratch array holds z, the forcing points' forces (inside z), the torques on the
+ # spins, the spins' accelerations, each tdb station's r
+ SI_S_Z, SI_S_FORCES, SI_S_TORQUE, SI_S_PDD, SI_S_R) = range(45)
+SI_HEAD = 45
+# every index the engine reads from qi is masked with this (all are >= 0): the compiler then
+# knows them non-negative and drops the negative-index wraparound from every array access
+INDEX_MASK = 0x7FFFFFFFFFFFFFFF
+# per station, beside its q row: the housing seat (m), its z (m), the point mobility
+# B M^-1 B^T (1/kg: xx, xy, yy) and the mobility of its spin (J^-1)_ss (1/(kg m^2))
+EX_OFFX, EX_OFFY, EX_Z, EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY = range(7)
+NEXTRA = 7
+# an unbalance: me (kg m), cos and sin of its phase
+UN_ME, UN_COS, UN_SIN = range(3)
+NUNB = 3
+# one tdb station's ring states (from SI_RING + NRING s; the velocities NPOS later)
+RG_XB, RG_YB, RG_PB, RG_XH, RG_YH = range(5)
+NRING = 5
+# quadratures, after one per lateral and one per spin damping element: the works of the
+# unbalances (the paper's one-way form, D8), the load torque, the AMBs and the spin-rate term
+# -W' G q (it exchanges energy with the spin, which does not feel it), then per tdb station
+SQ_W_UNBALANCE, SQ_W_LOAD, SQ_W_AMB, SQ_W_SPIN_RATE = range(4)
+NSQ = 4
+(ST_E_RING, ST_E_RING_ROTATION, ST_E_HOUSING, ST_E_CONTACT, ST_E_SLIDING, ST_E_ROLLING,
+ ST_INT_N) = range(7)
+NSTQ = 7
+# the engine's mechanical energy by term
+(SE_KIN_ROTOR, SE_KIN_SPIN, SE_KIN_RING, SE_KIN_HOUSING, SE_STRAIN, SE_TORSION, SE_RING,
+ SE_HOUSING, SE_CONTACT, SE_GRAVITY) = range(10)
+NSE = 10
+# scratch of the engine's right-hand side (SI_NSCRATCH floats): per point (tdb, AMB, unbalance,
+# tilt) X, Y, VX, VY; then z = [q, q', each forcing point's (tdb, AMB, unbalance) fx and fy,
+# W q', W' q] (SI_NZ, what LAT multiplies); then the torques on the spins and their
+# accelerations (m each); then the journal-ring distance r of each tdb station
+PT_X, PT_Y, PT_VX, PT_VY = range(4)
+NPT = 4
 
 # every layout constant and flag, for ``from .layout import *`` in the package's namespace
 __all__ = [name for name in dir() if name.isupper() and not name.startswith("_")] + [

@@ -9,12 +9,12 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import (A_CLIPPED, A_DELTA, A_FMU, A_FX, A_FY, A_N, A_NX, A_NY, A_SLIP,
-                     ACTUATOR_MAGNETIC, IMP_PEAK, IMP_T_END, IMP_T_ONSET, IMP_T_PEAK, IX, IY,
-                     KERNEL, M_BACK_REVS, M_CHATTER_STEPS, M_CLIPPED_STEPS, M_CONTACT_STEPS,
-                     M_DELTA_PREV, M_EP_PEAK, M_EP_T0, M_EP_TPEAK, M_FRICTION_EXCESS, M_FWD_REVS,
-                     M_IMPACTS, M_LEVITATED_SINCE, M_LOWER_SINCE, M_MAX_AMB_F, M_MAX_I, M_MAXDELTA,
-                     M_MAXN, M_MAXN_FREE, M_MIN_FRICTION_POWER, M_MINN, M_NX_PREV, M_NY_PREV,
+from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DELTA, A_FMU, A_FX, A_FY, A_N, A_NX, A_NY,
+                     A_SLIP, IMP_PEAK, IMP_T_END, IMP_T_ONSET, IMP_T_PEAK, IX, IY, KERNEL,
+                     M_BACK_REVS, M_CHATTER_STEPS, M_CLIPPED_STEPS, M_CONTACT_STEPS, M_DELTA_PREV,
+                     M_EP_PEAK, M_EP_T0, M_EP_TPEAK, M_FRICTION_EXCESS, M_FWD_REVS, M_IMPACTS,
+                     M_LEVITATED_SINCE, M_LOWER_SINCE, M_MAXDELTA, M_MAXN, M_MAXN_FREE,
+                     M_MAX_AMB_F, M_MAX_I, M_MINN, M_MIN_FRICTION_POWER, M_NX_PREV, M_NY_PREV,
                      M_ONSETS, M_PREV_CONTACT, M_SAMPLES, M_SWITCH_T, M_TFIRST, M_THETA,
                      M_THETA_REF, M_TMAXDELTA, M_TMAXN, NAUX, NMOTION, NY, Q_ACTUATOR, Q_AMB_OFF,
                      Q_CLEARANCE, Q_MUS, Q_SLIP_MOBILITY, Q_SWITCH_AUTO, Q_SWITCH_HOLD, Q_VEPS,
@@ -24,42 +24,63 @@ from .layout import (A_CLIPPED, A_DELTA, A_FMU, A_FX, A_FY, A_N, A_NX, A_NY, A_S
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
-def _sample_amb(t, dt, y, aux, q, m, counted, wt):
-    """Fold the AMB's part of the sample at time ``t`` into ``m``: the largest delivered force
-    and current, the clipped steps, the automatic switch and the levitation.
-
-    The automatic switch (``Q_SWITCH_AUTO``) happens once the journal has stayed in the lower
-    half of the bearing (Xs > 0) for ``Q_SWITCH_HOLD`` s with the AMB on: a backward whirl
-    would have carried it over the top. The first step of the second law is the next one, so
-    the switch time is ``t + dt``. The rotor is levitated at a step when N = 0 and the journal
-    lies within half the clearance of the centre. ``wt`` weighs the clipped-step count as in
-    :func:`_sample`.
-    """
-    f2 = aux[A_FX] * aux[A_FX] + aux[A_FY] * aux[A_FY]  # |f|^2: the root is taken at the end
+def _amb_maxima(fx, fy, ix, iy, magnetic, clipped, m, counted, wt):
+    """Fold one AMB station's sample into ``m``: the largest delivered force |f|^2 (N^2; the
+    root is taken at the end) and, with the ``magnetic`` actuator, current |i| (A), and (when
+    ``counted``) the steps with a clipped current command, weighed by ``wt`` as in
+    :func:`_sample`."""
+    f2 = fx * fx + fy * fy
     if f2 > m[M_MAX_AMB_F]:
         m[M_MAX_AMB_F] = f2
-    if q[Q_ACTUATOR] == ACTUATOR_MAGNETIC:  # with the ideal actuator the currents stay 0
-        i = max(abs(y[IX]), abs(y[IY]))
+    if magnetic:  # with the ideal actuator the currents stay 0
+        i = max(abs(ix), abs(iy))
         if i > m[M_MAX_I]:
             m[M_MAX_I] = i
-    xs = y[XS]
-    ys = y[YS]
-    if aux[A_N] == 0.0 and xs * xs + ys * ys <= 0.25 * q[Q_CLEARANCE] * q[Q_CLEARANCE]:
+    if counted:
+        m[M_CLIPPED_STEPS] += wt * clipped
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _levitation(t, levitated, m):
+    """Track since when the rotor has been ``levitated`` (no contact, and near the centre) in
+    ``m[M_LEVITATED_SINCE]`` (s; -1 while it is not)."""
+    if levitated:
         if m[M_LEVITATED_SINCE] < 0.0:
             m[M_LEVITATED_SINCE] = t
     else:
         m[M_LEVITATED_SINCE] = -1.0
-    if not counted:
-        return
-    m[M_CLIPPED_STEPS] += wt * aux[A_CLIPPED]
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _auto_switch(t, dt, lower, q, m):
+    """The automatic switch (``Q_SWITCH_AUTO``): once the journal has stayed in the lower half of
+    the bearing (``lower``) for ``Q_SWITCH_HOLD`` s with the AMB on, the second law takes over
+    at the next step, ``t + dt`` (``m[M_SWITCH_T]``). A backward whirl would have carried the
+    journal over the top."""
     if q[Q_SWITCH_AUTO] != 0.0 and m[M_SWITCH_T] == np.inf and t >= q[Q_AMB_OFF]:
-        if xs > 0.0:
+        if lower:
             if m[M_LOWER_SINCE] < 0.0:
                 m[M_LOWER_SINCE] = t
             elif t - m[M_LOWER_SINCE] >= q[Q_SWITCH_HOLD]:
                 m[M_SWITCH_T] = t + dt
         else:
             m[M_LOWER_SINCE] = -1.0
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _sample_amb(t, dt, y, aux, q, m, counted, wt):
+    """Fold the AMB's part of the paper model's sample at time ``t`` into ``m``: the AMB's
+    maxima (:func:`_amb_maxima`), the levitation (N = 0 and the journal within half the
+    clearance of the centre, :func:`_levitation`) and the automatic switch
+    (:func:`_auto_switch`)."""
+    _amb_maxima(aux[A_FX], aux[A_FY], y[IX], y[IY], q[Q_ACTUATOR] == ACTUATOR_MAGNETIC,
+                aux[A_CLIPPED], m, counted, wt)
+    xs = y[XS]
+    ys = y[YS]
+    _levitation(t, aux[A_N] == 0.0 and xs * xs + ys * ys <= 0.25 * q[Q_CLEARANCE]
+                * q[Q_CLEARANCE], m)
+    if counted:
+        _auto_switch(t, dt, xs > 0.0, q, m)
 
 
 @njit(**KERNEL, _nrt=False, inline="always")

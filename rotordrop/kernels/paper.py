@@ -7,21 +7,20 @@ import math
 import numpy as np
 from numba import njit
 
-from .actuator import current_command, law_at, law_force, magnet_pair_force
-from .contact import _spin_sign, friction_coefficient, friction_slope, normal_force
+from .actuator import amb_station, law_at
+from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope,
+                      ring_accelerations, rolling_torque, station_dissipation)
 from .layout import (A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX, A_FY, A_ICX, A_ICY,
-                     A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, ACTUATOR_MAGNETIC,
-                     CONTACT_HUNT_CROSSLEY, CONTROL_NONE, E_CONTACT, E_DISK, E_DISK_TORSION,
-                     E_HOUSING, E_RING, E_RING_ROTATION, E_ROLLING, E_SHAFT, E_SHAFT_TORSION,
-                     E_SLIDING, EN_CONTACT, EN_GRAVITY, EN_HOUSING, EN_KIN_DISK, EN_KIN_HOUSING,
-                     EN_KIN_JOURNAL, EN_KIN_RING, EN_RING, EN_SHAFT, EN_TORSION, INT_N, IX, IY,
-                     KERNEL, NAUX, NDOF, NY, PD, PS, Q_ACTUATOR, Q_AMB_RATE, Q_CB, Q_CBPSI, Q_CD,
-                     Q_CDPSI, Q_CHX, Q_CHY, Q_CLEARANCE, Q_CONTACTLAW, Q_COUPLED, Q_CS, Q_CSPSI,
-                     Q_ED, Q_G, Q_IJB, Q_IJD, Q_IJS, Q_IMB, Q_IMD, Q_IMH, Q_IMS, Q_JB, Q_JD, Q_JS,
-                     Q_KB, Q_KC, Q_KCHC, Q_KHX, Q_KHY, Q_KS, Q_KSPSI, Q_LOADCONST, Q_MB, Q_MD,
+                     A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EN_CONTACT, EN_GRAVITY, EN_HOUSING,
+                     EN_KIN_DISK, EN_KIN_HOUSING, EN_KIN_JOURNAL, EN_KIN_RING, EN_RING, EN_SHAFT,
+                     EN_TORSION, E_CONTACT, E_DISK, E_DISK_TORSION, E_HOUSING, E_RING,
+                     E_RING_ROTATION, E_ROLLING, E_SHAFT, E_SHAFT_TORSION, E_SLIDING, INT_N, IX,
+                     IY, KERNEL, NAUX, NDOF, NY, PD, PS, Q_CB, Q_CBPSI, Q_CD, Q_CDPSI, Q_CLEARANCE,
+                     Q_COUPLED, Q_CS, Q_CSPSI, Q_ED, Q_G, Q_IJB, Q_IJD, Q_IJS, Q_IMB, Q_IMD, Q_IMS,
+                     Q_JB, Q_JD, Q_JS, Q_KB, Q_KHX, Q_KHY, Q_KS, Q_KSPSI, Q_LOADCONST, Q_MB, Q_MD,
                      Q_MGS, Q_MH, Q_MS, Q_MUPSI, Q_MUS, Q_N0, Q_RB, Q_RINGGRAVITY, Q_RM, Q_RS,
                      Q_SLIP_MOBILITY, Q_STICK_TAU, Q_TD, Q_WEPS, REC_Y, VXB, VXD, VXH, VXS, VYB,
-                     VYD, VYH, VYS, W_AMB, W_LOAD, W_UNBALANCE, WB, WD, WS, XB, XD, XH, XS, YB, YD,
+                     VYD, VYH, VYS, WB, WD, WS, W_AMB, W_LOAD, W_UNBALANCE, XB, XD, XH, XS, YB, YD,
                      YH, YS)
 
 
@@ -104,47 +103,13 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     sign_wb = _spin_sign(wb, q[Q_WEPS])
 
     # magnetic bearing force on the journal: what the law commands, then what the AMB delivers
-    fcx, fcy = law_force(law, xs, ys, vxs, vys, q)
-    fx = 0.0
-    fy = 0.0
-    icx = 0.0
-    icy = 0.0
-    clipped = 0.0
-    dy[IX] = 0.0
-    dy[IY] = 0.0
-    if law > CONTROL_NONE:
-        if q[Q_ACTUATOR] == ACTUATOR_MAGNETIC:
-            ix = y[IX]
-            iy = y[IY]
-            fx = magnet_pair_force(xs, ix, q)
-            fy = magnet_pair_force(ys, iy, q)
-            icx, clip_x = current_command(fcx, xs, q)
-            icy, clip_y = current_command(fcy, ys, q)
-            clipped = max(clip_x, clip_y)
-            dy[IX] = q[Q_AMB_RATE] * (icx - ix)
-            dy[IY] = q[Q_AMB_RATE] * (icy - iy)
-        else:
-            fx = fcx
-            fy = fcy
+    fx, fy, fcx, fcy, icx, icy, clipped, dy[IX], dy[IY] = amb_station(law, xs, ys, vxs, vys,
+                                                                      y[IX], y[IY], q)
 
     # contact between journal and inner ring
-    delta = r - q[Q_CLEARANCE]
-    n_force = 0.0
-    n_elastic = 0.0
-    f_mu = 0.0
-    slip = 0.0
-    ddot = 0.0
-    nx = 1.0
-    ny = 0.0
+    delta, n_force, n_elastic, f_mu, slip, ddot, nx, ny = contact_forces(
+        ex, ey, r, inv_r, vxs - vxb, vys - vyb, ws, wb, q)
     if delta > 0.0:
-        nx = ex * inv_r
-        ny = ey * inv_r
-        dvx = vxs - vxb
-        dvy = vys - vyb
-        ddot = dvx * nx + dvy * ny
-        n_force, n_elastic = normal_force(delta, ddot, q)
-        slip = -dvx * ny + dvy * nx + q[Q_RS] * ws - q[Q_RB] * wb
-        f_mu = friction_coefficient(slip, q) * n_force
         tau = q[Q_STICK_TAU]
         if tau > 0.0:
             slope = friction_slope(slip, q) * n_force
@@ -186,19 +151,11 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     dy[VYS] = (-cs * (vys - vyd) - ks * (ys - yd) + fjy + fy) * q[Q_IMS]
     dy[WS] = (-cspsi * (ws - wd) - kspsi * (ps - pd) - f_mu * q[Q_RS]) * q[Q_IJS]
 
-    # inner ring
-    cb = q[Q_CB]
-    kb = q[Q_KB]
+    # inner ring, outer ring and housing
     ring_g = q[Q_RINGGRAVITY] * g
-    dy[VXB] = (-cb * (vxb - vxh) - kb * (xb - xh) - fjx + q[Q_MB] * ring_g) * q[Q_IMB]
-    dy[VYB] = (-cb * (vyb - vyh) - kb * (yb - yh) - fjy) * q[Q_IMB]
-    t_roll = q[Q_MUPSI] * (q[Q_N0] + n_force) * q[Q_RM] * sign_wb
-    dy[WB] = (-q[Q_CBPSI] * wb + f_mu * q[Q_RB] - t_roll) * q[Q_IJB]
-
-    # outer ring / housing
-    dy[VXH] = (-(q[Q_CHX] + cb) * vxh + cb * vxb - (kb + q[Q_KHX]) * xh + kb * xb
-               + q[Q_MH] * ring_g) * q[Q_IMH]
-    dy[VYH] = (-(q[Q_CHY] + cb) * vyh + cb * vyb - (kb + q[Q_KHY]) * yh + kb * yb) * q[Q_IMH]
+    t_roll = rolling_torque(n_force, sign_wb, q)
+    dy[VXB], dy[VYB], dy[WB], dy[VXH], dy[VYH] = ring_accelerations(
+        xb, yb, vxb, vyb, wb, xh, yh, vxh, vyh, fjx, fjy, f_mu, t_roll, ring_g, 0.0, 0.0, q)
 
     # kinematics
     for i in range(NDOF):
@@ -207,19 +164,14 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     # energy quadratures
     dvsx = vxs - vxd
     dvsy = vys - vyd
-    dvbx = vxb - vxh
-    dvby = vyb - vyh
     dws = ws - wd
     dy[E_SHAFT] = cs * (dvsx * dvsx + dvsy * dvsy)
     dy[E_DISK] = cd_ * (vxd * vxd + vyd * vyd)
     dy[E_SHAFT_TORSION] = cspsi * dws * dws
     dy[E_DISK_TORSION] = q[Q_CDPSI] * wd2
-    dy[E_RING] = cb * (dvbx * dvbx + dvby * dvby)
-    dy[E_RING_ROTATION] = q[Q_CBPSI] * wb * wb
-    dy[E_HOUSING] = q[Q_CHX] * vxh * vxh + q[Q_CHY] * vyh * vyh
-    dy[E_CONTACT] = (n_force - n_elastic) * ddot
-    dy[E_SLIDING] = f_mu * slip
-    dy[E_ROLLING] = t_roll * wb
+    (dy[E_RING], dy[E_RING_ROTATION], dy[E_HOUSING], dy[E_CONTACT], dy[E_SLIDING],
+     dy[E_ROLLING]) = station_dissipation(vxb, vyb, wb, vxh, vyh, n_force, n_elastic, ddot, f_mu,
+                                          slip, t_roll, q)
     if q[Q_COUPLED] != 0.0:
         dy[W_UNBALANCE] = 0.0
     else:
@@ -317,14 +269,8 @@ def energy_terms(y, q, out):
     out[EN_TORSION] = 0.5 * q[Q_KSPSI] * (y[PD] - y[PS]) ** 2
     out[EN_RING] = 0.5 * q[Q_KB] * ((y[XB] - y[XH]) ** 2 + (y[YB] - y[YH]) ** 2)
     out[EN_HOUSING] = 0.5 * (q[Q_KHX] * y[XH] ** 2 + q[Q_KHY] * y[YH] ** 2)
-    delta = math.sqrt((y[XS] - y[XB]) ** 2 + (y[YS] - y[YB]) ** 2) - q[Q_CLEARANCE]
-    if delta > 0.0:
-        if q[Q_CONTACTLAW] == CONTACT_HUNT_CROSSLEY:
-            out[EN_CONTACT] = 0.4 * q[Q_KCHC] * delta * delta * math.sqrt(delta)
-        else:
-            out[EN_CONTACT] = 0.5 * q[Q_KC] * delta * delta
-    else:
-        out[EN_CONTACT] = 0.0
+    out[EN_CONTACT] = contact_energy(
+        math.sqrt((y[XS] - y[XB]) ** 2 + (y[YS] - y[YB]) ** 2) - q[Q_CLEARANCE], q)
     ring_g = q[Q_RINGGRAVITY] * g
     out[EN_GRAVITY] = (-md * g * (y[XD] + ed * math.cos(pd)) - q[Q_MGS] * g * y[XS]
                        - ring_g * (q[Q_MB] * y[XB] + q[Q_MH] * y[XH]))

@@ -1,4 +1,6 @@
-"""Classical fourth-order Runge-Kutta at a fixed step: the paper's integrator and the reference.
+"""Classical fourth-order Runge-Kutta at a fixed step: the paper's integrator and the reference,
+for the paper's 11-DOF model (:func:`integrate_chunk`) and for any rotor structure
+(:func:`integrate_structure_chunk`).
 """
 
 import math
@@ -9,9 +11,10 @@ from numba import njit
 from .actuator import law_at
 from .contact import _rotate, as_tuple
 from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, PD, Q_CLEARANCE,
-                     SINCOS_RESYNC, STATUS_OK)
+                     SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NY, STATUS_OK)
 from .metrics import _check, _record, _sample, _sample_amb
 from .paper import rhs
+from .structure import header, structure_check, structure_record, structure_rhs, structure_sample
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -108,3 +111,117 @@ def finish(y, q, dt, n_total, record_every, rec, m, windows, impacts):
         _record(rec, n_total // record_every, t, y, aux)
     return _check(y, k, aux, q[Q_CLEARANCE])
 
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _stage_trig(trig0, dest, state, p0, h):
+    """sin and cos of each spin angle of ``state`` into ``dest`` (shape (m, 2)), rotated from
+    ``trig0`` (those of the angles ``p0``) by the angle-addition series."""
+    n = h[SI_N]
+    for j in range(h[SI_M]):
+        dest[j, 0], dest[j, 1] = _rotate(trig0[j, 0], trig0[j, 1], state[n + j] - p0[j])
+
+
+@njit(**KERNEL, _nrt=False, nogil=True)
+def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma, mg,
+                              windows, steps_per_window, impacts, work, aux, scr, trig):
+    """:func:`integrate_chunk` for a rotor structure with its stations (``qf``, ``qi``,
+    ``qs``: :mod:`rotordrop.kernels.structure`).
+
+    Each tdb station s folds every step into its own ``mt[s]`` (shape (nt, NM)),
+    ``windows[s]`` (shape (nt, n_windows, NWIN)) and ``impacts[s]`` (shape (nt, capacity,
+    NIMP)); each AMB station into ``ma[a]``; the tilt, the levitation and the switch go into
+    ``mg`` (NM). ``rec`` rows hold time, state and every station's auxiliary row. Scratch owned
+    by the caller: ``work`` (shape (6, NY): the four stages, the stage state, the spin angles at
+    the step's start), ``aux`` (shape (2, nt + na, NAUX)), ``scr`` (SI_NSCRATCH) and ``trig``
+    (shape (2, m, 2)), whose first row carries the sin and cos of the spins from step to step
+    and across chunks.
+
+    Returns
+    -------
+    status : int
+        STATUS_OK, or STATUS_NONFINITE / STATUS_PENETRATION at the sample that failed.
+    done : int
+        Steps completed.
+    """
+    k1 = work[0]
+    k2 = work[1]
+    k3 = work[2]
+    k4 = work[3]
+    yt = work[4]
+    p0 = work[5]
+    aux0 = aux[0]
+    aux1 = aux[1]
+    trig0 = trig[0]
+    trig1 = trig[1]
+    h = header(qi)
+    n_lat = h[SI_N]
+    m = h[SI_M]
+    nt = h[SI_NT]
+    nmotion = h[SI_NMOTION]
+    ny = h[SI_NY]
+    run = qs[nt + h[SI_NA]]
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    next_record = -(-step0 // record_every) * record_every
+    window = step0 // steps_per_window
+    next_window = (window + 1) * steps_per_window
+    for i in range(n_steps):
+        n = step0 + i
+        t = n * dt
+        for j in range(m):
+            p0[j] = y[n_lat + j]
+        if n % SINCOS_RESYNC == 0:
+            for j in range(m):
+                trig0[j, 0] = math.sin(p0[j])
+                trig0[j, 1] = math.cos(p0[j])
+        if n == next_window:
+            window += 1
+            next_window += steps_per_window
+        law = law_at(t, run, mg[M_SWITCH_T])
+        structure_rhs(y, trig0, qf, qi, h, qs, law, k1, aux0, scr)
+        for s in range(nt):
+            _sample(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s], True, 1.0)
+        structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, True, 1.0)
+        if n == next_record:
+            structure_record(rec, n // record_every, t, y, aux0, qi, h)
+            next_record += record_every
+        status = structure_check(y, k1, aux0, qi, h, qs)
+        if status != STATUS_OK:
+            return status, i
+        for j in range(nmotion):
+            yt[j] = y[j] + half * k1[j]
+        _stage_trig(trig0, trig1, yt, p0, h)
+        structure_rhs(yt, trig1, qf, qi, h, qs, law, k2, aux1, scr)
+        for j in range(nmotion):
+            yt[j] = y[j] + half * k2[j]
+        _stage_trig(trig0, trig1, yt, p0, h)
+        structure_rhs(yt, trig1, qf, qi, h, qs, law, k3, aux1, scr)
+        for j in range(nmotion):
+            yt[j] = y[j] + dt * k3[j]
+        _stage_trig(trig0, trig1, yt, p0, h)
+        structure_rhs(yt, trig1, qf, qi, h, qs, law, k4, aux1, scr)
+        for j in range(ny):
+            y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+        _stage_trig(trig0, trig0, y, p0, h)
+    return STATUS_OK, n_steps
+
+
+@njit(**KERNEL)
+def finish_structure(y, qf, qi, qs, dt, n_total, record_every, rec, mt, ma, mg, windows,
+                     impacts, aux, scr, trig):
+    """:func:`finish` for a rotor structure: fold the final state (step ``n_total``) into the
+    maxima, record it if it falls on the grid, close the contact episodes still open. Returns
+    the status of that state."""
+    k = np.empty(qi[SI_NY])
+    aux0 = aux[0]
+    t = n_total * dt
+    h = header(qi)
+    structure_rhs(y, trig[0], qf, qi, h, qs, law_at(t, qs[h[SI_NT] + h[SI_NA]], mg[M_SWITCH_T]),
+                  k, aux0, scr)
+    for s in range(h[SI_NT]):
+        _sample(n_total, t, dt, aux0[s], qs[s], mt[s], windows[s], 0, impacts[s], False, 1.0)
+    structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, False, 1.0)
+    if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
+        structure_record(rec, n_total // record_every, t, y, aux0, qi, h)
+    return structure_check(y, k, aux0, qi, h, qs)

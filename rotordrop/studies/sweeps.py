@@ -50,7 +50,7 @@ from ..solvers import SolverOptions, solver_options
 GRID_KEYS_EXTRA = ("force",)
 TIMING_KEYS = ("wall_s", "ns_per_step", "rrd")
 CSV_SKIP = ("forms", "energy", "params", "invariants", "form_time_s", "longest_stretch_s",
-            "warnings")
+            "warnings", "stations", "amb_stations", "final_spins_rad_s", "final_ring_spins_rad_s")
 
 
 def tied_keys(key: str) -> list[str]:

@@ -1,0 +1,518 @@
+"""The kernels' drivers for :func:`rotordrop.simulate`: each owns the arrays its kernels read and
+write, advances them chunk by chunk, and turns their accumulators into metrics.
+
+:class:`PaperDriver` runs the paper's 11-degree-of-freedom kernels (the fast path of the rotor
+``paper``); :class:`StructureDriver` runs any rotor as a linear structure joined to stations
+(:mod:`rotordrop.kernels.structure`). Both give the same interface, so that one loop per
+integrator (:mod:`rotordrop.simulation`) drives either, and the same metrics per touch-down
+bearing.
+"""
+
+from __future__ import annotations
+
+import math
+import mmap
+
+import numpy as np
+
+from . import forms as F
+from . import kernels as K
+from .params import Params, initial_state, prepare, slip_mobility
+from .rotors import structure as S
+
+RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS
+STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "Xh", "Yh",
+               "Xd_dot", "Yd_dot", "psi_d_dot", "Xs_dot", "Ys_dot", "psi_s_dot", "Xb_dot",
+               "Yb_dot", "psi_b_dot", "Xh_dot", "Yh_dot", "i_x", "i_y",
+               "E_shaft_damping", "E_disk_damping", "E_shaft_torsion_damping",
+               "E_disk_torsion_damping", "E_ring_damping", "E_ring_rotation_damping",
+               "E_housing_damping", "E_contact_damping", "E_sliding_friction",
+               "E_rolling_friction", "W_unbalance", "W_load_torque", "W_amb", "impulse_N")
+STATE_UNITS = (("m", "m", "rad") * 3 + ("m", "m") + ("m/s", "m/s", "rad/s") * 3
+               + ("m/s", "m/s") + ("A", "A") + ("J",) * 13 + ("N s",))
+AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot",
+             "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
+AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s", "N", "N", "A", "A", "1", "1")
+TDB_AUX = ("N", "F_mu", "slip", "delta", "nx", "ny", "N_elastic", "delta_dot")
+AMB_AUX = ("fx", "fy", "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
+ARRAY_NAMES = ("time",) + STATE_NAMES + AUX_NAMES
+ARRAY_UNITS = dict(zip(ARRAY_NAMES, ("s",) + STATE_UNITS + AUX_UNITS))
+DISSIPATION_NAMES = STATE_NAMES[K.FIRST_DISSIPATION:K.LAST_DISSIPATION + 1]
+WORK_NAMES = STATE_NAMES[K.FIRST_WORK:K.LAST_WORK + 1]
+ENERGY_NAMES = ("kinetic_disk", "kinetic_journal", "kinetic_ring", "kinetic_housing",
+                "spring_shaft", "spring_torsion", "spring_ring", "spring_housing",
+                "spring_contact", "gravity")
+STRUCTURE_ENERGY_NAMES = ("kinetic_rotor", "kinetic_spin", "kinetic_ring", "kinetic_housing",
+                          "spring_structure", "spring_torsion", "spring_ring", "spring_housing",
+                          "spring_contact", "gravity")
+STATION_DISSIPATION = ("ring_damping", "ring_rotation_damping", "housing_damping",
+                       "contact_damping", "sliding_friction", "rolling_friction")
+POPULATE_MIN_BYTES = 4 << 20
+# the response forms by severity: the worst station is the one whose form ranks highest
+SEVERITY = {"free_flight": 0, "oscillation": 1, "jump": 2, "forward_whirl": 3,
+            "backward_whirl": 4}
+
+
+def record_array(rows: int, width: int = K.NREC) -> np.ndarray:
+    """A zeroed float64 array of shape (rows, width) for a kernel to record into.
+
+    Large ones are mapped with their pages populated at once, in 4 KiB pages (Linux's
+    MAP_POPULATE, no transparent huge pages): numpy's zeros ask for huge pages, and a
+    fragmented machine then compacts memory inside the kernel's first writes, which cost
+    0.03-0.4 s for a 5 s run's 188 MB, varying from run to run; populating costs 0.045 s.
+    Elsewhere, and for small arrays, ``np.zeros``.
+    """
+    nbytes = rows * width * 8
+    populate = getattr(mmap, "MAP_POPULATE", None)
+    if populate is None or nbytes < POPULATE_MIN_BYTES:
+        return np.zeros((rows, width))
+    buffer = mmap.mmap(-1, nbytes, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS | populate)
+    return np.frombuffer(buffer, dtype=np.float64).reshape(rows, width)
+
+
+# --- stability of RK4 ---------------------------------------------------------------------------
+def _contact_stiffness(p: Params, load: float) -> tuple[float, float]:
+    """The contact's stiffness (N/m) and damping (N s/m) at ``load`` (N)."""
+    if p.contact_law == "hunt_crossley":
+        deflection = (max(load, p.N0) / p.Kc_hc) ** (2.0 / 3.0)
+        return 1.5 * p.Kc_hc * math.sqrt(deflection), 1.5 * p.alpha_hc * max(load, p.N0)
+    return p.Kc, p.Cc
+
+
+def tdb_rates(p: Params, point_mobility: float, mobility: float, load: float,
+              where: str = "") -> dict:
+    """The fastest rates (rad/s or 1/s) of one touch-down bearing: its contact on a journal of
+    mobility ``point_mobility`` (1/kg), its ring and housing, and the friction law's slope at
+    ``load`` (N) on the slip's ``mobility`` (1/kg); keyed by the element's description."""
+    pair = point_mobility + 1.0 / p.Mb
+    k_contact, c_contact = _contact_stiffness(p, load)
+    return {
+        f"{where}contact stiffness (Kc={k_contact:g} N/m between journal and ring)":
+            math.sqrt(k_contact * pair),
+        f"{where}contact damping (Cc={c_contact:g} N s/m)": c_contact * pair,
+        f"{where}housing support stiffness (Khx={p.Khx:g}, Khy={p.Khy:g} N/m)":
+            math.sqrt((p.Kb + max(p.Khx, p.Khy)) / p.Mh),
+        f"{where}ring stiffness (Kb={p.Kb:g} N/m)": math.sqrt(p.Kb * (1.0 / p.Mb + 1.0 / p.Mh)),
+        f"{where}ring damping (Cb={p.Cb:g} N s/m)": p.Cb * (1.0 / p.Mb + 1.0 / p.Mh),
+        f"{where}housing damping (Chx={p.Chx:g}, Chy={p.Chy:g} N s/m)":
+            (max(p.Chx, p.Chy) + p.Cb) / p.Mh,
+        f"{where}ring rotational damping (Cb_psi={p.Cb_psi:g} N m s/rad)": p.Cb_psi / p.Jb,
+        f"{where}friction regularisation (mu_s*N/v_eps at N={load:.4g} N, v_eps={p.v_eps:g} "
+        "m/s)": p.mu_s * load / p.v_eps * mobility,
+        f"{where}rolling-torque regularisation (w_eps={p.w_eps:g} rad/s)":
+            p.mu_psi * (p.N0 + load) * p.Rm / p.w_eps / p.Jb,
+    }
+
+
+def amb_rates(p: Params, point_mobility: float, laws: tuple, where: str = "",
+              on: str = "the journal") -> dict:
+    """The fastest rates of one AMB station on a point of mobility ``point_mobility`` (1/kg):
+    the pd gains as a spring and a damper, the magnetic actuator's current loop and negative
+    stiffness."""
+    rates = {}
+    if "pd" in laws:
+        rates[f"{where}pd gains (pd_P={p.pd_P:g} N/m, pd_D={p.pd_D:g} N s/m on {on})"] = max(
+            math.sqrt(p.pd_P * point_mobility), p.pd_D * point_mobility)
+    if p.actuator == "magnetic" and any(law != "none" for law in laws):
+        rates[f"{where}current loop (amb_bandwidth_hz={p.amb_bandwidth_hz:g} Hz)"] = (
+            2 * math.pi * p.amb_bandwidth_hz)
+        rates[f"{where}magnet negative stiffness (k_s = amb_capacity/amb_gap = "
+              f"{p.amb_capacity / p.amb_gap:g} N/m)"] = math.sqrt(
+                  2 * p.amb_capacity / p.amb_gap * point_mobility)
+    return rates
+
+
+def _limit(rates: dict) -> tuple[float, str]:
+    element = max(rates, key=rates.get)
+    rate = rates[element]
+    return (RK4_STABILITY_RADIUS / rate if rate > 0 else math.inf), element
+
+
+def stability_limit(p: Params, force: float = 0.0, load: float | None = None,
+                    laws: tuple = ()) -> tuple[float, str]:
+    """Largest RK4 step (s) that the stiffest element of the paper's rotor allows, and that
+    element's description.
+
+    Each element's fastest rate (rad/s or 1/s) is estimated from its stiffness or damping and the
+    masses it couples; friction counts as a damper of slope mu_s N / v_eps on the slip's
+    effective mass (D3), at the contact load N (default: the static load (Md + Ms) g + fm).
+    With ``pd`` among ``laws`` its gains count as a spring and a damper on the journal, and with
+    the magnetic actuator its current loop 2 pi B and negative stiffness k_s count too.
+    The limit is 2.78 / fastest rate. A sustained whirl presses far harder than the static
+    load, so :func:`rotordrop.simulate` checks the step again at the largest sustained contact
+    force it met and warns when the friction may have chattered.
+    """
+    if load is None:
+        load = (p.Md + p.Ms) * p.g + force
+    rates = tdb_rates(p, 1.0 / p.Ms, slip_mobility(p), load)
+    rates.update({
+        f"shaft stiffness (Ks={p.Ks:g} N/m)": math.sqrt(p.Ks * (1.0 / p.Md + 1.0 / p.Ms)),
+        f"shaft torsion (Ks_psi={p.Ks_psi:g} N m/rad)":
+            math.sqrt(p.Ks_psi * (1.0 / p.Jd + 1.0 / p.Js)),
+        f"shaft damping (Cs={p.Cs:g} N s/m)": p.Cs * (1.0 / p.Md + 1.0 / p.Ms)})
+    rates.update(amb_rates(p, 1.0 / p.Ms, laws))
+    return _limit(rates)
+
+
+def structure_stability_limit(s: S.Structure, force: float = 0.0,
+                              laws: tuple = ()) -> tuple[float, str]:
+    """:func:`stability_limit` for a rotor structure: every station's rates on its point's
+    mobility, at a contact load of the rotor's whole weight plus fm; the structure's own
+    fastest mode, damping rate and nutation at the drop's spin; the torsion."""
+    weight = float(np.abs(s.gravity).sum())
+    rates = {}
+    for st in s.tdb:
+        point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
+        rates.update(tdb_rates(st.params, point, S.slip_mobility(s, st), weight + force,
+                               f"tdb.{st.name} "))
+    for st in s.amb:
+        point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
+        rates.update(amb_rates(st.params, point, laws, f"amb.{st.name} ", "its plane"))
+    minv = np.linalg.inv(s.M)
+    stiff = np.abs(np.linalg.eigvals(minv @ s.K)).max(initial=0.0)
+    damp = np.abs(np.linalg.eigvals(minv @ s.C)).max(initial=0.0)
+    gyro = np.abs(np.linalg.eigvals(minv @ s.G)).max(initial=0.0) * abs(s.omega0)
+    rates[f"structure stiffness (fastest mode {math.sqrt(stiff) / (2 * math.pi):.4g} Hz)"] = (
+        math.sqrt(stiff))
+    rates["structure damping"] = damp
+    rates[f"gyroscopic coupling at omega0={s.omega0:g} rad/s"] = gyro
+    torsion = np.abs(np.linalg.eigvals(np.linalg.solve(s.J, s.Kp))).max(initial=0.0)
+    rates["shaft torsion"] = math.sqrt(torsion)
+    return _limit(rates)
+
+
+# --- metrics ------------------------------------------------------------------------------------
+def contact_metrics(m: np.ndarray, windows: np.ndarray, impulse: float, t_end: float,
+                    criteria: F.FormCriteria, window_s: float, p: Params, mobility: float,
+                    dt: float, adaptive: bool) -> dict:
+    """The metrics of one touch-down bearing from its accumulators: the JSON keys of
+    ``rotordrop simulate`` that describe a contact (the run's top-level keys are those of its
+    worst station), with its friction-chatter warning if any."""
+    labels = F.classify_windows(windows, criteria, p.clearance)
+    timeline = F.stretches(labels, window_s, t_end)
+    summary = F.summarise(timeline, criteria)
+    samples = m[K.M_SAMPLES]
+    # the adaptive solver's error control keeps its steps within their stability: no chatter
+    chatter = 0 if adaptive else int(m[K.M_CHATTER_STEPS])
+    warnings = []
+    if chatter:
+        n_crit = RK4_STABILITY_RADIUS * p.v_eps / (p.mu_s * mobility * dt)
+        warnings.append(
+            f"dt={dt:g} s is beyond RK4's stability limit of the friction law in {chatter} "
+            f"steps ({100 * chatter / max(1, m[K.M_CONTACT_STEPS]):.2g} % of the contact): "
+            f"sticking (|slip| < v_eps={p.v_eps:g} m/s) under N > {n_crit:.4g} N, where the "
+            "friction chatters; compare with a smaller dt or a larger v_eps")
+    return {
+        "max_radial_force_N": float(m[K.M_MAXN]),
+        "max_radial_force_time_s": float(m[K.M_TMAXN]),
+        "mean_radial_force_N": float(impulse / t_end) if t_end > 0 else 0.0,
+        "max_penetration_m": float(max(m[K.M_MAXDELTA], 0.0)),
+        "max_penetration_time_s": float(m[K.M_TMAXDELTA]),
+        "first_contact_s": float(m[K.M_TFIRST]) if m[K.M_TFIRST] >= 0 else None,
+        "contact_fraction": float(m[K.M_CONTACT_STEPS] / samples) if samples else 0.0,
+        "contact_onsets": int(m[K.M_ONSETS]),
+        "backward_whirl_revolutions": float(m[K.M_BACK_REVS]),
+        "forward_whirl_revolutions": float(m[K.M_FWD_REVS]),
+        "net_contact_angle_rad": float(m[K.M_THETA]),
+        "response_form": summary["response_form"],
+        "dominant_form": summary["dominant_form"],
+        "forms": timeline,
+        "form_time_s": summary["form_time_s"],
+        "longest_stretch_s": summary["longest_stretch_s"],
+        "backward_whirl_s": summary["backward_whirl_s"],
+        "sustained_backward_whirl": summary["sustained_backward_whirl"],
+        "bouncing_stops_s": summary["bouncing_stops_s"],
+        "impacts": int(m[K.M_IMPACTS]),
+        "friction_chatter_steps": chatter,
+        "warnings": warnings,
+        "invariants": {
+            "min_N_in_contact_N": float(m[K.M_MINN]) if math.isfinite(m[K.M_MINN]) else None,
+            "max_N_out_of_contact_N": float(m[K.M_MAXN_FREE]),
+            "max_friction_excess_N": (float(m[K.M_FRICTION_EXCESS])
+                                      if math.isfinite(m[K.M_FRICTION_EXCESS]) else None),
+            "min_friction_power_W": (float(m[K.M_MIN_FRICTION_POWER])
+                                     if math.isfinite(m[K.M_MIN_FRICTION_POWER]) else None),
+        },
+    }
+
+
+def amb_metrics(ma: np.ndarray, samples: float) -> dict:
+    """The AMB keys of one station's accumulator (``ma``, NM layout)."""
+    return {"max_amb_force_N": float(math.sqrt(max(ma[K.M_MAX_AMB_F], 0.0))),
+            "max_control_current_A": float(max(ma[K.M_MAX_I], 0.0)),
+            "amb_saturated_fraction": float(ma[K.M_CLIPPED_STEPS] / samples) if samples
+            else 0.0}
+
+
+def worst_station(stations: dict) -> str:
+    """The station whose drop is worst: the most severe response form, then the longest
+    backward whirl, then the largest radial force."""
+    return max(stations, key=lambda name: (SEVERITY[stations[name]["response_form"]],
+                                           stations[name]["backward_whirl_s"],
+                                           stations[name]["max_radial_force_N"]))
+
+
+def energy_audit(start: np.ndarray, end: np.ndarray, terms: tuple, dissipated: dict,
+                 work: dict) -> dict:
+    """The energy balance of a run: mechanical energy by term at the start and the end (J),
+    what each element dissipated and each source did, and the residual."""
+    total_dissipated = sum(dissipated.values())
+    total_work = sum(work.values())
+    residual = float(end.sum() + total_dissipated - total_work - start.sum())
+    flow = total_dissipated + sum(abs(v) for v in work.values())
+    return {
+        "initial_J": {n + "_J": float(v) for n, v in zip(terms, start)},
+        "final_J": {n + "_J": float(v) for n, v in zip(terms, end)},
+        "initial_mechanical_J": float(start.sum()),
+        "final_mechanical_J": float(end.sum()),
+        "dissipated_J": dissipated,
+        "external_work_J": work,
+        "total_dissipated_J": total_dissipated,
+        "total_external_work_J": total_work,
+        "residual_J": residual,
+        "flow_J": flow,
+        "relative_residual": residual / flow if flow > 0 else 0.0,
+    }
+
+
+# --- the drivers --------------------------------------------------------------------------------
+class PaperDriver:
+    """The paper's 11-DOF kernels (:mod:`rotordrop.kernels.paper`, ``rk4``, ``dopri``)."""
+
+    stations = ("A",)
+
+    def __init__(self, run, force: float, impact_capacity: int):
+        p = run.params
+        self.run = run
+        self.q = prepare(p, run.control, force, run.then, run.switch_auto)
+        if run.solver.adaptive:
+            self.q[K.Q_STICK_TAU] = run.solver.stick_tau
+        self.y0 = initial_state(p)
+        self.ny = K.NY
+        self.nrec = K.NREC
+        self.records = record_array(run.records, K.NREC)
+        self.m = K.initial_metrics()
+        if run.then is not None and not run.switch_auto:
+            self.m[K.M_SWITCH_T] = run.switch_at
+        self.windows = np.zeros((-(-run.steps // run.steps_per_window), K.NWIN))
+        self.impacts = np.zeros((impact_capacity, K.NIMP))
+        self.names, self.units = ARRAY_NAMES, dict(ARRAY_UNITS)
+
+    # RK4
+    def rk4(self, y, step0: int, n: int):
+        run = self.run
+        if not hasattr(self, "_work"):
+            self._work = np.zeros((K.NWORK, K.NY))
+        return K.integrate_chunk(y, self.q, run.dt, step0, n, run.record_every, self.records,
+                                 self.m, self.windows, run.steps_per_window, self.impacts,
+                                 self._work)
+
+    def rk4_finish(self, y, n_total: int) -> int:
+        run = self.run
+        return K.finish(y, self.q, run.dt, n_total, run.record_every, self.records, self.m,
+                        self.windows, self.impacts)
+
+    # adaptive
+    def adaptive(self, y, t_stop: float, t_end: float, tol, st) -> int:
+        run = self.run
+        if not hasattr(self, "_work_dp"):
+            self._work_dp = np.zeros((K.NWORK_DP, K.NY))
+        return K.integrate_adaptive(y, self.q, t_stop, t_end, tol, run.solver.max_step, run.dt,
+                                    run.record_every * run.dt, self.records, self.m,
+                                    self.windows, run.steps_per_window * run.dt, self.impacts,
+                                    self._work_dp, st)
+
+    def adaptive_finish(self, y, t: float, st) -> int:
+        run = self.run
+        return K.finish_adaptive(y, self.q, t, run.dt, run.record_every * run.dt, self.records,
+                                 self.m, self.windows, self.impacts, st)
+
+    # results
+    def trimmed_impacts(self) -> np.ndarray:
+        return self.impacts[:min(int(self.m[K.M_IMPACTS]), self.impacts.shape[0])]
+
+    def switch_time(self) -> float:
+        return self.m[K.M_SWITCH_T]
+
+    def levitated_since(self) -> float:
+        return self.m[K.M_LEVITATED_SINCE]
+
+    def station_metrics(self, y, t_end: float) -> dict:
+        run = self.run
+        p = run.params
+        station = contact_metrics(self.m, self.windows, y[K.INT_N], t_end, run.criteria,
+                                  run.steps_per_window * run.dt, p, slip_mobility(p), run.dt,
+                                  run.solver.adaptive)
+        return {"A": station}
+
+    def amb_station_metrics(self) -> dict:
+        return {"A": amb_metrics(self.m, self.m[K.M_SAMPLES])}
+
+    def max_tilt(self):
+        return None
+
+    def spins(self, y) -> dict:
+        return {"final_spin_rad_s": float(y[K.WD]), "final_journal_spin_rad_s": float(y[K.WS]),
+                "final_ring_spin_rad_s": float(y[K.WB])}
+
+    def energy(self, y) -> dict:
+        start = np.zeros(K.NEN)
+        end = np.zeros(K.NEN)
+        K.energy_terms(self.y0, self.q, start)
+        K.energy_terms(y, self.q, end)
+        dissipated = {n[2:] + "_J": float(y[K.FIRST_DISSIPATION + i])
+                      for i, n in enumerate(DISSIPATION_NAMES)}
+        work = {n[2:] + "_J": float(y[K.FIRST_WORK + i]) for i, n in enumerate(WORK_NAMES)}
+        return energy_audit(start, end, ENERGY_NAMES, dissipated, work)
+
+
+class StructureDriver:
+    """Any rotor as a structure with stations (:mod:`rotordrop.kernels.structure`,
+    ``rk4.integrate_structure_chunk``, ``dopri_structure``)."""
+
+    def __init__(self, run, force: float, impact_capacity: int):
+        s = run.structure
+        self.run = run
+        self.s = s
+        self.lay = S.Layout.of(s)
+        lay = self.lay
+        self.qf, self.qi, self.qs = S.prepare(
+            s, run.control, force, run.then, run.switch_auto,
+            run.solver.stick_tau if run.solver.adaptive else 0.0)
+        self.y0 = S.initial_state(s)
+        self.ny = lay.ny
+        self.n_stations = lay.nt + lay.na
+        self.nrec = 1 + lay.ny + self.n_stations * K.NAUX
+        self.records = record_array(run.records, self.nrec)
+        self.mt = np.array([K.initial_metrics() for _ in range(lay.nt)])
+        self.ma = np.array([K.initial_metrics() for _ in range(lay.na)]).reshape(lay.na, K.NM)
+        self.mg = K.initial_metrics()
+        self.mg[K.M_MAX_TILT2] = 0.0
+        if run.then is not None and not run.switch_auto:
+            self.mg[K.M_SWITCH_T] = run.switch_at
+        n_windows = -(-run.steps // run.steps_per_window)
+        self.windows = np.zeros((lay.nt, n_windows, K.NWIN))
+        self.impacts = np.zeros((lay.nt, impact_capacity // max(1, lay.nt), K.NIMP))
+        self.aux = np.zeros((4, self.n_stations, K.NAUX))
+        self.scr = np.zeros(lay.nscratch)
+        self.trig = np.zeros((2, lay.m, 2))
+        self.stations = tuple(st.name for st in s.tdb)
+        self.names, self.units = self._names()
+
+    def _names(self):
+        state, units = S.state_names(self.s)
+        names = ["time"] + state
+        unit = ["s"] + units
+        for st in self.s.tdb:
+            names += [f"tdb.{st.name}.{a}" for a in AUX_NAMES]
+            unit += list(AUX_UNITS)
+        for st in self.s.amb:
+            names += [f"amb.{st.name}.{a}" for a in AUX_NAMES]
+            unit += list(AUX_UNITS)
+        return tuple(names), dict(zip(names, unit))
+
+    # RK4
+    def rk4(self, y, step0: int, n: int):
+        run = self.run
+        if not hasattr(self, "_work"):
+            self._work = np.zeros((6, self.ny))
+        return K.integrate_structure_chunk(y, self.qf, self.qi, self.qs, run.dt, step0, n,
+                                           run.record_every, self.records, self.mt, self.ma,
+                                           self.mg, self.windows, run.steps_per_window,
+                                           self.impacts, self._work, self.aux[:2], self.scr,
+                                           self.trig)
+
+    def rk4_finish(self, y, n_total: int) -> int:
+        run = self.run
+        return K.finish_structure(y, self.qf, self.qi, self.qs, run.dt, n_total,
+                                  run.record_every, self.records, self.mt, self.ma, self.mg,
+                                  self.windows, self.impacts, self.aux[:2], self.scr, self.trig)
+
+    # adaptive
+    def adaptive(self, y, t_stop: float, t_end: float, tol, st) -> int:
+        run = self.run
+        if not hasattr(self, "_work_dp"):
+            self._work_dp = np.zeros((11, self.ny))
+            self._ev = np.zeros((3, max(1, self.lay.nt)))
+        return K.integrate_structure_adaptive(
+            y, self.qf, self.qi, self.qs, t_stop, t_end, tol, run.solver.max_step, run.dt,
+            run.record_every * run.dt, self.records, self.mt, self.ma, self.mg, self.windows,
+            run.steps_per_window * run.dt, self.impacts, self._work_dp, self.aux, self.scr,
+            self.trig, self._ev, st)
+
+    def adaptive_finish(self, y, t: float, st) -> int:
+        run = self.run
+        return K.finish_structure_adaptive(y, self.qf, self.qi, self.qs, t, run.dt,
+                                           run.record_every * run.dt, self.records, self.mt,
+                                           self.ma, self.mg, self.windows, self.impacts,
+                                           self.aux, self.scr, self.trig, st)
+
+    # results
+    def station_impacts(self) -> dict:
+        cap = self.impacts.shape[1]
+        return {name: self.impacts[i, :min(int(self.mt[i, K.M_IMPACTS]), cap)]
+                for i, name in enumerate(self.stations)}
+
+    def trimmed_impacts(self) -> np.ndarray:
+        """Every station's impacts in one array, in time order (for the recording's
+        markers, the report's figures)."""
+        parts = list(self.station_impacts().values())
+        out = np.concatenate(parts) if parts else np.zeros((0, K.NIMP))
+        return out[np.argsort(out[:, K.IMP_T_PEAK], kind="stable")]
+
+    def switch_time(self) -> float:
+        return self.mg[K.M_SWITCH_T]
+
+    def levitated_since(self) -> float:
+        return self.mg[K.M_LEVITATED_SINCE]
+
+    def station_metrics(self, y, t_end: float) -> dict:
+        run = self.run
+        lay = self.lay
+        out = {}
+        for i, st in enumerate(self.s.tdb):
+            impulse = y[lay.station_quad(i) + K.ST_INT_N]
+            out[st.name] = contact_metrics(
+                self.mt[i], self.windows[i], impulse, t_end, run.criteria,
+                run.steps_per_window * run.dt, st.params, S.slip_mobility(self.s, st), run.dt,
+                run.solver.adaptive)
+        return out
+
+    def amb_station_metrics(self) -> dict:
+        samples = self.mt[0, K.M_SAMPLES] if len(self.mt) else 0.0
+        return {st.name: amb_metrics(self.ma[a], samples) for a, st in enumerate(self.s.amb)}
+
+    def max_tilt(self):
+        return float(math.sqrt(self.mg[K.M_MAX_TILT2])) if self.s.tilt is not None else None
+
+    def spins(self, y) -> dict:
+        lay = self.lay
+        w = y[lay.npos + lay.n:lay.npos + lay.n + lay.m]
+        out = {"final_spin_rad_s": float(w[self.s.main_spin]),
+               "final_spins_rad_s": {name: float(v) for name, v in zip(self.s.spins, w)}}
+        out["final_ring_spins_rad_s"] = {
+            st.name: float(y[lay.npos + lay.ring + K.NRING * i + K.RG_PB])
+            for i, st in enumerate(self.s.tdb)}
+        return out
+
+    def energy(self, y) -> dict:
+        lay = self.lay
+        start = np.zeros(K.NSE)
+        end = np.zeros(K.NSE)
+        K.structure_energy_terms(self.y0, self.qf, self.qi, self.qs, start)
+        K.structure_energy_terms(y, self.qf, self.qi, self.qs, end)
+        dissipated = {}
+        for k, (name, _) in enumerate(self.s.damping):
+            dissipated[f"{name}_damping_J"] = float(y[lay.quad + k])
+        for k, (name, _) in enumerate(self.s.spin_damping):
+            dissipated[f"{name}_damping_J"] = float(y[lay.quad + lay.ne + k])
+        for i, st in enumerate(self.s.tdb):
+            e = lay.station_quad(i)
+            for j, name in enumerate(STATION_DISSIPATION):
+                dissipated[f"tdb.{st.name}.{name}_J"] = float(y[e + j])
+        w = lay.works()
+        work = {"unbalance_J": float(y[w + K.SQ_W_UNBALANCE]),
+                "load_torque_J": float(y[w + K.SQ_W_LOAD]),
+                "amb_J": float(y[w + K.SQ_W_AMB]),
+                "spin_rate_J": float(y[w + K.SQ_W_SPIN_RATE])}
+        return energy_audit(start, end, STRUCTURE_ENERGY_NAMES, dissipated, work)

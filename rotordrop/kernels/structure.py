@@ -1,0 +1,559 @@
+"""The right-hand side of any rotor: a linear structure joined to stations (docs/model.md, "Rotors
+beyond one plane"), its energy terms, and what every step folds in beside each station's own
+metrics.
+
+::
+
+    lateral   M q'' + (C + W G) q' + (K + W' G) q = f_g + sum_s B_s^T f_s
+    spin      J p'' + Cp p' + Kp p = sum_s e_s tau_s - e_L T_load(W) - sum_u e_u me g sin(p_u + th)
+
+W = p'_main. Stations: a touch-down bearing (the paper's contact, inner ring and housing, with
+the station's own parameter row and seat), an AMB (its law and actuator at its point), an
+unbalance (me and phase on its spin). The spins are solved first: p'' enters the unbalance
+forces and W' the lateral equations.
+
+The model arrives prepared (:func:`rotordrop.rotors.structure.prepare`) as three arrays: ``qf``
+the coefficients, ``qi`` the layout and the sparse matrices' indices (``SI_*``), ``qs`` one
+paper-layout row a station and the run's row last.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .actuator import amb_station, law_at
+from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope,
+                      ring_accelerations, rolling_torque, station_dissipation)
+from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
+                     A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
+                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, KERNEL, M_MAX_TILT2,
+                     NEXTRA, NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
+                     Q_CLEARANCE, Q_G, Q_JB, Q_KB, Q_KHX, Q_KHY, Q_LOADCONST, Q_MB, Q_MH, Q_MUS,
+                     Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
+                     RG_YB, RG_YH, SE_CONTACT, SE_GRAVITY, SE_HOUSING, SE_KIN_HOUSING, SE_KIN_RING,
+                     SE_KIN_ROTOR, SE_KIN_SPIN, SE_RING, SE_STRAIN, SE_TORSION, SI_CUR,
+                     SI_DMP_ELEM, SI_F_AGRAV, SI_F_DMP, SI_F_EXTRA, SI_F_FG, SI_F_GYE, SI_F_JC,
+                     SI_F_JINV, SI_F_JK, SI_F_LAT, SI_F_MASS, SI_F_PTS, SI_F_SDM, SI_F_SPIN_J,
+                     SI_F_SPIN_K, SI_F_STIFF, SI_F_UNB, SI_GYRO, SI_LOAD, SI_M, SI_MAIN, SI_N,
+                     SI_NA, SI_NDMP, SI_NE, SI_NES, SI_NMOTION, SI_NPOS, SI_NSCRATCH, SI_NSDM,
+                     SI_NT, SI_NU, SI_NY, SI_NZ, SI_QUAD, SI_RING, SI_SDM_ELEM, SI_SPINS,
+                     SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z, SI_TILT, SQ_W_AMB,
+                     SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE, STATUS_NONFINITE, STATUS_OK,
+                     STATUS_PENETRATION, ST_E_CONTACT, ST_E_HOUSING, ST_E_RING, ST_E_RING_ROTATION,
+                     ST_E_ROLLING, ST_E_SLIDING, ST_INT_N, UN_COS, UN_ME, UN_SIN)
+from .metrics import _amb_maxima, _auto_switch, _levitation
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def header(qi):
+    """The first SI_HEAD entries of ``qi`` as a tuple of ints known to be non-negative
+    (masked with INDEX_MASK): held in registers, and every array access indexed from them
+    needs no wraparound for negative indices. The integrators take it once a chunk."""
+    return (qi[0] & INDEX_MASK, qi[1] & INDEX_MASK, qi[2] & INDEX_MASK, qi[3] & INDEX_MASK,
+            qi[4] & INDEX_MASK, qi[5] & INDEX_MASK, qi[6] & INDEX_MASK, qi[7] & INDEX_MASK,
+            qi[8] & INDEX_MASK, qi[9] & INDEX_MASK, qi[10] & INDEX_MASK, qi[11] &
+            INDEX_MASK, qi[12] & INDEX_MASK, qi[13] & INDEX_MASK, qi[14] & INDEX_MASK,
+            qi[15] & INDEX_MASK, qi[16] & INDEX_MASK, qi[17] & INDEX_MASK, qi[18] &
+            INDEX_MASK, qi[19] & INDEX_MASK, qi[20] & INDEX_MASK, qi[21] & INDEX_MASK,
+            qi[22] & INDEX_MASK, qi[23] & INDEX_MASK, qi[24] & INDEX_MASK, qi[25] &
+            INDEX_MASK, qi[26] & INDEX_MASK, qi[27] & INDEX_MASK, qi[28] & INDEX_MASK,
+            qi[29] & INDEX_MASK, qi[30] & INDEX_MASK, qi[31] & INDEX_MASK, qi[32] &
+            INDEX_MASK, qi[33] & INDEX_MASK, qi[34] & INDEX_MASK, qi[35] & INDEX_MASK,
+            qi[36] & INDEX_MASK, qi[37] & INDEX_MASK, qi[38] & INDEX_MASK, qi[39] &
+            INDEX_MASK, qi[40] & INDEX_MASK, qi[41] & INDEX_MASK, qi[42] & INDEX_MASK,
+            qi[43] & INDEX_MASK, qi[44] & INDEX_MASK)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _row(qf, at, size, x, offset):
+    """qf[at:at + size] . x[offset:offset + size]: one row of a dense block times a vector."""
+    total = 0.0
+    for j in range(size):
+        total += qf[at + j] * x[offset + j]
+    return total
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _point(qf, h, p, y, offset):
+    """(X, Y) of point ``p`` from the coordinates y[offset:offset + n] (or its velocity)."""
+    n = h[SI_N]
+    at = h[SI_F_PTS] + 2 * n * p
+    return _row(qf, at, n, y, offset), _row(qf, at + n, n, y, offset)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def unbalance_angle(trig, j, qf, at):
+    """sin and cos of spin ``j``'s angle plus an unbalance's phase, from the spin's carried
+    ``trig[j]`` = (sin, cos) and the phase's cos and sin at ``qf[at + UN_COS]``, ``UN_SIN``."""
+    s = trig[j, 0]
+    c = trig[j, 1]
+    cp = qf[at + UN_COS]
+    sp = qf[at + UN_SIN]
+    return s * cp + c * sp, c * cp - s * sp
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _points(y, qf, qi, h, scr, first, count):
+    """Positions and velocities of points [first, first + count) into the scratch array."""
+    npos = h[SI_NPOS]
+    for p in range(first, first + count):
+        scr[p * NPT + PT_X], scr[p * NPT + PT_Y] = _point(qf, h, p, y, 0)
+        scr[p * NPT + PT_VX], scr[p * NPT + PT_VY] = _point(qf, h, p, y, npos)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
+    """The accelerations and power quadratures of the structure, the spins and the rings, given
+    each station's forces: the tdb rows of ``aux`` (N, F_mu and the normal) and the AMB forces
+    in ``scr``. Writes every derivative in ``dy`` but the AMB currents'."""
+    n = h[SI_N]
+    m = h[SI_M]
+    nt = h[SI_NT]
+    na = h[SI_NA]
+    nu = h[SI_NU]
+    npos = h[SI_NPOS]
+    ring = h[SI_RING]
+    spins = h[SI_SPINS]
+    ov = npos  # velocities
+    ow = npos + n  # spin rates
+    run = qs[nt + na]
+    g = run[Q_G]
+    z = h[SI_S_Z]
+    forces = h[SI_S_FORCES]
+    torque = h[SI_S_TORQUE]
+    pdd = h[SI_S_PDD]
+    # the tdb stations' forces on the rotor, -N n - F_mu t, and their friction torques
+    for j in range(m):
+        scr[torque + j] = 0.0
+    for s in range(nt):
+        f_mu = aux[s, A_FMU]
+        n_force = aux[s, A_N]
+        nx = aux[s, A_NX]
+        ny = aux[s, A_NY]
+        scr[forces + 2 * s] = -n_force * nx + f_mu * ny
+        scr[forces + 2 * s + 1] = -n_force * ny - f_mu * nx
+        scr[torque + (qi[spins + s] & INDEX_MASK)] -= f_mu * qs[s, Q_RS]
+    w_main = y[ow + h[SI_MAIN]]
+    if run[Q_LOADCONST] != 0.0:
+        t_load = run[Q_TD]
+    else:
+        t_load = run[Q_TD] * _spin_sign(w_main, run[Q_WEPS])
+    scr[torque + h[SI_LOAD]] -= t_load
+    unb = h[SI_F_UNB]
+    for u in range(nu):
+        j = (qi[spins + nt + u] & INDEX_MASK)
+        s_u, c_u = unbalance_angle(trig, j, qf, unb + NUNB * u)
+        scr[torque + j] -= qf[unb + NUNB * u + UN_ME] * g * s_u
+    # the spins, solved first
+    jinv = h[SI_F_JINV]
+    jk = h[SI_F_JK]
+    jc = h[SI_F_JC]
+    for i in range(m):
+        acc = 0.0
+        for j in range(m):
+            acc += (qf[jinv + m * i + j] * scr[torque + j] - qf[jc + m * i + j] * y[ow + j]
+                    - qf[jk + m * i + j] * y[n + j])
+        scr[pdd + i] = acc
+        dy[ow + i] = acc
+    w_dot = scr[pdd + h[SI_MAIN]]
+    # the unbalance forces: me (p'^2 cos + p'' sin, p'^2 sin - p'' cos) at their points
+    for u in range(nu):
+        j = (qi[spins + nt + u] & INDEX_MASK)
+        s_u, c_u = unbalance_angle(trig, j, qf, unb + NUNB * u)
+        w2 = y[ow + j] * y[ow + j]
+        a = scr[pdd + j]
+        me = qf[unb + NUNB * u + UN_ME]
+        f = forces + 2 * (nt + na + u)
+        scr[f] = me * (w2 * c_u + a * s_u)
+        scr[f + 1] = me * (w2 * s_u - a * c_u)
+    # the lateral structure: M^-1 (f_g - K q - C q' - W G q' - W' G q + sum B^T f), one dense
+    # row a coordinate on z = [q, q', f, W q', W' q]
+    gyro = h[SI_GYRO] != 0
+    for j in range(n):
+        scr[z + j] = y[j]
+        scr[z + n + j] = y[ov + j]
+    if gyro:
+        wq = forces + 2 * (nt + na + nu)
+        for j in range(n):
+            scr[wq + j] = w_main * y[ov + j]
+            scr[wq + n + j] = w_dot * y[j]
+    agrav = h[SI_F_AGRAV]
+    lat = h[SI_F_LAT]
+    nz = h[SI_NZ]
+    for i in range(n):
+        dy[ov + i] = qf[agrav + i] + _row(qf, lat + nz * i, nz, scr, z)
+    # the rings and housings
+    extra = h[SI_F_EXTRA]
+    ring_g = run[Q_RINGGRAVITY] * g
+    st_q = h[SI_QUAD] + h[SI_NE] + h[SI_NES] + NSQ
+    for s in range(nt):
+        q = qs[s]
+        b = ring + NRING * s
+        xb, yb, wb = y[b + RG_XB], y[b + RG_YB], y[ov + b + RG_PB]
+        vxb, vyb = y[ov + b + RG_XB], y[ov + b + RG_YB]
+        xh, yh = y[b + RG_XH], y[b + RG_YH]
+        vxh, vyh = y[ov + b + RG_XH], y[ov + b + RG_YH]
+        n_force = aux[s, A_N]
+        f_mu = aux[s, A_FMU]
+        t_roll = rolling_torque(n_force, _spin_sign(wb, q[Q_WEPS]), q)
+        (dy[ov + b + RG_XB], dy[ov + b + RG_YB], dy[ov + b + RG_PB], dy[ov + b + RG_XH],
+         dy[ov + b + RG_YH]) = ring_accelerations(
+            xb, yb, vxb, vyb, wb, xh, yh, vxh, vyh, scr[forces + 2 * s],
+            scr[forces + 2 * s + 1], f_mu, t_roll, ring_g, qf[extra + NEXTRA * s + EX_OFFX],
+            qf[extra + NEXTRA * s + EX_OFFY], q)
+        e = st_q + NSTQ * s
+        (dy[e + ST_E_RING], dy[e + ST_E_RING_ROTATION], dy[e + ST_E_HOUSING],
+         dy[e + ST_E_CONTACT], dy[e + ST_E_SLIDING], dy[e + ST_E_ROLLING]) = station_dissipation(
+            vxb, vyb, wb, vxh, vyh, n_force, aux[s, A_NEL], aux[s, A_DDOT], f_mu,
+            aux[s, A_SLIP], t_roll, q)
+        dy[e + ST_INT_N] = n_force
+    # kinematics
+    for i in range(npos):
+        dy[i] = y[ov + i]
+    # the power of each damping element and the works of the sources
+    quad = h[SI_QUAD]
+    ne = h[SI_NE]
+    nes = h[SI_NES]
+    for k in range(ne + nes):
+        dy[quad + k] = 0.0
+    at = h[SI_F_DMP]
+    for k in range(h[SI_NDMP]):
+        v = _row(qf, at + 1, n, y, ov)
+        dy[quad + (qi[h[SI_DMP_ELEM] + k] & INDEX_MASK)] += qf[at] * v * v
+        at += n + 1
+    at = h[SI_F_SDM]
+    for k in range(h[SI_NSDM]):
+        v = _row(qf, at + 1, m, y, ow)
+        dy[quad + ne + (qi[h[SI_SDM_ELEM] + k] & INDEX_MASK)] += qf[at] * v * v
+        at += m + 1
+    works = quad + ne + nes
+    total = 0.0
+    for u in range(nu):
+        p = nt + na + u
+        f = forces + 2 * p
+        vx, vy = _point(qf, h, p, y, ov)
+        total += scr[f] * vx + scr[f + 1] * vy
+    dy[works + SQ_W_UNBALANCE] = total
+    dy[works + SQ_W_LOAD] = -t_load * y[ow + h[SI_LOAD]]
+    total = 0.0
+    for a in range(na):
+        p = nt + a
+        total += (scr[forces + 2 * p] * scr[p * NPT + PT_VX]
+                  + scr[forces + 2 * p + 1] * scr[p * NPT + PT_VY])
+    dy[works + SQ_W_AMB] = total
+    total = 0.0
+    if gyro:
+        gye = h[SI_F_GYE]
+        for i in range(n):
+            total += y[ov + i] * _row(qf, gye + n * i, n, y, 0)
+    dy[works + SQ_W_SPIN_RATE] = -w_dot * total
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
+    """The adaptive solver's semi-implicit treatment of sticking at each tdb station (as
+    :func:`rotordrop.kernels.paper.stick_correction` for the paper's one): where the friction's
+    slope k = N mu'(u) > 0, F_mu becomes F_mu + k tau du/dt / (1 + tau k / m*), clamped at
+    mu_s N, with du/dt the slip's acceleration under every force (``dy``, friction included)
+    and the turning of the normal, m* the slip's effective mass at the station. Returns True
+    when a friction force changed (the accelerations must then be computed again)."""
+    n = h[SI_N]
+    nt = h[SI_NT]
+    npos = h[SI_NPOS]
+    ring = h[SI_RING]
+    spins = h[SI_SPINS]
+    extra = h[SI_F_EXTRA]
+    r_at = h[SI_S_R]
+    changed = False
+    for s in range(nt):
+        if aux[s, A_DELTA] <= 0.0:
+            continue
+        q = qs[s]
+        n_force = aux[s, A_N]
+        slope = friction_slope(aux[s, A_SLIP], q) * n_force
+        if not slope > 0.0:
+            continue
+        nx = aux[s, A_NX]
+        ny = aux[s, A_NY]
+        b = ring + NRING * s
+        ax, ay = _point(qf, h, s, dy, npos)
+        dvx = scr[s * NPT + PT_VX] - y[npos + b + RG_XB]
+        dvy = scr[s * NPT + PT_VY] - y[npos + b + RG_YB]
+        tangential = -dvx * ny + dvy * nx
+        udot = (-(ax - dy[npos + b + RG_XB]) * ny + (ay - dy[npos + b + RG_YB]) * nx
+                + q[Q_RS] * dy[npos + n + (qi[spins + s] & INDEX_MASK)] - q[Q_RB] * dy[npos + b + RG_PB]
+                - aux[s, A_DDOT] * tangential / scr[r_at + s])
+        # the slip's mobility along t = (-ny, nx): the point's, the spin's at Rs, the ring's
+        e = extra + NEXTRA * s
+        mobility = (ny * ny * qf[e + EX_PXX] - 2.0 * nx * ny * qf[e + EX_PXY]
+                    + nx * nx * qf[e + EX_PYY] + q[Q_RS] * q[Q_RS] * qf[e + EX_SPIN_MOBILITY]
+                    + 1.0 / q[Q_MB] + q[Q_RB] * q[Q_RB] / q[Q_JB])
+        f_mu = aux[s, A_FMU] + slope * tau * udot / (1.0 + tau * slope * mobility)
+        limit = q[Q_MUS] * n_force
+        aux[s, A_FMU] = min(limit, max(-limit, f_mu))
+        changed = True
+    return changed
+
+
+@njit(**KERNEL, _nrt=False)
+def _stick_step(y, trig, qf, qi, h, qs, dy, aux, scr, tau):
+    """The stick treatment (:func:`_stick_corrections`) and, where it changed a friction force,
+    the accelerations again: a called function, not inlined, since RK4 never takes it (tau = 0)
+    and each inlined copy of the dynamics costs compilation."""
+    if _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
+        _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
+    """Right-hand side of a rotor structure with its stations, plus the energy quadratures.
+
+    Parameters
+    ----------
+    y : ndarray, shape (NY,)
+        State: lateral coordinates, spins, each tdb station's ring and housing, their rates,
+        the AMB currents (A), the quadratures (J, N s).
+    trig : ndarray, shape (m, 2)
+        sin and cos of each spin angle (carried by the integrators, as for the paper's disk).
+    qf, qi, qs : ndarray
+        The prepared model (module docstring).
+    law : int
+        The control law in force (every AMB station runs it with its own row).
+    dy : ndarray, shape (NY,)
+        Output: time derivative of ``y``.
+    aux : ndarray, shape (nt + na, NAUX)
+        Output: each station's contact or AMB quantities, as the paper's ``aux``.
+    scr : ndarray, shape (SI_NSCRATCH,)
+        Scratch space.
+    """
+    n = h[SI_N]
+    nt = h[SI_NT]
+    na = h[SI_NA]
+    npos = h[SI_NPOS]
+    ring = h[SI_RING]
+    cur = h[SI_CUR]
+    spins = h[SI_SPINS]
+    forces = h[SI_S_FORCES]
+    r_at = h[SI_S_R]
+    _points(y, qf, qi, h, scr, 0, nt + na)
+    for s in range(nt):
+        b = ring + NRING * s
+        ex = scr[s * NPT + PT_X] - y[b + RG_XB]
+        ey = scr[s * NPT + PT_Y] - y[b + RG_YB]
+        r = math.sqrt(ex * ex + ey * ey)
+        scr[r_at + s] = r
+        delta, n_force, n_elastic, f_mu, slip, ddot, nx, ny = contact_forces(
+            ex, ey, r, 1.0 / r, scr[s * NPT + PT_VX] - y[npos + b + RG_XB],
+            scr[s * NPT + PT_VY] - y[npos + b + RG_YB], y[npos + n + (qi[spins + s] & INDEX_MASK)],
+            y[npos + b + RG_PB], qs[s])
+        aux[s, A_N] = n_force
+        aux[s, A_FMU] = f_mu
+        aux[s, A_SLIP] = slip
+        aux[s, A_DELTA] = delta
+        aux[s, A_NX] = nx
+        aux[s, A_NY] = ny
+        aux[s, A_NEL] = n_elastic
+        aux[s, A_DDOT] = ddot
+        aux[s, A_LAW] = law
+    for a in range(na):
+        p = nt + a
+        fx, fy, fcx, fcy, icx, icy, clipped, dix, diy = amb_station(
+            law, scr[p * NPT + PT_X], scr[p * NPT + PT_Y], scr[p * NPT + PT_VX],
+            scr[p * NPT + PT_VY], y[cur + 2 * a], y[cur + 2 * a + 1], qs[p])
+        scr[forces + 2 * p] = fx
+        scr[forces + 2 * p + 1] = fy
+        dy[cur + 2 * a] = dix
+        dy[cur + 2 * a + 1] = diy
+        aux[p, A_FX] = fx
+        aux[p, A_FY] = fy
+        aux[p, A_FCX] = fcx
+        aux[p, A_FCY] = fcy
+        aux[p, A_ICX] = icx
+        aux[p, A_ICY] = icy
+        aux[p, A_CLIPPED] = clipped
+        aux[p, A_LAW] = law
+    _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
+    tau = qs[nt + na, Q_STICK_TAU]
+    if tau > 0.0:
+        _stick_step(y, trig, qf, qi, h, qs, dy, aux, scr, tau)
+
+
+@njit(**KERNEL, _nrt=False)
+def structure_rhs_called(y, trig, qf, qi, h, qs, law, dy, aux, scr):
+    """:func:`structure_rhs` as a called function, for call sites that run seldom."""
+    structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr)
+
+
+@njit(**KERNEL)
+def spin_trig(y, qi, trig):
+    """sin and cos of each spin angle of ``y`` into ``trig`` (shape (m, 2))."""
+    h = header(qi)
+    for j in range(h[SI_M]):
+        trig[j, 0] = math.sin(y[h[SI_N] + j])
+        trig[j, 1] = math.cos(y[h[SI_N] + j])
+
+
+@njit(**KERNEL)
+def structure_rhs_ode(t, y, qf, qi, qs, law):
+    """``fun(t, y)`` for scipy's ``solve_ivp`` under control law ``law``: the engine's
+    right-hand side, shape (NY,) -> (NY,)."""
+    h = header(qi)
+    dy = np.empty(h[SI_NY])
+    aux = np.empty((h[SI_NT] + h[SI_NA], A_LAW + 1))
+    scr = np.empty(h[SI_NSCRATCH])
+    trig = np.empty((h[SI_M], 2))
+    spin_trig(y, qi, trig)
+    structure_rhs_called(y, trig, qf, qi, h, qs, law, dy, aux, scr)
+    return dy
+
+
+@njit(**KERNEL)
+def structure_auxiliary_series(ts, ys, qf, qi, qs, switch_t, out):
+    """The stations' auxiliary rows at each column of ``ys`` (shape (NY, n)) at times ``ts``
+    (the law from :func:`law_at` with ``switch_t``), into ``out`` (shape (n, nt + na, NAUX)):
+    the scipy reference path's forces."""
+    h = header(qi)
+    run = qs[h[SI_NT] + h[SI_NA]]
+    y = np.empty(h[SI_NY])
+    dy = np.empty(h[SI_NY])
+    scr = np.empty(h[SI_NSCRATCH])
+    trig = np.empty((h[SI_M], 2))
+    for k in range(ys.shape[1]):
+        for i in range(y.shape[0]):
+            y[i] = ys[i, k]
+        spin_trig(y, qi, trig)
+        structure_rhs_called(y, trig, qf, qi, h, qs, law_at(ts[k], run, switch_t), dy, out[k],
+                             scr)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
+    """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
+    (``ma``, one NM row each), and into ``mg`` (NM layout) the largest tilt |(a, b)|^2 (rad^2,
+    M_MAX_TILT2), the levitation (every tdb station out of contact, with its point within half
+    its clearance of the centre) and the automatic switch (every tdb station's point in the
+    lower half)."""
+    nt = h[SI_NT]
+    na = h[SI_NA]
+    cur = h[SI_CUR]
+    for a in range(na):
+        p = nt + a
+        _amb_maxima(aux[p, A_FX], aux[p, A_FY], y[cur + 2 * a], y[cur + 2 * a + 1],
+                    qs[p, Q_ACTUATOR] == ACTUATOR_MAGNETIC, aux[p, A_CLIPPED], ma[a],
+                    counted, wt)
+    if h[SI_TILT] != 0:
+        ta, tb = _point(qf, h, nt + na + h[SI_NU], y, 0)
+        tilt2 = ta * ta + tb * tb
+        if tilt2 > mg[M_MAX_TILT2]:
+            mg[M_MAX_TILT2] = tilt2
+    levitated = True
+    lower = True
+    for s in range(nt):
+        x, yy = _point(qf, h, s, y, 0)
+        c = qs[s, Q_CLEARANCE]
+        if not (aux[s, A_N] == 0.0 and x * x + yy * yy <= 0.25 * c * c):
+            levitated = False
+        if not x > 0.0:
+            lower = False
+    _levitation(t, levitated, mg)
+    if counted:
+        _auto_switch(t, dt, lower, qs[nt + na], mg)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def structure_check(y, k, aux, qi, h, qs):
+    """STATUS_OK, or STATUS_NONFINITE (a state or a derivative that is not finite) or
+    STATUS_PENETRATION (a tdb station penetrated beyond its clearance)."""
+    total = 0.0
+    for i in range(h[SI_NMOTION]):
+        total += y[i] + k[i]
+    if not math.isfinite(total):
+        return STATUS_NONFINITE
+    for s in range(h[SI_NT]):
+        if aux[s, A_DELTA] > qs[s, Q_CLEARANCE]:
+            return STATUS_PENETRATION
+    return STATUS_OK
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def structure_record(rec, row, t, y, aux, qi, h):
+    """Write time, state and every station's auxiliary row into ``rec[row]``."""
+    ny = h[SI_NY]
+    rec[row, 0] = t
+    for i in range(ny):
+        rec[row, 1 + i] = y[i]
+    k = 1 + ny
+    for s in range(aux.shape[0]):
+        for i in range(aux.shape[1]):
+            rec[row, k] = aux[s, i]
+            k += 1
+
+
+@njit(**KERNEL, _nrt=False)
+def structure_energy_terms(y, qf, qi, qs, out):
+    """Mechanical energy of state ``y`` by term (J, ``SE_*``) into ``out`` (shape (NSE,)):
+    kinetic energy of the lateral motion, of the spins, of the rings and of the housings;
+    strain energy of the structure and of its torsion; the ring-to-housing, housing-support and
+    contact springs; gravity (the structure's f_g, the unbalances' eccentric masses, and the
+    rings and housings under D7; reference: the bearing centre)."""
+    h = header(qi)
+    n = h[SI_N]
+    m = h[SI_M]
+    nt = h[SI_NT]
+    na = h[SI_NA]
+    npos = h[SI_NPOS]
+    ring = h[SI_RING]
+    ov = npos
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+    mass = h[SI_F_MASS]
+    stiff = h[SI_F_STIFF]
+    fg = h[SI_F_FG]
+    for i in range(n):
+        for j in range(n):
+            out[SE_KIN_ROTOR] += 0.5 * y[ov + i] * qf[mass + n * i + j] * y[ov + j]
+            out[SE_STRAIN] += 0.5 * y[i] * qf[stiff + n * i + j] * y[j]
+        out[SE_GRAVITY] -= qf[fg + i] * y[i]
+    spin_j = h[SI_F_SPIN_J]
+    spin_k = h[SI_F_SPIN_K]
+    for i in range(m):
+        for j in range(m):
+            out[SE_KIN_SPIN] += 0.5 * y[ov + n + i] * qf[spin_j + m * i + j] * y[ov + n + j]
+            out[SE_TORSION] += 0.5 * y[n + i] * qf[spin_k + m * i + j] * y[n + j]
+    unb = h[SI_F_UNB]
+    spins = h[SI_SPINS]
+    g = qs[nt + na, Q_G]
+    for u in range(h[SI_NU]):
+        angle = y[n + (qi[spins + nt + u] & INDEX_MASK)]
+        at = unb + NUNB * u
+        phase = math.atan2(qf[at + UN_SIN], qf[at + UN_COS])
+        out[SE_GRAVITY] -= qf[at + UN_ME] * g * math.cos(angle + phase)
+    ring_g = qs[nt + na, Q_RINGGRAVITY] * g
+    extra = h[SI_F_EXTRA]
+    for s in range(nt):
+        q = qs[s]
+        b = ring + NRING * s
+        xb, yb, xh, yh = y[b + RG_XB], y[b + RG_YB], y[b + RG_XH], y[b + RG_YH]
+        out[SE_KIN_RING] += (0.5 * q[Q_MB] * (y[ov + b + RG_XB] ** 2 + y[ov + b + RG_YB] ** 2)
+                             + 0.5 * q[Q_JB] * y[ov + b + RG_PB] ** 2)
+        out[SE_KIN_HOUSING] += 0.5 * q[Q_MH] * (y[ov + b + RG_XH] ** 2 + y[ov + b + RG_YH] ** 2)
+        out[SE_RING] += 0.5 * q[Q_KB] * ((xb - xh) ** 2 + (yb - yh) ** 2)
+        out[SE_HOUSING] += 0.5 * (q[Q_KHX] * (xh - qf[extra + NEXTRA * s + EX_OFFX]) ** 2
+                                  + q[Q_KHY] * (yh - qf[extra + NEXTRA * s + EX_OFFY]) ** 2)
+        px, py = _point(qf, h, s, y, 0)
+        ex = px - xb
+        ey = py - yb
+        out[SE_CONTACT] += contact_energy(math.sqrt(ex * ex + ey * ey) - q[Q_CLEARANCE], q)
+        out[SE_GRAVITY] -= ring_g * (q[Q_MB] * xb + q[Q_MH] * xh)
+
+
+@njit(**KERNEL)
+def structure_energy_series(rec, qf, qi, qs, out):
+    """:func:`structure_energy_terms` of every row of ``rec`` (shape (n_rows, NREC)) into
+    ``out`` (shape (n_rows, NSE))."""
+    y = np.empty(qi[SI_NY])
+    for row in range(rec.shape[0]):
+        for i in range(y.shape[0]):
+            y[i] = rec[row, 1 + i]
+        structure_energy_terms(y, qf, qi, qs, out[row])

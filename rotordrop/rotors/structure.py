@@ -1,0 +1,434 @@
+"""A rotor as the engine sees it: a linear structure (M, C, K, G, gravity) joined to stations,
+built from a rotor description, and prepared into the arrays the kernels read.
+
+:class:`Structure` holds the lateral matrices by named element (ROSS's way: each damping element
+keeps its matrix, so the energy audit books what each dissipates), the spins, and the stations
+with their rows B_s (the point's (X, Y) = B_s q). :func:`build` makes one for any rotor:
+:func:`paper_structure` for the paper's (q = (Xd, Yd, Xs, Ys), p = (psi_d, psi_s)),
+:func:`rigid_structure` for a rigid rotor on two planes (q = (X, Y, a, b), one spin).
+:func:`prepare` turns a structure and the run's law into ``(model, qi)`` for
+:mod:`rotordrop.kernels.structure`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import kernels as K
+from ..errors import ParameterError
+from ..params import Params, prepare as prepare_row
+from .description import Rotor
+
+
+@dataclass(frozen=True)
+class Station:
+    """One station: a touch-down bearing (``tdb``) or an AMB (``amb``) at a point of the rotor.
+
+    ``rows`` (shape (2, n)) give the point's (X, Y) from the lateral coordinates, ``spin`` the
+    index of the spin its journal turns with, ``params`` the parameters its contact, ring or
+    actuator reads, ``z`` its axial position (m), ``offset`` its housing seat (m).
+    """
+
+    name: str
+    kind: str
+    rows: np.ndarray
+    spin: int
+    params: Params
+    z: float = 0.0
+    offset: tuple = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Unbalance:
+    """An unbalance ``me`` (kg m) at phase ``phase`` (rad) on spin ``spin``, at the point of
+    ``rows`` (shape (2, n)), at axial position ``z`` (m)."""
+
+    rows: np.ndarray
+    spin: int
+    me: float
+    phase: float
+    z: float = 0.0
+
+
+@dataclass(frozen=True)
+class Structure:
+    """The engine's rotor (docs/model.md, "Rotors beyond one plane").
+
+    Lateral: ``M``, ``K`` and ``G`` (per rad/s of the spin W, skew-symmetric), shape (n, n);
+    ``damping`` a tuple of (name, matrix) whose sum is C; ``gravity`` f_g (n,). Spins: ``J``,
+    ``Kp`` and ``spin_damping`` (name, matrix) tuples, shape (m, m); ``main_spin`` (W) and
+    ``load_spin`` (where T_load acts) index them. ``translation`` (2, n): the coordinates that
+    move every point by (1, 0) and (0, 1) m (for initial offsets); ``tilt`` (2, n) or None: the
+    rows of the axis's slopes (a, b).
+    """
+
+    name: str
+    kind: str
+    coordinates: tuple
+    spins: tuple
+    M: np.ndarray
+    K: np.ndarray
+    G: np.ndarray
+    damping: tuple
+    gravity: np.ndarray
+    J: np.ndarray
+    Kp: np.ndarray
+    spin_damping: tuple
+    main_spin: int
+    load_spin: int
+    Td: float
+    w_eps: float
+    tdb: tuple
+    amb: tuple
+    unbalances: tuple
+    translation: np.ndarray
+    tilt: np.ndarray | None
+    params: Params
+    omega0: float
+    psi0: float
+    disk_point: np.ndarray | None = None  # rows of a point shown as the disk (the paper's)
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return self.M.shape[0]
+
+    @property
+    def m(self) -> int:
+        return self.J.shape[0]
+
+    @property
+    def C(self) -> np.ndarray:
+        total = np.zeros_like(self.M)
+        for _, matrix in self.damping:
+            total = total + matrix
+        return total
+
+    @property
+    def Cp(self) -> np.ndarray:
+        total = np.zeros_like(self.J)
+        for _, matrix in self.spin_damping:
+            total = total + matrix
+        return total
+
+    def point_mobility(self, rows: np.ndarray) -> np.ndarray:
+        """B M^-1 B^T (1/kg), shape (2, 2): the acceleration of the point of ``rows`` per
+        newton applied there."""
+        return rows @ np.linalg.solve(self.M, rows.T)
+
+    def weight_shares(self) -> np.ndarray:
+        """The static force (N, along +X) that each AMB station must carry to hold the rotor
+        at rest against gravity: the rigid-body balance of forces and moments, R^T (f_g -
+        sum_a B_a^T (W_a, 0)) = 0 with R the null space of K (least squares when not square)."""
+        if not self.amb:
+            return np.zeros(0)
+        null = _null_space(self.K)
+        columns = np.column_stack([s.rows[0] for s in self.amb])
+        lhs = null.T @ columns
+        rhs = null.T @ self.gravity
+        shares, *_ = np.linalg.lstsq(lhs, rhs, rcond=None)
+        return shares
+
+
+def _null_space(matrix: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """An orthonormal basis of the null space of ``matrix`` (columns); all of R^n for 0."""
+    n = matrix.shape[0]
+    scale = np.abs(matrix).max()
+    if scale == 0.0:
+        return np.eye(n)
+    u, s, vt = np.linalg.svd(matrix)
+    return vt[s <= tol * scale].T
+
+
+def paper_structure(params: Params) -> Structure:
+    """The paper's rotor as a structure with stations (docs/model.md): q = (Xd, Yd, Xs, Ys),
+    p = (psi_d, psi_s); shaft Ks, Cs between disk and journal, disk damping Cd to ground;
+    torsion Ks_psi, Cs_psi between the spins, Cd_psi on the disk's; the load and the unbalance
+    Md ed on psi_d; a tdb and an AMB station at the journal, turning with psi_s."""
+    p = params
+    if p.unbalance == "coupled":
+        raise ParameterError("parameter unbalance='coupled' is not allowed with the structure "
+                             "engine: it supports the paper's one-way unbalance form (D8); the "
+                             "paper's own kernel (rotor 'paper') runs the coupled form")
+    n = 4
+    M = np.diag([p.Md, p.Md, p.Ms, p.Ms])
+    shaft = np.zeros((n, n))
+    for i, j in ((0, 2), (1, 3)):
+        shaft[i, i] = shaft[j, j] = 1.0
+        shaft[i, j] = shaft[j, i] = -1.0
+    disk = np.diag([1.0, 1.0, 0.0, 0.0])
+    journal_mass = p.Ms if p.journal_gravity == "Ms" else p.Md
+    J = np.diag([p.Jd, p.Js])
+    twist = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    journal = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    disk_rows = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])
+    return Structure(
+        name="paper", kind="paper", coordinates=("Xd", "Yd", "Xs", "Ys"),
+        spins=("psi_d", "psi_s"), M=M, K=p.Ks * shaft, G=np.zeros((n, n)),
+        damping=(("shaft", p.Cs * shaft), ("disk", p.Cd * disk)),
+        gravity=np.array([p.Md * p.g, 0.0, journal_mass * p.g, 0.0]), J=J,
+        Kp=p.Ks_psi * twist,
+        spin_damping=(("shaft_torsion", p.Cs_psi * twist),
+                      ("disk_torsion", np.diag([p.Cd_psi, 0.0]))),
+        main_spin=0, load_spin=0, Td=p.Td, w_eps=p.w_eps,
+        tdb=(Station("A", "tdb", journal, 1, p),), amb=(Station("A", "amb", journal, 1, p),),
+        unbalances=(Unbalance(disk_rows, 0, p.Md * p.ed, 0.0),),
+        translation=np.array([[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 1.0]]), tilt=None,
+        params=p, omega0=p.omega0, psi0=p.psi0, disk_point=disk_rows)
+
+
+def _rigid_rows(z: float) -> np.ndarray:
+    """The rows of the point at z of a rigid rotor, q = (X, Y, a, b): (X + z a, Y + z b)."""
+    return np.array([[1.0, 0.0, z, 0.0], [0.0, 1.0, 0.0, z]])
+
+
+def rigid_structure(rotor: Rotor, params: Params) -> Structure:
+    """A rigid rotor on two planes (docs/model.md): q = (X, Y, a, b), the centre of mass and
+    the axis's slopes a = dX/dz, b = dY/dz; one spin, rigid in torsion. M = diag(M, M, Jt, Jt),
+    C = diag(Cd, Cd, 0, 0), K = 0, G = Jp [[0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1],
+    [0, 0, -1, 0]], f_g = (M g, 0, 0, 0)."""
+    rotor.check(params)
+    v = {key: rotor.value(key, params) for key in ("M", "Jp", "Jt", "Cd", "Cd_psi", "Td",
+                                                   "w_eps", "omega0", "psi0")}
+    G = np.zeros((4, 4))
+    G[2, 3] = v["Jp"]
+    G[3, 2] = -v["Jp"]
+    tdb = tuple(Station(name, "tdb", _rigid_rows(entry["z"]), 0,
+                        rotor.station_params("tdb", name, params), entry["z"],
+                        (entry.get("offset_x", 0.0), entry.get("offset_y", 0.0)))
+                for name, entry in rotor.tdb.items())
+    amb = tuple(Station(name, "amb", _rigid_rows(entry["z"]), 0,
+                        rotor.station_params("amb", name, params), entry["z"])
+                for name, entry in rotor.amb.items())
+    unbalances = tuple(Unbalance(_rigid_rows(u["z"]), 0, u["me"], u["phase"], u["z"])
+                       for u in rotor.unbalances)
+    tilt = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    return Structure(
+        name=rotor.name, kind="rigid", coordinates=("X", "Y", "a", "b"), spins=("psi",),
+        M=np.diag([v["M"], v["M"], v["Jt"], v["Jt"]]), K=np.zeros((4, 4)), G=G,
+        damping=(("lateral", np.diag([v["Cd"], v["Cd"], 0.0, 0.0])),),
+        gravity=np.array([v["M"] * params.g, 0.0, 0.0, 0.0]), J=np.array([[v["Jp"]]]),
+        Kp=np.zeros((1, 1)), spin_damping=(("spin", np.array([[v["Cd_psi"]]])),),
+        main_spin=0, load_spin=0, Td=v["Td"], w_eps=v["w_eps"], tdb=tdb, amb=amb,
+        unbalances=unbalances,
+        translation=np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]), tilt=tilt,
+        params=params, omega0=v["omega0"], psi0=v["psi0"])
+
+
+def build(rotor: Rotor, params: Params) -> Structure:
+    """The structure of ``rotor`` with the run's ``params``."""
+    if rotor.is_paper:
+        return paper_structure(params.replace(**rotor.values) if rotor.values else params)
+    return rigid_structure(rotor, params)
+
+
+def state_names(s: Structure) -> tuple[list, list]:
+    """Names and units of the engine's state for ``s``: coordinates, spins, each tdb station's
+    ring (``tdb.A.Xb`` ...), their rates (``..._dot``), the AMB currents (``amb.A.i_x``) and the
+    quadratures (``E_...``, ``W_...``, ``tdb.A.impulse_N``)."""
+    coordinate_units = ["m" if c in ("X", "Y", "Xd", "Yd", "Xs", "Ys") else
+                        ("rad" if c in ("a", "b") else "1") for c in s.coordinates]
+    names = list(s.coordinates) + list(s.spins)
+    units = coordinate_units + ["rad"] * s.m
+    for st in s.tdb:
+        names += [f"tdb.{st.name}.{k}" for k in ("Xb", "Yb", "psi_b", "Xh", "Yh")]
+        units += ["m", "m", "rad", "m", "m"]
+    names += [f"{n}_dot" for n in names[:len(names)]]
+    units += [u + "/s" for u in units]
+    for st in s.amb:
+        names += [f"amb.{st.name}.i_x", f"amb.{st.name}.i_y"]
+        units += ["A", "A"]
+    for name, _ in s.damping:
+        names.append(f"E_{name}_damping")
+        units.append("J")
+    for name, _ in s.spin_damping:
+        names.append(f"E_{name}_damping")
+        units.append("J")
+    names += ["W_unbalance", "W_load_torque", "W_amb", "W_spin_rate"]
+    units += ["J"] * 4
+    for st in s.tdb:
+        names += [f"tdb.{st.name}.{k}" for k in (
+            "E_ring_damping", "E_ring_rotation_damping", "E_housing_damping",
+            "E_contact_damping", "E_sliding_friction", "E_rolling_friction", "impulse_N")]
+        units += ["J"] * 6 + ["N s"]
+    return names, units
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where things are in the engine's state for one structure."""
+
+    n: int
+    m: int
+    nt: int
+    na: int
+    nu: int
+    npos: int
+    ring: int
+    current: int
+    nmotion: int
+    quad: int
+    ny: int
+    ne: int
+    nes: int
+    nscratch: int
+
+    @classmethod
+    def of(cls, s: Structure) -> "Layout":
+        n, m, nt, na, nu = s.n, s.m, len(s.tdb), len(s.amb), len(s.unbalances)
+        npos = n + m + K.NRING * nt
+        current = 2 * npos
+        nmotion = current + 2 * na
+        ne, nes = len(s.damping), len(s.spin_damping)
+        ny = nmotion + ne + nes + K.NSQ + K.NSTQ * nt
+        gyro = bool(np.any(s.G != 0.0))
+        nz = 2 * n + 2 * (nt + na + nu) + (2 * n if gyro else 0)
+        nscratch = (nt + na + nu + 1) * K.NPT + nz + 2 * m + nt
+        return cls(n, m, nt, na, nu, npos, n + m, current, nmotion, nmotion, ny, ne, nes,
+                   nscratch)
+
+    def works(self) -> int:
+        """Index of the first work quadrature (W_unbalance)."""
+        return self.quad + self.ne + self.nes
+
+    def station_quad(self, s: int) -> int:
+        """Index of tdb station ``s``'s first quadrature."""
+        return self.works() + K.NSQ + K.NSTQ * s
+
+
+def initial_state(s: Structure) -> np.ndarray:
+    """The engine's initial state: the rotor translated to (x0, y0) with velocity (vx0, vy0),
+    every spin at omega0 with angle psi0, rings and housings at rest on their seats, currents
+    and quadratures zero."""
+    lay = Layout.of(s)
+    p = s.params
+    y = np.zeros(lay.ny)
+    y[:lay.n] = s.translation[0] * p.x0 + s.translation[1] * p.y0
+    y[lay.npos:lay.npos + lay.n] = s.translation[0] * p.vx0 + s.translation[1] * p.vy0
+    y[lay.n:lay.n + lay.m] = s.psi0
+    y[lay.npos + lay.n:lay.npos + lay.n + lay.m] = s.omega0
+    for i, st in enumerate(s.tdb):
+        b = lay.ring + K.NRING * i
+        y[b + K.RG_XB] = y[b + K.RG_XH] = st.offset[0]
+        y[b + K.RG_YB] = y[b + K.RG_YH] = st.offset[1]
+    return y
+
+
+def slip_mobility(s: Structure, station: Station) -> float:
+    """1 / effective mass (1/kg) of the slip at a tdb station, at its largest over the contact
+    angle: the point's mobility (largest eigenvalue of B M^-1 B^T), the spin's at Rs, the
+    ring's translation and rotation."""
+    p = station.params
+    point = float(np.linalg.eigvalsh(s.point_mobility(station.rows)).max())
+    spin = float(np.linalg.inv(s.J)[station.spin, station.spin])
+    return point + p.Rs ** 2 * spin + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
+
+
+def _rank_one(matrix: np.ndarray, tol: float = 1e-12) -> list:
+    """A symmetric damping matrix as its rank-one terms (c, b), C = sum c b b^T (its
+    eigendecomposition without the null part): the power v^T C v = sum c (b . v)^2 in as many
+    dot products as C has rank."""
+    values, vectors = np.linalg.eigh(0.5 * (matrix + matrix.T))
+    scale = np.abs(values).max(initial=0.0)
+    return [(float(c), vectors[:, k]) for k, c in enumerate(values) if abs(c) > tol * scale]
+
+
+class _Packer:
+    """Builds the flat ``qf`` (floats) and ``qi`` (ints) of a prepared structure."""
+
+    def __init__(self):
+        self.floats: list[float] = []
+        self.ints: list[int] = [0] * K.SI_HEAD
+
+    def dense(self, where: int, values) -> None:
+        """A block of floats, row-major, its start in qi[where]."""
+        self.ints[where] = len(self.floats)
+        self.floats.extend(float(v) for v in np.ravel(values))
+
+
+def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str | None = None,
+            switch_auto: bool = False, stick_tau: float = 0.0):
+    """The arrays of :mod:`rotordrop.kernels.structure` for the law ``control`` (then ``then``)
+    with force ``force`` per AMB plane and each plane's share of the weight for pd: ``qf``
+    (float64) the coefficients, ``qi`` (int64) the layout and the sparse matrices' indices,
+    ``qs`` (float64, shape (nt + na + 1, NQP)) one row a station and the run's row last."""
+    lay = Layout.of(s)
+    n, m = lay.n, lay.m
+    minv = np.linalg.inv(s.M)
+    jinv = np.linalg.inv(s.J)
+    points = [st.rows for st in s.tdb] + [st.rows for st in s.amb] + [u.rows for u in
+                                                                       s.unbalances]
+    forcing = np.vstack(points) if points else np.zeros((0, n))
+    points.append(s.tilt if s.tilt is not None else np.zeros((2, n)))
+    rows = np.vstack(points)
+    shares = s.weight_shares()
+    stations = []
+    extra = np.zeros((lay.nt + lay.na, K.NEXTRA))
+    for i, st in enumerate(s.tdb):
+        row = prepare_row(st.params, control, force, then, switch_auto)
+        row[K.Q_SLIP_MOBILITY] = slip_mobility(s, st)
+        row[K.Q_STICK_TAU] = stick_tau
+        stations.append(row)
+        mob = s.point_mobility(st.rows)
+        extra[i] = (st.offset[0], st.offset[1], st.z, mob[0, 0], mob[0, 1], mob[1, 1],
+                    jinv[st.spin, st.spin])
+    for a, st in enumerate(s.amb):
+        row = prepare_row(st.params, control, force, then, switch_auto)
+        row[K.Q_WEIGHT] = shares[a]
+        stations.append(row)
+        extra[lay.nt + a, K.EX_Z] = st.z
+    run = prepare_row(s.params, control, force, then, switch_auto)
+    run[K.Q_TD] = s.Td
+    run[K.Q_WEPS] = s.w_eps
+    run[K.Q_STICK_TAU] = stick_tau
+    stations.append(run)
+    qs = np.ascontiguousarray(np.array(stations, dtype=np.float64))
+    pack = _Packer()
+    pack.dense(K.SI_F_AGRAV, minv @ s.gravity)
+    pack.dense(K.SI_F_JINV, jinv)
+    pack.dense(K.SI_F_JK, jinv @ s.Kp)
+    pack.dense(K.SI_F_JC, jinv @ s.Cp)
+    pack.dense(K.SI_F_UNB, [(u.me, math.cos(u.phase), math.sin(u.phase)) for u in s.unbalances])
+    pack.dense(K.SI_F_EXTRA, extra)
+    pack.dense(K.SI_F_MASS, s.M)
+    pack.dense(K.SI_F_STIFF, s.K)
+    pack.dense(K.SI_F_FG, s.gravity)
+    pack.dense(K.SI_F_SPIN_J, s.J)
+    pack.dense(K.SI_F_SPIN_K, s.Kp)
+    # the lateral accelerations, one row a coordinate, on z = [q, q', f, W q', W' q]
+    gyro = bool(np.any(s.G != 0.0))
+    blocks = [-(minv @ s.K), -(minv @ s.C), minv @ forcing.T]
+    if gyro:
+        blocks += [-(minv @ s.G), -(minv @ s.G)]
+    lat = np.hstack(blocks)
+    pack.dense(K.SI_F_LAT, lat)
+    pack.dense(K.SI_F_PTS, rows)
+    for where, count, elements, damping in ((K.SI_F_DMP, K.SI_NDMP, K.SI_DMP_ELEM, s.damping),
+                                             (K.SI_F_SDM, K.SI_NSDM, K.SI_SDM_ELEM,
+                                              s.spin_damping)):
+        terms = [(e, c, b) for e, (_, matrix) in enumerate(damping)
+                 for c, b in _rank_one(matrix)]
+        pack.dense(where, [[c, *b] for _, c, b in terms])
+        pack.ints[count] = len(terms)
+        pack.ints[elements] = len(pack.ints)
+        pack.ints.extend(e for e, _, _ in terms)
+    pack.dense(K.SI_F_GYE, s.G)
+    head = {K.SI_N: n, K.SI_M: m, K.SI_NT: lay.nt, K.SI_NA: lay.na, K.SI_NU: lay.nu,
+            K.SI_MAIN: s.main_spin, K.SI_LOAD: s.load_spin, K.SI_GYRO: int(gyro),
+            K.SI_NE: lay.ne, K.SI_NES: lay.nes, K.SI_NPOS: lay.npos, K.SI_RING: lay.ring,
+            K.SI_CUR: lay.current, K.SI_NMOTION: lay.nmotion, K.SI_QUAD: lay.quad,
+            K.SI_NY: lay.ny, K.SI_TILT: int(s.tilt is not None), K.SI_NSCRATCH: lay.nscratch, K.SI_NZ: lat.shape[1],
+            K.SI_SPINS: len(pack.ints)}
+    z = (lay.nt + lay.na + lay.nu + 1) * K.NPT
+    torque = z + lat.shape[1]
+    head.update({K.SI_S_Z: z, K.SI_S_FORCES: z + 2 * n, K.SI_S_TORQUE: torque,
+                 K.SI_S_PDD: torque + m, K.SI_S_R: torque + 2 * m})
+    pack.ints.extend([st.spin for st in s.tdb] + [u.spin for u in s.unbalances])
+    for index, value in head.items():
+        pack.ints[index] = value
+    qf = np.array(pack.floats + [0.0], dtype=np.float64)  # never empty
+    qi = np.array(pack.ints, dtype=np.int64)
+    return qf, qi, qs
