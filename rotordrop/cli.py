@@ -19,6 +19,7 @@ import sys
 from . import __version__
 from .io import OutputError, check_file, check_folder, write_json_atomic
 from .params import CONTROLS, ParameterError, Params, describe, load_toml, parse_assignment
+from .rotors import SHIPPED, Rotor
 from .solvers import DEFAULTS, SOLVERS
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_WRITE_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
@@ -73,6 +74,16 @@ def solver_from_args(args) -> dict:
             "max_step": args.max_step, "stick_tau": args.stick_tau}
 
 
+def _add_rotor_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--rotor", default="paper", metavar="FILE|NAME",
+                        help="the rotor: a rotor file or " + ", ".join(SHIPPED)
+                             + " (default: paper)")
+    parser.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override one parameter, or a rotor key (tdb.B.offset_x, "
+                             "rotor.Jt; repeatable)")
+
+
 def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False) -> None:
     if controls_list:
         parser.add_argument("--control", default="velocity", metavar="C1,C2",
@@ -95,9 +106,7 @@ def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False)
     parser.add_argument("--record-every", type=_whole("--record-every"), default=10,
                         metavar="K", help="record every K steps (default: 10)")
     _add_solver_flags(parser)
-    parser.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override one parameter (repeatable)")
+    _add_rotor_flags(parser)
     if controls_list:
         parser.add_argument("--rrd", metavar="DIR", help="folder of the cases' Rerun "
                             "recordings (default: OUT/rrd)")
@@ -113,7 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "touch-down bearings (Zhang & Xu 2024), verified and reported.")
     parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
-                                metavar="{simulate,sweep,recontrol,discrepancy,report,params}")
+                                metavar="{simulate,sweep,recontrol,discrepancy,report,params,"
+                                        "rotors,rotor,modes}")
     sim = sub.add_parser("simulate", help="simulate one drop")
     _add_run_flags(sim)
     sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
@@ -167,9 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     rc.add_argument("--resolution", type=_float("--resolution"), default=2.0, metavar="N",
                     help="bisection resolution of the smallest capacity (default: 2)")
     _add_solver_flags(rc)
-    rc.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
-    rc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="override one parameter (repeatable)")
+    _add_rotor_flags(rc)
     rc.add_argument("--workers", type=_whole("--workers"), metavar="N",
                     help="local worker processes (default: every core)")
     rc.add_argument("--scheduler", metavar="ADDRESS",
@@ -199,15 +207,48 @@ def build_parser() -> argparse.ArgumentParser:
                      help="local worker processes (default: every core)")
     rep.add_argument("--quick", action="store_true",
                      help="short runs, for testing the report itself")
+    rep.add_argument("--rotor", action="append", default=[], metavar="FILE|NAME",
+                     help="a rotor of one's own for the report's section 'Your rotors' "
+                          "(repeatable; the shipped rotors are always in 'Two planes')")
     sub.add_parser("params", help="list the parameter keys, defaults and units")
+    sub.add_parser("rotors", help="list the shipped rotors")
+    rot = sub.add_parser("rotor", help="rotor files: show one")
+    rot_sub = rot.add_subparsers(dest="rotor_command", parser_class=_Parser, required=True,
+                                 metavar="{show}")
+    show = rot_sub.add_parser("show", help="print a rotor with units and its stations' keys")
+    show.add_argument("rotor", metavar="FILE|NAME", help="a rotor file or " + ", ".join(SHIPPED))
+    show.add_argument("--params", metavar="FILE", help="TOML file of parameter keys (the "
+                      "stations' defaults)")
+    show.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                      help="override one parameter or rotor key (repeatable)")
+    md = sub.add_parser("modes", help="the levitated rotor's closed-loop modes against speed "
+                        "(Campbell diagram)")
+    md.add_argument("--speeds", default="0:2000:21", metavar="START:STOP:N",
+                    help="N spin speeds from START to STOP in rad/s, or W1,W2,... "
+                         "(default: 0:2000:21)")
+    md.add_argument("--actuator", choices=("ideal", "magnetic"),
+                    help="the AMBs' actuator (default: each station's own)")
+    md.add_argument("--out", default="runs/modes", metavar="DIR",
+                    help="folder of campbell.csv and campbell.svg (default: runs/modes)")
+    _add_rotor_flags(md)
     return parser
 
 
-def params_from_args(args) -> Params:
-    """The Params of ``--params FILE`` then each ``--set KEY=VALUE``, validated."""
+def params_from_args(args) -> tuple[Params, Rotor]:
+    """The run's parameters (``--params FILE`` then each ``--set KEY=VALUE``) and rotor
+    (``--rotor``, with each ``--set`` of a dotted key), validated together."""
+    from .simulation import resolve
+    rotor = Rotor.load(getattr(args, "rotor", None) or "paper")
     params = load_toml(args.params) if args.params else Params()
-    changes = dict(parse_assignment(text) for text in args.set)
-    return params.replace(**changes) if changes else params
+    changes, dotted = {}, {}
+    for text in args.set:
+        key = text.split("=", 1)[0].strip()
+        if "." in key:
+            dotted[key] = text.split("=", 1)[1].strip()
+        else:
+            changes.update([parse_assignment(text)])
+    params = params.replace(**changes) if changes else params
+    return resolve(params, rotor.replace(dotted) if dotted else rotor)
 
 
 def _summary(metrics: dict) -> str:
@@ -256,11 +297,29 @@ def _summary(metrics: dict) -> str:
             f"  max AMB force          {metrics['max_amb_force_N']:10.1f} N   (max current "
             f"{metrics['max_control_current_A']:.3f} A, command clipped in "
             f"{100 * metrics['amb_saturated_fraction']:.1f} % of steps)"]
+    stations = metrics.get("stations") or {}
+    if metrics.get("engine") == "structure":
+        tilt = metrics.get("max_tilt_rad")
+        lines.insert(1, f"  rotor                  {metrics['rotor']} (the structure engine); "
+                        f"top-level figures are the worst station's, {metrics['worst_station']}")
+        lines.append("  station       max N (N)   mean N (N)  first contact   backward whirl  "
+                     "form")
+        for name, st in stations.items():
+            first = st["first_contact_s"]
+            lines.append(f"    {name:<10} {st['max_radial_force_N']:10.1f}  "
+                         f"{st['mean_radial_force_N']:10.2f}  "
+                         + (f"{first * 1e3:10.3f} ms" if first is not None else "      none   ")
+                         + f"  {st['backward_whirl_revolutions']:5.0f} rev "
+                           f"{st['backward_whirl_s']:5.2f} s  {st['response_form']}")
+        if tilt is not None:
+            lines.append(f"  max tilt               {tilt * 1e3:10.4f} mrad")
     for warning in metrics.get("warnings", []):
         lines.append(f"  warning                {warning}")
     if metrics.get("rrd"):
+        from .recording import layout_name
+        layout = layout_name(metrics.get("engine", "paper") == "paper", metrics.get("rotor"))
         lines.append(f"  recording              {metrics['rrd']}   (open with: rerun "
-                     f"{metrics['rrd']} rotordrop.rbl)")
+                     f"{metrics['rrd']} {layout})")
     return "\n".join(lines)
 
 
@@ -275,14 +334,15 @@ def _rrd_target(args):
 
 def cmd_simulate(args) -> int:
     from .simulation import simulate, write_failed
-    params = params_from_args(args)
+    params, rotor = params_from_args(args)
     for flag, path in (("--json", args.json), ("--save", args.save)):
         if path:
             check_file(path, flag)
     result = simulate(params, control=args.control, force=args.force,
                       duration=args.duration, dt=args.dt, record_every=args.record_every,
                       name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty(),
-                      then=args.then, switch_at=args.switch_at, **solver_from_args(args))
+                      then=args.then, switch_at=args.switch_at, rotor=rotor,
+                      **solver_from_args(args))
     failures = list(result.metrics.get("write_errors", []))
     if args.save:
         try:
@@ -309,7 +369,7 @@ def cmd_simulate(args) -> int:
 
 def cmd_sweep(args) -> int:
     from .studies.sweeps import parse_grid, sweep
-    params = params_from_args(args)
+    params, rotor = params_from_args(args)
     grid = [parse_grid(text) for text in args.grid]
     controls = [c.strip() for c in args.control.split(",") if c.strip()]
     rrd = _rrd_target(args)
@@ -320,7 +380,7 @@ def cmd_sweep(args) -> int:
                    scheduler=args.scheduler, threshold=not args.no_threshold,
                    threshold_resolution=args.threshold_resolution,
                    progress=sys.stderr.isatty(), then=args.then, switch_at=args.switch_at,
-                   samples=args.samples, seed=args.seed, vary=args.vary,
+                   samples=args.samples, seed=args.seed, vary=args.vary, rotor=rotor,
                    **solver_from_args(args))
     print(f"rotordrop sweep: {result['cases']} cases ({result['cases_run']} run now) in "
           f"{result['wall_s']:.1f} s; tables in {result['out']}/results.csv and results.jsonl")
@@ -363,7 +423,7 @@ def _numbers(flag: str, text: str | None):
 
 def cmd_recontrol(args) -> int:
     from .studies.recontrol_maps import CAPACITIES_N, OUTAGES_S, UNBALANCES_M, recontrol
-    params = params_from_args(args)
+    params, rotor = params_from_args(args)
     result = recontrol(
         out=args.out, strategies=[s.strip() for s in args.strategies.split(",") if s.strip()],
         capacities=_numbers("--capacities", args.capacities) or CAPACITIES_N,
@@ -372,7 +432,7 @@ def cmd_recontrol(args) -> int:
         unbalance_outage_s=args.unbalance_outage, duration=args.duration, dt=args.dt,
         damping_force=args.damping_force, params=params, resolution=args.resolution,
         workers=args.workers, scheduler=args.scheduler, progress=sys.stderr.isatty(),
-        **solver_from_args(args))
+        rotor=rotor, **solver_from_args(args))
     print(f"rotordrop recontrol: {result['cells']} cells ({result['cases']} drops) in "
           f"{result['wall_s']:.1f} s; table in {result['out']}/recontrol.csv")
     for entry in result["smallest_capacity"]:
@@ -414,6 +474,38 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def cmd_rotors(args) -> int:
+    for name in SHIPPED:
+        rotor = Rotor.load(name)
+        print(f"{name:<16} {rotor.kind:<6} {rotor.description}")
+    return EXIT_OK
+
+
+def cmd_rotor(args) -> int:
+    from .rotors.description import describe_rotor
+    params, rotor = params_from_args(args)
+    print("\n".join(describe_rotor(rotor, params)))
+    return EXIT_OK
+
+
+def cmd_modes(args) -> int:
+    from .modes import modes, parse_speeds
+    speeds = parse_speeds(args.speeds)
+    params, rotor = params_from_args(args)
+    check_folder(args.out, "--out")
+    result = modes(rotor, speeds, params, out=args.out, actuator=args.actuator)
+    rows = result["rows"]
+    print(f"rotordrop modes: rotor {result['rotor']}, {len(speeds)} speeds from "
+          f"{speeds[0]:g} to {speeds[-1]:g} rad/s; {result['out']}/campbell.csv and "
+          "campbell.svg")
+    for speed in (speeds[0], speeds[-1]):
+        at = [r for r in rows if r["speed_rad_s"] == speed]
+        text = ", ".join(f"{r['frequency_hz']:.2f} Hz {r['whirl']} {r['kind']} "
+                         f"(zeta {r['damping_ratio']:.3f})" for r in at)
+        print(f"  {speed:g} rad/s: {text}")
+    return EXIT_OK
+
+
 def cmd_params(args) -> int:
     for row in describe():
         choices = f" one of {', '.join(row['choices'])}" if row["choices"] else ""
@@ -436,6 +528,12 @@ def main(argv=None) -> int:
             return cmd_recontrol(args)
         if args.command == "discrepancy":
             return cmd_discrepancy(args)
+        if args.command == "rotors":
+            return cmd_rotors(args)
+        if args.command == "rotor":
+            return cmd_rotor(args)
+        if args.command == "modes":
+            return cmd_modes(args)
         return cmd_params(args)
     except ParameterError as exc:
         sys.stderr.write(f"rotordrop: error: {exc}\n")

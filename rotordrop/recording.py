@@ -38,8 +38,10 @@ Entities, all on the timeline ``sim_time`` (positions in micrometres, X down dra
 
 from __future__ import annotations
 
+import math
 import os
 import queue
+import tempfile
 import threading
 import time
 import uuid
@@ -137,8 +139,9 @@ class RunRecording:
         Simulated time between streamed rows (the traces are decimated to it; the metrics and
         the impact markers are not).
     solver : dict, optional
-        For a run of the scipy reference path (:func:`rotordrop.reference.record_reference`): its method and
-        tolerances, sent in place of the RK4 step; the rows come thinned already.
+        For a run of the scipy reference path (:func:`rotordrop.reference.record_reference`):
+        its method and tolerances, sent in place of the RK4 step; the rows come thinned
+        already.
     """
 
     def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S,
@@ -156,9 +159,7 @@ class RunRecording:
             stepping = dict(dt_s=result.dt, record_every=result.record_every)
         else:
             self.stride, self.interval_s, stepping = 1, interval_s, dict(solver)
-        from .params import prepare
-        self._q = prepare(result.params, result.control, result.force, result.then)
-        self.magnetic = result.params.actuator == "magnetic"
+        self._setup(result)
         self._e0 = None
         self.rows_sent = 0
         self.closed = False
@@ -169,7 +170,7 @@ class RunRecording:
         self.rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()),
                                       send_properties=False)
         try:
-            self.rec.save(str(self.path), default_blueprint=blueprint())
+            self.rec.save(str(self.path), default_blueprint=self._layout())
             self.rec.send_recording_start_time_nanos(time.time_ns())
             self.rec.send_recording_name(result.name)
             params = result.params.to_dict()
@@ -185,6 +186,15 @@ class RunRecording:
         self._writer = threading.Thread(target=self._write_loop, name="rrd-writer",
                                         daemon=True)
         self._writer.start()
+
+    def _setup(self, result) -> None:
+        """What the rows' conversion needs: the prepared parameters (for the energy terms)."""
+        from .params import prepare
+        self._q = prepare(result.params, result.control, result.force, result.then)
+        self.magnetic = result.params.actuator == "magnetic"
+
+    def _layout(self):
+        return blueprint()
 
     def _fail(self, exc: BaseException) -> None:
         """Note why the file cannot be written; nothing more is sent."""
@@ -334,19 +344,22 @@ class RunRecording:
                 self._fail(exc)
             self.closed = True
 
-    def _send_summary(self, result) -> None:
-        rr = self.rr
+    def _send_impacts(self, result) -> None:
         if len(result.impacts):
             t = result.impacts[:, K.IMP_T_PEAK]
-            self.rec.send_columns("/force/impacts", _times(t),
-                                  rr.Scalars.columns(scalars=result.impacts[:, K.IMP_PEAK]))
+            self.rec.send_columns("/force/impacts", _times(t), self.rr.Scalars.columns(
+                scalars=result.impacts[:, K.IMP_PEAK]))
+
+    def _send_summary(self, result) -> None:
+        rr = self.rr
+        self._send_impacts(result)
         laws = law_changes(result)
         if laws:
             self.rec.send_columns("/forms/laws", _times(np.array([t for t, _ in laws])),
                                   rr.TextLog.columns(text=[f"law in force: {law}"
                                                            for _, law in laws],
                                                      level=["INFO"] * len(laws)))
-        forms = result.metrics.get("forms", [])
+        forms = result.metrics.get("forms", []) if result.is_paper else []
         if forms:
             starts = np.array([s["start_s"] for s in forms])
             text = [f"{s['form']} from {s['start_s']:.3f} s to {s['end_s']:.3f} s"
@@ -402,3 +415,264 @@ def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.nda
     out = np.zeros((rows.shape[0], K.NEN))
     K.energy_series(np.ascontiguousarray(rows), q, out)
     return out
+
+
+def structure_magnification(structure) -> float:
+    """How much the 3-D view of a rotor's axis magnifies the lateral displacements: the largest
+    clearance shown as about 1/30 of the stations' span, rounded down to 1, 2 or 5 times a
+    power of ten."""
+    zs = [st.z for st in structure.tdb + structure.amb] or [0.0]
+    span = max(max(zs) - min(zs), 0.05)
+    clearance = max(st.params.clearance for st in structure.tdb)
+    raw = span / 30.0 / clearance
+    decade = 10.0 ** math.floor(math.log10(raw))
+    return max(1.0, max(f * decade for f in (1, 2, 5) if f * decade <= raw))
+
+
+def structure_blueprint(structure):
+    """The layout of a run of any rotor but the paper's kernels: an orbit view per touch-down
+    bearing (its clearance circle), the rotor's axis in 3-D through its stations (displacements
+    magnified, said so in the view's name), and stacked forces per station, tilt, spins and
+    energy on ``sim_time``."""
+    import rerun.blueprint as rrb
+    trail = rrb.VisibleTimeRange("sim_time",
+                                 start=rrb.TimeRangeBoundary.cursor_relative(seconds=-0.02),
+                                 end=rrb.TimeRangeBoundary.cursor_relative())
+    mag = structure_magnification(structure)
+    orbits = [rrb.Spatial2DView(origin=f"/orbit/{st.name}", name=f"TDB {st.name} orbit (um, X "
+                                f"down)", time_ranges=[trail]) for st in structure.tdb]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Horizontal(*orbits),
+                rrb.Spatial3DView(origin="/axis", name=f"Rotor axis (lateral displacements "
+                                  f"x{mag:g}; z along the spin)"),
+                rrb.TextLogView(origin="/forms", name="Response forms and laws"),
+                row_shares=[3, 3, 1]),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="/force", name="Forces per station (N)"),
+                rrb.TimeSeriesView(origin="/tilt", name="Tilt (rad)"),
+                rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
+                rrb.TimeSeriesView(origin="/energy", name="Energy (J)"),
+            ),
+            column_shares=[2, 3]),
+        rrb.TimePanel(timeline="sim_time", expanded=True),
+        collapse_panels=False,
+    )
+
+
+def save_structure_blueprint(path, structure) -> Path:
+    """Write :func:`structure_blueprint` as a ``.rbl`` file (atomically)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".rbl", dir=path.parent)
+    os.close(fd)
+    try:
+        structure_blueprint(structure).save("rotordrop", tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def layout_name(paper: bool, rotor: str) -> str:
+    """The layout file beside a run's recording: ``rotordrop.rbl`` for the paper's kernels,
+    ``rotordrop-ROTOR.rbl`` for any other rotor (its stations differ)."""
+    return "rotordrop.rbl" if paper else f"rotordrop-{rotor}.rbl"
+
+
+class StructureRecording(RunRecording):
+    """A Rerun recording of a run of the structure engine (any rotor).
+
+    Entities, on ``sim_time``: per touch-down bearing ``/orbit/NAME/journal`` (journal relative
+    to its ring, um, with ``/orbit/NAME/clearance``), ``/force/NAME`` (radial N, F_mu),
+    ``/force/impacts/NAME`` (each episode's peak), ``/contact/NAME`` (slip, penetration in um);
+    per AMB ``/force/amb/NAME`` (fx, fy and, magnetic, the commands) and ``/amb/current/NAME``;
+    ``/amb/law``; ``/tilt`` (a, b and |(a, b)|, rad); ``/axis`` the rotor's axis as a 3-D line
+    through its stations, displacements magnified (``/axis/stations`` their points);
+    ``/spin/rates``; ``/energy/mechanical``, ``/energy/flows``, ``/energy/residual``;
+    ``/forms/NAME`` and ``/forms/laws``.
+    """
+
+    def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S, driver=None):
+        self.driver = driver
+        super().__init__(path, result, interval_s)
+
+    def _setup(self, result) -> None:
+        from .rotors.structure import Layout
+        d = self.driver
+        self.s = d.s
+        self.lay = Layout.of(d.s)
+        self.magnetic = any(st.params.actuator == "magnetic" for st in d.s.amb)
+        self.mag = structure_magnification(d.s)
+        zs = [st.z for st in d.s.tdb + d.s.amb]
+        self.axis_z = np.array(sorted(set(zs + [min(zs) - 0.02, max(zs) + 0.02])))
+        if d.s.kind == "paper":  # one plane: the disk and the journal
+            self.axis_z = np.array([0.0, 0.05])
+
+    def _layout(self):
+        return structure_blueprint(self.s)
+
+    def _static(self, result) -> None:
+        rr = self.rr
+        angle = np.linspace(0.0, 2.0 * np.pi, 181)
+        for st in self.s.tdb:
+            c = st.params.clearance * UM
+            circle = np.column_stack([c * np.sin(angle), c * np.cos(angle)])
+            self.rec.log(f"/orbit/{st.name}/clearance",
+                         rr.LineStrips2D([circle], colors=[(200, 40, 40)]), static=True)
+            self.rec.log(f"/orbit/{st.name}/journal",
+                         rr.Points2D.from_fields(colors=[(31, 119, 180)], radii=[3.0]),
+                         static=True)
+            self.rec.log(f"/force/{st.name}", rr.SeriesLines(
+                names=[f"{st.name} radial N", f"{st.name} friction F_mu"]), static=True)
+            self.rec.log(f"/force/impacts/{st.name}", rr.SeriesPoints(
+                names=[f"{st.name} impact peak"], markers=["circle"], marker_sizes=[2.0]),
+                static=True)
+            self.rec.log(f"/contact/{st.name}", rr.SeriesLines(
+                names=[f"{st.name} slip (m/s)", f"{st.name} penetration (um)"]), static=True)
+        for st in self.s.amb:
+            names = [f"{st.name} AMB fx", f"{st.name} AMB fy"]
+            if self.magnetic:
+                names += [f"{st.name} commanded fx", f"{st.name} commanded fy"]
+                self.rec.log(f"/amb/current/{st.name}", rr.SeriesLines(
+                    names=[f"{st.name} ix", f"{st.name} iy", f"{st.name} ix command",
+                           f"{st.name} iy command"]), static=True)
+            self.rec.log(f"/force/amb/{st.name}", rr.SeriesLines(names=names), static=True)
+        self.rec.log("/amb/law", rr.SeriesLines(
+            names=["law (-1 off, 0 none, 1 velocity, 2 whirl, 3 pd)"], colors=[(0, 0, 0)]),
+            static=True)
+        self.rec.log("/tilt", rr.SeriesLines(names=["a = dX/dz", "b = dY/dz", "|(a, b)|"]),
+                     static=True)
+        self.rec.log("/spin/rates", rr.SeriesLines(
+            names=list(self.s.spins) + [f"ring {st.name}" for st in self.s.tdb]), static=True)
+        self.rec.log("/energy/mechanical", rr.SeriesLines(names=[
+            n.replace("_", " ") for n in _structure_energy_names()]), static=True)
+        self.rec.log("/energy/flows", rr.SeriesLines(names=self._flow_names()), static=True)
+        self.rec.log("/energy/residual", rr.SeriesLines(names=["residual"], colors=[(0, 0, 0)]),
+                     static=True)
+        # the stations along the axis and the clearance at each tdb, magnified, for scale
+        for st in self.s.tdb:
+            c = st.params.clearance * self.mag
+            ring = np.column_stack([c * np.sin(angle), c * np.cos(angle),
+                                    np.full_like(angle, st.z)])
+            self.rec.log(f"/axis/clearance/{st.name}", rr.LineStrips3D([ring],
+                                                                       colors=[(200, 40, 40)]),
+                         static=True)
+
+    def _flow_names(self) -> list[str]:
+        names = [f"{n} damping" for n, _ in self.s.damping]
+        names += [f"{n} damping" for n, _ in self.s.spin_damping]
+        names += ["work: unbalance", "work: load torque", "work: AMB", "work: spin rate"]
+        for st in self.s.tdb:
+            names += [f"{st.name} {k}" for k in ("ring damping", "ring rotation damping",
+                                                  "housing damping", "contact damping",
+                                                  "sliding friction", "rolling friction")]
+        return names
+
+    def _axis_points(self, q: np.ndarray) -> np.ndarray:
+        """The axis's (view x = Y, view y = X down, z) at ``axis_z``, shape (rows, k, 3), the
+        displacements magnified: the rigid rotor's line X + z a, or the stations' points."""
+        s = self.s
+        if s.kind == "rigid":
+            x = q[:, 0:1] + q[:, 2:3] * self.axis_z[None, :]
+            yy = q[:, 1:2] + q[:, 3:4] * self.axis_z[None, :]
+        else:  # the paper's: the disk and the journal
+            x = np.column_stack([q @ s.disk_point[0], q @ s.tdb[0].rows[0]])
+            yy = np.column_stack([q @ s.disk_point[1], q @ s.tdb[0].rows[1]])
+        z = np.broadcast_to(self.axis_z, x.shape)
+        return np.stack([yy * self.mag, -x * self.mag, z], axis=-1)
+
+    def _send(self, result, rows: np.ndarray) -> None:
+        rr = self.rr
+        send = self.rec.send_columns
+        lay = self.lay
+        d = self.driver
+        t = rows[:, 0]
+        times = _times(t)
+        y = rows[:, 1:1 + lay.ny]
+        aux = rows[:, 1 + lay.ny:].reshape(len(rows), d.n_stations, K.NAUX)
+        q = y[:, :lay.n]
+        for i, st in enumerate(self.s.tdb):
+            b = lay.ring + K.NRING * i
+            x = q @ st.rows[0]
+            yy = q @ st.rows[1]
+            journal = np.column_stack([yy - y[:, b + K.RG_YB], x - y[:, b + K.RG_XB]]) * UM
+            send(f"/orbit/{st.name}/journal", times, rr.Points2D.columns(positions=journal))
+            send(f"/force/{st.name}", times, rr.Scalars.columns(
+                scalars=aux[:, i, [K.A_N, K.A_FMU]]))
+            send(f"/contact/{st.name}", times, rr.Scalars.columns(scalars=np.column_stack(
+                [aux[:, i, K.A_SLIP], aux[:, i, K.A_DELTA] * UM])))
+        for a, st in enumerate(self.s.amb):
+            row = aux[:, lay.nt + a]
+            columns = [K.A_FX, K.A_FY] + ([K.A_FCX, K.A_FCY] if self.magnetic else [])
+            send(f"/force/amb/{st.name}", times, rr.Scalars.columns(scalars=row[:, columns]))
+            if self.magnetic:
+                c = lay.current + 2 * a
+                send(f"/amb/current/{st.name}", times, rr.Scalars.columns(scalars=np.column_stack(
+                    [y[:, c], y[:, c + 1], row[:, K.A_ICX], row[:, K.A_ICY]])))
+        law = aux[:, 0, K.A_LAW]
+        send("/amb/law", times, rr.Scalars.columns(scalars=law))
+        if self.s.tilt is not None:
+            ta = q @ self.s.tilt[0]
+            tb = q @ self.s.tilt[1]
+        else:
+            ta = tb = np.zeros(len(rows))
+        send("/tilt", times, rr.Scalars.columns(scalars=np.column_stack(
+            [ta, tb, np.hypot(ta, tb)])))
+        spins = y[:, lay.npos + lay.n:lay.npos + lay.n + lay.m]
+        rings = [y[:, lay.npos + lay.ring + K.NRING * i + K.RG_PB] for i in range(lay.nt)]
+        send("/spin/rates", times, rr.Scalars.columns(scalars=np.column_stack([spins, *rings])))
+        strips = self._axis_points(q)
+        send("/axis/line", times, rr.LineStrips3D.columns(strips=list(strips)).partition(
+            lengths=[1] * len(rows)))
+        mechanical = np.zeros((len(rows), K.NSE))
+        K.structure_energy_series(np.ascontiguousarray(rows), d.qf, d.qi, d.qs, mechanical)
+        flows = y[:, lay.quad:lay.ny]
+        flows = np.delete(flows, [lay.station_quad(i) - lay.quad + K.ST_INT_N
+                                  for i in range(lay.nt)], axis=1)
+        work = lay.works() - lay.quad
+        dissipation = np.delete(flows, range(work, work + K.NSQ), axis=1).sum(axis=1)
+        works = flows[:, work:work + K.NSQ].sum(axis=1)
+        residual = mechanical.sum(axis=1) + dissipation - works - self._initial_energy(result)
+        send("/energy/mechanical", times, rr.Scalars.columns(scalars=mechanical))
+        send("/energy/flows", times, rr.Scalars.columns(scalars=flows))
+        send("/energy/residual", times, rr.Scalars.columns(scalars=residual))
+
+    def _initial_energy(self, result) -> float:
+        if self._e0 is None:
+            out = np.zeros(K.NSE)
+            d = self.driver
+            K.structure_energy_terms(d.y0, d.qf, d.qi, d.qs, out)
+            self._e0 = float(out.sum())
+        return self._e0
+
+    def _send_impacts(self, result) -> None:
+        for name, impacts in result.station_impacts.items():
+            if len(impacts):
+                self.rec.send_columns(f"/force/impacts/{name}", _times(impacts[:, K.IMP_T_PEAK]),
+                                      self.rr.Scalars.columns(scalars=impacts[:, K.IMP_PEAK]))
+        for name, station in result.metrics.get("stations", {}).items():
+            forms = station.get("forms", [])
+            if forms:
+                text = [f"TDB {name}: {s['form']} from {s['start_s']:.3f} s to "
+                        f"{s['end_s']:.3f} s" for s in forms]
+                self.rec.send_columns(f"/forms/{name}", _times(np.array([s["start_s"] for s in
+                                                                         forms])),
+                                      self.rr.TextLog.columns(text=text,
+                                                              level=["INFO"] * len(text)))
+
+
+def _structure_energy_names():
+    from .drivers import STRUCTURE_ENERGY_NAMES
+    return STRUCTURE_ENERGY_NAMES
+
+
+def open_recording(path, result, interval_s: float = DEFAULT_INTERVAL_S, driver=None):
+    """The recording of a run: :class:`RunRecording` for the paper's kernels,
+    :class:`StructureRecording` for the structure engine."""
+    if result.is_paper:
+        return RunRecording(path, result, interval_s)
+    return StructureRecording(path, result, interval_s, driver)

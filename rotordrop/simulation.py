@@ -447,14 +447,19 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     recording = None
     write_errors = []
     if rrd_path is not None:
-        from .recording import RunRecording, save_blueprint
-        recording = RunRecording(rrd_path, result, interval_s=rrd_interval_s)
+        from .recording import (layout_name, open_recording, save_blueprint,
+                                save_structure_blueprint)
+        recording = open_recording(rrd_path, result, rrd_interval_s, driver)
         if rrd_path.is_file() or not rrd_path.exists():  # no layout beside /dev/null
+            layout = rrd_path.parent / layout_name(result.is_paper, run.rotor.name)
             try:
-                save_blueprint(rrd_path.parent / "rotordrop.rbl")
+                if result.is_paper:
+                    save_blueprint(layout)
+                else:
+                    save_structure_blueprint(layout, run.structure)
             except OSError as exc:
-                write_errors.append(f"the layout {rrd_path.parent / 'rotordrop.rbl'} cannot be "
-                                    f"written: {exc.strerror or exc}")
+                write_errors.append(f"the layout {layout} cannot be written: "
+                                    f"{exc.strerror or exc}")
         result.rrd_path = str(rrd_path)
         user_on_chunk = on_chunk
 

@@ -29,8 +29,8 @@ from .layout import (A_DELTA, A_N, KERNEL, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_
                      RG_YB, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING,
                      STATUS_OK, STATUS_STEP_UNDERFLOW)
 from .metrics import _sample
-from .structure import (_point, header, structure_check, structure_record, structure_rhs,
-                        structure_rhs_called, structure_sample)
+from .structure import (_point, fold_tilt, header, structure_check, structure_record,
+                        structure_rhs, structure_rhs_called, structure_sample)
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -380,6 +380,7 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
             structure_rhs_called(yd, trigs, qf, qi, hd, qs, law, yt, aux_rec, scr)
             st[S_RHS] += 1.0
             structure_record(rec, row, row * record_dt, yd, aux_rec, qi, hd)
+            fold_tilt(yd, qf, hd, mg)  # the recorded rows between the steps count too
             row += 1
         st[S_STEPS] += 1.0
         st[S_H_PREV] = h_try

@@ -281,8 +281,9 @@ def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
         dvx = scr[s * NPT + PT_VX] - y[npos + b + RG_XB]
         dvy = scr[s * NPT + PT_VY] - y[npos + b + RG_YB]
         tangential = -dvx * ny + dvy * nx
+        spin = qi[spins + s] & INDEX_MASK
         udot = (-(ax - dy[npos + b + RG_XB]) * ny + (ay - dy[npos + b + RG_YB]) * nx
-                + q[Q_RS] * dy[npos + n + (qi[spins + s] & INDEX_MASK)] - q[Q_RB] * dy[npos + b + RG_PB]
+                + q[Q_RS] * dy[npos + n + spin] - q[Q_RB] * dy[npos + b + RG_PB]
                 - aux[s, A_DDOT] * tangential / scr[r_at + s])
         # the slip's mobility along t = (-ny, nx): the point's, the spin's at Rs, the ring's
         e = extra + NEXTRA * s
@@ -428,6 +429,17 @@ def structure_auxiliary_series(ts, ys, qf, qi, qs, switch_t, out):
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
+def fold_tilt(y, qf, h, mg):
+    """Fold the tilt |(a, b)|^2 (rad^2) of state ``y`` into ``mg[M_MAX_TILT2]`` (a rotor with
+    tilt rows only)."""
+    if h[SI_TILT] != 0:
+        ta, tb = _point(qf, h, h[SI_NT] + h[SI_NA] + h[SI_NU], y, 0)
+        tilt2 = ta * ta + tb * tb
+        if tilt2 > mg[M_MAX_TILT2]:
+            mg[M_MAX_TILT2] = tilt2
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
 def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
     (``ma``, one NM row each), and into ``mg`` (NM layout) the largest tilt |(a, b)|^2 (rad^2,
@@ -442,11 +454,7 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
         _amb_maxima(aux[p, A_FX], aux[p, A_FY], y[cur + 2 * a], y[cur + 2 * a + 1],
                     qs[p, Q_ACTUATOR] == ACTUATOR_MAGNETIC, aux[p, A_CLIPPED], ma[a],
                     counted, wt)
-    if h[SI_TILT] != 0:
-        ta, tb = _point(qf, h, nt + na + h[SI_NU], y, 0)
-        tilt2 = ta * ta + tb * tb
-        if tilt2 > mg[M_MAX_TILT2]:
-            mg[M_MAX_TILT2] = tilt2
+    fold_tilt(y, qf, h, mg)
     levitated = True
     lower = True
     for s in range(nt):

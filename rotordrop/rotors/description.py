@@ -61,6 +61,8 @@ RIGID_KEYS = {
     "omega0": ("rad/s", "spin at the drop", "nonnegative", "omega0"),
     "psi0": ("rad", "spin angle at the drop (the unbalances' phases count from it)", "finite",
              "psi0"),
+    "unbalance_scale": ("1", "multiplies every unbalance's me (a sweep's or a map's axis)",
+                        "nonnegative", 1.0),
 }
 # the paper rotor's own keys (Params keys that describe the rotor rather than a station)
 PAPER_ROTOR_KEYS = ("Md", "Ms", "Jd", "Js", "Ks", "Ks_psi", "Cs_psi", "Cd_psi", "Cs", "Cd", "ed",
@@ -302,10 +304,12 @@ class Rotor:
         return self.kind == "paper"
 
     def value(self, key: str, params: Params):
-        """A ``[rotor]`` key of a rigid rotor: the file's value, or the run's parameter."""
+        """A ``[rotor]`` key of a rigid rotor: the file's value, or its default (the run's
+        parameter of that name, or a number)."""
         if key in self.values:
             return self.values[key]
-        return getattr(params, RIGID_KEYS[key][3])
+        default = RIGID_KEYS[key][3]
+        return getattr(params, default) if isinstance(default, str) else default
 
     def station_params(self, table: str, station: str, params: Params) -> Params:
         """The run's parameters with one station's own keys, validated: what that station's
@@ -454,7 +458,8 @@ def describe_rotor(rotor: Rotor, params: Params | None = None) -> list[str]:
         return lines
     lines.append("  [rotor]")
     for key, (unit, meaning, _, default) in RIGID_KEYS.items():
-        source = "" if key in rotor.values else "  (the run's value)"
+        source = ("" if key in rotor.values else "  (the run's value)" if isinstance(default, str)
+                  else "  (default)")
         lines.append(_key_line(key, rotor.value(key, params), unit, meaning + source))
     for i, u in enumerate(rotor.unbalances, 1):
         lines.append(f"  [[unbalance]] {i}")
@@ -478,3 +483,52 @@ def describe_rotor(rotor: Rotor, params: Params | None = None) -> list[str]:
 def _key_line(key, value, unit, meaning) -> str:
     text = f"{value:.6g}" if isinstance(value, float) else str(value)
     return f"    {key:<16} {text:>12}  {unit:<10} {meaning}"
+
+
+def key_kind(key: str, rotor: Rotor) -> str:
+    """The kind of value a key takes with ``rotor`` (``positive``, ``nonnegative``,
+    ``finite``, ``choice`` or ``bool``), or ParameterError naming the key when the rotor has no
+    such key: a parameter key (not one that only the paper's rotor reads, with another
+    rotor), ``rotor.KEY``, ``tdb.NAME.KEY``, ``amb.NAME.KEY`` or ``unbalance.I.KEY``."""
+    parts = key.split(".")
+    if len(parts) == 1:
+        if key not in FIELDS:
+            raise ParameterError(f"unknown parameter '{key}'{_near(key, FIELDS)}")
+        if not rotor.is_paper and key in NOT_FOR_RIGID:
+            hint = f": set rotor.{key}" if key in RIGID_KEYS else ""
+            raise ParameterError(f"parameter {key!r} is not allowed with rotor {rotor.name!r} "
+                                 f"(kind {rotor.kind}): it describes the paper's rotor{hint}")
+        return FIELDS[key].metadata["kind"]
+    if rotor.is_paper:
+        raise ParameterError(f"key {key!r} is not allowed with rotor 'paper': its keys are the "
+                             "parameter keys")
+    if parts[0] == "rotor" and len(parts) == 2:
+        if parts[1] not in RIGID_KEYS:
+            raise ParameterError(f"key {key!r} is not allowed: the rotor keys are "
+                                 f"{', '.join(RIGID_KEYS)}{_near(parts[1], RIGID_KEYS)}")
+        return RIGID_KEYS[parts[1]][2]
+    if parts[0] in ("tdb", "amb") and len(parts) == 3:
+        stations = rotor.tdb if parts[0] == "tdb" else rotor.amb
+        if parts[1] not in stations:
+            raise ParameterError(f"key {key!r} is not allowed: rotor {rotor.name!r} has no "
+                                 f"station [{parts[0]}.{parts[1]}] (its {parts[0]} stations: "
+                                 f"{', '.join(stations) or 'none'})")
+        geometry = ("z", "offset_x", "offset_y") if parts[0] == "tdb" else ("z",)
+        keys = TDB_KEYS if parts[0] == "tdb" else AMB_KEYS
+        if parts[2] in geometry:
+            return GEOMETRY_KEYS[parts[2]][2]
+        if parts[2] in keys:
+            return FIELDS[parts[2]].metadata["kind"]
+        allowed = list(geometry) + list(keys)
+        raise ParameterError(f"key {key!r} is not allowed: a [{parts[0]}] station's keys are "
+                             f"{', '.join(allowed)}{_near(parts[2], allowed)}")
+    if parts[0] == "unbalance" and len(parts) == 3:
+        if parts[2] not in UNBALANCE_KEYS:
+            raise ParameterError(f"key {key!r} is not allowed: an unbalance's keys are me, z, "
+                                 "phase")
+        if not parts[1].isdigit() or not 1 <= int(parts[1]) <= len(rotor.unbalances):
+            raise ParameterError(f"key {key!r} is not allowed: rotor {rotor.name!r} has "
+                                 f"{len(rotor.unbalances)} unbalances, numbered from 1")
+        return UNBALANCE_KEYS[parts[2]][2]
+    raise ParameterError(f"key {key!r} is not allowed: give a parameter key, rotor.KEY, "
+                         "tdb.NAME.KEY, amb.NAME.KEY or unbalance.I.KEY")

@@ -90,6 +90,8 @@ class Structure:
     omega0: float
     psi0: float
     disk_point: np.ndarray | None = None  # rows of a point shown as the disk (the paper's)
+    # "rotation": (2, n), the coordinates that tilt the rotor by 1 rad about its centre of mass
+    # (the modes' kinds)
     extras: dict = field(default_factory=dict)
 
     @property
@@ -192,7 +194,7 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
     [0, 0, -1, 0]], f_g = (M g, 0, 0, 0)."""
     rotor.check(params)
     v = {key: rotor.value(key, params) for key in ("M", "Jp", "Jt", "Cd", "Cd_psi", "Td",
-                                                   "w_eps", "omega0", "psi0")}
+                                                   "w_eps", "omega0", "psi0", "unbalance_scale")}
     G = np.zeros((4, 4))
     G[2, 3] = v["Jp"]
     G[3, 2] = -v["Jp"]
@@ -203,8 +205,8 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
     amb = tuple(Station(name, "amb", _rigid_rows(entry["z"]), 0,
                         rotor.station_params("amb", name, params), entry["z"])
                 for name, entry in rotor.amb.items())
-    unbalances = tuple(Unbalance(_rigid_rows(u["z"]), 0, u["me"], u["phase"], u["z"])
-                       for u in rotor.unbalances)
+    unbalances = tuple(Unbalance(_rigid_rows(u["z"]), 0, u["me"] * v["unbalance_scale"],
+                                 u["phase"], u["z"]) for u in rotor.unbalances)
     tilt = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
     return Structure(
         name=rotor.name, kind="rigid", coordinates=("X", "Y", "a", "b"), spins=("psi",),
@@ -215,7 +217,7 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
         main_spin=0, load_spin=0, Td=v["Td"], w_eps=v["w_eps"], tdb=tdb, amb=amb,
         unbalances=unbalances,
         translation=np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]), tilt=tilt,
-        params=params, omega0=v["omega0"], psi0=v["psi0"])
+        params=params, omega0=v["omega0"], psi0=v["psi0"], extras={"rotation": tilt})
 
 
 def build(rotor: Rotor, params: Params) -> Structure:
@@ -420,7 +422,8 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
             K.SI_MAIN: s.main_spin, K.SI_LOAD: s.load_spin, K.SI_GYRO: int(gyro),
             K.SI_NE: lay.ne, K.SI_NES: lay.nes, K.SI_NPOS: lay.npos, K.SI_RING: lay.ring,
             K.SI_CUR: lay.current, K.SI_NMOTION: lay.nmotion, K.SI_QUAD: lay.quad,
-            K.SI_NY: lay.ny, K.SI_TILT: int(s.tilt is not None), K.SI_NSCRATCH: lay.nscratch, K.SI_NZ: lat.shape[1],
+            K.SI_NY: lay.ny, K.SI_TILT: int(s.tilt is not None), K.SI_NSCRATCH: lay.nscratch,
+            K.SI_NZ: lat.shape[1],
             K.SI_SPINS: len(pack.ints)}
     z = (lay.nt + lay.na + lay.nu + 1) * K.NPT
     torque = z + lat.shape[1]

@@ -48,13 +48,15 @@ STRATEGIES = {"pd": ("pd", None), "velocity-pd": ("velocity", "pd"),
 CAPACITIES_N = (50.0, 60.0, 72.0, 85.0, 100.0, 115.0, 130.0, 150.0, 175.0, 200.0, 250.0, 300.0)
 OUTAGES_S = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5)
 UNBALANCES_M = (0.0, 5e-6, 10e-6, 15e-6, 20e-6, 25e-6, 30e-6)
+# a rotor other than the paper's: the unbalance map's axis scales every unbalance of its file
+UNBALANCE_SCALES = (0.0, 0.25, 0.5, 0.75, 1.0)
 PAPER_CAPACITY_N = 72.0
 CSV_COLUMNS = ("map", "strategy", "amb_capacity_N", "amb_off_s", "ed_m", "relevitated",
                "relevitation_time_s", "time_to_relevitate_s", "max_radial_force_N",
                "mean_radial_force_N", "max_amb_force_N", "max_control_current_A",
                "amb_saturated_fraction", "switch_time_s", "backward_whirl_s",
                "sustained_backward_whirl", "response_form", "status", "neighbours",
-               "neighbours_disagree", "case")
+               "neighbours_disagree", "case", "unbalance_scale")
 
 
 @dataclass(frozen=True)
@@ -72,19 +74,34 @@ class RecontrolPlan:
     base: dict = field(default_factory=dict)
     resolution: float = 2.0
     solver: SolverOptions = SolverOptions()
+    rotor: object = None  # a Rotor other than the paper's, or None
+
+    @property
+    def unbalance_key(self) -> str:
+        """The unbalance map's key: the paper's disk eccentricity ed (m), or another rotor's
+        ``rotor.unbalance_scale`` (its file's unbalances times this)."""
+        return "ed" if self.rotor is None else "rotor.unbalance_scale"
+
+    @property
+    def unbalance_column(self) -> str:
+        return "ed_m" if self.rotor is None else "unbalance_scale"
 
     def case(self, strategy: str, capacity: float, outage: float, ed: float) -> dict:
         """The drop of one cell; the same physical drop in both maps is the same case."""
         control, then = STRATEGIES[strategy]
         force = capacity if self.damping_force is None else self.damping_force
         params = {**self.base, "actuator": "magnetic", "amb_capacity": float(capacity),
-                  "amb_off_s": float(outage), "ed": float(ed)}
+                  "amb_off_s": float(outage), self.unbalance_key: float(ed)}
         return make_case(control, force if control != "pd" else 0.0, params, self.duration,
                          self.dt, 1000, label={"strategy": strategy},
-                         then=then, switch_at="auto" if then else None, solver=self.solver)
+                         then=then, switch_at="auto" if then else None, solver=self.solver,
+                         rotor=self.rotor)
 
     @property
     def table1_ed(self) -> float:
+        """The unbalance of the outage map: Table 1's ed, or another rotor's own scale."""
+        if self.rotor is not None:
+            return float(self.rotor.values.get("unbalance_scale", 1.0))
         return from_mapping(self.base).ed
 
 
@@ -107,8 +124,16 @@ def _values(name: str, values, low: float, low_ok: bool, unit: str) -> tuple:
 def make_plan(strategies=tuple(STRATEGIES), capacities=CAPACITIES_N, outages=OUTAGES_S,
               unbalances=UNBALANCES_M, unbalance_outage_s=0.5, duration=1.0, dt=1e-6,
               damping_force=None, params=None, resolution=2.0,
-              solver: SolverOptions | None = None) -> RecontrolPlan:
-    """Validate a recontrol study before any run; raise ParameterError on the first problem."""
+              solver: SolverOptions | None = None, rotor=None) -> RecontrolPlan:
+    """Validate a recontrol study before any run; raise ParameterError on the first problem.
+    With a ``rotor`` other than the paper's, ``unbalances`` are scales of its unbalances
+    (default UNBALANCE_SCALES)."""
+    from ..rotors import Rotor
+    rotor = None if rotor is None else Rotor.load(rotor)
+    if rotor is not None and rotor.is_paper:
+        rotor = None
+    if rotor is not None and tuple(unbalances) == UNBALANCES_M:
+        unbalances = UNBALANCE_SCALES
     strategies = tuple(strategies)
     for s in strategies or ("",):
         if s not in STRATEGIES:
@@ -122,7 +147,7 @@ def make_plan(strategies=tuple(STRATEGIES), capacities=CAPACITIES_N, outages=OUT
     from_mapping(base)
     capacities = _values("capacities", capacities, 0.0, False, "N")
     outages = _values("outages", outages, 0.0, True, "s")
-    unbalances = _values("unbalances", unbalances, 0.0, True, "m")
+    unbalances = _values("unbalances", unbalances, 0.0, True, "m" if rotor is None else "1")
     longest = max(max(outages), float(unbalance_outage_s))
     if not (isinstance(duration, (int, float)) and math.isfinite(duration)
             and duration >= longest + RELEVITATION_HOLD_S):
@@ -139,7 +164,7 @@ def make_plan(strategies=tuple(STRATEGIES), capacities=CAPACITIES_N, outages=OUT
         raise ParameterError(f"resolution={resolution!r} is not allowed: give a force > 0 in N")
     plan = RecontrolPlan(strategies, capacities, outages, unbalances, float(unbalance_outage_s),
                          float(duration), dt, damping_force, base, float(resolution),
-                         solver or SolverOptions())
+                         solver or SolverOptions(), rotor)
     for strategy in strategies:  # every combination of inputs is checked by make_case
         plan.case(strategy, capacities[0], longest, unbalances[-1])
     return plan
@@ -158,14 +183,15 @@ def _cells(plan: RecontrolPlan) -> list[tuple]:
     return cells
 
 
-def _row(cell, case_row: dict) -> dict:
+def _row(cell, case_row: dict, column: str = "ed_m") -> dict:
     where, strategy, capacity, outage, ed = cell
     t_r = case_row["relevitation_time_s"]
     return {"map": where, "strategy": strategy, "amb_capacity_N": capacity, "amb_off_s": outage,
-            "ed_m": ed, "relevitated": bool(case_row["relevitated"]),
+            "ed_m": None, "unbalance_scale": None, column: ed,
+            "relevitated": bool(case_row["relevitated"]),
             "relevitation_time_s": t_r,
             "time_to_relevitate_s": None if t_r is None else max(0.0, t_r - outage),
-            **{k: case_row.get(k) for k in CSV_COLUMNS[8:-3]}, "case": case_row["case"]}
+            **{k: case_row.get(k) for k in CSV_COLUMNS[8:-4]}, "case": case_row["case"]}
 
 
 def mark_disagreement(rows: list[dict]) -> None:
@@ -173,7 +199,8 @@ def mark_disagreement(rows: list[dict]) -> None:
     ``neighbours_disagree`` (how many of them re-levitate where it does not, or the reverse)."""
     groups = {}
     for row in rows:
-        axis = "amb_off_s" if row["map"] == "outage" else "ed_m"
+        axis = ("amb_off_s" if row["map"] == "outage" else
+                "ed_m" if row.get("ed_m") is not None else "unbalance_scale")
         groups.setdefault((row["map"], row["strategy"]), {})[
             (row["amb_capacity_N"], row[axis])] = row
     for cells in groups.values():
@@ -227,7 +254,7 @@ def paper_questions(plan: RecontrolPlan) -> list[tuple]:
     """The questions the report answers for the paper's own AMB: (question, strategy, capacity,
     outage, ed)."""
     ed, longest = plan.table1_ed, max(plan.outages)
-    return [
+    questions = [
         ("paper AMB (72 N), Table 1 unbalance: pd holds the rotor at 1000 rad/s (no outage)",
          "pd", PAPER_CAPACITY_N, 0.0, ed),
         (f"paper AMB, Table 1: pd re-levitates after a {longest:g} s outage",
@@ -239,13 +266,24 @@ def paper_questions(plan: RecontrolPlan) -> list[tuple]:
         (f"150 N AMB, Table 1: pd re-levitates after a {longest:g} s outage",
          "pd", 150.0, longest, ed),
     ]
+    if plan.rotor is None:
+        return questions
+    # another rotor: the same questions for its own unbalance, the capacity at every plane
+    words = {"Table 1 unbalance": "its unbalance", "Table 1": "its unbalance",
+             "ed = 0": "unbalance scale 0", "paper AMB": "72 N AMBs"}
+    out = []
+    for text, *cell in questions:
+        for old, new in words.items():
+            text = text.replace(old, new)
+        out.append((f"rotor {plan.rotor.name}, {text}", *cell))
+    return out
 
 
 def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAPACITIES_N,
               outages=OUTAGES_S, unbalances=UNBALANCES_M, unbalance_outage_s=0.5,
               duration=1.0, dt=1e-6, damping_force=None, params=None, resolution=2.0,
               workers=None, scheduler=None, progress=False, solver="rk4", rtol=None, atol=None,
-              max_step=None, stick_tau=None) -> dict:
+              max_step=None, stick_tau=None, rotor=None) -> dict:
     """Run the recontrol maps (see the module docstring) and return their summary.
 
     Parameters
@@ -275,6 +313,10 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
         As for :func:`rotordrop.sweep`.
     solver, rtol, atol, max_step, stick_tau
         The integrator of every drop, as for :func:`rotordrop.simulate`.
+    rotor : Rotor, str or path-like, optional
+        The rotor (default ``paper``); with another, the unbalance map's axis is
+        ``rotor.unbalance_scale`` (column ``unbalance_scale``, the file's unbalances times it,
+        default 0 to 1) and every AMB plane gets the capacity.
 
     Returns
     -------
@@ -284,7 +326,7 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
     """
     plan = make_plan(strategies, capacities, outages, unbalances, unbalance_outage_s, duration,
                      dt, damping_force, params, resolution,
-                     solver_options(solver, rtol, atol, max_step, stick_tau))
+                     solver_options(solver, rtol, atol, max_step, stick_tau), rotor)
     out = Path(out)
     start = time.perf_counter()
     cells = _cells(plan)
@@ -292,19 +334,21 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
     with case_runner(out, workers, scheduler, progress=progress) as run:
         case_rows = run([plan.case(s, c, o, e) for _, s, c, o, e in cells]
                         + [plan.case(s, c, o, e) for _, s, c, o, e in questions])
-        rows = [_row(cell, r) for cell, r in zip(cells, case_rows)]
+        rows = [_row(cell, r, plan.unbalance_column) for cell, r in zip(cells, case_rows)]
         mark_disagreement(rows)
         smallest = [smallest_capacity(rows, s, max(plan.outages), run, plan)
                     for s in plan.strategies]
     answers = []
     for (question, *cell), r in zip(questions, case_rows[len(cells):]):
-        answers.append({"question": question, **_row(("answer", *cell), r)})
+        answers.append({"question": question, **_row(("answer", *cell), r,
+                                                       plan.unbalance_column)})
     unique = len({r["case"] for r in rows} | {a["case"] for a in answers})
     summary = {"plan": {"strategies": list(plan.strategies), "capacities_N": list(plan.capacities),
                         "outages_s": list(plan.outages), "unbalances_m": list(plan.unbalances),
                         "unbalance_outage_s": plan.unbalance_outage_s,
                         "duration_s": plan.duration, "dt_s": plan.dt,
                         "damping_force_N": plan.damping_force, "params": plan.base,
+                        "rotor": plan.rotor.name if plan.rotor is not None else "paper",
                         **plan.solver.to_dict()},
                "cells": len(rows), "cases": unique + sum(len(s.get("bisection", []))
                                                          for s in smallest),
@@ -313,11 +357,12 @@ def recontrol(out="runs/recontrol", strategies=tuple(STRATEGIES), capacities=CAP
     write_csv_atomic(out / "recontrol.csv", rows, CSV_COLUMNS)
     write_json_atomic(out / "recontrol.json", summary)
     for strategy in plan.strategies:
-        write_svg_atomic(out / f"recontrol_{strategy}.svg", map_figure(rows, strategy))
+        write_svg_atomic(out / f"recontrol_{strategy}.svg", map_figure(rows, strategy,
+                                                                      plan.unbalance_column))
     return {**summary, "rows": rows}
 
 
-def map_figure(rows: list[dict], strategy: str):
+def map_figure(rows: list[dict], strategy: str, unbalance_column: str = "ed_m"):
     """Both maps of one strategy as a matplotlib figure: colour is the time from the AMB's
     return to re-levitation, grey where the rotor stays down; the number in a cell is the peak
     radial force (kN); a black outline marks a cell that a neighbour disagrees with."""
@@ -329,7 +374,9 @@ def map_figure(rows: list[dict], strategy: str):
     image = None
     for ax, (where, key, scale, label) in zip(axes, (
             ("outage", "amb_off_s", 1.0, "outage amb_off_s (s)"),
-            ("unbalance", "ed_m", 1e6, "disk unbalance ed (um)"))):
+            ("unbalance", unbalance_column, 1e6 if unbalance_column == "ed_m" else 1.0,
+             "disk unbalance ed (um)" if unbalance_column == "ed_m" else
+             "unbalance scale (the rotor's unbalances times)"))):
         sub = [r for r in rows if r["map"] == where and r["strategy"] == strategy]
         if not sub:
             ax.set_visible(False)

@@ -44,7 +44,7 @@ import numpy as np
 from ..compiled import interrupts_deferred
 from ..io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
                  write_json_atomic, write_svg_atomic, write_text_atomic)
-from ..params import CONTROLS, FIELDS, ParameterError, Params, from_mapping
+from ..params import CONTROLS, FIELDS, ParameterError, Params
 from ..solvers import SolverOptions, solver_options
 
 GRID_KEYS_EXTRA = ("force",)
@@ -72,17 +72,31 @@ def parse_grid(text: str) -> tuple[str, list[float]]:
     return key, values
 
 
-def _check_grid_key(key: str) -> None:
-    if key not in FIELDS and key not in GRID_KEYS_EXTRA:
+def _check_grid_key(key: str, rotor=None) -> None:
+    """A grid key: ``force``, a parameter key, or (with a rotor) one of its dotted keys; the
+    rotor, when given, checks the key is its own."""
+    if key in GRID_KEYS_EXTRA:
+        return
+    if rotor is not None:
+        from ..rotors.description import key_kind
+        try:
+            key_kind(key, rotor)
+        except ParameterError as exc:
+            raise ParameterError(f"--grid key '{key}' is not allowed: {exc}") from None
+        return
+    if "." in key:  # a rotor's key: checked against the rotor by make_plan
+        return
+    if key not in FIELDS:
         import difflib
         near = difflib.get_close_matches(key, list(FIELDS) + list(GRID_KEYS_EXTRA), n=1)
         hint = f"; did you mean '{near[0]}'?" if near else ""
-        raise ParameterError(f"--grid key '{key}' is not allowed: give force or a parameter "
-                             f"key{hint}")
+        raise ParameterError(f"--grid key '{key}' is not allowed: give force, a parameter "
+                             f"key or a rotor key (tdb.NAME.KEY, rotor.KEY){hint}")
 
 
 def _grid_values(key: str, spec: str) -> tuple[str, list]:
-    if key in FIELDS and FIELDS[key].metadata["kind"] in ("choice", "bool"):
+    last = key.rsplit(".", 1)[-1]  # a station's key has its parameter's kind
+    if last in FIELDS and FIELDS[last].metadata["kind"] in ("choice", "bool"):
         values = [v.strip() for v in spec.split(",") if v.strip()]
         if not values:
             raise ParameterError(f"--grid {key}={spec!r} is not allowed: give V1,V2,...")
@@ -143,6 +157,7 @@ class SweepPlan:
     seed: int = 0
     vary: tuple = ()              # uncertainty.Distribution, one a varied key
     solver: SolverOptions = SolverOptions()
+    rotor: object = None          # the Rotor; None: the paper's
 
 
 def case_key(case: dict) -> str:
@@ -170,7 +185,7 @@ def _case(plan: SweepPlan, control: str, combo: dict, sample: int | None = None,
     try:
         return make_case(control, force, overrides, plan.duration, plan.dt, plan.record_every,
                          label=label, then=plan.then, switch_at=plan.switch_at,
-                         solver=plan.solver)
+                         solver=plan.solver, rotor=plan.rotor)
     except ParameterError as exc:
         if sample is None:
             raise
@@ -181,7 +196,7 @@ def _case(plan: SweepPlan, control: str, combo: dict, sample: int | None = None,
 
 def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5.0, dt=1e-6,
               record_every=10, then=None, switch_at=None, samples=None, seed=0,
-              vary=None, solver: SolverOptions | None = None) -> SweepPlan:
+              vary=None, solver: SolverOptions | None = None, rotor=None) -> SweepPlan:
     """Validate a sweep and expand its cases (every value, and every draw, is checked before
     any run). With ``samples``, each grid point runs ``samples`` times, sample j with the
     values that :func:`rotordrop.studies.uncertainty.draws` gives it."""
@@ -195,11 +210,14 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
             raise ParameterError(f"--control {control!r} is not allowed: choose from "
                                  + ", ".join(CONTROLS))
     base = dict(base or {})
-    grid = tuple((key, tuple(_grid_axis(key, values))) for key, values in grid)
+    from ..rotors import Rotor
+    rotor = None if rotor is None else Rotor.load(rotor)
+    grid = tuple((key, tuple(_grid_axis(key, values, rotor or Rotor.paper())))
+                 for key, values in grid)
     keys = [key for key, _ in grid]
     if len(set(keys)) != len(keys):
         raise ParameterError(f"--grid keys {keys} are not allowed: each key once")
-    dists = U.distributions(vary)
+    dists = U.distributions(vary, rotor)
     if samples is None and dists:
         raise ParameterError("--vary is not allowed without --samples N: give how many draws "
                              "each grid point runs")
@@ -212,7 +230,8 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
                                      "too")
     sweep_plan = SweepPlan(base, controls, float(force), grid, duration, dt, record_every,
                            then=then, switch_at=switch_at, samples=samples, seed=int(seed),
-                           vary=dists, solver=solver or SolverOptions())
+                           vary=dists, solver=solver or SolverOptions(),
+                           rotor=None if rotor is None or rotor.is_paper else rotor)
     drawn = U.draws(dists, samples, seed) if samples is not None else [None]
     cases = []
     for control in controls:
@@ -223,19 +242,21 @@ def make_plan(controls=("velocity",), force=40.0, grid=(), base=None, duration=5
     return dataclasses.replace(sweep_plan, cases=tuple(cases))
 
 
-def _grid_axis(key, values) -> list:
+def _grid_axis(key, values, rotor=None) -> list:
     """Check one grid axis given in Python: a known key and a non-empty list of values."""
     if not isinstance(key, str):
         raise ParameterError(f"grid key {key!r} is not allowed: give force or a parameter key")
     for part in tied_keys(key):
-        _check_grid_key(part)
+        _check_grid_key(part, rotor)
     if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
         raise ParameterError(f"grid {key}={values!r} is not allowed: give a list of values")
     values = list(values)
     if not values:
         raise ParameterError(f"grid {key}=[] is not allowed: give one value or more")
     first = tied_keys(key)[0]
-    if first == "force" or FIELDS[first].metadata["kind"] not in ("choice", "bool"):
+    last = first.rsplit(".", 1)[-1]
+    if first == "force" or last not in FIELDS or FIELDS[last].metadata["kind"] not in (
+            "choice", "bool"):
         for value in values:
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value):
@@ -245,6 +266,15 @@ def _grid_axis(key, values) -> list:
                 raise ParameterError(f"grid force value {value!r} is not allowed: give forces "
                                      ">= 0 in N")
     return values
+
+
+def _case_rotor(case: dict):
+    """The rotor of a case (its description travels with it, so that a worker needs no file),
+    or None for the paper's."""
+    if "rotor" not in case:
+        return None
+    from ..rotors import Rotor
+    return Rotor.from_dict(case["rotor"], name=case["rotor_name"], source="case")
 
 
 def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-3) -> dict:
@@ -258,7 +288,7 @@ def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-
     if _stop is not None and _stop.is_set():
         raise KeyboardInterrupt
     key = case_key(case)
-    params = from_mapping(case["params"])
+    params = case["params"]
     rrd = False if rrd_dir is None else Path(rrd_dir) / f"{key}.rrd"
     result = simulate(params, control=case["control"], force=case["force_N"],
                       duration=case["duration_s"], dt=case["dt_s"],
@@ -266,7 +296,7 @@ def run_case(case: dict, rrd_dir: str | None = None, rrd_interval_s: float = 1e-
                       rrd=rrd, rrd_interval_s=rrd_interval_s,
                       on_chunk=None if _stop is None else _stop_if_asked,
                       then=case.get("then"), switch_at=case.get("switch_at"),
-                      **case.get("solver", {}))
+                      rotor=_case_rotor(case), **case.get("solver", {}))
     if result.status == "interrupted":
         raise KeyboardInterrupt
     row = {"case": key, "control": case["control"], "force_N": case["force_N"]}
@@ -588,17 +618,23 @@ def run_cases(cases: list[dict], out, workers=None, scheduler=None, rrd_dir=None
 
 def make_case(control="none", force=40.0, params: dict | None = None, duration=5.0, dt=1e-6,
               record_every=10, label: dict | None = None, then=None, switch_at=None,
-              solver: SolverOptions | None = None) -> dict:
+              solver: SolverOptions | None = None, rotor=None) -> dict:
     """One validated case for :func:`run_cases`; ``label`` goes into its row as inputs. A
-    sequence (``then``, ``switch_at``) and the adaptive solver's options are part of the case
-    only when given, so that the keys of single-law RK4 cases, and their caches, stay as they
-    were."""
+    sequence (``then``, ``switch_at``), the adaptive solver's options and a rotor other than
+    the paper's are part of the case only when given, so that the keys of single-law RK4
+    cases of the paper's rotor, and their caches, stay as they were. ``params`` may hold the
+    rotor's dotted keys (``tdb.B.offset_x``)."""
+    from ..rotors import Rotor
     from ..simulation import plan as plan_run
     case = {"control": control, "force_N": float(force), "params": dict(params or {}),
             "duration_s": duration, "dt_s": dt, "record_every": record_every,
             "swept": dict(label or {})}
-    run = plan_run(from_mapping(case["params"]), control, force, duration, dt, record_every,
-                   then=then, switch_at=switch_at, solver=solver)
+    rotor = None if rotor is None else Rotor.load(rotor)
+    if rotor is not None and not rotor.is_paper:
+        case["rotor"] = rotor.to_dict()
+        case["rotor_name"] = rotor.name
+    run = plan_run(case["params"], control, force, duration, dt, record_every,
+                   then=then, switch_at=switch_at, solver=solver, rotor=rotor)
     if run.then is not None:
         case.update(then=run.then, switch_at=run.switch_at)
     if run.solver.adaptive:
@@ -611,7 +647,7 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
           rrd_interval_s=1e-3, workers=None, scheduler=None, threshold=True,
           threshold_resolution=0.25, progress=False, then=None, switch_at=None, samples=None,
           seed=0, vary=None, solver="rk4", rtol=None, atol=None, max_step=None,
-          stick_tau=None) -> dict:
+          stick_tau=None, rotor=None) -> dict:
     """Run a sweep (see the module docstring) and return its summary.
 
     Parameters
@@ -654,6 +690,9 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
         distributions are ``uniform:LOW:HIGH``, ``normal:MEAN:SD``, ``lognormal:MEDIAN:SIGMA``.
     solver, rtol, atol, max_step, stick_tau
         The integrator of every case, as for :func:`rotordrop.simulate`.
+    rotor : Rotor, str or path-like, optional
+        The rotor of every case (default ``paper``); a grid or ``vary`` key may be one of its
+        dotted keys (``tdb.B.offset_x``, ``rotor.Jt``).
 
     Returns
     -------
@@ -675,7 +714,7 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
                              "give a force > 0 in N")
     options = solver_options(solver, rtol, atol, max_step, stick_tau)
     sweep_plan = make_plan(controls, force, grid, base, duration, dt, record_every, then,
-                           switch_at, samples, seed, vary, options)
+                           switch_at, samples, seed, vary, options, rotor)
     sampled = sweep_plan.samples is not None
     out = check_folder(out, "--out")
     cases_dir = out / "cases"
@@ -708,6 +747,7 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
                "workers": None if scheduler else (workers or os.cpu_count()),
                "scheduler": scheduler, "grid": [[k, list(v)] for k, v in sweep_plan.grid],
                "controls": list(sweep_plan.controls), "thresholds": thresholds,
+               "rotor": sweep_plan.rotor.name if sweep_plan.rotor is not None else "paper",
                "samples": sweep_plan.samples, "seed": sweep_plan.seed if sampled else None,
                "vary": [d.text for d in sweep_plan.vary],
                "design_force": probability["design_force"] if sampled else None}

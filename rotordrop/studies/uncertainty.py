@@ -53,18 +53,28 @@ class Distribution:
         return f"{self.key}={self.kind}:{self.a:g}:{self.b:g}"
 
 
-def parse_distribution(text: str) -> Distribution:
+def parse_distribution(text: str, rotor=None) -> Distribution:
     """``KEY=DIST`` (from ``--vary``) into a Distribution; ParameterError on anything else."""
     if "=" not in text:
         raise ParameterError(f"--vary {text!r} is not allowed: write KEY=uniform:LOW:HIGH, "
                              "KEY=normal:MEAN:SD or KEY=lognormal:MEDIAN:SIGMA")
     key, spec = (part.strip() for part in text.split("=", 1))
-    return make_distribution(key, spec)
+    return make_distribution(key, spec, rotor)
 
 
-def make_distribution(key: str, spec: str) -> Distribution:
-    """The Distribution of parameter ``key`` given as ``DIST`` text, checked."""
-    if key not in FIELDS or FIELDS[key].metadata["kind"] in ("choice", "bool"):
+def make_distribution(key: str, spec: str, rotor=None) -> Distribution:
+    """The Distribution of parameter ``key`` given as ``DIST`` text, checked; with a rotor,
+    ``key`` may be one of its dotted keys (``rotor.psi0``, ``tdb.A.mu_d``)."""
+    if "." in key or rotor is not None:
+        from ..rotors import Rotor
+        from ..rotors.description import key_kind
+        try:
+            kind = key_kind(key, rotor if rotor is not None else Rotor.paper())
+        except ParameterError as exc:
+            raise ParameterError(f"--vary key {key!r} is not allowed: {exc}") from None
+        if kind in ("choice", "bool"):
+            raise ParameterError(f"--vary key {key!r} is not allowed: give a numeric key")
+    elif key not in FIELDS or FIELDS[key].metadata["kind"] in ("choice", "bool"):
         import difflib
         numeric = [k for k, f in FIELDS.items() if f.metadata["kind"] not in ("choice", "bool")]
         near = difflib.get_close_matches(key, numeric, n=1)
@@ -93,16 +103,17 @@ def make_distribution(key: str, spec: str) -> Distribution:
     return Distribution(key, kind, a, b)
 
 
-def distributions(vary) -> tuple[Distribution, ...]:
-    """``vary`` as a dict {key: "DIST"} or a sequence of "KEY=DIST" texts, checked."""
+def distributions(vary, rotor=None) -> tuple[Distribution, ...]:
+    """``vary`` as a dict {key: "DIST"} or a sequence of "KEY=DIST" texts, checked (against
+    ``rotor``'s keys when given)."""
     if vary is None:
         return ()
     if isinstance(vary, dict):
-        items = [make_distribution(k, v) for k, v in vary.items()]
+        items = [make_distribution(k, v, rotor) for k, v in vary.items()]
     elif isinstance(vary, (str, bytes)):
-        items = [parse_distribution(vary)]
+        items = [parse_distribution(vary, rotor)]
     else:
-        items = [v if isinstance(v, Distribution) else parse_distribution(v) for v in vary]
+        items = [v if isinstance(v, Distribution) else parse_distribution(v, rotor) for v in vary]
     keys = [d.key for d in items]
     if len(set(keys)) != len(keys):
         raise ParameterError(f"--vary keys {keys} are not allowed: each key once")
