@@ -53,7 +53,9 @@ def verify(session):
 
 @nox.session
 def bench(session):
-    """Time one 5 s drop at 1 us against scipy's LSODA on the same right-hand side."""
+    """Time the RK4 kernel against scipy's LSODA on the same right-hand side, the recording,
+    the actuator, the adaptive solver against RK4, the structure engine against the 11-DOF
+    kernel, and the sweep on every core."""
     session.install(".")
     session.run("python", "verification/bench.py", *session.posargs,
                 env=_fresh_numba_cache(session))

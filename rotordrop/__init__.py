@@ -2,7 +2,9 @@
 
 The public API, with the names of the command's subcommands: :func:`simulate` one drop,
 :func:`sweep` a grid of drops, :func:`recontrol` the recontrol maps, :func:`discrepancy` the
-search for a slip in Table 1, :func:`report` the HTML report; :class:`Params` (Table 1 and the actuator, ``docs/model.md``) and :class:`Result`.
+search for a slip in Table 1, :func:`modes` the levitated rotor's closed-loop modes,
+:func:`report` the HTML report; :class:`Params` (Table 1 and the actuator, ``docs/model.md``),
+:class:`Rotor` (a rotor file or a shipped rotor) and :class:`Result`.
 
 The names are imported on first use (PEP 562), so that ``import rotordrop`` is light and the
 command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy and numba load.
@@ -10,9 +12,10 @@ command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy an
 
 __version__ = "0.1.0"
 
-_LAZY = {"ParameterError": "params", "Params": "params", "load_toml": "params",
+_LAZY = {"ParameterError": "errors", "Params": "params", "load_toml": "params",
          "Result": "simulation", "simulate": "simulation", "sweep": "studies.sweeps",
-         "recontrol": "studies.recontrol_maps", "discrepancy": "studies.fidelity"}
+         "recontrol": "studies.recontrol_maps", "discrepancy": "studies.fidelity",
+         "Rotor": "rotors", "modes": "closed_loop"}
 
 
 def __getattr__(name):
@@ -29,12 +32,13 @@ def __dir__():
 
 
 def report(out="reports/site", verification="verification/results.json", quick=False,
-           workers=None):
+           workers=None, rotors=()):
     """Run what is missing and render ``out/index.html`` (``rotordrop report``); see
     :func:`rotordrop.reporting.page.build_report`. Returns the page's path."""
     from .reporting.page import build_report
-    return build_report(out=out, verification=verification, quick=quick, workers=workers)
+    return build_report(out=out, verification=verification, quick=quick, workers=workers,
+                        rotors=rotors)
 
 
-__all__ = ["ParameterError", "Params", "Result", "discrepancy", "load_toml", "recontrol",
-           "report", "simulate", "sweep", "__version__"]
+__all__ = ["ParameterError", "Params", "Result", "Rotor", "discrepancy", "load_toml", "modes",
+           "recontrol", "report", "simulate", "sweep", "__version__"]

@@ -468,8 +468,10 @@ def cmd_discrepancy(args) -> int:
 def cmd_report(args) -> int:
     from .reporting.page import build_report
     check_folder(args.out, "--out")
+    for rotor in args.rotor:
+        Rotor.load(rotor)  # a bad rotor is refused before any work
     path = build_report(out=args.out, verification=args.verification, quick=args.quick,
-                        workers=args.workers)
+                        workers=args.workers, rotors=args.rotor)
     print(f"rotordrop report: {path}")
     return EXIT_OK
 
@@ -489,7 +491,7 @@ def cmd_rotor(args) -> int:
 
 
 def cmd_modes(args) -> int:
-    from .modes import modes, parse_speeds
+    from .closed_loop import modes, parse_speeds
     speeds = parse_speeds(args.speeds)
     params, rotor = params_from_args(args)
     check_folder(args.out, "--out")

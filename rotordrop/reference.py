@@ -202,14 +202,15 @@ class _Segments:
     """Dense output pieced together from the segments' interpolants: ``sol(t)``, shape (NY, n)
     for an array ``t`` (each time from the segment that holds it)."""
 
-    def __init__(self, boundaries, sols):
+    def __init__(self, boundaries, sols, ny: int = K.NY):
         self.boundaries = np.asarray(boundaries)  # len(sols) - 1 interior segment edges (s)
         self.sols = sols
+        self.ny = ny
 
     def __call__(self, t):
         t = np.atleast_1d(np.asarray(t, dtype=float))
         which = np.searchsorted(self.boundaries, t, side="right")
-        out = np.empty((K.NY, t.size))
+        out = np.empty((self.ny, t.size))
         for k, sol in enumerate(self.sols):
             mask = which == k
             if mask.any():
@@ -248,3 +249,76 @@ def record_reference(ref, path, name: str, interval_s: float = DEFAULT_INTERVAL_
     finally:
         recording.close(result)
     return Path(path)
+
+
+@dataclass
+class StructureReference:
+    """A solve_ivp solution of a rotor structure (:func:`solve_structure_reference`): the
+    solver's steps ``t``, ``y`` and its dense output ``sol``, with the prepared model."""
+
+    method: str
+    rtol: float
+    atol: float
+    t: np.ndarray
+    y: np.ndarray
+    sol: object
+    nfev: int
+    status: int
+    message: str
+    wall_s: float
+    structure: object
+    model: tuple
+    switch_t: float = np.inf
+
+    def auxiliaries(self, y: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Each station's auxiliary row at each column of ``y`` at times ``t``, shape
+        (n, nt + na, NAUX)."""
+        qf, qi, qs = self.model
+        out = np.empty((y.shape[1], len(self.structure.tdb) + len(self.structure.amb), K.NAUX))
+        K.structure_auxiliary_series(np.ascontiguousarray(t, dtype=float),
+                                     np.ascontiguousarray(y), qf, qi, qs, self.switch_t, out)
+        return out
+
+
+def solve_structure_reference(rotor, params=None, control: str = "none", force: float = 40.0,
+                              duration: float = 0.03, method: str = "DOP853",
+                              rtol: float = 1e-10, atol: float = 1e-14,
+                              dense_output: bool = True) -> StructureReference:
+    """:func:`solve_reference` for any rotor: ``solve_ivp`` on the structure engine's
+    right-hand side (``kernels.structure_rhs_ode``), restarting where the law changes (the end
+    of an outage)."""
+    from .rotors.structure import initial_state as structure_initial_state
+    from .rotors.structure import prepare as prepare_structure
+    if method not in METHODS:
+        from .params import ParameterError
+        raise ParameterError(f"method={method!r} is not allowed: choose one of "
+                             + ", ".join(METHODS))
+    run = plan(params, control, force, duration, 1e-6, 1, rotor=rotor, engine="structure")
+    compile_kernels(reference=True, structure=True)
+    s = run.structure
+    force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
+    qf, qi, qs = prepare_structure(s, run.control, force)
+    y0 = structure_initial_state(s)
+    off = run.params.amb_off_s
+    edges = sorted({0.0, run.duration} | ({off} if 0.0 < off < run.duration else set()))
+    start = time.perf_counter()
+    ts, ys, sols = [], [], []
+    nfev, status, message = 0, 0, ""
+    for k, (t0, t1) in enumerate(zip(edges[:-1], edges[1:])):
+        law = int(K.law_at(t0, qs[-1], np.inf))
+        sol = solve_ivp(K.structure_rhs_ode, (t0, t1), y0, method=method, rtol=rtol, atol=atol,
+                        dense_output=dense_output, args=(qf, qi, qs, law))
+        ts.append(sol.t if k == 0 else sol.t[1:])
+        ys.append(sol.y if k == 0 else sol.y[:, 1:])
+        sols.append(sol.sol)
+        nfev += int(sol.nfev)
+        status, message = int(sol.status), str(sol.message)
+        if status != 0:
+            break
+        y0 = sol.y[:, -1]
+    wall = time.perf_counter() - start
+    dense = None
+    if dense_output:
+        dense = sols[0] if len(sols) == 1 else _Segments(edges[1:len(sols)], sols, len(y0))
+    return StructureReference(method, rtol, atol, np.concatenate(ts), np.concatenate(ys, axis=1),
+                              dense, nfev, status, message, wall, s, (qf, qi, qs))

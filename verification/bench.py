@@ -13,6 +13,9 @@ and the paper's force sweep on one worker against all workers.
    as RK4 records): wall time of simulate() and of the kernel, right-hand-side evaluations,
    best of three interleaved, and the agreement of the metrics; and the same without the
    dense recording (a row every 1 ms), which is what a study's case costs.
+6. The structure engine (any rotor): its RK4 step on the paper's rotor against the 11-DOF
+   kernel (goal: at most 1.5x), the rigid two-plane rotor's step, and the adaptive solver's
+   speed-up on the flywheel (1 s drops, best of five interleaved).
 
 Everything is measured in this one run, and the figures that matter are ratios, because the
 machines are shared and noisy. The cold compilation time is measured in a subprocess with an
@@ -157,6 +160,43 @@ def adaptive_against_rk4(repeats: int = 3) -> dict:
     return out
 
 
+def structure_engine(repeats: int = 5) -> dict:
+    """Kernel time per RK4 step (ns) of 1 s drops, interleaved, best of ``repeats``: the
+    paper's rotor through its 11-DOF kernel and through the engine, the symmetric rigid rotor
+    and the flywheel; and the flywheel with the adaptive solver (kernel time of the 1 s drop,
+    evaluations, and the agreement with RK4)."""
+    import rotordrop as rd
+    from rotordrop.checks.adaptive_checks import agreement
+    runs = {
+        "paper_11dof": dict(control="velocity", force=40.0),
+        "paper_engine": dict(control="velocity", force=40.0, engine="structure"),
+        "rigid_symmetric": dict(rotor="rigid-symmetric", control="velocity", force=40.0),
+        "flywheel": dict(rotor="flywheel", control="velocity", force=40.0),
+        "flywheel_adaptive": dict(rotor="flywheel", control="velocity", force=40.0,
+                                  solver="adaptive"),
+    }
+    for kwargs in runs.values():
+        rd.simulate(duration=1e-3, rrd=False, **kwargs)  # compiled outside the timing
+    best = {name: None for name in runs}
+    for _ in range(repeats):
+        for name, kwargs in runs.items():
+            m = rd.simulate(duration=1.0, dt=1e-6, record_every=1000, rrd=False,
+                            **kwargs).metrics
+            if best[name] is None or m["wall_s"] < best[name]["wall_s"]:
+                best[name] = m
+    ns = {name: 1e9 * best[name]["wall_s"] / 1e6 for name in runs}
+    ok, diff = agreement(best["flywheel"], best["flywheel_adaptive"])
+    return {"ns_per_rk4_step": {k: v for k, v in ns.items() if k != "flywheel_adaptive"},
+            "engine_over_11dof": ns["paper_engine"] / ns["paper_11dof"],
+            "flywheel_adaptive_kernel_s": best["flywheel_adaptive"]["wall_s"],
+            "flywheel_rk4_kernel_s": best["flywheel"]["wall_s"],
+            "flywheel_adaptive_speedup": best["flywheel"]["wall_s"]
+            / best["flywheel_adaptive"]["wall_s"],
+            "flywheel_adaptive_evaluations": best["flywheel_adaptive"]["rhs_evaluations"],
+            "flywheel_adaptive_steps": best["flywheel_adaptive"]["steps"],
+            "flywheel_agreement": ok, "flywheel_differences": diff}
+
+
 def sweep_benchmark() -> dict:
     """The 42-run force sweep of Figs. 13-14 on one worker and on every core."""
     import rotordrop as rd
@@ -238,9 +278,20 @@ def main(argv=None) -> int:
                   f"%, whirl time {d['backward_whirl_s']:.3f} s, same form "
                   f"{d['response_form']} (goal: 5x less wall time, agreement "
                   f"{'met' if r['agrees'] else 'NOT met'})")
+    engine = structure_engine()
+    ns_e = engine["ns_per_rk4_step"]
+    print(f"structure engine, 1 s drops, kernel: the paper's rotor {ns_e['paper_11dof']:.0f} "
+          f"ns/step through its 11-DOF kernel, {ns_e['paper_engine']:.0f} through the engine "
+          f"({engine['engine_over_11dof']:.2f}x; goal: at most 1.5x); the symmetric rigid rotor "
+          f"{ns_e['rigid_symmetric']:.0f}, the flywheel {ns_e['flywheel']:.0f} ns/step; the "
+          f"flywheel's adaptive solver {engine['flywheel_rk4_kernel_s']:.3f} s -> "
+          f"{engine['flywheel_adaptive_kernel_s']:.3f} s "
+          f"({engine['flywheel_adaptive_speedup']:.1f}x, "
+          f"{engine['flywheel_adaptive_evaluations']} evaluations; agreement "
+          f"{'met' if engine['flywheel_agreement'] else 'NOT met'})")
     sweep_times = None if args.no_sweep else sweep_benchmark()
     result = {"rerun": recording, "sweep": sweep_times, "actuator": actuator,
-              "adaptive": adaptive,
+              "adaptive": adaptive, "structure_engine": engine,
               "cold_start_s": cold,
               "warm_start_s": warm, "rk4_ns_per_step": ns,
               "rk4_kernel_s": kernel, "rk4_simulate_s": walls, "rk4_steps": steps,

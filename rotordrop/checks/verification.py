@@ -38,8 +38,15 @@ returns the object written to ``verification/results.json``:
 ``adaptive_force_sweep``
     The adaptive solver (:mod:`rotordrop.checks.adaptive_checks`): its order at fixed steps, the paper
     cases and the force sweep against RK4 at 1 us, its contact landings, its stick treatment.
+``structure_paper``, ``rigid_symmetric``, ``free_nutation``, ``modes_closed_form``,
+``modes_identified``, ``structure_reference``
+    The structure engine and the rotors beyond one plane (:mod:`rotordrop.checks.rotor_checks`):
+    the engine given the paper's rotor against the 11-DOF kernels, the symmetric rigid rotor's
+    symmetry, free nutation, the closed-loop modes against closed forms and a run, the engine's
+    RK4 against DOP853.
 ``energy_balance``
-    The energy audit of every run, RK4 and adaptive: |residual| / energy that flowed.
+    The energy audit of every run, RK4 and adaptive, any rotor: |residual| / energy that
+    flowed.
 """
 
 from __future__ import annotations
@@ -57,6 +64,7 @@ import numpy as np
 
 from .. import __version__
 from . import adaptive_checks as A
+from . import rotor_checks as R
 from .. import kernels as K
 from ..params import Params
 from ..reference import solve_reference
@@ -117,6 +125,17 @@ class Runner:
                                 "atol": ref.atol, "steps": int(ref.t.size - 1),
                                 "nfev": ref.nfev, "wall_s": ref.wall_s,
                                 "status": ref.message, "rrd": rrd})
+        return ref
+
+    def structure_reference(self, name, rotor, **kwargs):
+        """:func:`rotordrop.reference.solve_structure_reference`, listed with the references
+        (not recorded: the recording of a reference run is the paper's)."""
+        from ..reference import solve_structure_reference
+        ref = solve_structure_reference(rotor, **kwargs)
+        self.references.append({"run": name, "method": ref.method, "rtol": ref.rtol,
+                                "atol": ref.atol, "steps": int(ref.t.size - 1),
+                                "nfev": ref.nfev, "wall_s": ref.wall_s,
+                                "status": ref.message, "rrd": None})
         return ref
 
 
@@ -451,6 +470,12 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(stick)
         add(A.check_contact_events(Check, adaptive))
         add(A.check_force_sweep(Check))
+        add(R.check_structure_paper(runner, Check, rk4))
+        add(R.check_rigid_symmetric(runner, Check))
+        add(R.check_free_nutation(Check))
+        add(R.check_modes_closed_form(Check))
+        add(R.check_modes_identified(runner, Check))
+        add(R.check_structure_reference(runner, Check))
     add(check_energy_balance(runner))
     out = {"provenance": provenance(), "quick": quick,
            "checks": [asdict(c) for c in checks], "reference_runs": runner.references,

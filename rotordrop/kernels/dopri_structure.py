@@ -24,16 +24,16 @@ from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, 
                     S_LANDING_TOL, S_MAX_EVENT_DELTA, S_MAX_H, S_MIN_H, S_NEXT_ROW, S_REJECTED,
                     S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW, TOL_ABS, TOL_REL, _dense_one,
                     _dense_weights)
-from .layout import (A_DELTA, A_N, KERNEL, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_SWITCH_T,
+from .layout import (A_DELTA, A_N, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_SWITCH_T,
                      M_TMAXDELTA, M_TMAXN, NRING, Q_AMB_OFF, Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB,
                      RG_YB, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING,
-                     STATUS_OK, STATUS_STEP_UNDERFLOW)
+                     STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from .metrics import _sample
 from .structure import (_point, fold_tilt, header, structure_check, structure_record,
                         structure_rhs, structure_rhs_called, structure_sample)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _trig_of(state, trig, hd):
     """sin and cos of each spin angle of ``state`` into ``trig`` (shape (m, 2))."""
     n = hd[SI_N]
@@ -42,7 +42,7 @@ def _trig_of(state, trig, hd):
         trig[j, 1] = math.cos(state[n + j])
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _trig_from(trig0, dest, state, y, hd):
     """sin and cos of each spin angle of ``state`` into ``dest``, rotated from ``trig0`` (those
     of ``y``'s angles) by the angle-addition series."""
@@ -51,7 +51,7 @@ def _trig_from(trig0, dest, state, y, hd):
         dest[j, 0], dest[j, 1] = _rotate(trig0[j, 0], trig0[j, 1], state[n + j] - y[n + j])
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dense(y, h, k, theta, out, count):
     """The dense output of the first ``count`` states at ``theta`` into ``out``."""
     b1, b3, b4, b5, b6, b7 = _dense_weights(theta)
@@ -59,7 +59,7 @@ def _dense(y, h, k, theta, out, count):
         out[j] = _dense_one(j, y, h, k, b1, b3, b4, b5, b6, b7)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _station_delta(state, s, qf, hd, qs):
     """Penetration (m) of tdb station ``s`` at ``state`` (positions only)."""
     px, py = _point(qf, hd, s, state, 0)
@@ -69,14 +69,14 @@ def _station_delta(state, s, qf, hd, qs):
     return math.sqrt(ex * ex + ey * ey) - qs[s, Q_CLEARANCE]
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dense_station_delta(y, h, k, theta, s, yd, qf, hd, qs):
     """Penetration (m) of station ``s`` on the dense output at ``theta``."""
     _dense(y, h, k, theta, yd, hd[SI_NPOS])
     return _station_delta(yd, s, qf, hd, qs)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dense_station_contact(y, h, k, theta, s, yd, qf, hd, qs):
     """Penetration (m) and radial force (N) of station ``s`` on the dense output at ``theta``."""
     npos = hd[SI_NPOS]
@@ -96,7 +96,7 @@ def _dense_station_contact(y, h, k, theta, s, yd, qf, hd, qs):
     return delta, n_force
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dense_station_root(y, h, k, lo, hi, target, s, yd, qf, hd, qs):
     """theta in [lo, hi] where station ``s``'s dense delta equals ``target`` (m), by the Illinois
     variant of regula falsi; delta - target must change sign between lo and hi."""
@@ -124,7 +124,7 @@ def _dense_station_root(y, h, k, lo, hi, target, s, yd, qf, hd, qs):
     return x
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, aux_stage,
                        aux_new, tol, scr, sdelta):
     """One Dormand-Prince trial step of ``h`` (s) from ``y`` with k[0] = f(y) given (as
@@ -174,7 +174,7 @@ def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, au
     return math.sqrt(total / nmotion)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _structure_refine_peak(y, h, k, t, s, n_ends, yd, qf, hd, qs, m):
     """Refine station ``s``'s largest radial force and penetration of an accepted contact step
     on the dense output (as :func:`rotordrop.kernels.dopri._refine_peak`)."""
@@ -221,7 +221,7 @@ def _structure_refine_peak(y, h, k, t, s, n_ends, yd, qf, hd, qs, m):
         m[M_TMAXDELTA] = t + theta * h
 
 
-@njit(**KERNEL, _nrt=False, nogil=True)
+@njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
 def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
                                  record_dt, rec, mt, ma, mg, windows, window_s, impacts, work,
                                  aux, scr, trig, ev, st):
@@ -430,7 +430,7 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
     return status
 
 
-@njit(**KERNEL)
+@njit(**STRUCTURE_KERNEL)
 def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, ma, mg, windows,
                               impacts, aux, scr, trig, st):
     """The adaptive run's :func:`rotordrop.kernels.rk4.finish_structure`: fold the state at

@@ -122,6 +122,12 @@ TWO_PI = 2.0 * math.pi
 # _nrt=False (on the kernels that allocate nothing) removes the reference counting of arrays
 # passed between kernels; inline="always" puts the stages into the RK4 loop.
 KERNEL = dict(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
+# The structure engine's kernels (any rotor) fuse no multiply-add: each product is rounded
+# before it is summed, so that the contributions of mirror-image stations (z and -z) cancel
+# exactly and a symmetric rotor stays symmetric to the last bit. A fused a * b + c keeps the
+# product's rounding error, and a chaotic whirl amplifies that seed (6.5e-7 rad of tilt in 1 s
+# on the symmetric rigid rotor with them).
+STRUCTURE_KERNEL = dict(cache=True, error_model="numpy", fastmath={"arcp"})
 
 
 def initial_metrics():

@@ -11,7 +11,8 @@ from numba import njit
 from .actuator import law_at
 from .contact import _rotate, as_tuple
 from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, PD, Q_CLEARANCE,
-                     SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NY, STATUS_OK)
+                     SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NY, STATUS_OK,
+                     STRUCTURE_KERNEL)
 from .metrics import _check, _record, _sample, _sample_amb
 from .paper import rhs
 from .structure import header, structure_check, structure_record, structure_rhs, structure_sample
@@ -113,7 +114,7 @@ def finish(y, q, dt, n_total, record_every, rec, m, windows, impacts):
 
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _stage_trig(trig0, dest, state, p0, h):
     """sin and cos of each spin angle of ``state`` into ``dest`` (shape (m, 2)), rotated from
     ``trig0`` (those of the angles ``p0``) by the angle-addition series."""
@@ -122,7 +123,7 @@ def _stage_trig(trig0, dest, state, p0, h):
         dest[j, 0], dest[j, 1] = _rotate(trig0[j, 0], trig0[j, 1], state[n + j] - p0[j])
 
 
-@njit(**KERNEL, _nrt=False, nogil=True)
+@njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
 def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma, mg,
                               windows, steps_per_window, impacts, work, aux, scr, trig):
     """:func:`integrate_chunk` for a rotor structure with its stations (``qf``, ``qi``,
@@ -207,7 +208,7 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
     return STATUS_OK, n_steps
 
 
-@njit(**KERNEL)
+@njit(**STRUCTURE_KERNEL)
 def finish_structure(y, qf, qi, qs, dt, n_total, record_every, rec, mt, ma, mg, windows,
                      impacts, aux, scr, trig):
     """:func:`finish` for a rotor structure: fold the final state (step ``n_total``) into the

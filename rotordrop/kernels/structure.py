@@ -27,8 +27,8 @@ from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope
                       ring_accelerations, rolling_torque, station_dissipation)
 from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
                      A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
-                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, KERNEL, M_MAX_TILT2,
-                     NEXTRA, NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
+                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, M_MAX_TILT2, NEXTRA,
+                     NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
                      Q_CLEARANCE, Q_G, Q_JB, Q_KB, Q_KHX, Q_KHY, Q_LOADCONST, Q_MB, Q_MH, Q_MUS,
                      Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
                      RG_YB, RG_YH, SE_CONTACT, SE_GRAVITY, SE_HOUSING, SE_KIN_HOUSING, SE_KIN_RING,
@@ -40,12 +40,13 @@ from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY
                      SI_NT, SI_NU, SI_NY, SI_NZ, SI_QUAD, SI_RING, SI_SDM_ELEM, SI_SPINS,
                      SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z, SI_TILT, SQ_W_AMB,
                      SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE, STATUS_NONFINITE, STATUS_OK,
-                     STATUS_PENETRATION, ST_E_CONTACT, ST_E_HOUSING, ST_E_RING, ST_E_RING_ROTATION,
-                     ST_E_ROLLING, ST_E_SLIDING, ST_INT_N, UN_COS, UN_ME, UN_SIN)
+                     STATUS_PENETRATION, STRUCTURE_KERNEL, ST_E_CONTACT, ST_E_HOUSING, ST_E_RING,
+                     ST_E_RING_ROTATION, ST_E_ROLLING, ST_E_SLIDING, ST_INT_N, UN_COS, UN_ME,
+                     UN_SIN)
 from .metrics import _amb_maxima, _auto_switch, _levitation
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def header(qi):
     """The first SI_HEAD entries of ``qi`` as a tuple of ints known to be non-negative
     (masked with INDEX_MASK): held in registers, and every array access indexed from them
@@ -65,7 +66,7 @@ def header(qi):
             qi[43] & INDEX_MASK, qi[44] & INDEX_MASK)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _row(qf, at, size, x, offset):
     """qf[at:at + size] . x[offset:offset + size]: one row of a dense block times a vector."""
     total = 0.0
@@ -74,7 +75,7 @@ def _row(qf, at, size, x, offset):
     return total
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _point(qf, h, p, y, offset):
     """(X, Y) of point ``p`` from the coordinates y[offset:offset + n] (or its velocity)."""
     n = h[SI_N]
@@ -82,7 +83,7 @@ def _point(qf, h, p, y, offset):
     return _row(qf, at, n, y, offset), _row(qf, at + n, n, y, offset)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def unbalance_angle(trig, j, qf, at):
     """sin and cos of spin ``j``'s angle plus an unbalance's phase, from the spin's carried
     ``trig[j]`` = (sin, cos) and the phase's cos and sin at ``qf[at + UN_COS]``, ``UN_SIN``."""
@@ -93,7 +94,7 @@ def unbalance_angle(trig, j, qf, at):
     return s * cp + c * sp, c * cp - s * sp
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _points(y, qf, qi, h, scr, first, count):
     """Positions and velocities of points [first, first + count) into the scratch array."""
     npos = h[SI_NPOS]
@@ -102,7 +103,7 @@ def _points(y, qf, qi, h, scr, first, count):
         scr[p * NPT + PT_VX], scr[p * NPT + PT_VY] = _point(qf, h, p, y, npos)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     """The accelerations and power quadratures of the structure, the spins and the rings, given
     each station's forces: the tdb rows of ``aux`` (N, F_mu and the normal) and the AMB forces
@@ -250,7 +251,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     dy[works + SQ_W_SPIN_RATE] = -w_dot * total
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
     """The adaptive solver's semi-implicit treatment of sticking at each tdb station (as
     :func:`rotordrop.kernels.paper.stick_correction` for the paper's one): where the friction's
@@ -297,7 +298,7 @@ def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
     return changed
 
 
-@njit(**KERNEL, _nrt=False)
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _stick_step(y, trig, qf, qi, h, qs, dy, aux, scr, tau):
     """The stick treatment (:func:`_stick_corrections`) and, where it changed a friction force,
     the accelerations again: a called function, not inlined, since RK4 never takes it (tau = 0)
@@ -306,7 +307,7 @@ def _stick_step(y, trig, qf, qi, h, qs, dy, aux, scr, tau):
         _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
     """Right-hand side of a rotor structure with its stations, plus the energy quadratures.
 
@@ -380,13 +381,13 @@ def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
         _stick_step(y, trig, qf, qi, h, qs, dy, aux, scr, tau)
 
 
-@njit(**KERNEL, _nrt=False)
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def structure_rhs_called(y, trig, qf, qi, h, qs, law, dy, aux, scr):
     """:func:`structure_rhs` as a called function, for call sites that run seldom."""
     structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr)
 
 
-@njit(**KERNEL)
+@njit(**STRUCTURE_KERNEL)
 def spin_trig(y, qi, trig):
     """sin and cos of each spin angle of ``y`` into ``trig`` (shape (m, 2))."""
     h = header(qi)
@@ -395,7 +396,7 @@ def spin_trig(y, qi, trig):
         trig[j, 1] = math.cos(y[h[SI_N] + j])
 
 
-@njit(**KERNEL)
+@njit(**STRUCTURE_KERNEL)
 def structure_rhs_ode(t, y, qf, qi, qs, law):
     """``fun(t, y)`` for scipy's ``solve_ivp`` under control law ``law``: the engine's
     right-hand side, shape (NY,) -> (NY,)."""
@@ -409,7 +410,7 @@ def structure_rhs_ode(t, y, qf, qi, qs, law):
     return dy
 
 
-@njit(**KERNEL)
+@njit(**STRUCTURE_KERNEL)
 def structure_auxiliary_series(ts, ys, qf, qi, qs, switch_t, out):
     """The stations' auxiliary rows at each column of ``ys`` (shape (NY, n)) at times ``ts``
     (the law from :func:`law_at` with ``switch_t``), into ``out`` (shape (n, nt + na, NAUX)):
@@ -428,7 +429,7 @@ def structure_auxiliary_series(ts, ys, qf, qi, qs, switch_t, out):
                              scr)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def fold_tilt(y, qf, h, mg):
     """Fold the tilt |(a, b)|^2 (rad^2) of state ``y`` into ``mg[M_MAX_TILT2]`` (a rotor with
     tilt rows only)."""
@@ -439,7 +440,7 @@ def fold_tilt(y, qf, h, mg):
             mg[M_MAX_TILT2] = tilt2
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
     (``ma``, one NM row each), and into ``mg`` (NM layout) the largest tilt |(a, b)|^2 (rad^2,
@@ -469,7 +470,7 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
         _auto_switch(t, dt, lower, qs[nt + na], mg)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def structure_check(y, k, aux, qi, h, qs):
     """STATUS_OK, or STATUS_NONFINITE (a state or a derivative that is not finite) or
     STATUS_PENETRATION (a tdb station penetrated beyond its clearance)."""
@@ -484,7 +485,7 @@ def structure_check(y, k, aux, qi, h, qs):
     return STATUS_OK
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def structure_record(rec, row, t, y, aux, qi, h):
     """Write time, state and every station's auxiliary row into ``rec[row]``."""
     ny = h[SI_NY]
@@ -498,7 +499,7 @@ def structure_record(rec, row, t, y, aux, qi, h):
             k += 1
 
 
-@njit(**KERNEL, _nrt=False)
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def structure_energy_terms(y, qf, qi, qs, out):
     """Mechanical energy of state ``y`` by term (J, ``SE_*``) into ``out`` (shape (NSE,)):
     kinetic energy of the lateral motion, of the spins, of the rings and of the housings;
@@ -556,7 +557,7 @@ def structure_energy_terms(y, qf, qi, qs, out):
         out[SE_GRAVITY] -= ring_g * (q[Q_MB] * xb + q[Q_MH] * xh)
 
 
-@njit(**KERNEL)
+@njit(**STRUCTURE_KERNEL)
 def structure_energy_series(rec, qf, qi, qs, out):
     """:func:`structure_energy_terms` of every row of ``rec`` (shape (n_rows, NREC)) into
     ``out`` (shape (n_rows, NSE))."""

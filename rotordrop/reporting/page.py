@@ -26,6 +26,7 @@ from ..io import write_text_atomic
 from ..params import FIELDS, Params
 from ..simulation import Result, simulate
 from ..studies.sweeps import sweep
+from .two_planes import TwoPlanesPlan, own_rotors, two_planes
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
          "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
@@ -65,6 +66,8 @@ class ReportPlan:
     uncertainty_solver: str = "adaptive"
     # the discrepancy study: discrepancy()'s arguments; empty: its defaults (every Table 1 key)
     discrepancy: dict = field(default_factory=dict)
+    # the section "Two planes" (rotordrop.reporting.two_planes)
+    two_planes: object = None
 
     @classmethod
     def quick(cls):
@@ -80,7 +83,8 @@ class ReportPlan:
                    uncertainty_s=0.05,
                    horizon_forces=(10.0,), horizon_samples=2, horizon_s=0.1,
                    discrepancy=dict(keys=("Jb", "Kb"), factors=(10.0,), duration=0.02,
-                                    refine=1, iterations=2))
+                                    refine=1, iterations=2),
+                   two_planes=TwoPlanesPlan.quick())
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -394,23 +398,27 @@ def site_bytes(out: Path) -> int:
 def recorded(out: Path, name: str, duration: float, record_every: int, params=None,
              interval_s: float = 1e-4, **kwargs) -> Result:
     """One run of the report with its recording on the site (``out/runs/NAME.rrd``), cached
-    in the work folder as ``runs/NAME.npz`` and run again only when its inputs or the version
-    changed."""
+    in the work folder as ``runs/NAME.npz`` and run again only when its inputs (the rotor's
+    content among them) or the version changed."""
+    import hashlib
+    from ..rotors import Rotor
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
     cache = work_folder(out) / "runs" / f"{name}.npz"
     cache.parent.mkdir(parents=True, exist_ok=True)
     params = Params() if params is None else params
-    inputs = (params, kwargs.get("control", "velocity"), duration, record_every,
-              kwargs.get("then"), kwargs.get("switch_at"), kwargs.get("solver", "rk4"),
-              __version__)
-    if cache.exists() and (runs / f"{name}.rrd").exists():
+    rotor = kwargs.get("rotor")
+    inputs = {"params": params.to_dict() if isinstance(params, Params) else dict(params),
+              "rotor": Rotor.load(rotor).to_dict() if rotor is not None else None,
+              "duration": duration, "record_every": record_every, "interval_s": interval_s,
+              "version": __version__,
+              **{k: v for k, v in kwargs.items() if k != "rotor"}}
+    key = hashlib.sha1(json.dumps(inputs, sort_keys=True, default=str).encode()).hexdigest()
+    stamp = cache.with_suffix(".key")
+    if cache.exists() and (runs / f"{name}.rrd").exists() and stamp.exists():
         try:
             result = Result.load(cache)
-            if (result.params, result.control, result.duration, result.record_every,
-                    result.then, result.switch_at, result.metrics.get("solver", "rk4"),
-                    result.version) == inputs \
-                    and result.status == "ok":
+            if stamp.read_text() == key and result.status == "ok":
                 return result
         except (OSError, ValueError, KeyError):
             pass
@@ -419,6 +427,7 @@ def recorded(out: Path, name: str, duration: float, record_every: int, params=No
     result.rrd_path = f"runs/{name}.rrd"
     result.metrics["rrd"] = result.rrd_path
     result.save(cache)
+    write_text_atomic(stamp, key)
     return result
 
 
@@ -584,8 +593,9 @@ def _decision_text() -> list[dict]:
 
 
 def build_report(out="reports/site", verification="verification/results.json", quick=False,
-                 workers=None, log=print) -> Path:
-    """Run what is missing and write ``out/index.html``; return its path."""
+                 workers=None, log=print, rotors=()) -> Path:
+    """Run what is missing and write ``out/index.html``; return its path. ``rotors`` (rotor
+    files or names) get a section of their own, "Your rotors"."""
     from jinja2 import Environment, PackageLoader, select_autoescape
     start = time.perf_counter()
     plan = ReportPlan.quick() if quick else ReportPlan()
@@ -618,6 +628,10 @@ def build_report(out="reports/site", verification="verification/results.json", q
     recontrol = _recontrol(out, plan, workers)
     log("report: the uncertainty studies")
     uncertainty = _uncertainty(out, plan, workers)
+    log("report: two planes (the rigid rotors, the flywheel)")
+    two_planes_plan = plan.two_planes or TwoPlanesPlan()
+    planes = two_planes(out, two_planes_plan, workers, cases)
+    yours = own_rotors(out, rotors, two_planes_plan)
     verification = Path(verification)
     if verification.exists():
         checks = json.loads(verification.read_text())
@@ -645,7 +659,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
             "figures": case_figures(result), "rrd": m.get("rrd")})
     write_text_atomic(out / "model.md", model_text())
     import shutil
-    for stale in ("sweep", "regime", "recontrol", "uncertainty", "discrepancy"):
+    for stale in ("sweep", "regime", "recontrol", "uncertainty", "discrepancy", "two-planes"):
         # what earlier builds kept in the site (caches, the sweep's recordings)
         if (out / stale).exists():
             shutil.rmtree(out / stale)
@@ -664,17 +678,21 @@ def build_report(out="reports/site", verification="verification/results.json", q
                         + [f"{c}-{k}" for c in cases for k in
                            ("orbit", "force", "spins", "control", "energy", "forms")]
                         + [f"recontrol-{s}" for s in recontrol["maps"]]
-                        + [f"recontrol-example-{k}" for k in recontrol["example_figures"]])
+                        + [f"recontrol-example-{k}" for k in recontrol["example_figures"]]
+                        + list(planes["figures"])
+                        + [key for section in yours for key in section["figures"]])
     expected_tables = ["summary", "thresholds", "recontrol-answers", "recontrol-smallest",
                        "design-force", "checks", "decisions", "sensitivity", "refinement",
-                       "parameters", "provenance"]
+                       "parameters", "provenance", "two-planes-comparison",
+                       "two-planes-stations", "two-planes-thresholds", "two-planes-misaligned",
+                       "two-planes-modes"] + [f"rotor-{s['name']}" for s in yours]
     if checks.get("reference_runs"):
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, sweep_example=sweep_example,
         regime=regime["regime"]["none"], checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
-        fidelity=fidelity, site=site,
+        fidelity=fidelity, site=site, planes=planes, yours=yours,
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)

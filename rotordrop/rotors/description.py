@@ -192,7 +192,8 @@ class Rotor:
     @classmethod
     def from_dict(cls, data: dict, name: str = "rotor", source: str = "") -> "Rotor":
         """A rotor from the tables of a rotor file (as :meth:`to_dict` gives them), validated."""
-        where = f"rotor file {source or name!r}: "
+        where = (f"rotor file {source!r}: " if source not in ("", "shipped", "case")
+                 else f"rotor {name!r}: ")
         if not isinstance(data, dict):
             raise ParameterError(f"{where}give the tables [rotor], [[unbalance]], [tdb.NAME], "
                                  "[amb.NAME]")
@@ -367,6 +368,10 @@ class Rotor:
                                  "'paper': its keys are the parameter keys (--set KEY=VALUE)")
         data = self.to_dict()
         for key, value in changes.items():
+            try:
+                key_kind(key, self)
+            except ParameterError as exc:
+                raise ParameterError(f"--set {key}={value!r}: {exc}") from None
             parts = key.split(".")
             if parts[0] == "rotor" and len(parts) == 2:
                 data["rotor"][parts[1]] = value

@@ -1,0 +1,420 @@
+"""Rotors beyond one plane: the rotor file, the structure engine against the paper's kernels and
+against physics (momentum, symmetry, free fall, nutation, closed-loop modes), and the command.
+
+The engine is checked against what does not come from its own code: the paper's 11-DOF kernels
+on the paper's rotor, MODEL's closed forms for the rigid rotor, Newton's laws written out for a
+rigid body, and scipy's DOP853 on the engine's right-hand side.
+"""
+
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+
+import rotordrop as rd
+from rotordrop import kernels as K
+from rotordrop.checks import rotor_checks
+from rotordrop.rotors import Rotor
+from rotordrop.rotors.structure import Layout, build, initial_state, prepare
+
+ISSUE_FILE = """
+[rotor]
+kind = "rigid"
+M = 11.2            # kg; also Jp, Jt (kg m^2), Cd, Cd_psi, Td, w_eps, omega0, psi0
+Jp = 0.056
+Jt = 0.030
+[[unbalance]]       # repeatable: me (kg m), z (m from the centre of mass), phase (rad)
+me = 1.2e-4
+z = 0.0
+phase = 0.0
+[tdb.A]             # and [tdb.B]: z (m) and any Table 1 ring or contact key, offset_x, offset_y
+z = -0.08
+[tdb.B]
+z = 0.12
+offset_x = 1e-5
+Kc = 1e9
+[amb.A]             # and [amb.B]: z (m) and any actuator key (amb_capacity, pd_P, ...)
+z = -0.06
+[amb.B]
+z = 0.10
+amb_capacity = 150.0
+"""
+
+
+def command(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", "rotordrop", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+# --- the rotor file ------------------------------------------------------------------------------
+def test_the_rotor_file_of_the_issue_reads_with_its_names():
+    rotor = Rotor.from_toml(ISSUE_FILE, name="mine")
+    assert rotor.kind == "rigid" and rotor.values == {"M": 11.2, "Jp": 0.056, "Jt": 0.030}
+    assert rotor.unbalances == ({"me": 1.2e-4, "z": 0.0, "phase": 0.0},)
+    assert rotor.tdb["B"] == {"z": 0.12, "offset_x": 1e-5, "Kc": 1e9}
+    assert rotor.amb["B"]["amb_capacity"] == 150.0
+    s = build(rotor, rd.Params())
+    # a station's own key overrides the run's; the others are the run's (Table 1)
+    b = next(x for x in s.tdb if x.name == "B")
+    assert b.params.Kc == 1e9 and b.params.Kb == rd.Params().Kb and b.offset == (1e-5, 0.0)
+    assert next(x for x in s.amb if x.name == "B").params.amb_capacity == 150.0
+
+
+def test_the_shipped_rotors_are_models_table():
+    """The values of docs/model.md's table of rotors beyond one plane."""
+    table = {"rigid-symmetric": (11.2, 0.007, 0.10, (-0.15, 0.15), (-0.12, 0.12),
+                                 [(2.4e-4, 0.0, 0.0)]),
+             "flywheel": (11.2, 0.056, 0.030, (-0.08, 0.12), (-0.06, 0.10),
+                          [(1.2e-4, 0.0, 0.0), (6e-5, -0.05, 0.0), (6e-5, 0.05, math.pi)])}
+    for name, (m, jp, jt, tdb, amb, unbalances) in table.items():
+        r = Rotor.load(name)
+        assert (r.values["M"], r.values["Jp"], r.values["Jt"]) == (m, jp, jt)
+        assert tuple(v["z"] for v in r.tdb.values()) == tdb
+        assert tuple(v["z"] for v in r.amb.values()) == amb
+        assert [v for u in r.unbalances for v in (u["me"], u["z"], u["phase"])] == pytest.approx(
+            [v for u in unbalances for v in u])
+        assert (r.values["Cd"], r.values["Cd_psi"], r.values["Td"], r.values["omega0"]) == (
+            2.0, 0.0004, 0.4, 1000.0)
+
+
+@pytest.mark.parametrize("change, words", [
+    (("kind = \"rigid\"", "kind = \"rigid\"\nMass = 3.0"), ["'Mass'", "M, Jp, Jt"]),
+    (("z = -0.08", "zz = -0.08"), ["'zz'", "z, offset_x"]),
+    (("[tdb.B]\nz = 0.12\n", "[tdb.B]\n"), ["[tdb.B]", "z is missing"]),
+    (("Kc = 1e9", "Rb = 0.0148"), ["Rb=0.0148", "Rs", "smaller"]),
+    (("me = 1.2e-4", "me = -1.2e-4"), ["me=-0.00012", ">= 0"]),
+    (("Jp = 0.056", "Jp = 0.0"), ["Jp=0.0", "> 0"]),
+    (("Jt = 0.030", "Jt = -1.0"), ["Jt=-1.0", "> 0"]),
+    (("[amb.A]", "[amc.A]"), ["[amc]", "[amb.NAME]"]),
+    (("M = 11.2  ", "M = \"heavy\"  "), ["M='heavy'", "number"]),
+])
+def test_a_bad_rotor_file_is_one_line_naming_the_key(change, words):
+    text = ISSUE_FILE.replace(*change)
+    assert text != ISSUE_FILE
+    with pytest.raises(rd.ParameterError) as error:
+        Rotor.from_toml(text, name="bad")
+    message = str(error.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message, message
+
+
+def test_a_station_outside_the_rotor_is_allowed_a_clearance_of_zero_is_not():
+    far = ISSUE_FILE.replace("[tdb.B]\nz = 0.12", "[tdb.B]\nz = 2.5")
+    assert Rotor.from_toml(far).tdb["B"]["z"] == 2.5
+    with pytest.raises(rd.ParameterError, match="Rs"):
+        Rotor.from_toml(ISSUE_FILE.replace("Kc = 1e9", "Rs = 0.015"))
+
+
+def test_set_changes_one_key_of_the_rotor_and_refuses_what_it_has_not():
+    rotor = Rotor.load("flywheel")
+    changed = rotor.replace({"tdb.B.offset_x": 1e-4, "rotor.Jt": 0.05})
+    assert changed.tdb["B"]["offset_x"] == 1e-4 and changed.values["Jt"] == 0.05
+    assert rotor.tdb["B"] == {"z": 0.12}  # the original is untouched
+    for key, word in (("tdb.C.Kc", "tdb.C"), ("rotor.Md", "rotor keys"),
+                      ("unbalance.4.me", "3 unbalances"), ("tdb.A.amb_capacity", "keys are")):
+        with pytest.raises(rd.ParameterError, match=word.replace(".", r"\.")):
+            rotor.replace({key: 1.0})
+            from rotordrop.rotors.description import key_kind
+            key_kind(key, rotor)
+
+
+def test_a_paper_rotor_key_is_refused_with_another_rotor():
+    with pytest.raises(rd.ParameterError, match="rotor.psi0"):
+        rd.simulate({"psi0": 1.0}, rotor="flywheel", duration=1e-3, rrd=False)
+    with pytest.raises(rd.ParameterError, match="Md"):
+        rd.simulate({"Md": 5.0}, rotor="flywheel", duration=1e-3, rrd=False)
+
+
+def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
+    listed = command("rotors")
+    assert listed.returncode == 0
+    assert [line.split()[0] for line in listed.stdout.splitlines()] == [
+        "paper", "rigid-symmetric", "flywheel"]
+    shown = command("rotor", "show", "flywheel", "--set", "tdb.B.offset_x=1e-4")
+    assert shown.returncode == 0
+    assert "kg m^2" in shown.stdout and "[tdb.B]" in shown.stdout
+    assert "0.0001" in shown.stdout
+    bad = tmp_path / "bad.toml"
+    bad.write_text(ISSUE_FILE.replace("me = 1.2e-4", "me = -1e-4"))
+    for args in (("simulate", "--rotor", str(bad), "--duration", "0.001"),
+                 ("simulate", "--rotor", "nothing-here", "--duration", "0.001"),
+                 ("simulate", "--rotor", "flywheel", "--set", "tdb.Z.Kc=1", "--duration", "0.01"),
+                 ("rotor", "show", str(bad))):
+        proc = command(*args)
+        assert proc.returncode == 2, (args, proc.stderr)
+        assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr
+
+
+# --- the engine against the paper's kernels --------------------------------------------------------
+@pytest.mark.parametrize("control, force", [("none", 0.0), ("velocity", 40.0), ("whirl", 40.0)])
+def test_the_engine_reproduces_the_paper_kernels_through_the_first_impacts(control, force):
+    a = rd.simulate(control=control, force=force, duration=0.03, record_every=1, rrd=False)
+    b = rd.simulate(control=control, force=force, duration=0.03, record_every=1, rrd=False,
+                    engine="structure")
+    assert b.engine == "structure" and a.engine == "paper"
+    c = a.params.clearance
+    assert np.max(np.hypot(a["Xs"] - b["Xs"], a["Ys"] - b["Ys"])) < 1e-9 * c
+    assert b.metrics["max_radial_force_N"] == pytest.approx(a.metrics["max_radial_force_N"],
+                                                            rel=1e-9)
+    assert b.metrics["energy"]["relative_residual"] == pytest.approx(
+        a.metrics["energy"]["relative_residual"], abs=1e-8)
+
+
+def test_the_engine_on_the_paper_rotor_with_the_adaptive_solver():
+    a = rd.simulate(control="velocity", force=40.0, duration=0.1, rrd=False, solver="adaptive")
+    b = rd.simulate(control="velocity", force=40.0, duration=0.1, rrd=False, solver="adaptive",
+                    engine="structure")
+    for key in ("max_radial_force_N", "mean_radial_force_N"):
+        assert b.metrics[key] == pytest.approx(a.metrics[key], rel=1e-4)
+    assert b.metrics["response_form"] == a.metrics["response_form"]
+    # each station's entries and exits landed (the count may differ by a graze or two at rest)
+    assert b.metrics["unlanded_events"] == 0 and b.metrics["max_landing_delta_m"] <= 1e-10
+    assert abs(b.metrics["contact_events"] - a.metrics["contact_events"]) <= 0.05 * a.metrics[
+        "contact_events"]
+
+
+# --- physics of the rigid rotor ---------------------------------------------------------------------
+def test_the_symmetric_rigid_rotor_never_tilts_and_its_stations_agree():
+    r = rd.simulate(rotor="rigid-symmetric", control="none", duration=0.2, record_every=100,
+                    rrd=False)
+    m = r.metrics
+    assert m["max_tilt_rad"] == 0.0
+    a, b = m["stations"]["A"], m["stations"]["B"]
+    assert a == b  # bit for bit: mirror-image stations cancel exactly (no fused multiply-add)
+    assert np.array_equal(r["tdb.A.N"], r["tdb.B.N"])
+
+
+def test_a_misaligned_housing_is_touched_after_a_free_fall_to_its_own_gap():
+    """The symmetric rotor without unbalance, its B housing raised by d: it falls freely in
+    translation, against its damping Cd to ground, until B's ring meets it, where
+    (g / k) (t - (1 - exp(-k t)) / k) = c - d with k = Cd / M (sqrt(2 (c - d) / g) without
+    damping); A waits longer."""
+    from scipy.optimize import brentq
+    d = 1e-4
+    r = rd.simulate({"tdb.B.offset_x": -d, "rotor.unbalance_scale": 0.0},
+                    rotor="rigid-symmetric", control="none", duration=0.01, record_every=1,
+                    rrd=False)
+    c, g = rd.Params().clearance, rd.Params().g
+    k = 2.0 / 11.2  # the shipped rotor's Cd / M
+    fall = brentq(lambda t: g / k * (t - (1 - math.exp(-k * t)) / k) - (c - d), 1e-4, 0.1,
+                  xtol=1e-14)
+    assert fall == pytest.approx(math.sqrt(2 * (c - d) / g), rel=2e-4)
+    first_b = r.metrics["stations"]["B"]["first_contact_s"]
+    assert first_b == pytest.approx(fall, rel=1e-6)
+    first_a = r.metrics["stations"]["A"]["first_contact_s"]
+    assert first_a is None or first_a > first_b
+    # the ring and housing start on their seat, at rest
+    assert r["tdb.B.Xb"][0] == -d and r["tdb.B.Xh"][0] == -d
+
+
+def test_the_free_rotor_nutates_forward_at_jp_w_over_jt():
+    n = rotor_checks.nutation(duration=0.01)
+    assert n["contact_N"] == 0.0
+    assert n["forward"]
+    assert n["measured_rad_s"] == pytest.approx(n["expected_rad_s"], rel=1e-6)
+
+
+def test_modes_of_the_levitated_symmetric_rotor_are_the_closed_forms():
+    result = rotor_checks.modes_closed_form(speeds=[0.0, 700.0, 2000.0])
+    assert result["worst_relative_error"] < 1e-3
+    kinds = {(r["kind"], r["whirl"]) for r in result["rows"]}
+    assert kinds == {("cylindrical", "forward"), ("cylindrical", "backward"),
+                     ("conical", "forward"), ("conical", "backward")}
+
+
+def test_the_modes_command_writes_the_campbell_table(tmp_path):
+    proc = command("modes", "--rotor", "flywheel", "--speeds", "0:2000:5", "--out",
+                   str(tmp_path / "m"))
+    assert proc.returncode == 0, proc.stderr
+    with open(tmp_path / "m" / "campbell.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0])[:6] == ["speed_rad_s", "mode", "frequency_hz", "damping_ratio",
+                                 "whirl", "kind"]
+    assert sorted({float(r["speed_rad_s"]) for r in rows}) == [0, 500, 1000, 1500, 2000]
+    assert {r["whirl"] for r in rows} <= {"forward", "backward"}
+    assert (tmp_path / "m" / "campbell.svg").stat().st_size > 1000
+    bad = command("modes", "--rotor", "flywheel", "--speeds", "2000:0:5")
+    assert bad.returncode == 2 and "--speeds" in bad.stderr
+
+
+@pytest.mark.parametrize("solver", ["rk4", "adaptive"])
+def test_the_energy_audit_closes_for_the_flywheel(solver):
+    r = rd.simulate(rotor="flywheel", control="whirl", force=40.0, duration=0.1, rrd=False,
+                    solver=solver)
+    energy = r.metrics["energy"]
+    assert abs(energy["relative_residual"]) < 1e-6
+    # every element books what it took: gyroscopic forces do no work, the spin-rate term does
+    assert "spin_rate_J" in energy["external_work_J"]
+    assert energy["dissipated_J"]["tdb.B.sliding_friction_J"] > 0
+
+
+def test_the_json_keeps_its_keys_for_the_worst_station_and_gains_the_stations():
+    m = rd.simulate(rotor="flywheel", control="velocity", force=40.0, duration=0.1,
+                    rrd=False, solver="adaptive").metrics
+    assert set(m["stations"]) == {"A", "B"}
+    worst = m["stations"][m["worst_station"]]
+    for key in ("max_radial_force_N", "mean_radial_force_N", "first_contact_s",
+                "contact_fraction", "backward_whirl_revolutions", "response_form",
+                "backward_whirl_s"):
+        assert m[key] == worst[key]
+        assert all(key in s for s in m["stations"].values())
+    assert m["max_tilt_rad"] > 0 and m["rotor"] == "flywheel"
+    json.dumps(m)
+
+
+def test_rk4_and_dop853_agree_on_the_engine(tmp_path):
+    from rotordrop.reference import solve_structure_reference
+    r = rd.simulate(rotor="flywheel", control="velocity", force=40.0, duration=0.012,
+                    record_every=1, rrd=False)
+    ref = solve_structure_reference("flywheel", control="velocity", force=40.0, duration=0.012)
+    assert ref.status == 0
+    y = ref.sol(r.time)
+    for station in ref.structure.tdb:
+        x = station.rows[0] @ y[:4]
+        assert np.max(np.abs(r[f"tdb.{station.name}.X"] - x)) < 1e-3 * station.params.clearance
+
+
+# --- Newton for a rigid body, against the engine's assembly ---------------------------------------
+@st.composite
+def rigid_rotors(draw):
+    """A random rigid rotor: mass, inertias, one to three touch-down bearings and zero to two
+    AMBs anywhere along the axis, up to three unbalances."""
+    m = draw(st.floats(2.0, 50.0))
+    data = {"rotor": {"kind": "rigid", "M": m, "Jp": draw(st.floats(1e-3, 0.5)),
+                      "Jt": draw(st.floats(1e-3, 0.5)), "omega0": draw(st.floats(0.0, 1500.0)),
+                      "Cd": draw(st.floats(0.0, 10.0))},
+            "unbalance": [{"me": draw(st.floats(0.0, 3e-4)), "z": draw(st.floats(-0.2, 0.2)),
+                           "phase": draw(st.floats(0.0, 6.3))}
+                          for _ in range(draw(st.integers(0, 3)))],
+            "tdb": {name: {"z": draw(st.floats(-0.3, 0.3))}
+                    for name in "ABC"[:draw(st.integers(1, 3))]},
+            "amb": {name: {"z": draw(st.floats(-0.3, 0.3))}
+                    for name in "AB"[:draw(st.integers(0, 2))]}}
+    return Rotor.from_dict(data, name="drawn")
+
+
+@given(rigid_rotors(), st.integers(0, 2**32 - 1), st.sampled_from(["none", "velocity", "pd"]))
+@settings(max_examples=25)
+def test_momentum_balance_of_the_rigid_body(rotor, seed, control):
+    """At any state: M a_cm = weight + every station's force + the unbalances' + damping, and
+    Jt a'' + Jp W b' + Jp W' b = the sum of the moments z f_X (MODEL's rigid rotor)."""
+    if not rotor.amb:
+        control = "none"
+    p = rd.Params()
+    s = build(rotor, p)
+    qf, qi, qs = prepare(s, control, 40.0)
+    lay = Layout.of(s)
+    rng = np.random.default_rng(seed)
+    y = initial_state(s)
+    c = p.clearance
+    y[:4] = rng.uniform(-1, 1, 4) * [c, c, c / 0.3, c / 0.3] * 1.02
+    y[lay.npos:lay.npos + 4] = rng.uniform(-0.05, 0.05, 4)
+    y[4] = rng.uniform(0, 6.3)
+    for i in range(lay.nt):
+        b = lay.ring + K.NRING * i
+        y[b:b + 5] = rng.uniform(-1e-6, 1e-6, 5)
+        y[lay.npos + b:lay.npos + b + 5] = rng.uniform(-0.01, 0.01, 5) * [1, 1, 100, 1, 1]
+    dy = K.structure_rhs_ode(0.0, y, qf, qi, qs, K.CONTROL_VELOCITY if control == "velocity"
+                             else K.CONTROL_PD if control == "pd" else K.CONTROL_NONE)
+    aux = np.empty((1, lay.nt + lay.na, K.NAUX))
+    law = {"none": K.CONTROL_NONE, "velocity": K.CONTROL_VELOCITY, "pd": K.CONTROL_PD}[control]
+    qs2 = qs.copy()
+    qs2[-1, K.Q_CONTROL] = law
+    K.structure_auxiliary_series(np.zeros(1), np.ascontiguousarray(y[:, None]), qf, qi, qs2,
+                                 np.inf, aux)
+    aux = aux[0]
+    mass, jp, jt = (rotor.values[k] for k in ("M", "Jp", "Jt"))
+    cd = rotor.value("Cd", p)
+    w, w_dot = y[lay.npos + 4], dy[lay.npos + 4]
+    fx = mass * p.g - cd * y[lay.npos]
+    fy = -cd * y[lay.npos + 1]
+    mx = my = 0.0
+    scale = mass * p.g
+    for i, (name, entry) in enumerate(rotor.tdb.items()):
+        n, f_mu, nx, ny = (aux[i, k] for k in (K.A_N, K.A_FMU, K.A_NX, K.A_NY))
+        gx, gy = -n * nx + f_mu * ny, -n * ny - f_mu * nx
+        fx, fy, mx, my = fx + gx, fy + gy, mx + entry["z"] * gx, my + entry["z"] * gy
+        scale += abs(n) + abs(f_mu)
+    for a, (name, entry) in enumerate(rotor.amb.items()):
+        gx, gy = aux[lay.nt + a, K.A_FX], aux[lay.nt + a, K.A_FY]
+        fx, fy, mx, my = fx + gx, fy + gy, mx + entry["z"] * gx, my + entry["z"] * gy
+        scale += abs(gx) + abs(gy)
+    for u in rotor.unbalances:
+        angle = y[4] + u["phase"]
+        gx = u["me"] * (w * w * math.cos(angle) + w_dot * math.sin(angle))
+        gy = u["me"] * (w * w * math.sin(angle) - w_dot * math.cos(angle))
+        fx, fy, mx, my = fx + gx, fy + gy, mx + u["z"] * gx, my + u["z"] * gy
+        scale += abs(gx) + abs(gy)
+    acc = dy[lay.npos:lay.npos + 4]
+    assert mass * acc[0] == pytest.approx(fx, abs=1e-9 * scale)
+    assert mass * acc[1] == pytest.approx(fy, abs=1e-9 * scale)
+    b_rate, a_rate = y[lay.npos + 3], y[lay.npos + 2]
+    moment_scale = scale * 0.3 + jp * abs(w) * (abs(a_rate) + abs(b_rate))
+    assert jt * acc[2] + jp * w * b_rate + jp * w_dot * y[3] == pytest.approx(
+        mx, abs=1e-9 * moment_scale)
+    assert jt * acc[3] - jp * w * a_rate - jp * w_dot * y[2] == pytest.approx(
+        my, abs=1e-9 * moment_scale)
+
+
+@given(rigid_rotors(), st.sampled_from(["none", "velocity", "whirl"]))
+@settings(max_examples=12)
+@example(Rotor.load("flywheel"), "whirl")
+def test_any_rotor_file_that_validates_runs_and_stays_within_its_energy(rotor, control):
+    if not rotor.amb:
+        control = "none"
+    r = rd.simulate(rotor=rotor, control=control, force=40.0, duration=0.02, rrd=False,
+                    solver="adaptive")
+    m = r.metrics
+    assert m["status"] == "ok", m["status_message"]
+    energy = m["energy"]
+    kinetic = sum(v for k, v in energy["initial_J"].items() if k.startswith("kinetic"))
+    weight = rotor.values["M"] * rd.Params().g
+    budget = energy["flow_J"] + kinetic + weight * 2 * rd.Params().clearance
+    # the paper's property bound (test_properties.residual_bound): undamped bouncing on a
+    # light rotor (2 kg, no Cd, 7.8 mJ of budget) is where the energy error shows
+    assert abs(energy["residual_J"]) <= 1e-3 * budget
+    # no station penetrates deeper than all the energy that entered could press it
+    work_in = sum(max(0.0, v) for v in energy["external_work_J"].values())
+    e_in = kinetic + weight * 2 * rd.Params().clearance + work_in
+    assert m["max_penetration_m"] <= math.sqrt(2 * e_in / rd.Params().Kc)
+
+
+# --- studies and outputs on another rotor -----------------------------------------------------------
+def test_a_sweep_runs_on_a_rotor_key_and_the_cache_keys_on_the_rotor(tmp_path):
+    grid = [("tdb.B.offset_x", [0.0, -5e-5])]
+    first = rd.sweep(controls=("velocity",), grid=grid, duration=0.02, rotor="flywheel",
+                     out=tmp_path / "s", rrd=False, workers=1, solver="adaptive")
+    assert first["cases_run"] == 2 and first["rotor"] == "flywheel"
+    rows = first["rows"]
+    assert [row["tdb.B.offset_x"] for row in rows] == [0.0, -5e-5]
+    assert rows[0]["max_radial_force_N"] != rows[1]["max_radial_force_N"]
+    again = rd.sweep(controls=("velocity",), grid=grid, duration=0.02, rotor="flywheel",
+                     out=tmp_path / "s", rrd=False, workers=1, solver="adaptive")
+    assert again["cases_run"] == 0
+    # the same names, another rotor's content: new cases
+    other = Rotor.load("flywheel").replace({"rotor.Jt": 0.04})
+    changed = rd.sweep(controls=("velocity",), grid=grid, duration=0.02, rotor=other,
+                       out=tmp_path / "s", rrd=False, workers=1, solver="adaptive")
+    assert changed["cases_run"] == 2
+    with pytest.raises(rd.ParameterError, match="tdb.Q"):
+        rd.sweep(grid=[("tdb.Q.Kc", [1e9])], rotor="flywheel", out=tmp_path / "t", rrd=False)
+
+
+def test_a_recording_of_a_two_plane_rotor_has_an_orbit_per_station_and_the_axis(tmp_path):
+    from rerun.chunk import RrdReader
+    path = tmp_path / "fw.rrd"
+    r = rd.simulate(rotor="flywheel", control="whirl", force=40.0, duration=0.05, rrd=path,
+                    solver="adaptive")
+    assert r.status == "ok"
+    entities = {c.entity_path for c in RrdReader(str(path)).stream()}
+    for entity in ("/orbit/A/journal", "/orbit/B/journal", "/orbit/A/clearance", "/force/A",
+                   "/force/B", "/force/amb/A", "/tilt", "/axis/line", "/energy/residual"):
+        assert entity in entities
+    assert (tmp_path / "rotordrop-flywheel.rbl").exists()
