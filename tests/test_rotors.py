@@ -418,3 +418,42 @@ def test_a_recording_of_a_two_plane_rotor_has_an_orbit_per_station_and_the_axis(
                    "/force/B", "/force/amb/A", "/tilt", "/axis/line", "/energy/residual"):
         assert entity in entities
     assert (tmp_path / "rotordrop-flywheel.rbl").exists()
+
+
+def test_probabilities_over_a_rotor_s_own_phase(tmp_path):
+    result = rd.sweep(controls=("whirl",), grid=[("force", [40.0])], duration=0.02,
+                      rotor="flywheel", samples=3, seed=7,
+                      vary={"rotor.psi0": "uniform:0:6.283185"}, out=tmp_path / "p",
+                      rrd=False, workers=1, solver="adaptive")
+    rows = result["rows"]
+    assert len(rows) == 3 and len({row["rotor.psi0"] for row in rows}) == 3
+    assert result["probability"][0]["samples"] == 3
+    with pytest.raises(rd.ParameterError, match="psi0"):
+        rd.sweep(grid=[("force", [40.0])], rotor="flywheel", samples=2,
+                 vary={"psi0": "uniform:0:1"}, out=tmp_path / "q", rrd=False)
+
+
+def test_recontrol_maps_on_a_rotor_scale_its_unbalances(tmp_path):
+    study = rd.recontrol(out=tmp_path / "r", rotor="flywheel", strategies=("pd",),
+                         capacities=(150.0,), outages=(0.0,), unbalances=(0.0, 1.0),
+                         unbalance_outage_s=0.0, duration=0.25, solver="adaptive", workers=1)
+    unbalance = [r for r in study["rows"] if r["map"] == "unbalance"]
+    assert [r["unbalance_scale"] for r in unbalance] == [0.0, 1.0]
+    assert all(r["ed_m"] is None for r in unbalance)
+    assert study["plan"]["rotor"] == "flywheel"
+    # the 150 N planes hold the balanced flywheel: no contact, no current clipped
+    held = next(r for r in unbalance if r["unbalance_scale"] == 0.0)
+    assert held["max_radial_force_N"] <= 0.0 and held["amb_saturated_fraction"] == 0.0
+    with open(tmp_path / "r" / "recontrol.csv") as handle:
+        assert "unbalance_scale" in handle.readline()
+
+
+def test_a_result_of_any_rotor_saves_and_loads_exactly(tmp_path):
+    r = rd.simulate(rotor="flywheel", control="whirl", force=40.0, duration=0.03,
+                    rrd=False, solver="adaptive")
+    r.save(tmp_path / "fw.npz")
+    back = rd.Result.load(tmp_path / "fw.npz")
+    assert np.array_equal(back.records, r.records) and back.names == r.names
+    assert back.rotor == r.rotor and back.engine == "structure"
+    assert all(np.array_equal(back.station_impacts[k], v) for k, v in r.station_impacts.items())
+    assert np.array_equal(back["tdb.B.X"], r["tdb.B.X"])

@@ -37,7 +37,8 @@ def _relative(a, b) -> float:
 
 def check_structure_paper(runner, Check, paper_runs: dict | None = None,
                           duration: float = 5.0):
-    """The engine on the paper's rotor against the 11-DOF kernels (module docstring)."""
+    """The engine on the paper's rotor against the 11-DOF kernels (module docstring);
+    ``paper_runs`` the 11-DOF kernel's 5 s metrics by control, when the caller has them."""
     details = {"first_30ms": {}, "full_runs": {}}
     worst_position = 0.0
     ok = True
@@ -55,13 +56,13 @@ def check_structure_paper(runner, Check, paper_runs: dict | None = None,
             "first_peak_engine_N": b.metrics["max_radial_force_N"]}
         ok &= position <= 1e-9
     for control, force in CASES:
-        base = (paper_runs or {}).get(control)
-        if base is None:
-            base = runner.simulate(f"paper-{control}", control=control, force=force,
-                                   duration=duration, record_every=10)
-        eng = runner.simulate(f"paper-{control}-engine", control=control, force=force,
-                              duration=duration, record_every=100, engine="structure")
-        m0, m1 = base.metrics, eng.metrics
+        m0 = (paper_runs or {}).get(control)  # the 11-DOF kernel's 5 s metrics, when run
+        if m0 is None:
+            m0 = runner.simulate(f"paper-{control}", control=control, force=force,
+                                 duration=duration, record_every=10).metrics
+        m1 = runner.simulate(f"paper-{control}-engine", control=control, force=force,
+                             duration=duration, record_every=100, engine="structure",
+                             rrd_interval_s=1e-3).metrics
         diffs = {k: _relative(m0[k], m1[k]) for k in ("max_radial_force_N",
                                                        "mean_radial_force_N")}
         same = all(m0[k] == m1[k] for k in ("response_form", "sustained_backward_whirl"))

@@ -586,7 +586,7 @@ def _code_spans(text: str):
 
 
 def _decision_text() -> list[dict]:
-    """D1-D12 as ``docs/model.md`` words them: one dict a decision, ``code`` and ``text``."""
+    """D1-D16 as ``docs/model.md`` words them: one dict a decision, ``code`` and ``text``."""
     found = re.findall(r"^- \*\*(D\d+)\*\* (.+?)(?=^- \*\*D\d+\*\* |^\S|\Z)", model_text(),
                        re.S | re.M)
     return [{"code": c, "text": " ".join(t.split())} for c, t in found]
