@@ -212,33 +212,32 @@ def campbell(s: Structure, speeds, actuator: str | None = None) -> list[dict]:
 
 
 def campbell_figure(rows: list[dict], title: str, max_hz: float | None = None):
-    """The Campbell diagram: each mode's damped frequency against speed, forward solid and
-    backward dashed, coloured by kind, with the synchronous line 1x."""
+    """The Campbell diagram: each mode's damped frequency against speed as a point (sorted by
+    frequency, modes cross, so no line joins them), forward filled and backward open, coloured
+    by kind, with the synchronous line 1x."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
     colours = {"cylindrical": "#1f77b4", "conical": "#d62728", "bending": "#2ca02c",
                "mixed": "#9467bd"}
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    for kind, colour in colours.items():
+        for whirl, face in (("forward", colour), ("backward", "none")):
+            pts = [(r["speed_rad_s"], r["frequency_hz"]) for r in rows
+                   if r["whirl"] == whirl and r["kind"] == kind]
+            if pts:
+                x, y = zip(*pts)
+                ax.plot(x, y, "o", ms=3.2, mec=colour, mfc=face, mew=0.8, ls="none")
     speeds = sorted({r["speed_rad_s"] for r in rows})
-    for mode in sorted({r["mode"] for r in rows}):
-        sub = sorted((r for r in rows if r["mode"] == mode), key=lambda r: r["speed_rad_s"])
-        for whirl, style in (("forward", "-"), ("backward", "--")):
-            for kind, colour in colours.items():
-                pts = [(r["speed_rad_s"], r["frequency_hz"]) for r in sub
-                       if r["whirl"] == whirl and r["kind"] == kind]
-                if pts:
-                    x, y = zip(*pts)
-                    ax.plot(x, y, style, color=colour, lw=1.0, marker=".", ms=3)
     if speeds:
-        w = np.array(speeds)
-        ax.plot(w, w / (2 * math.pi), "k:", lw=0.8, label="1x (synchronous)")
-    from matplotlib.lines import Line2D
-    handles = [Line2D([], [], color=c, label=k) for k, c in colours.items()
-               if any(r["kind"] == k for r in rows)]
-    handles += [Line2D([], [], color="k", ls="-", label="forward"),
-                Line2D([], [], color="k", ls="--", label="backward"),
-                Line2D([], [], color="k", ls=":", label="1x")]
+        w = np.array([speeds[0], speeds[-1]])
+        ax.plot(w, w / (2 * math.pi), "k:", lw=0.8)
+    handles = [Line2D([], [], color=c, marker="o", ls="none", label=k)
+               for k, c in colours.items() if any(r["kind"] == k for r in rows)]
+    handles += [Line2D([], [], color="k", marker="o", ls="none", label="forward"),
+                Line2D([], [], color="k", marker="o", mfc="none", ls="none", label="backward"),
+                Line2D([], [], color="k", ls=":", label="1x (synchronous)")]
     ax.legend(handles=handles, fontsize=6, loc="upper left")
     ax.set_xlabel("spin speed W (rad/s)")
     ax.set_ylabel("damped natural frequency (Hz)")
