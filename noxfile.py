@@ -1,4 +1,5 @@
-"""nox sessions of rotordrop: `nox -s tests` (the default), `nox -s verify`, `nox -s bench`.
+"""nox sessions of rotordrop: `nox -s tests` (the default), `nox -s verify`, `nox -s ross`,
+`nox -s bench`.
 
 Each session installs the package into its own virtual environment and compiles the Numba
 kernels into a fresh cache directory inside it (Numba's cache does not notice every edit).
@@ -40,7 +41,8 @@ def tests(session):
 def verify(session):
     """Run the verification checks, build the HTML report, check it, its embedded viewer and a
     recording in the viewer that rerun-sdk serves."""
-    session.install(".", *VERIFY_DEPS)
+    # ROSS (the extra rotordrop[ross]) for the checks that compare a converted rotor with it
+    session.install(".[ross]", *VERIFY_DEPS)
     env = _fresh_numba_cache(session)
     # a failed check still gets its report; check_report.py fails the session afterwards
     session.run("python", "verification/run.py", env=env, success_codes=[0, 1])
@@ -49,6 +51,19 @@ def verify(session):
     session.run("python", "verification/check_viewer.py", "reports/site/runs/paper-velocity.rrd")
     session.run("python", "verification/check_report.py", "reports/site/index.html",
                 "--results", "verification/results.json")
+
+
+@nox.session
+def ross(session):
+    """Install the extra rotordrop[ross] (ROSS, heavy) and run the converter's tests against
+    ROSS itself: modes, Campbell diagram, static deflection, unbalance response, the full and
+    the stiffened model, the shipped ross-example and the command line."""
+    session.install(".[ross]", *TEST_DEPS)
+    env = _fresh_numba_cache(session)
+    env["ROTORDROP_ROSS_TESTS"] = "1"
+    if os.environ.get("CI"):
+        env["HYPOTHESIS_PROFILE"] = "ci"
+    session.run("pytest", "tests/ross", *session.posargs, env=env)
 
 
 @nox.session

@@ -14,7 +14,9 @@ Whatever was computed is written before the command exits.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from pathlib import Path
 
 from . import __version__
 from .io import OutputError, check_file, check_folder, write_json_atomic
@@ -40,6 +42,41 @@ def _float(flag):
             raise argparse.ArgumentTypeError(f"{flag}={text!r} is not allowed: give a number")
         return value
     return convert
+
+
+def _nodes(flag):
+    def parse(text):
+        try:
+            return [int(v) for v in text.split(",") if v.strip()]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag} {text!r} is not allowed: give node "
+                                             "numbers NODE,NODE") from None
+    return parse
+
+
+def _positive(flag):
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"{flag} {text!r} is not allowed: give a number "
+                                             "> 0")
+        return value
+    return parse
+
+
+def _unbalance(text):
+    try:
+        node, me, phase = text.split(",")
+        value = (int(node), float(me), float(phase))
+        if value[1] < 0 or not (math.isfinite(value[1]) and math.isfinite(value[2])):
+            raise ValueError
+        return value
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--unbalance {text!r} is not allowed: give "
+                                         "NODE,ME,PHASE (me >= 0 in kg m, phase in rad)") from None
 
 
 def _whole(flag, low=1):
@@ -212,9 +249,29 @@ def build_parser() -> argparse.ArgumentParser:
                           "(repeatable; the shipped rotors are always in 'Two planes')")
     sub.add_parser("params", help="list the parameter keys, defaults and units")
     sub.add_parser("rotors", help="list the shipped rotors")
-    rot = sub.add_parser("rotor", help="rotor files: show one")
+    rot = sub.add_parser("rotor", help="rotor files: show one, or convert a ROSS rotor")
     rot_sub = rot.add_subparsers(dest="rotor_command", parser_class=_Parser, required=True,
-                                 metavar="{show}")
+                                 metavar="{show,from-ross}")
+    fr = rot_sub.add_parser("from-ross", help="convert a ROSS rotor into a rotor file (needs "
+                            "pip install 'rotordrop[ross]')")
+    fr.add_argument("model", metavar="MODEL", help="a file that ross.Rotor.load reads, or "
+                    "ross:NAME for one of ROSS's examples (ross:rotor_example)")
+    fr.add_argument("--tdb", required=True, type=_nodes("--tdb"), metavar="NODE,NODE",
+                    help="the touch-down bearings' nodes (stations A, B, ...)")
+    fr.add_argument("--amb", type=_nodes("--amb"), default=[], metavar="NODE,NODE",
+                    help="the AMBs' nodes: the ROSS bearings there are removed (the failed "
+                         "AMBs); without it every ROSS bearing stays as a linear station")
+    fr.add_argument("--out", required=True, metavar="FILE",
+                    help="the rotor file (FILE.toml, with FILE.npz beside it)")
+    fr.add_argument("--max-frequency", type=_positive("--max-frequency"), default=3000.0,
+                    metavar="HZ", help="keep the flexible modes up to this frequency (default "
+                    "3000 Hz; inf keeps every mode)")
+    fr.add_argument("--speed", type=_positive("--speed"), metavar="W",
+                    help="the drop's spin omega0 in rad/s (default: ROSS's rated_w, else the "
+                         "run's)")
+    fr.add_argument("--unbalance", action="append", default=[], type=_unbalance,
+                    metavar="NODE,ME,PHASE", help="an unbalance me (kg m) at NODE, phase in "
+                    "rad (repeatable)")
     show = rot_sub.add_parser("show", help="print a rotor with units and its stations' keys")
     show.add_argument("rotor", metavar="FILE|NAME", help="a rotor file or " + ", ".join(SHIPPED))
     show.add_argument("--params", metavar="FILE", help="TOML file of parameter keys (the "
@@ -484,9 +541,34 @@ def cmd_rotors(args) -> int:
 
 
 def cmd_rotor(args) -> int:
+    if args.rotor_command == "from-ross":
+        return cmd_from_ross(args)
     from .rotors.description import describe_rotor
     params, rotor = params_from_args(args)
     print("\n".join(describe_rotor(rotor, params)))
+    return EXIT_OK
+
+
+def cmd_from_ross(args) -> int:
+    from .rotors.from_ross import from_ross
+    out = Path(args.out)
+    out = out if out.suffix == ".toml" else out.with_suffix(".toml")
+    check_file(out, "--out")
+    check_file(out.with_suffix(".npz"), "--out")
+    rotor = from_ross(args.model, tdb_nodes=args.tdb, amb_nodes=args.amb,
+                      max_frequency=args.max_frequency, speed=args.speed,
+                      unbalances=args.unbalance, name=out.stem)
+    path = rotor.save(out)
+    p = rotor.provenance
+    mm = rotor.matrices
+    print(f"rotordrop rotor from-ross: {path} and {path.with_suffix('.npz').name}: "
+          f"{p['nodes']} nodes, {mm.n} coordinates ({p['flexible_modes_kept']} of "
+          f"{p['flexible_modes_of_the_model']} flexible modes a plane up to "
+          f"{p['max_frequency_hz']:g} Hz, {p['static_corrections']} static corrections), "
+          f"mass {p['mass_kg']:.4g} kg, Jp {p['Jp_kg_m2']:.4g} kg m^2; tdb at nodes "
+          f"{', '.join(str(e['node']) for e in rotor.tdb.values())}; AMBs at "
+          f"{', '.join(str(e['node']) for e in rotor.amb.values()) or 'none'}; linear "
+          f"stations {', '.join(rotor.linear) or 'none'}")
     return EXIT_OK
 
 

@@ -31,7 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import ParameterError
-from .rotors.structure import Structure
+from .rotors.structure import Structure, with_linear_stations
 
 KIND_SHARE = 0.8       # a cylindrical or conical mode: this share of its kinetic energy
 BENDING_SHARE = 0.5    # a bending mode: this share in deformation
@@ -64,20 +64,22 @@ class RotorMode:
 
 def closed_loop(s: Structure, speed: float, actuator: str | None = None) -> np.ndarray:
     """The state matrix of ``s`` levitated by pd at every AMB plane at spin ``speed`` (rad/s);
-    ``actuator`` (``ideal`` or ``magnetic``) overrides the stations' own."""
-    if not s.amb:
-        raise ParameterError(f"rotor {s.name!r} has no [amb] station: it cannot be levitated, "
-                             "so it has no closed-loop modes")
+    ``actuator`` (``ideal`` or ``magnetic``) overrides the stations' own. Linear stations
+    (bearings and seals kept linear) add B^T K(W) B and B^T C(W) B at their points."""
+    if not s.amb and not s.linear:
+        raise ParameterError(f"rotor {s.name!r} has no [amb] or linear station: nothing holds "
+                             "it up, so it has no closed-loop modes")
     n = s.n
     minv = np.linalg.inv(s.M)
     shares = s.weight_shares()
     magnetic = [(actuator or st.params.actuator) == "magnetic" for st in s.amb]
     n_i = 2 * sum(magnetic)
     size = 2 * n + n_i
+    stiffness, damping = with_linear_stations(s, speed)
     a = np.zeros((size, size))
     a[:n, n:2 * n] = np.eye(n)
-    a[n:2 * n, :n] = -minv @ s.K
-    a[n:2 * n, n:2 * n] = -minv @ (s.C + speed * s.G)
+    a[n:2 * n, :n] = -minv @ stiffness
+    a[n:2 * n, n:2 * n] = -minv @ damping
     col = 2 * n
     for st, share, is_magnetic in zip(s.amb, shares, magnetic):
         p = st.params
@@ -117,7 +119,8 @@ def _mass_share(s: Structure, basis: np.ndarray | None, phi: np.ndarray) -> floa
 
 
 def _reference_rows(s: Structure) -> list:
-    return [st.rows for st in s.tdb] + [st.rows for st in s.amb]
+    return ([st.rows for st in s.tdb] + [st.rows for st in s.amb]
+            + [st.rows for st in s.linear])
 
 
 def _circular(s: Structure, vectors: np.ndarray) -> list[tuple[np.ndarray, str]]:

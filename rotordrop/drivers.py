@@ -159,7 +159,7 @@ def structure_stability_limit(s: S.Structure, force: float = 0.0,
     """:func:`stability_limit` for a rotor structure: every station's rates on its point's
     mobility, at a contact load of the rotor's whole weight plus fm; the structure's own
     fastest mode, damping rate and nutation at the drop's spin; the torsion."""
-    weight = float(np.abs(s.gravity).sum())
+    weight = abs(float(s.translation[0] @ s.gravity))  # the virtual work of a unit X shift
     rates = {}
     for st in s.tdb:
         point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
@@ -168,6 +168,12 @@ def structure_stability_limit(s: S.Structure, force: float = 0.0,
     for st in s.amb:
         point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
         rates.update(amb_rates(st.params, point, laws, f"amb.{st.name} ", "its plane"))
+    for st in s.linear:
+        point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
+        k_max = max(float(np.abs(np.linalg.eigvals(k)).max()) for k in st.K)
+        c_max = max(float(np.abs(np.linalg.eigvals(c)).max()) for c in st.C)
+        rates[f"linear.{st.name} stiffness (up to {k_max:.3g} N/m)"] = math.sqrt(k_max * point)
+        rates[f"linear.{st.name} damping (up to {c_max:.3g} N s/m)"] = c_max * point
     minv = np.linalg.inv(s.M)
     stiff = np.abs(np.linalg.eigvals(minv @ s.K)).max(initial=0.0)
     damp = np.abs(np.linalg.eigvals(minv @ s.C)).max(initial=0.0)
@@ -515,4 +521,6 @@ class StructureDriver:
                 "load_torque_J": float(y[w + K.SQ_W_LOAD]),
                 "amb_J": float(y[w + K.SQ_W_AMB]),
                 "spin_rate_J": float(y[w + K.SQ_W_SPIN_RATE])}
+        if self.s.linear:
+            work["linear_stations_J"] = float(y[w + K.SQ_W_LINEAR])
         return energy_audit(start, end, STRUCTURE_ENERGY_NAMES, dissipated, work)

@@ -51,6 +51,7 @@ import numpy as np
 
 from . import kernels as K
 from .compiled import compile_kernels
+from .rotors.modal import modal_energies, mode_pairs
 
 UM = 1e6
 DEFAULT_INTERVAL_S = 1e-4
@@ -439,22 +440,26 @@ def structure_blueprint(structure):
                                  start=rrb.TimeRangeBoundary.cursor_relative(seconds=-0.02),
                                  end=rrb.TimeRangeBoundary.cursor_relative())
     mag = structure_magnification(structure)
+    modal = structure.kind == "modal" and structure.extras.get("modal")
+    series = [rrb.TimeSeriesView(origin="/force", name="Forces per station (N)"),
+              rrb.TimeSeriesView(origin="/tilt", name="Tilt (rad)"),
+              rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
+              rrb.TimeSeriesView(origin="/energy", name="Energy (J)")]
+    if modal:
+        series.insert(1, rrb.TimeSeriesView(origin="/modes/energy",
+                                            name="Energy of each mode pair (J)"))
+    shaft = "Deflected shaft along its nodes" if modal else "Rotor axis"
     orbits = [rrb.Spatial2DView(origin=f"/orbit/{st.name}", name=f"TDB {st.name} orbit (um, X "
                                 f"down)", time_ranges=[trail]) for st in structure.tdb]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Horizontal(*orbits),
-                rrb.Spatial3DView(origin="/axis", name=f"Rotor axis (lateral displacements "
+                rrb.Spatial3DView(origin="/axis", name=f"{shaft} (lateral displacements "
                                   f"x{mag:g}; z along the spin)"),
                 rrb.TextLogView(origin="/forms", name="Response forms and laws"),
                 row_shares=[3, 3, 1]),
-            rrb.Vertical(
-                rrb.TimeSeriesView(origin="/force", name="Forces per station (N)"),
-                rrb.TimeSeriesView(origin="/tilt", name="Tilt (rad)"),
-                rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
-                rrb.TimeSeriesView(origin="/energy", name="Energy (J)"),
-            ),
+            rrb.Vertical(*series),
             column_shares=[2, 3]),
         rrb.TimePanel(timeline="sim_time", expanded=True),
         collapse_panels=False,
@@ -493,7 +498,9 @@ class StructureRecording(RunRecording):
     ``/amb/law``; ``/tilt`` (a, b and |(a, b)|, rad); ``/axis`` the rotor's axis as a 3-D line
     through its stations, displacements magnified (``/axis/stations`` their points);
     ``/spin/rates``; ``/energy/mechanical``, ``/energy/flows``, ``/energy/residual``;
-    ``/forms/NAME`` and ``/forms/laws``.
+    ``/forms/NAME`` and ``/forms/laws``. A flexible (modal) rotor's ``/axis/line`` is its
+    deflected shaft through every node, and ``/modes/energy`` and ``/modes/amplitude`` give
+    each mode pair's energy (J) and amplitude |(u, v)| (kg^0.5 m).
     """
 
     def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S, driver=None):
@@ -511,6 +518,10 @@ class StructureRecording(RunRecording):
         self.axis_z = np.array(sorted(set(zs + [min(zs) - 0.02, max(zs) + 0.02])))
         if d.s.kind == "paper":  # one plane: the disk and the journal
             self.axis_z = np.array([0.0, 0.05])
+        if d.s.kind == "modal":  # the shaft along its nodes
+            self.axis_z = np.asarray(d.s.extras["node_z"])
+        self.modes = (mode_pairs(d.s) if d.s.kind == "modal" and d.s.extras.get("modal")
+                      else [])
 
     def _layout(self):
         return structure_blueprint(self.s)
@@ -553,10 +564,17 @@ class StructureRecording(RunRecording):
         self.rec.log("/energy/flows", rr.SeriesLines(names=self._flow_names()), static=True)
         self.rec.log("/energy/residual", rr.SeriesLines(names=["residual"], colors=[(0, 0, 0)]),
                      static=True)
+        if self.modes:
+            self.rec.log("/modes/energy", rr.SeriesLines(names=[
+                f"{m['kind']} {m['frequency_hz']:.4g} Hz" for m in self.modes]), static=True)
+            self.rec.log("/modes/amplitude", rr.SeriesLines(names=[
+                f"{m['kind']} {m['frequency_hz']:.4g} Hz |(u, v)|" for m in self.modes]),
+                static=True)
         # the stations along the axis and the clearance at each tdb, magnified, for scale
         for st in self.s.tdb:
             c = st.params.clearance * self.mag
-            ring = np.column_stack([c * np.sin(angle), c * np.cos(angle),
+            ring = np.column_stack([c * np.sin(angle) + st.offset[1] * self.mag,
+                                    c * np.cos(angle) - st.offset[0] * self.mag,
                                     np.full_like(angle, st.z)])
             self.rec.log(f"/axis/clearance/{st.name}", rr.LineStrips3D([ring],
                                                                        colors=[(200, 40, 40)]),
@@ -565,7 +583,8 @@ class StructureRecording(RunRecording):
     def _flow_names(self) -> list[str]:
         names = [f"{n} damping" for n, _ in self.s.damping]
         names += [f"{n} damping" for n, _ in self.s.spin_damping]
-        names += ["work: unbalance", "work: load torque", "work: AMB", "work: spin rate"]
+        names += ["work: unbalance", "work: load torque", "work: AMB", "work: spin rate",
+                  "work: linear stations"]
         for st in self.s.tdb:
             names += [f"{st.name} {k}" for k in ("ring damping", "ring rotation damping",
                                                   "housing damping", "contact damping",
@@ -576,7 +595,10 @@ class StructureRecording(RunRecording):
         """The axis's (view x = Y, view y = X down, z) at ``axis_z``, shape (rows, k, 3), the
         displacements magnified: the rigid rotor's line X + z a, or the stations' points."""
         s = self.s
-        if s.kind == "rigid":
+        if s.kind == "modal":
+            rows = s.extras["node_rows"]
+            x, yy = q @ rows[:, 0, :].T, q @ rows[:, 1, :].T
+        elif s.kind == "rigid":
             x = q[:, 0:1] + q[:, 2:3] * self.axis_z[None, :]
             yy = q[:, 1:2] + q[:, 3:4] * self.axis_z[None, :]
         else:  # the paper's: the disk and the journal
@@ -640,6 +662,13 @@ class StructureRecording(RunRecording):
         send("/energy/mechanical", times, rr.Scalars.columns(scalars=mechanical))
         send("/energy/flows", times, rr.Scalars.columns(scalars=flows))
         send("/energy/residual", times, rr.Scalars.columns(scalars=residual))
+        if self.modes:
+            qdot = y[:, lay.npos:lay.npos + lay.n]
+            send("/modes/energy", times, rr.Scalars.columns(
+                scalars=modal_energies(self.s, q, qdot)))
+            r = lay.n // 2
+            send("/modes/amplitude", times, rr.Scalars.columns(
+                scalars=np.hypot(q[:, :r], q[:, r:])))
 
     def _initial_energy(self, result) -> float:
         if self._e0 is None:

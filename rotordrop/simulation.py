@@ -271,8 +271,13 @@ class Result:
                 if table == "amb" and what == "amb_force":
                     return np.hypot(self[f"amb.{station}.fx"], self[f"amb.{station}.fy"])
             if key == "tilt":
-                return np.hypot(self["a"], self["b"]) if "a" in self.names else np.zeros(
-                    len(self.records))
+                if "a" in self.names:
+                    return np.hypot(self["a"], self["b"])
+                structure = self.structure()
+                if structure.tilt is None:
+                    return np.zeros(len(self.records))
+                q = self.records[:, 1:1 + structure.n]
+                return np.hypot(q @ structure.tilt[0], q @ structure.tilt[1])
         raise KeyError(f"no array '{key}': the arrays are {', '.join(self.names)}" + (
             ", contact_angle, whirl_rate, amb_force" if self.is_paper else
             ", tdb.NAME.X, .Y, .X_dot, .Y_dot, .contact_angle, .whirl_rate, amb.NAME.amb_force,"
@@ -281,9 +286,7 @@ class Result:
     def point(self, station: str, what: str = "X") -> np.ndarray:
         """A station's point (``tdb.A``, ``amb.B``): its X or Y (m) or their rates (m/s), from
         the recorded coordinates and the station's rows."""
-        from .rotors.structure import build
-        structure = build(Rotor.from_dict(self.rotor, name=self.metrics.get("rotor", "rotor")),
-                          self.params)
+        structure = self.structure()
         table, name = station.split(".")
         stations = {st.name: st for st in (structure.tdb if table == "tdb" else structure.amb)}
         rows = stations[name].rows
@@ -291,6 +294,14 @@ class Result:
         start = 1 + (Layout.of(structure).npos if what.endswith("_dot") else 0)
         q = self.records[:, start:start + structure.n]
         return q @ rows[column]
+
+    def structure(self):
+        """The rotor as the engine integrated it (:func:`rotordrop.rotors.structure.build`)."""
+        from .rotors.structure import build, paper_structure
+        if self.is_paper:
+            return paper_structure(self.params)
+        return build(Rotor.from_dict(self.rotor, name=self.metrics.get("rotor", "rotor")),
+                     self.params)
 
     @property
     def time(self) -> np.ndarray:

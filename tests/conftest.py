@@ -1,6 +1,7 @@
 """Shared test set-up: hypothesis profiles and the paper's three 5 s drops, run once a session."""
 
 import os
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -15,6 +16,16 @@ settings.register_profile("dev", deadline=None, max_examples=30,
 settings.register_profile("deep", deadline=None, max_examples=500,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
+
+
+
+def pytest_ignore_collect(collection_path, config):
+    """tests/ross compares with ROSS itself (the extra rotordrop[ross]): ``nox -s ross`` runs it
+    (ROTORDROP_ROSS_TESTS=1); the suite without ROSS does not collect it."""
+    if collection_path.name == "ross" and collection_path.parent == Path(__file__).parent:
+        return os.environ.get("ROTORDROP_ROSS_TESTS") != "1"
+    return None
+
 
 # the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")
 PAPER = {

@@ -136,7 +136,7 @@ def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
     listed = command("rotors")
     assert listed.returncode == 0
     assert [line.split()[0] for line in listed.stdout.splitlines()] == [
-        "paper", "rigid-symmetric", "flywheel"]
+        "paper", "rigid-symmetric", "flywheel", "ross-example"]
     shown = command("rotor", "show", "flywheel", "--set", "tdb.B.offset_x=1e-4")
     assert shown.returncode == 0
     assert "kg m^2" in shown.stdout and "[tdb.B]" in shown.stdout
@@ -300,6 +300,38 @@ def rigid_rotors(draw):
     return Rotor.from_dict(data, name="drawn")
 
 
+@st.composite
+def supported_rigid_rotors(draw):
+    """A random rigid rotor that its touch-down bearings can carry: as :func:`rigid_rotors`,
+    but with two or three touch-down bearings, the centre of mass between the outer two."""
+    rotor = draw(rigid_rotors())
+    data = rotor.to_dict()
+    data["tdb"] = {"A": {"z": draw(st.floats(-0.3, -0.03))},
+                   "B": {"z": draw(st.floats(0.03, 0.3))}}
+    if draw(st.booleans()):
+        data["tdb"]["C"] = {"z": draw(st.floats(-0.3, 0.3))}
+    return Rotor.from_dict(data, name="drawn")
+
+
+def test_a_rotor_levered_over_two_close_bearings_stops_at_the_model_s_limit():
+    """Shrunk by hypothesis: 31 kg with its centre of mass 0.25 m beyond two touch-down
+    bearings 31 mm apart, falling free. The lever presses them towards 1e5 N, and the
+    contact law (valid for penetrations well inside the clearance) is left: both solvers stop
+    with one line that says so, at the same place, rather than run on."""
+    rotor = Rotor.from_dict({"rotor": {"kind": "rigid", "M": 31.0, "Jp": 0.375, "Jt": 0.03125,
+                                       "omega0": 662.0, "Cd": 0.0},
+                             "tdb": {"A": {"z": 0.25}, "B": {"z": 0.28125}}}, name="levered")
+    times = []
+    for solver in ("adaptive", "rk4"):
+        m = rd.simulate(rotor=rotor, control="none", duration=0.02, rrd=False,
+                        solver=solver).metrics
+        assert m["status"] == "diverged"
+        assert m["status_message"].startswith("diverged: penetration beyond the clearance")
+        assert m["max_penetration_m"] >= rd.Params().clearance
+        times.append(float(m["status_message"].rsplit("t = ", 1)[1].split()[0]))
+    assert abs(times[0] - times[1]) < 1e-3
+
+
 @given(rigid_rotors(), st.integers(0, 2**32 - 1), st.sampled_from(["none", "velocity", "pd"]))
 @settings(max_examples=25)
 def test_momentum_balance_of_the_rigid_body(rotor, seed, control):
@@ -363,7 +395,7 @@ def test_momentum_balance_of_the_rigid_body(rotor, seed, control):
         my, abs=1e-9 * moment_scale)
 
 
-@given(rigid_rotors(), st.sampled_from(["none", "velocity", "whirl"]))
+@given(supported_rigid_rotors(), st.sampled_from(["none", "velocity", "whirl"]))
 @settings(max_examples=12)
 @example(Rotor.load("flywheel"), "whirl")
 def test_any_rotor_file_that_validates_runs_and_stays_within_its_energy(rotor, control):

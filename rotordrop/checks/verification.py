@@ -44,6 +44,12 @@ returns the object written to ``verification/results.json``:
     the engine given the paper's rotor against the 11-DOF kernels, the symmetric rigid rotor's
     symmetry, free nutation, the closed-loop modes against closed forms and a run, the engine's
     RK4 against DOP853.
+``ross_modes``, ``ross_campbell``, ``ross_static``, ``ross_unbalance``, ``flexible_full``,
+``flexible_stiff``
+    A flexible rotor converted from ROSS (:mod:`rotordrop.checks.ross_checks`; needs the extra
+    rotordrop[ross]): its modes, Campbell diagram, static deflection and unbalance response
+    against ROSS's own, the reduced model against the unreduced one, and the stiffened shaft
+    against the rigid rotor.
 ``energy_balance``
     The energy audit of every run, RK4 and adaptive, any rotor: |residual| / energy that
     flowed.
@@ -476,6 +482,8 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(R.check_modes_closed_form(Check))
         add(R.check_modes_identified(runner, Check))
         add(R.check_structure_reference(runner, Check))
+        from . import ross_checks
+        ross_checks.run_ross_checks(runner, Check, add)
     add(check_energy_balance(runner))
     out = {"provenance": provenance(), "quick": quick,
            "checks": [asdict(c) for c in checks], "reference_runs": runner.references,

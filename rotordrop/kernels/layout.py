@@ -158,8 +158,9 @@ NEN = 10
 # matrices' indices, ``qs`` (float64, one row a station in the paper's q layout: the tdb
 # stations, then the AMB stations, then the run's own row: its law, outage, switch, load
 # torque, gravity, stick). n lateral coordinates, m spins, nt tdb and na AMB stations, nu
-# unbalances. The points whose (X, Y) the rows B give are, in order, the tdb stations, the AMB
-# stations, the unbalances and the tilt (a, b).
+# unbalances, nl linear stations (a bearing or seal of speed-dependent stiffness and damping).
+# The points whose (X, Y) the rows B give are, in order, the tdb stations, the AMB stations, the
+# unbalances, the linear stations and the tilt (a, b).
 (SI_N, SI_M, SI_NT, SI_NA, SI_NU, SI_MAIN, SI_LOAD, SI_GYRO, SI_NE, SI_NES, SI_NPOS, SI_RING,
  SI_CUR, SI_NMOTION, SI_QUAD, SI_NY, SI_TILT, SI_NSCRATCH,
  # where the spin index of each tdb station, then of each unbalance, starts in qi
@@ -180,8 +181,12 @@ NEN = 10
  SI_F_DMP, SI_NDMP, SI_DMP_ELEM, SI_F_SDM, SI_NSDM, SI_SDM_ELEM,
  # where the scratch array holds z, the forcing points' forces (inside z), the torques on the
  # spins, the spins' accelerations, each tdb station's r
- SI_S_Z, SI_S_FORCES, SI_S_TORQUE, SI_S_PDD, SI_S_R) = range(45)
-SI_HEAD = 45
+ SI_S_Z, SI_S_FORCES, SI_S_TORQUE, SI_S_PDD, SI_S_R,
+ # the linear stations: how many, how many tabulated speeds, where the speeds (rad/s, rising)
+ # start in qf, and where their coefficients start (one NLIN record a station and a speed,
+ # station-major)
+ SI_NL, SI_NLS, SI_F_LSPD, SI_F_LIN) = range(49)
+SI_HEAD = 49
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then
 # knows them non-negative and drops the negative-index wraparound from every array access
 INDEX_MASK = 0x7FFFFFFFFFFFFFFF
@@ -196,10 +201,16 @@ NUNB = 3
 RG_XB, RG_YB, RG_PB, RG_XH, RG_YH = range(5)
 NRING = 5
 # quadratures, after one per lateral and one per spin damping element: the works of the
-# unbalances (the paper's one-way form, D8), the load torque, the AMBs and the spin-rate term
-# -W' G q (it exchanges energy with the spin, which does not feel it), then per tdb station
-SQ_W_UNBALANCE, SQ_W_LOAD, SQ_W_AMB, SQ_W_SPIN_RATE = range(4)
-NSQ = 4
+# unbalances (the paper's one-way form, D8), the load torque, the AMBs, the spin-rate term
+# -W' G q (it exchanges energy with the spin, which does not feel it) and the linear stations
+# (their springs are speed-dependent and may be cross-coupled, so their whole force is booked
+# as work), then per tdb station
+SQ_W_UNBALANCE, SQ_W_LOAD, SQ_W_AMB, SQ_W_SPIN_RATE, SQ_W_LINEAR = range(5)
+NSQ = 5
+# one linear station's coefficients at one tabulated speed: K (N/m) and C (N s/m) on (X, Y),
+# row-major; the force on the rotor is -(K d + C v) at the station's point
+LN_KXX, LN_KXY, LN_KYX, LN_KYY, LN_CXX, LN_CXY, LN_CYX, LN_CYY = range(8)
+NLIN = 8
 (ST_E_RING, ST_E_RING_ROTATION, ST_E_HOUSING, ST_E_CONTACT, ST_E_SLIDING, ST_E_ROLLING,
  ST_INT_N) = range(7)
 NSTQ = 7

@@ -27,7 +27,7 @@ from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope
                       ring_accelerations, rolling_torque, station_dissipation)
 from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
                      A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
-                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, M_MAX_TILT2, NEXTRA,
+                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, M_MAX_TILT2, NEXTRA, NLIN,
                      NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
                      Q_CLEARANCE, Q_G, Q_JB, Q_KB, Q_KHX, Q_KHY, Q_LOADCONST, Q_MB, Q_MH, Q_MUS,
                      Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
@@ -35,14 +35,15 @@ from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY
                      SE_KIN_ROTOR, SE_KIN_SPIN, SE_RING, SE_STRAIN, SE_TORSION, SI_CUR,
                      SI_DMP_ELEM, SI_F_AGRAV, SI_F_DMP, SI_F_EXTRA, SI_F_FG, SI_F_GYE, SI_F_JC,
                      SI_F_JINV, SI_F_JK, SI_F_LAT, SI_F_MASS, SI_F_PTS, SI_F_SDM, SI_F_SPIN_J,
-                     SI_F_SPIN_K, SI_F_STIFF, SI_F_UNB, SI_GYRO, SI_LOAD, SI_M, SI_MAIN, SI_N,
-                     SI_NA, SI_NDMP, SI_NE, SI_NES, SI_NMOTION, SI_NPOS, SI_NSCRATCH, SI_NSDM,
+                     SI_F_LIN, SI_F_LSPD, SI_F_SPIN_K, SI_F_STIFF, SI_F_UNB, SI_GYRO, SI_LOAD, SI_M, SI_MAIN, SI_N,
+                     SI_NA, SI_NDMP, SI_NL, SI_NLS, SI_NE, SI_NES, SI_NMOTION, SI_NPOS, SI_NSCRATCH, SI_NSDM,
                      SI_NT, SI_NU, SI_NY, SI_NZ, SI_QUAD, SI_RING, SI_SDM_ELEM, SI_SPINS,
                      SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z, SI_TILT, SQ_W_AMB,
-                     SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE, STATUS_NONFINITE, STATUS_OK,
+                     SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE, STATUS_NONFINITE, STATUS_OK,
                      STATUS_PENETRATION, STRUCTURE_KERNEL, ST_E_CONTACT, ST_E_HOUSING, ST_E_RING,
                      ST_E_RING_ROTATION, ST_E_ROLLING, ST_E_SLIDING, ST_INT_N, UN_COS, UN_ME,
                      UN_SIN)
+from .linear import linear_station_force, speed_interval
 from .metrics import _amb_maxima, _auto_switch, _levitation
 
 
@@ -63,7 +64,8 @@ def header(qi):
             INDEX_MASK, qi[33] & INDEX_MASK, qi[34] & INDEX_MASK, qi[35] & INDEX_MASK,
             qi[36] & INDEX_MASK, qi[37] & INDEX_MASK, qi[38] & INDEX_MASK, qi[39] &
             INDEX_MASK, qi[40] & INDEX_MASK, qi[41] & INDEX_MASK, qi[42] & INDEX_MASK,
-            qi[43] & INDEX_MASK, qi[44] & INDEX_MASK)
+            qi[43] & INDEX_MASK, qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] &
+            INDEX_MASK, qi[47] & INDEX_MASK, qi[48] & INDEX_MASK)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -168,6 +170,21 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
         f = forces + 2 * (nt + na + u)
         scr[f] = me * (w2 * c_u + a * s_u)
         scr[f + 1] = me * (w2 * s_u - a * c_u)
+    # the linear stations' forces at the main spin's speed, and their power
+    nl = h[SI_NL]
+    w_linear = 0.0
+    if nl > 0:
+        k_w, f_w = speed_interval(qf, h[SI_F_LSPD], h[SI_NLS], w_main)
+        table = h[SI_F_LIN]
+        for l in range(nl):
+            p = nt + na + nu + l
+            x, yy = _point(qf, h, p, y, 0)
+            vx, vy = _point(qf, h, p, y, ov)
+            fx, fy = linear_station_force(x, yy, vx, vy, qf, table + NLIN * h[SI_NLS] * l,
+                                          k_w, f_w)
+            scr[forces + 2 * p] = fx
+            scr[forces + 2 * p + 1] = fy
+            w_linear += fx * vx + fy * vy
     # the lateral structure: M^-1 (f_g - K q - C q' - W G q' - W' G q + sum B^T f), one dense
     # row a coordinate on z = [q, q', f, W q', W' q]
     gyro = h[SI_GYRO] != 0
@@ -175,7 +192,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
         scr[z + j] = y[j]
         scr[z + n + j] = y[ov + j]
     if gyro:
-        wq = forces + 2 * (nt + na + nu)
+        wq = forces + 2 * (nt + na + nu + nl)
         for j in range(n):
             scr[wq + j] = w_main * y[ov + j]
             scr[wq + n + j] = w_dot * y[j]
@@ -249,6 +266,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
         for i in range(n):
             total += y[ov + i] * _row(qf, gye + n * i, n, y, 0)
     dy[works + SQ_W_SPIN_RATE] = -w_dot * total
+    dy[works + SQ_W_LINEAR] = w_linear
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -434,7 +452,7 @@ def fold_tilt(y, qf, h, mg):
     """Fold the tilt |(a, b)|^2 (rad^2) of state ``y`` into ``mg[M_MAX_TILT2]`` (a rotor with
     tilt rows only)."""
     if h[SI_TILT] != 0:
-        ta, tb = _point(qf, h, h[SI_NT] + h[SI_NA] + h[SI_NU], y, 0)
+        ta, tb = _point(qf, h, h[SI_NT] + h[SI_NA] + h[SI_NU] + h[SI_NL], y, 0)
         tilt2 = ta * ta + tb * tb
         if tilt2 > mg[M_MAX_TILT2]:
             mg[M_MAX_TILT2] = tilt2
@@ -445,8 +463,8 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
     (``ma``, one NM row each), and into ``mg`` (NM layout) the largest tilt |(a, b)|^2 (rad^2,
     M_MAX_TILT2), the levitation (every tdb station out of contact, with its point within half
-    its clearance of the centre) and the automatic switch (every tdb station's point in the
-    lower half)."""
+    its clearance of its seat's centre) and the automatic switch (every tdb station's point in
+    the lower half of its bearing)."""
     nt = h[SI_NT]
     na = h[SI_NA]
     cur = h[SI_CUR]
@@ -458,8 +476,12 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     fold_tilt(y, qf, h, mg)
     levitated = True
     lower = True
+    extra = h[SI_F_EXTRA]
     for s in range(nt):
         x, yy = _point(qf, h, s, y, 0)
+        # from the centre of the station's seat
+        x -= qf[extra + NEXTRA * s + EX_OFFX]
+        yy -= qf[extra + NEXTRA * s + EX_OFFY]
         c = qs[s, Q_CLEARANCE]
         if not (aux[s, A_N] == 0.0 and x * x + yy * yy <= 0.25 * c * c):
             levitated = False

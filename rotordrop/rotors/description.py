@@ -41,19 +41,17 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import ParameterError
 from ..params import FIELDS, Params
 
-KINDS = ("paper", "rigid")
-SHIPPED = ("paper", "rigid-symmetric", "flywheel")
+KINDS = ("paper", "rigid", "modal")
+SHIPPED = ("paper", "rigid-symmetric", "flywheel", "ross-example")
 
-# the rigid rotor's own keys: unit, meaning, allowed kind, and the Params key it defaults to
-# (None: the file must give it)
-RIGID_KEYS = {
-    "M": ("kg", "rotor mass", "positive", None),
-    "Jp": ("kg m^2", "polar moment of inertia", "positive", None),
-    "Jt": ("kg m^2", "transverse moment of inertia about the centre of mass", "positive", None),
-    "Cd": ("N s/m", "lateral damping to ground, each axis", "nonnegative", "Cd"),
+# the keys that every rotor beyond the paper's has: unit, meaning, allowed kind, and the Params
+# key it defaults to (or a number)
+COMMON_KEYS = {
     "Cd_psi": ("N m s/rad", "spin damping to ground", "nonnegative", "Cd_psi"),
     "Td": ("N m", "load torque, opposing the spin (D4)", "nonnegative", "Td"),
     "w_eps": ("rad/s", "regularisation spin of the load torque's sign (D6)", "positive",
@@ -64,6 +62,29 @@ RIGID_KEYS = {
     "unbalance_scale": ("1", "multiplies every unbalance's me (a sweep's or a map's axis)",
                         "nonnegative", 1.0),
 }
+# the rigid rotor's own keys (None: the file must give it)
+RIGID_KEYS = {
+    "M": ("kg", "rotor mass", "positive", None),
+    "Jp": ("kg m^2", "polar moment of inertia", "positive", None),
+    "Jt": ("kg m^2", "transverse moment of inertia about the centre of mass", "positive", None),
+    "Cd": ("N s/m", "lateral damping to ground, each axis", "nonnegative", "Cd"),
+    **COMMON_KEYS,
+}
+# the modal (flexible) rotor's own keys; its matrices come from the file's .npz
+MODAL_KEYS = {
+    **COMMON_KEYS,
+    "modal_damping": ("1", "damping ratio added to every flexible mode", "nonnegative", 0.0),
+    "stiffness_scale": ("1", "multiplies every flexible mode's stiffness (a stiff-shaft study)",
+                        "positive", 1.0),
+}
+ROTOR_KEYS = {"rigid": RIGID_KEYS, "modal": MODAL_KEYS}
+# a linear station's keys (a bearing or seal kept linear): its speed table and coefficients,
+# each a number or a list as long as speeds
+LINEAR_COEFFICIENTS = {
+    "kxx": "N/m", "kxy": "N/m", "kyx": "N/m", "kyy": "N/m",
+    "cxx": "N s/m", "cxy": "N s/m", "cyx": "N s/m", "cyy": "N s/m",
+}
+LINEAR_KEYS = ("speeds", *LINEAR_COEFFICIENTS)
 # the paper rotor's own keys (Params keys that describe the rotor rather than a station)
 PAPER_ROTOR_KEYS = ("Md", "Ms", "Jd", "Js", "Ks", "Ks_psi", "Cs_psi", "Cd_psi", "Cs", "Cd", "ed",
                     "Td", "psi0", "omega0", "journal_gravity", "unbalance")
@@ -75,6 +96,7 @@ AMB_KEYS = ("actuator", "amb_capacity", "amb_gap", "amb_i0", "amb_bandwidth_hz",
             "v_eps")
 GEOMETRY_KEYS = {
     "z": ("m", "position along the spin axis, from the centre of mass", "finite"),
+    "node": ("1", "the node of the modal rotor it sits at", "node"),
     "offset_x": ("m", "seat offset of the housing, X (misalignment)", "finite"),
     "offset_y": ("m", "seat offset of the housing, Y", "finite"),
 }
@@ -83,6 +105,7 @@ UNBALANCE_KEYS = {
     "z": ("m", "position along the spin axis, from the centre of mass", "finite"),
     "phase": ("rad", "angle from the spin angle psi", "finite"),
 }
+TABLES = ("rotor", "unbalance", "tdb", "amb", "linear", "provenance")
 # keys of the run's Params that only the paper's rotor reads: refused with another rotor
 NOT_FOR_RIGID = PAPER_ROTOR_KEYS
 STATION_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -113,6 +136,93 @@ def _number(where: str, key: str, value, kind: str, unit: str) -> float:
     if kind == "nonnegative" and not value >= 0:
         raise ParameterError(f"{where}{key}={value} is not allowed: it must be >= 0 ({unit})")
     return value
+
+
+def _node(where: str, value, nodes: int) -> int:
+    """A node index of a modal rotor, 0 .. nodes - 1 (a whole number, or its text)."""
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < nodes:
+        raise ParameterError(f"{where}node={value!r} is not allowed: give a node 0..{nodes - 1} "
+                             "of the rotor's model")
+    return int(value)
+
+
+def _geometry(table: str, kind: str) -> tuple:
+    """The position keys of a station of ``table`` on a rotor of ``kind``."""
+    position = "node" if kind == "modal" else "z"
+    return (position, "offset_x", "offset_y") if table == "tdb" else (position,)
+
+
+def _linear_entry(where: str, entry: dict) -> dict:
+    """A linear station's keys checked: ``speeds`` (rad/s, rising, >= 0; optional) and each
+    coefficient a number, or a list as long as ``speeds``; those not given are 0."""
+    out = {k: v for k, v in entry.items() if k not in LINEAR_KEYS}
+    speeds = entry.get("speeds")
+    if speeds is not None:
+        if (not isinstance(speeds, list) or not speeds
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           and math.isfinite(v) and v >= 0 for v in speeds)
+                or any(b <= a for a, b in zip(speeds, speeds[1:]))):
+            raise ParameterError(f"{where}speeds={speeds!r} is not allowed: give a list of "
+                                 "rising spin speeds >= 0 in rad/s")
+        out["speeds"] = [float(v) for v in speeds]
+    count = len(speeds) if speeds is not None else 1
+    for key, unit in LINEAR_COEFFICIENTS.items():
+        value = entry.get(key, 0.0)
+        if isinstance(value, list):
+            if speeds is None or len(value) != count:
+                raise ParameterError(f"{where}{key} is a list of {len(value)} values: it must be "
+                                     f"as long as speeds ({count if speeds else 'not given'})")
+            out[key] = [_number(where, key, v, "finite", unit) for v in value]
+        else:
+            out[key] = _number(where, key, value, "finite", unit)
+    return out
+
+
+# the modal matrices already read or made in this process, by SHA-256 and by (file, mtime,
+# size)
+_MATRICES: dict = {}
+
+
+def _load_matrices(name: str, source: str, sha256: str | None):
+    """A modal rotor's matrices: those of ``sha256`` if already read or made here, else the
+    ``.npz`` ``name`` (beside the rotor file ``source``, or a shipped rotor's)."""
+    from .modal import ModalMatrices
+    if not name:                       # made in this process and not saved
+        return _MATRICES[sha256]
+    path = Path(name)
+    if not path.is_absolute():
+        if source == "shipped":
+            path = Path(str(resources.files("rotordrop.rotors").joinpath(f"shipped/{name}")))
+        elif source and source != "case":
+            path = Path(source).parent / name
+    try:
+        stamp = path.stat()
+        key = (str(path.resolve()), stamp.st_mtime_ns, stamp.st_size)
+    except OSError:
+        key = None
+    if key is not None and key in _MATRICES and (not sha256 or
+                                                 _MATRICES[key].sha256 == sha256):
+        return _MATRICES[key]
+    matrices = ModalMatrices.load(path)
+    if sha256 and matrices.sha256 != sha256:
+        raise ParameterError(f"matrices={str(path)!r} is not allowed: its arrays are not the "
+                             f"ones the rotor was made with (SHA-256 {matrices.sha256[:12]}..., "
+                             f"expected {sha256[:12]}...); convert the rotor again")
+    if key is not None:
+        _MATRICES[key] = matrices
+    return remember_matrices(matrices)
+
+
+def remember_matrices(matrices):
+    """Keep ``matrices`` for the rotors of this process that name their SHA-256."""
+    return _MATRICES.setdefault(matrices.sha256, matrices)
 
 
 def _param_value(where: str, key: str, value):
@@ -146,6 +256,10 @@ class Rotor:
     amb: dict = field(default_factory=lambda: {"A": {}})
     description: str = ""
     source: str = "shipped"
+    linear: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
+    matrices: object = None      # a modal rotor's ModalMatrices
+    matrices_file: str = ""      # ... and its .npz as the file names it
 
     # --- construction -----------------------------------------------------------------------
     @classmethod
@@ -198,10 +312,10 @@ class Rotor:
             raise ParameterError(f"{where}give the tables [rotor], [[unbalance]], [tdb.NAME], "
                                  "[amb.NAME]")
         for key in data:
-            if key not in ("rotor", "unbalance", "tdb", "amb"):
+            if key not in TABLES:
                 raise ParameterError(f"{where}table [{key}] is not allowed: the tables are "
-                                     f"[rotor], [[unbalance]], [tdb.NAME], [amb.NAME]"
-                                     f"{_near(key, ('rotor', 'unbalance', 'tdb', 'amb'))}")
+                                     f"[rotor], [[unbalance]], [tdb.NAME], [amb.NAME], "
+                                     f"[linear.NAME], [provenance]{_near(key, TABLES)}")
         head = data.get("rotor")
         if not isinstance(head, dict):
             raise ParameterError(f"{where}the table [rotor] with kind = \"rigid\" is missing")
@@ -230,37 +344,60 @@ class Rotor:
                 _param_value(f"{where}[rotor] ", key, value)
             return cls(name=name, kind="paper", values=dict(head), description=description,
                        source=source)
+        keys = ROTOR_KEYS[kind]
+        matrices, matrices_file = None, ""
+        if kind == "modal":
+            matrices_file = head.pop("matrices", None)
+            sha256 = head.pop("matrices_sha256", None)
+            if not isinstance(matrices_file, str) or not (matrices_file
+                                                          or sha256 in _MATRICES):
+                raise ParameterError(f"{where}[rotor] matrices={matrices_file!r} is not "
+                                     "allowed: give the file name of the rotor's .npz")
+            matrices = _load_matrices(matrices_file, source, sha256)
         values = {}
         for key, value in head.items():
-            if key not in RIGID_KEYS:
+            if key not in keys:
                 raise ParameterError(f"{where}[rotor] key {key!r} is not allowed: the keys are "
-                                     f"{', '.join(RIGID_KEYS)}{_near(key, RIGID_KEYS)}")
-            unit, _, allowed, _ = RIGID_KEYS[key]
+                                     f"{', '.join(keys)}{_near(key, keys)}")
+            unit, _, allowed, _ = keys[key]
             values[key] = _number(f"{where}[rotor] ", key, value, allowed, unit)
-        for key, (unit, _, allowed, default) in RIGID_KEYS.items():
+        for key, (unit, _, allowed, default) in keys.items():
             if default is None and key not in values:
                 raise ParameterError(f"{where}[rotor] {key} is missing: give it in {unit}")
+        position = "node" if kind == "modal" else "z"
+        nodes = matrices.nodes if matrices is not None else 0
         unbalances = data.get("unbalance", [])
         if isinstance(unbalances, dict):
             unbalances = [unbalances]
         if not isinstance(unbalances, list):
             raise ParameterError(f"{where}[[unbalance]] is not allowed as {unbalances!r}: give "
-                                 "tables of me, z, phase")
+                                 f"tables of me, {position}, phase")
         parsed = []
         for i, entry in enumerate(unbalances, 1):
             at = f"{where}[[unbalance]] {i}: "
             if not isinstance(entry, dict):
-                raise ParameterError(f"{at}give a table of me, z, phase")
+                raise ParameterError(f"{at}give a table of me, {position}, phase")
+            allowed_keys = ("me", position, "phase")
             for key in entry:
-                if key not in UNBALANCE_KEYS:
-                    raise ParameterError(f"{at}key {key!r} is not allowed: the keys are me, z, "
-                                         f"phase{_near(key, UNBALANCE_KEYS)}")
+                if key not in allowed_keys:
+                    raise ParameterError(f"{at}key {key!r} is not allowed: the keys are "
+                                         f"{', '.join(allowed_keys)}"
+                                         f"{_near(key, allowed_keys)}")
             if "me" not in entry:
                 raise ParameterError(f"{at}me is missing: give it in kg m")
-            parsed.append({key: _number(at, key, entry.get(key, 0.0), UNBALANCE_KEYS[key][2],
-                                        UNBALANCE_KEYS[key][0]) for key in UNBALANCE_KEYS})
+            item = {}
+            for key in allowed_keys:
+                if key == "node":
+                    if "node" not in entry:
+                        raise ParameterError(f"{at}node is missing: give the node it sits at")
+                    item[key] = _node(at, entry["node"], nodes)
+                else:
+                    item[key] = _number(at, key, entry.get(key, 0.0), UNBALANCE_KEYS[key][2],
+                                        UNBALANCE_KEYS[key][0])
+            parsed.append(item)
         stations = {}
-        for table, keys in (("tdb", TDB_KEYS), ("amb", AMB_KEYS)):
+        for table, station_keys in (("tdb", TDB_KEYS), ("amb", AMB_KEYS),
+                                    ("linear", LINEAR_KEYS)):
             entries = data.get(table, {})
             if not isinstance(entries, dict):
                 raise ParameterError(f"{where}[{table}] is not allowed as {entries!r}: give "
@@ -272,30 +409,44 @@ class Rotor:
                     raise ParameterError(f"{where}[{table}.{station}] is not allowed: a station's "
                                          "name is a letter, then letters, digits or _")
                 if not isinstance(entry, dict):
-                    raise ParameterError(f"{at}is not allowed: give z and the station's keys")
-                geometry = ("z", "offset_x", "offset_y") if table == "tdb" else ("z",)
+                    raise ParameterError(f"{at}is not allowed: give {position} and the "
+                                         "station's keys")
+                geometry = _geometry(table, kind)
                 parsed_entry = {}
                 for key, value in entry.items():
-                    if key in geometry:
+                    if key == "node" and key in geometry:
+                        parsed_entry[key] = _node(at, value, nodes)
+                    elif key in geometry:
                         unit, _, allowed = GEOMETRY_KEYS[key]
                         parsed_entry[key] = _number(at, key, value, allowed, unit)
-                    elif key in keys:
+                    elif key in station_keys and table == "linear":
+                        parsed_entry[key] = value
+                    elif key in station_keys:
                         parsed_entry[key] = _param_value(at, key, value)
                     else:
-                        allowed = list(geometry) + list(keys)
+                        allowed = list(geometry) + list(station_keys)
                         raise ParameterError(f"{at}key {key!r} is not allowed: give "
                                              f"{', '.join(allowed)}{_near(key, allowed)}")
-                if "z" not in parsed_entry:
-                    raise ParameterError(f"{at}z is missing: give the station's position along "
-                                         "the spin axis in m")
+                if position not in parsed_entry:
+                    what = ("the node it sits at" if position == "node" else
+                            "the station's position along the spin axis in m")
+                    raise ParameterError(f"{at}{position} is missing: give {what}")
+                if table == "linear":
+                    parsed_entry = _linear_entry(at, parsed_entry)
                 out[station] = parsed_entry
             stations[table] = out
         if not stations["tdb"]:
             raise ParameterError(f"{where}no touch-down bearing: give at least one [tdb.NAME] "
-                                 "with its z")
-        rotor = cls(name=name, kind="rigid", values=values, unbalances=tuple(parsed),
+                                 f"with its {position}")
+        provenance = data.get("provenance", {})
+        if not isinstance(provenance, dict) or not all(
+                isinstance(v, (str, int, float)) for v in provenance.values()):
+            raise ParameterError(f"{where}[provenance] is not allowed as {provenance!r}: give "
+                                 "keys of text or numbers")
+        rotor = cls(name=name, kind=kind, values=values, unbalances=tuple(parsed),
                     tdb=stations["tdb"], amb=stations["amb"], description=description,
-                    source=source)
+                    source=source, linear=stations["linear"], provenance=dict(provenance),
+                    matrices=matrices, matrices_file=matrices_file)
         rotor.check(Params())
         return rotor
 
@@ -309,7 +460,7 @@ class Rotor:
         parameter of that name, or a number)."""
         if key in self.values:
             return self.values[key]
-        default = RIGID_KEYS[key][3]
+        default = ROTOR_KEYS[self.kind][key][3]
         return getattr(params, default) if isinstance(default, str) else default
 
     def station_params(self, table: str, station: str, params: Params) -> Params:
@@ -375,7 +526,7 @@ class Rotor:
             parts = key.split(".")
             if parts[0] == "rotor" and len(parts) == 2:
                 data["rotor"][parts[1]] = value
-            elif parts[0] in ("tdb", "amb") and len(parts) == 3:
+            elif parts[0] in ("tdb", "amb", "linear") and len(parts) == 3:
                 if parts[1] not in data[parts[0]]:
                     names = ", ".join(data[parts[0]]) or "none"
                     raise ParameterError(f"--set {key} is not allowed: rotor {self.name!r} has "
@@ -400,31 +551,66 @@ class Rotor:
         """The rotor as the tables of its file (a deep copy)."""
         if self.is_paper:
             return {"rotor": {"kind": "paper", **copy.deepcopy(self.values)}}
-        return {"rotor": {"kind": self.kind, "description": self.description,
-                          **copy.deepcopy(self.values)},
+        head = {"kind": self.kind, "description": self.description}
+        if self.kind == "modal":
+            head["matrices"] = self.matrices.path or self.matrices_file
+            head["matrices_sha256"] = self.matrices.sha256
+        data = {"rotor": {**head, **copy.deepcopy(self.values)},
                 "unbalance": [dict(u) for u in self.unbalances],
                 "tdb": copy.deepcopy(self.tdb), "amb": copy.deepcopy(self.amb)}
+        if self.linear:
+            data["linear"] = copy.deepcopy(self.linear)
+        if self.provenance:
+            data["provenance"] = dict(self.provenance)
+        return data
 
-    def to_toml(self) -> str:
-        """The rotor file's text, with units as comments."""
+    def to_toml(self, matrices_file: str | None = None) -> str:
+        """The rotor file's text, with units as comments; a modal rotor's names its ``.npz``
+        as ``matrices_file`` (default: as it was read)."""
         data = self.to_dict()
         lines = [f"# rotordrop rotor {self.name!r} (SI units)", "[rotor]"]
+        if self.kind == "modal":
+            data["rotor"]["matrices"] = matrices_file or Path(self.matrices_file).name
+        keys = ROTOR_KEYS.get(self.kind, {})
         for key, value in data["rotor"].items():
-            unit = RIGID_KEYS.get(key, ("",))[0] if not self.is_paper else (
+            unit = keys.get(key, ("",))[0] if not self.is_paper else (
                 FIELDS[key].metadata["unit"] if key in FIELDS else "")
             lines.append(f"{key} = {_toml_value(value)}" + (f"  # {unit}" if unit else ""))
         for u in data.get("unbalance", []):
-            lines += ["", "[[unbalance]]"] + [f"{k} = {_toml_value(v)}  # {UNBALANCE_KEYS[k][0]}"
-                                              for k, v in u.items()]
-        for table in ("tdb", "amb"):
+            lines += ["", "[[unbalance]]"] + [
+                f"{k} = {_toml_value(v)}  # {(GEOMETRY_KEYS if k == 'node' else UNBALANCE_KEYS)[k][0]}"
+                for k, v in u.items()]
+        for table in ("tdb", "amb", "linear"):
             for station, entry in data.get(table, {}).items():
                 lines += ["", f"[{table}.{station}]"]
                 for key, value in entry.items():
                     unit = (GEOMETRY_KEYS[key][0] if key in GEOMETRY_KEYS
+                            else "rad/s" if key == "speeds"
+                            else LINEAR_COEFFICIENTS[key] if key in LINEAR_COEFFICIENTS
                             else FIELDS[key].metadata["unit"])
                     lines.append(f"{key} = {_toml_value(value)}" + (f"  # {unit}" if unit
                                                                      else ""))
+        if data.get("provenance"):
+            lines += ["", "[provenance]"] + [f"{k} = {_toml_value(v)}"
+                                             for k, v in data["provenance"].items()]
         return "\n".join(lines) + "\n"
+
+    def save(self, path) -> Path:
+        """Write the rotor file (TOML) at ``path``; a modal rotor's matrices go beside it as
+        ``STEM.npz``. OutputError if they cannot be written."""
+        from ..errors import OutputError
+        from ..io import write_text_atomic
+        path = Path(path)
+        if path.suffix != ".toml":
+            path = path.with_suffix(".toml")
+        if self.kind == "modal":
+            self.matrices.save(path.with_suffix(".npz"))
+        try:
+            write_text_atomic(path, self.to_toml(path.with_suffix(".npz").name))
+        except OSError as exc:
+            raise OutputError(f"cannot write the rotor file {str(path)!r}: "
+                              f"{exc.strerror}") from None
+        return path
 
 
 def _toml_value(value) -> str:
@@ -432,6 +618,10 @@ def _toml_value(value) -> str:
         return "true" if value else "false"
     if isinstance(value, str):
         return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
     return repr(float(value))
 
 
@@ -462,19 +652,40 @@ def describe_rotor(rotor: Rotor, params: Params | None = None) -> list[str]:
                                        FIELDS[key].metadata["meaning"]))
         return lines
     lines.append("  [rotor]")
-    for key, (unit, meaning, _, default) in RIGID_KEYS.items():
+    if rotor.kind == "modal":
+        mm = rotor.matrices
+        flexible = mm.frequency_hz[mm.flexible > 0.5]
+        lines.append(f"    matrices         {mm.path or rotor.matrices_file}  ({mm.n} coordinates "
+                     f"on {mm.nodes} nodes, z {mm.node_z[0]:g} .. {mm.node_z[-1]:g} m; SHA-256 "
+                     f"{mm.sha256[:12]}...)")
+        lines.append(f"    modes            2 rigid-body pairs, {len(flexible) // 2} flexible "
+                     "pairs at " + ", ".join(f"{f:.4g}" for f in sorted(set(
+                         np.round(flexible, 6)))) + " Hz (free-free)")
+        lines.append(_key_line("J", float(mm.J), "kg m^2", "polar inertia of the spin"))
+    for key, (unit, meaning, _, default) in ROTOR_KEYS[rotor.kind].items():
         source = ("" if key in rotor.values else "  (the run's value)" if isinstance(default, str)
                   else "  (default)")
         lines.append(_key_line(key, rotor.value(key, params), unit, meaning + source))
     for i, u in enumerate(rotor.unbalances, 1):
         lines.append(f"  [[unbalance]] {i}")
         for key, value in u.items():
-            lines.append(_key_line(key, value, UNBALANCE_KEYS[key][0], UNBALANCE_KEYS[key][1]))
+            unit, meaning = (GEOMETRY_KEYS if key == "node" else UNBALANCE_KEYS)[key][:2]
+            lines.append(_key_line(key, value, unit, meaning))
+    for station, entry in rotor.linear.items():
+        lines.append(f"  [linear.{station}]")
+        for key, value in entry.items():
+            if key in GEOMETRY_KEYS:
+                lines.append(_key_line(key, value, *GEOMETRY_KEYS[key][:2]))
+            elif isinstance(value, list):
+                lines.append(f"    {key:<16} {len(value)} values, {min(value):.4g} .. "
+                             f"{max(value):.4g} {'rad/s' if key == 'speeds' else LINEAR_COEFFICIENTS[key]}")
+            else:
+                lines.append(_key_line(key, value, LINEAR_COEFFICIENTS[key], "linear station"))
     for table, keys in (("tdb", TDB_KEYS), ("amb", AMB_KEYS)):
         for station, entry in (rotor.tdb if table == "tdb" else rotor.amb).items():
             lines.append(f"  [{table}.{station}]")
             p = rotor.station_params(table, station, params)
-            geometry = ("z", "offset_x", "offset_y") if table == "tdb" else ("z",)
+            geometry = _geometry(table, rotor.kind)
             for key in geometry:
                 unit, meaning, _ = GEOMETRY_KEYS[key]
                 lines.append(_key_line(key, entry.get(key, 0.0), unit, meaning))
@@ -508,32 +719,38 @@ def key_kind(key: str, rotor: Rotor) -> str:
         raise ParameterError(f"key {key!r} is not allowed with rotor 'paper': its keys are the "
                              "parameter keys")
     if parts[0] == "rotor" and len(parts) == 2:
-        if parts[1] not in RIGID_KEYS:
+        keys = ROTOR_KEYS[rotor.kind]
+        if parts[1] not in keys:
             raise ParameterError(f"key {key!r} is not allowed: the rotor keys are "
-                                 f"{', '.join(RIGID_KEYS)}{_near(parts[1], RIGID_KEYS)}")
-        return RIGID_KEYS[parts[1]][2]
-    if parts[0] in ("tdb", "amb") and len(parts) == 3:
-        stations = rotor.tdb if parts[0] == "tdb" else rotor.amb
+                                 f"{', '.join(keys)}{_near(parts[1], keys)}")
+        return keys[parts[1]][2]
+    if parts[0] in ("tdb", "amb", "linear") and len(parts) == 3:
+        stations = {"tdb": rotor.tdb, "amb": rotor.amb, "linear": rotor.linear}[parts[0]]
         if parts[1] not in stations:
             raise ParameterError(f"key {key!r} is not allowed: rotor {rotor.name!r} has no "
                                  f"station [{parts[0]}.{parts[1]}] (its {parts[0]} stations: "
                                  f"{', '.join(stations) or 'none'})")
-        geometry = ("z", "offset_x", "offset_y") if parts[0] == "tdb" else ("z",)
-        keys = TDB_KEYS if parts[0] == "tdb" else AMB_KEYS
+        geometry = _geometry(parts[0], rotor.kind)
+        keys = {"tdb": TDB_KEYS, "amb": AMB_KEYS, "linear": LINEAR_COEFFICIENTS}[parts[0]]
         if parts[2] in geometry:
             return GEOMETRY_KEYS[parts[2]][2]
+        if parts[0] == "linear" and parts[2] in keys:
+            return "finite"
         if parts[2] in keys:
             return FIELDS[parts[2]].metadata["kind"]
         allowed = list(geometry) + list(keys)
         raise ParameterError(f"key {key!r} is not allowed: a [{parts[0]}] station's keys are "
                              f"{', '.join(allowed)}{_near(parts[2], allowed)}")
     if parts[0] == "unbalance" and len(parts) == 3:
-        if parts[2] not in UNBALANCE_KEYS:
-            raise ParameterError(f"key {key!r} is not allowed: an unbalance's keys are me, z, "
-                                 "phase")
+        position = "node" if rotor.kind == "modal" else "z"
+        if parts[2] not in ("me", position, "phase"):
+            raise ParameterError(f"key {key!r} is not allowed: an unbalance's keys are me, "
+                                 f"{position}, phase")
+        if parts[2] == "node":
+            return "node"
         if not parts[1].isdigit() or not 1 <= int(parts[1]) <= len(rotor.unbalances):
             raise ParameterError(f"key {key!r} is not allowed: rotor {rotor.name!r} has "
                                  f"{len(rotor.unbalances)} unbalances, numbered from 1")
         return UNBALANCE_KEYS[parts[2]][2]
     raise ParameterError(f"key {key!r} is not allowed: give a parameter key, rotor.KEY, "
-                         "tdb.NAME.KEY, amb.NAME.KEY or unbalance.I.KEY")
+                         "tdb.NAME.KEY, amb.NAME.KEY, linear.NAME.KEY or unbalance.I.KEY")

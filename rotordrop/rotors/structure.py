@@ -20,7 +20,8 @@ import numpy as np
 from .. import kernels as K
 from ..errors import ParameterError
 from ..params import Params, prepare as prepare_row
-from .description import Rotor
+from .description import LINEAR_COEFFICIENTS, MODAL_KEYS, Rotor
+from .modal import sagged_shape
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,32 @@ class Station:
     params: Params
     z: float = 0.0
     offset: tuple = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class LinearStation:
+    """A bearing or seal kept linear (``kind = "linear"``): the force ``-(K(W) d + C(W) v)`` at
+    the point of ``rows`` (shape (2, n)), with ``K`` and ``C`` (shape (ns, 2, 2), N/m and
+    N s/m, on (X, Y)) tabulated at the rising spin speeds ``speeds`` (shape (ns,), rad/s),
+    interpolated linearly in between and held beyond the ends."""
+
+    name: str
+    rows: np.ndarray
+    speeds: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+    z: float = 0.0
+
+    def at(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """K and C (2 x 2 each) at spin ``speed`` (rad/s), as the kernel interpolates them."""
+        if len(self.speeds) == 1:
+            return self.K[0], self.C[0]
+        w = min(max(speed, self.speeds[0]), self.speeds[-1])
+        k = int(np.clip(np.searchsorted(self.speeds, w, side="right") - 1, 0,
+                        len(self.speeds) - 2))
+        f = (w - self.speeds[k]) / (self.speeds[k + 1] - self.speeds[k])
+        return ((1 - f) * self.K[k] + f * self.K[k + 1],
+                (1 - f) * self.C[k] + f * self.C[k + 1])
 
 
 @dataclass(frozen=True)
@@ -62,7 +89,8 @@ class Structure:
     ``Kp`` and ``spin_damping`` (name, matrix) tuples, shape (m, m); ``main_spin`` (W) and
     ``load_spin`` (where T_load acts) index them. ``translation`` (2, n): the coordinates that
     move every point by (1, 0) and (0, 1) m (for initial offsets); ``tilt`` (2, n) or None: the
-    rows of the axis's slopes (a, b).
+    rows of the axis's slopes (a, b). ``linear``: the :class:`LinearStation` s (bearings and
+    seals kept linear).
     """
 
     name: str
@@ -93,6 +121,7 @@ class Structure:
     # "rotation": (2, n), the coordinates that tilt the rotor by 1 rad about its centre of mass
     # (the modes' kinds)
     extras: dict = field(default_factory=dict)
+    linear: tuple = ()
 
     @property
     def n(self) -> int:
@@ -208,6 +237,7 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
     unbalances = tuple(Unbalance(_rigid_rows(u["z"]), 0, u["me"] * v["unbalance_scale"],
                                  u["phase"], u["z"]) for u in rotor.unbalances)
     tilt = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    linear = linear_stations(rotor, lambda entry: (_rigid_rows(entry["z"]), entry["z"]))
     return Structure(
         name=rotor.name, kind="rigid", coordinates=("X", "Y", "a", "b"), spins=("psi",),
         M=np.diag([v["M"], v["M"], v["Jt"], v["Jt"]]), K=np.zeros((4, 4)), G=G,
@@ -217,13 +247,124 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
         main_spin=0, load_spin=0, Td=v["Td"], w_eps=v["w_eps"], tdb=tdb, amb=amb,
         unbalances=unbalances,
         translation=np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]), tilt=tilt,
-        params=params, omega0=v["omega0"], psi0=v["psi0"], extras={"rotation": tilt})
+        params=params, omega0=v["omega0"], psi0=v["psi0"], extras={"rotation": tilt},
+        linear=linear)
+
+
+def linear_stations(rotor: Rotor, placed) -> tuple:
+    """The rotor's ``[linear.NAME]`` stations, each at ``placed(entry)`` = (rows, z)."""
+    out = []
+    for name, entry in rotor.linear.items():
+        speeds = np.array(entry.get("speeds", [0.0]), dtype=float)
+        table = {key: np.broadcast_to(np.asarray(entry[key], dtype=float), speeds.shape)
+                 for key in LINEAR_COEFFICIENTS}
+        stiffness = np.stack([np.array([[a, b], [c, d]]) for a, b, c, d in zip(
+            table["kxx"], table["kxy"], table["kyx"], table["kyy"])])
+        damping = np.stack([np.array([[a, b], [c, d]]) for a, b, c, d in zip(
+            table["cxx"], table["cxy"], table["cyx"], table["cyy"])])
+        rows, z = placed(entry)
+        out.append(LinearStation(name, np.asarray(rows, dtype=float), speeds, stiffness,
+                                 damping, float(z)))
+    return tuple(out)
+
+
+def modal_structure(rotor: Rotor, params: Params) -> Structure:
+    """A flexible rotor reduced to modes (:mod:`rotordrop.rotors.modal`): q = (u_1 .. u_r,
+    v_1 .. v_r), the X and Y planes' modal amplitudes; M, K (each flexible mode's stiffness
+    times ``stiffness_scale``), the shaft's own damping and ``modal_damping`` on every flexible
+    mode, G and f_g = g times the generalised weight; one rigid spin of polar inertia J; every
+    station at its node. The rotor starts in its static shape: held by its AMBs (each carrying
+    its plane's share of the weight, its point at the centre) or, without AMBs, resting on its
+    linear stations at the drop's spin, with its touch-down bearings aligned to it (their seat
+    offsets count from the journals' static positions)."""
+    rotor.check(params)
+    mm = rotor.matrices
+    v = {key: rotor.value(key, params) for key in MODAL_KEYS}
+    M, stiffness, structural, modal = mm.shaped(v["stiffness_scale"], v["modal_damping"])
+    n = mm.n
+    r = n // 2
+    z_cm = mm.z_cm
+
+    def placed(entry):
+        return mm.node_rows[entry["node"]], float(mm.node_z[entry["node"]]) - z_cm
+
+    def station(table, name, entry, kind):
+        rows, z = placed(entry)
+        offset = (entry.get("offset_x", 0.0), entry.get("offset_y", 0.0))
+        return Station(name, kind, np.array(rows), 0, rotor.station_params(table, name, params),
+                       z, offset)
+
+    tdb = tuple(station("tdb", name, entry, "tdb") for name, entry in rotor.tdb.items())
+    amb = tuple(station("amb", name, entry, "amb") for name, entry in rotor.amb.items())
+    unbalances = tuple(Unbalance(np.array(placed(u)[0]), 0, u["me"] * v["unbalance_scale"],
+                                 u["phase"], placed(u)[1]) for u in rotor.unbalances)
+    linear = linear_stations(rotor, placed)
+    # the tilt: the rigid-body rotation's amplitude (the mass-weighted best line's slope)
+    rotation = mm.rotation
+    tilt = np.vstack([(M @ rotation[i]) / (rotation[i] @ M @ rotation[i]) for i in (0, 1)])
+    damping = [("structural", structural)] if np.any(structural) else []
+    if v["modal_damping"] > 0:
+        damping.append(("modal", modal))
+    if not damping:
+        damping = [("structural", structural)]
+    s = Structure(
+        name=rotor.name, kind="modal",
+        coordinates=tuple(f"u{i + 1}" for i in range(r)) + tuple(f"v{i + 1}" for i in range(r)),
+        spins=("psi",), M=np.array(M), K=stiffness, G=np.array(mm.G),
+        damping=tuple(damping), gravity=np.array(mm.gravity) * params.g,
+        J=np.array([[float(mm.J)]]), Kp=np.zeros((1, 1)),
+        spin_damping=(("spin", np.array([[v["Cd_psi"]]])),), main_spin=0, load_spin=0,
+        Td=v["Td"], w_eps=v["w_eps"], tdb=tdb, amb=amb, unbalances=unbalances,
+        translation=np.array(mm.translation), tilt=tilt, params=params, omega0=v["omega0"],
+        psi0=v["psi0"], linear=linear,
+        extras={"rotation": np.array(rotation), "z_cm": z_cm,
+                "node_rows": np.array(mm.node_rows), "node_z": np.array(mm.node_z) - z_cm,
+                # the coordinates are modes (M = I, K diagonal): their energies are the modes'
+                "modal": bool(np.allclose(M, np.eye(n), atol=1e-9)
+                              and np.allclose(stiffness, np.diag(np.diag(stiffness)),
+                                              atol=1e-9 * max(np.abs(stiffness).max(), 1.0))),
+                "mode_hz": np.sqrt(np.clip(np.diag(stiffness), 0.0, None)) / (2 * math.pi),
+                "stress_nodes": np.array(mm.stress_nodes),
+                "stress_rows": np.array(mm.stress_rows),
+                "mode_kinds": np.array(mm.flexible),
+                "rigid_projector": _rigid_projector(M, mm.translation, rotation)})
+    return _with_initial_shape(s)
+
+
+def _rigid_projector(M, translation, rotation) -> np.ndarray:
+    """P (n, n): P q is the rigid-body part of q (its M-orthogonal projection onto the
+    translations and rotations)."""
+    basis = np.vstack([translation, rotation]).T           # (n, 4)
+    return basis @ np.linalg.solve(basis.T @ M @ basis, basis.T @ M)
+
+
+def _with_initial_shape(s: Structure) -> Structure:
+    """``s`` with ``extras["initial_shape"]``: its static shape on its AMBs or its linear
+    stations (:func:`modal_structure`)."""
+    import dataclasses
+    stiffness, _ = with_linear_stations(s, s.omega0)
+    stiffness = 0.5 * (stiffness + stiffness.T)   # the cross-coupling does no static work
+    if s.amb:
+        shape = sagged_shape(s.M, stiffness, s.gravity, [st.rows for st in s.amb],
+                             s.weight_shares())
+    elif s.linear:
+        shape = np.linalg.lstsq(stiffness, s.gravity, rcond=None)[0]
+    else:
+        shape = np.zeros(s.n)
+    # the touch-down bearings are aligned with the journals of the levitated rotor: a seat
+    # offset moves a seat from there
+    tdb = tuple(dataclasses.replace(st, offset=(st.offset[0] + float(st.rows[0] @ shape),
+                                                st.offset[1] + float(st.rows[1] @ shape)))
+                for st in s.tdb)
+    return dataclasses.replace(s, tdb=tdb, extras={**s.extras, "initial_shape": shape})
 
 
 def build(rotor: Rotor, params: Params) -> Structure:
     """The structure of ``rotor`` with the run's ``params``."""
     if rotor.is_paper:
         return paper_structure(params.replace(**rotor.values) if rotor.values else params)
+    if rotor.kind == "modal":
+        return modal_structure(rotor, params)
     return rigid_structure(rotor, params)
 
 
@@ -249,8 +390,8 @@ def state_names(s: Structure) -> tuple[list, list]:
     for name, _ in s.spin_damping:
         names.append(f"E_{name}_damping")
         units.append("J")
-    names += ["W_unbalance", "W_load_torque", "W_amb", "W_spin_rate"]
-    units += ["J"] * 4
+    names += ["W_unbalance", "W_load_torque", "W_amb", "W_spin_rate", "W_linear"]
+    units += ["J"] * 5
     for st in s.tdb:
         names += [f"tdb.{st.name}.{k}" for k in (
             "E_ring_damping", "E_ring_rotation_damping", "E_housing_damping",
@@ -268,6 +409,7 @@ class Layout:
     nt: int
     na: int
     nu: int
+    nl: int
     npos: int
     ring: int
     current: int
@@ -281,15 +423,16 @@ class Layout:
     @classmethod
     def of(cls, s: Structure) -> "Layout":
         n, m, nt, na, nu = s.n, s.m, len(s.tdb), len(s.amb), len(s.unbalances)
+        nl = len(s.linear)
         npos = n + m + K.NRING * nt
         current = 2 * npos
         nmotion = current + 2 * na
         ne, nes = len(s.damping), len(s.spin_damping)
         ny = nmotion + ne + nes + K.NSQ + K.NSTQ * nt
         gyro = bool(np.any(s.G != 0.0))
-        nz = 2 * n + 2 * (nt + na + nu) + (2 * n if gyro else 0)
-        nscratch = (nt + na + nu + 1) * K.NPT + nz + 2 * m + nt
-        return cls(n, m, nt, na, nu, npos, n + m, current, nmotion, nmotion, ny, ne, nes,
+        nz = 2 * n + 2 * (nt + na + nu + nl) + (2 * n if gyro else 0)
+        nscratch = (nt + na + nu + nl + 1) * K.NPT + nz + 2 * m + nt
+        return cls(n, m, nt, na, nu, nl, npos, n + m, current, nmotion, nmotion, ny, ne, nes,
                    nscratch)
 
     def works(self) -> int:
@@ -308,7 +451,8 @@ def initial_state(s: Structure) -> np.ndarray:
     lay = Layout.of(s)
     p = s.params
     y = np.zeros(lay.ny)
-    y[:lay.n] = s.translation[0] * p.x0 + s.translation[1] * p.y0
+    y[:lay.n] = (s.translation[0] * p.x0 + s.translation[1] * p.y0
+                 + s.extras.get("initial_shape", 0.0))
     y[lay.npos:lay.npos + lay.n] = s.translation[0] * p.vx0 + s.translation[1] * p.vy0
     y[lay.n:lay.n + lay.m] = s.psi0
     y[lay.npos + lay.n:lay.npos + lay.n + lay.m] = s.omega0
@@ -327,6 +471,26 @@ def slip_mobility(s: Structure, station: Station) -> float:
     point = float(np.linalg.eigvalsh(s.point_mobility(station.rows)).max())
     spin = float(np.linalg.inv(s.J)[station.spin, station.spin])
     return point + p.Rs ** 2 * spin + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
+
+
+def with_linear_stations(s: Structure, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """The structure's stiffness and damping with its linear stations at spin ``speed``
+    (rad/s): K + sum B^T K_l(W) B and C + W G + sum B^T C_l(W) B, shape (n, n) each."""
+    stiffness = s.K.copy()
+    damping = s.C + speed * s.G
+    for st in s.linear:
+        k, c = st.at(speed)
+        stiffness = stiffness + st.rows.T @ k @ st.rows
+        damping = damping + st.rows.T @ c @ st.rows
+    return stiffness, damping
+
+
+def linear_speeds(stations) -> np.ndarray:
+    """The one speed table (rad/s, rising) that the kernel interpolates every linear station
+    on: the union of their own tables, so each station's interpolation is its own exactly."""
+    if not stations:
+        return np.zeros(1)
+    return np.unique(np.concatenate([st.speeds for st in stations]))
 
 
 def _rank_one(matrix: np.ndarray, tol: float = 1e-12) -> list:
@@ -361,8 +525,8 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     n, m = lay.n, lay.m
     minv = np.linalg.inv(s.M)
     jinv = np.linalg.inv(s.J)
-    points = [st.rows for st in s.tdb] + [st.rows for st in s.amb] + [u.rows for u in
-                                                                       s.unbalances]
+    points = ([st.rows for st in s.tdb] + [st.rows for st in s.amb]
+              + [u.rows for u in s.unbalances] + [st.rows for st in s.linear])
     forcing = np.vstack(points) if points else np.zeros((0, n))
     points.append(s.tilt if s.tilt is not None else np.zeros((2, n)))
     rows = np.vstack(points)
@@ -418,14 +582,18 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
         pack.ints[elements] = len(pack.ints)
         pack.ints.extend(e for e, _, _ in terms)
     pack.dense(K.SI_F_GYE, s.G)
+    speeds = linear_speeds(s.linear)
+    pack.dense(K.SI_F_LSPD, speeds)
+    pack.dense(K.SI_F_LIN, [np.concatenate([np.ravel(k), np.ravel(c)])
+                            for st in s.linear for k, c in (st.at(w) for w in speeds)])
     head = {K.SI_N: n, K.SI_M: m, K.SI_NT: lay.nt, K.SI_NA: lay.na, K.SI_NU: lay.nu,
             K.SI_MAIN: s.main_spin, K.SI_LOAD: s.load_spin, K.SI_GYRO: int(gyro),
             K.SI_NE: lay.ne, K.SI_NES: lay.nes, K.SI_NPOS: lay.npos, K.SI_RING: lay.ring,
             K.SI_CUR: lay.current, K.SI_NMOTION: lay.nmotion, K.SI_QUAD: lay.quad,
             K.SI_NY: lay.ny, K.SI_TILT: int(s.tilt is not None), K.SI_NSCRATCH: lay.nscratch,
-            K.SI_NZ: lat.shape[1],
+            K.SI_NZ: lat.shape[1], K.SI_NL: lay.nl, K.SI_NLS: len(speeds),
             K.SI_SPINS: len(pack.ints)}
-    z = (lay.nt + lay.na + lay.nu + 1) * K.NPT
+    z = (lay.nt + lay.na + lay.nu + lay.nl + 1) * K.NPT
     torque = z + lat.shape[1]
     head.update({K.SI_S_Z: z, K.SI_S_FORCES: z + 2 * n, K.SI_S_TORQUE: torque,
                  K.SI_S_PDD: torque + m, K.SI_S_R: torque + 2 * m})

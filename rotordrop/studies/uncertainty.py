@@ -72,8 +72,9 @@ def make_distribution(key: str, spec: str, rotor=None) -> Distribution:
             kind = key_kind(key, rotor if rotor is not None else Rotor.paper())
         except ParameterError as exc:
             raise ParameterError(f"--vary key {key!r} is not allowed: {exc}") from None
-        if kind in ("choice", "bool"):
-            raise ParameterError(f"--vary key {key!r} is not allowed: give a numeric key")
+        if kind in ("choice", "bool", "node"):
+            raise ParameterError(f"--vary key {key!r} is not allowed: give a numeric key "
+                                 "(not a choice, a switch or a node)")
     elif key not in FIELDS or FIELDS[key].metadata["kind"] in ("choice", "bool"):
         import difflib
         numeric = [k for k, f in FIELDS.items() if f.metadata["kind"] not in ("choice", "bool")]
