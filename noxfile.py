@@ -63,7 +63,7 @@ def ross(session):
     env["ROTORDROP_ROSS_TESTS"] = "1"
     if os.environ.get("CI"):
         env["HYPOTHESIS_PROFILE"] = "ci"
-    session.run("pytest", "tests/ross", *session.posargs, env=env)
+    session.run("pytest", "tests/against_ross", *session.posargs, env=env)
 
 
 @nox.session

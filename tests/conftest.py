@@ -20,9 +20,9 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.ge
 
 
 def pytest_ignore_collect(collection_path, config):
-    """tests/ross compares with ROSS itself (the extra rotordrop[ross]): ``nox -s ross`` runs it
+    """tests/against_ross compares with ROSS itself (the extra rotordrop[ross]): ``nox -s ross`` runs it
     (ROTORDROP_ROSS_TESTS=1); the suite without ROSS does not collect it."""
-    if collection_path.name == "ross" and collection_path.parent == Path(__file__).parent:
+    if collection_path.name == "against_ross" and collection_path.parent == Path(__file__).parent:
         return os.environ.get("ROTORDROP_ROSS_TESTS") != "1"
     return None
 

@@ -1,6 +1,6 @@
 """Flexible rotors without ROSS: linear stations, the modal reduction on a beam with closed-form
 modes, the modal rotor file, and the shipped ``ross-example`` dropped (docs/model.md, "A
-flexible rotor"). The comparisons with ROSS itself are in tests/ross (``nox -s ross``)."""
+flexible rotor"). The comparisons with ROSS itself are in tests/against_ross (``nox -s ross``)."""
 
 import dataclasses
 import math
@@ -312,3 +312,23 @@ def test_a_recording_of_the_flexible_rotor_has_its_deflected_shaft_and_its_modes
     names = next(c for c in chunks if c.entity_path == "/modes/energy" and c.is_static)
     labels = names.to_record_batch().column("SeriesLines:names").to_pylist()[0]
     assert len(labels) == s.n // 2 and labels[0].startswith("rigid") and "80.61 Hz" in labels[2]
+
+
+def test_the_levitated_bending_stress_at_the_disks_is_the_simply_supported_beam_s():
+    """Hung at its AMBs (the shaft's ends) under gravity, the moment at a disk of ROSS's
+    example is the simply supported beam's: R z - w z^2 / 2 with R half the weight and w the
+    shaft's weight a metre; sigma = M r / I with the shaft's 50 mm section (within 1 %:
+    Timoshenko elements, the disks' rotary inertia)."""
+    from rotordrop.rotors.modal import bending_stress
+    rotor = Rotor.load("ross-example")
+    s = build(rotor, rd.Params())
+    g = rd.Params().g
+    mass = rotor.provenance["mass_kg"]
+    shaft_mass = mass - 2 * 32.58972765304033        # the two disks of ROSS's example
+    w = shaft_mass * g / 1.5
+    z = 0.5                                           # the disk at node 2
+    moment = mass * g / 2 * z - w * z ** 2 / 2
+    sigma = moment * 0.025 / (math.pi * 0.05 ** 4 / 64)
+    stress = bending_stress(s, s.extras["initial_shape"][None, :])[0]
+    assert list(s.extras["stress_nodes"]) == [2, 4]
+    assert stress == pytest.approx([sigma, sigma], rel=1e-2)

@@ -91,6 +91,7 @@ def test_the_shipped_rotors_are_models_table():
     (("me = 1.2e-4", "me = -1.2e-4"), ["me=-0.00012", ">= 0"]),
     (("Jp = 0.056", "Jp = 0.0"), ["Jp=0.0", "> 0"]),
     (("Jt = 0.030", "Jt = -1.0"), ["Jt=-1.0", "> 0"]),
+    (("Jt = 0.030", "Jt = 0.027"), ["Jp=0.056", "Jt=0.027", "Jp <= 2 Jt"]),
     (("[amb.A]", "[amc.A]"), ["[amc]", "[amb.NAME]"]),
     (("M = 11.2  ", "M = \"heavy\"  "), ["M='heavy'", "number"]),
 ])
@@ -136,7 +137,7 @@ def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
     listed = command("rotors")
     assert listed.returncode == 0
     assert [line.split()[0] for line in listed.stdout.splitlines()] == [
-        "paper", "rigid-symmetric", "flywheel", "ross-example"]
+        "paper", "rigid-symmetric", "flywheel", "ross-example", "ross-example-bearings"]
     shown = command("rotor", "show", "flywheel", "--set", "tdb.B.offset_x=1e-4")
     assert shown.returncode == 0
     assert "kg m^2" in shown.stdout and "[tdb.B]" in shown.stdout
@@ -287,8 +288,10 @@ def rigid_rotors(draw):
     """A random rigid rotor: mass, inertias, one to three touch-down bearings and zero to two
     AMBs anywhere along the axis, up to three unbalances."""
     m = draw(st.floats(2.0, 50.0))
-    data = {"rotor": {"kind": "rigid", "M": m, "Jp": draw(st.floats(1e-3, 0.5)),
-                      "Jt": draw(st.floats(1e-3, 0.5)), "omega0": draw(st.floats(0.0, 1500.0)),
+    jp = draw(st.floats(1e-3, 0.5))
+    data = {"rotor": {"kind": "rigid", "M": m, "Jp": jp,
+                      "Jt": draw(st.floats(max(1e-3, jp / 2), 0.5)),
+                      "omega0": draw(st.floats(0.0, 1500.0)),
                       "Cd": draw(st.floats(0.0, 10.0))},
             "unbalance": [{"me": draw(st.floats(0.0, 3e-4)), "z": draw(st.floats(-0.2, 0.2)),
                            "phase": draw(st.floats(0.0, 6.3))}
@@ -311,25 +314,6 @@ def supported_rigid_rotors(draw):
     if draw(st.booleans()):
         data["tdb"]["C"] = {"z": draw(st.floats(-0.3, 0.3))}
     return Rotor.from_dict(data, name="drawn")
-
-
-def test_a_rotor_levered_over_two_close_bearings_stops_at_the_model_s_limit():
-    """Shrunk by hypothesis: 31 kg with its centre of mass 0.25 m beyond two touch-down
-    bearings 31 mm apart, falling free. The lever presses them towards 1e5 N, and the
-    contact law (valid for penetrations well inside the clearance) is left: both solvers stop
-    with one line that says so, at the same place, rather than run on."""
-    rotor = Rotor.from_dict({"rotor": {"kind": "rigid", "M": 31.0, "Jp": 0.375, "Jt": 0.03125,
-                                       "omega0": 662.0, "Cd": 0.0},
-                             "tdb": {"A": {"z": 0.25}, "B": {"z": 0.28125}}}, name="levered")
-    times = []
-    for solver in ("adaptive", "rk4"):
-        m = rd.simulate(rotor=rotor, control="none", duration=0.02, rrd=False,
-                        solver=solver).metrics
-        assert m["status"] == "diverged"
-        assert m["status_message"].startswith("diverged: penetration beyond the clearance")
-        assert m["max_penetration_m"] >= rd.Params().clearance
-        times.append(float(m["status_message"].rsplit("t = ", 1)[1].split()[0]))
-    assert abs(times[0] - times[1]) < 1e-3
 
 
 @given(rigid_rotors(), st.integers(0, 2**32 - 1), st.sampled_from(["none", "velocity", "pd"]))
@@ -395,9 +379,17 @@ def test_momentum_balance_of_the_rigid_body(rotor, seed, control):
         my, abs=1e-9 * moment_scale)
 
 
+# hypothesis shrank a rotor of Jp / Jt = 12 levered 0.25 m beyond two bearings 31 mm apart to
+# a divergence; such a body cannot exist (Jp <= 2 Jt, now refused). At the thin disk's limit
+# Jp = 2 Jt the levered rotor runs:
+LEVERED = {"rotor": {"kind": "rigid", "M": 31.0, "Jp": 0.375, "Jt": 0.1875, "omega0": 662.0,
+                     "Cd": 0.0}, "tdb": {"A": {"z": 0.25}, "B": {"z": 0.28125}}}
+
+
 @given(supported_rigid_rotors(), st.sampled_from(["none", "velocity", "whirl"]))
 @settings(max_examples=12)
 @example(Rotor.load("flywheel"), "whirl")
+@example(Rotor.from_dict(LEVERED, name="levered"), "none")
 def test_any_rotor_file_that_validates_runs_and_stays_within_its_energy(rotor, control):
     if not rotor.amb:
         control = "none"

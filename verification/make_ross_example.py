@@ -1,5 +1,6 @@
-"""Make the shipped rotor ``ross-example`` (rotordrop/rotors/shipped/ross-example.toml and .npz)
-from ROSS's ``rotor_example()``: needs ``pip install 'rotordrop[ross]'``.
+"""Make the shipped rotors ``ross-example`` and ``ross-example-bearings``
+(rotordrop/rotors/shipped/, TOML and .npz each) from ROSS's ``rotor_example()``: needs
+``pip install 'rotordrop[ross]'``.
 
     python verification/make_ross_example.py [--out rotordrop/rotors/shipped/ross-example]
 
@@ -57,14 +58,28 @@ def make(out: Path):
     return rotor.save(out)
 
 
+def make_levitated(out: Path):
+    """``ross-example-bearings``: the same rotor on ROSS's own bearings, kept as linear
+    stations (the levitated rotor as ROSS sees it, for its Campbell diagram)."""
+    rotor = from_ross("ross:rotor_example", tdb_nodes=TDB_NODES, amb_nodes=(),
+                      speed=RUNNING_SPEED, name="ross-example-bearings")
+    data = rotor.to_dict()
+    data["rotor"]["description"] = ("ROSS's rotor_example() on its own bearings (linear "
+                                    "stations): the levitated rotor as ROSS sees it")
+    data["provenance"]["made_by"] = "verification/make_ross_example.py"
+    from rotordrop.rotors import Rotor
+    return Rotor.from_dict(data, name="ross-example-bearings").save(out)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path,
                         default=Path(__file__).resolve().parent.parent / "rotordrop" / "rotors"
                         / "shipped" / "ross-example.toml")
     args = parser.parse_args()
-    path = make(args.out)
-    print(f"wrote {path} and {path.with_suffix('.npz')}")
+    for path in (make(args.out),
+                 make_levitated(args.out.with_name("ross-example-bearings.toml"))):
+        print(f"wrote {path} and {path.with_suffix('.npz')}")
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ from ..io import write_text_atomic
 from ..params import FIELDS, Params
 from ..simulation import Result, simulate
 from ..studies.sweeps import sweep
+from .flexible import FlexiblePlan, flexible
 from .two_planes import TwoPlanesPlan, own_rotors, two_planes
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
@@ -68,6 +69,8 @@ class ReportPlan:
     discrepancy: dict = field(default_factory=dict)
     # the section "Two planes" (rotordrop.reporting.two_planes)
     two_planes: object = None
+    # the section "A flexible rotor" (rotordrop.reporting.flexible)
+    flexible: object = None
 
     @classmethod
     def quick(cls):
@@ -84,7 +87,7 @@ class ReportPlan:
                    horizon_forces=(10.0,), horizon_samples=2, horizon_s=0.1,
                    discrepancy=dict(keys=("Jb", "Kb"), factors=(10.0,), duration=0.02,
                                     refine=1, iterations=2),
-                   two_planes=TwoPlanesPlan.quick())
+                   two_planes=TwoPlanesPlan.quick(), flexible=FlexiblePlan.quick())
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -631,6 +634,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
     log("report: two planes (the rigid rotors, the flywheel)")
     two_planes_plan = plan.two_planes or TwoPlanesPlan()
     planes = two_planes(out, two_planes_plan, workers, cases)
+    log("report: a flexible rotor (ROSS's example, dropped)")
+    flex = flexible(out, plan.flexible or FlexiblePlan())
     yours = own_rotors(out, rotors, two_planes_plan)
     verification = Path(verification)
     if verification.exists():
@@ -679,20 +684,21 @@ def build_report(out="reports/site", verification="verification/results.json", q
                            ("orbit", "force", "spins", "control", "energy", "forms")]
                         + [f"recontrol-{s}" for s in recontrol["maps"]]
                         + [f"recontrol-example-{k}" for k in recontrol["example_figures"]]
-                        + list(planes["figures"])
+                        + list(planes["figures"]) + list(flex["figures"])
                         + [key for section in yours for key in section["figures"]])
     expected_tables = ["summary", "thresholds", "recontrol-answers", "recontrol-smallest",
                        "design-force", "checks", "decisions", "sensitivity", "refinement",
                        "parameters", "provenance", "two-planes-comparison",
                        "two-planes-stations", "two-planes-thresholds", "two-planes-misaligned",
-                       "two-planes-modes"] + [f"rotor-{s['name']}" for s in yours]
+                       "two-planes-modes", "flexible-stations", "flexible-modes",
+                       "flexible-stress"] + [f"rotor-{s['name']}" for s in yours]
     if checks.get("reference_runs"):
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, sweep_example=sweep_example,
         regime=regime["regime"]["none"], checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
-        fidelity=fidelity, site=site, planes=planes, yours=yours,
+        fidelity=fidelity, site=site, planes=planes, flex=flex, yours=yours,
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)

@@ -1,6 +1,6 @@
 """Rotor descriptions: the rotor file (TOML), the shipped rotors, their keys and validation.
 
-A rotor is one of two kinds (docs/model.md, "Rotors beyond one plane"):
+A rotor is one of three kinds (docs/model.md, "Rotors beyond one plane", "A flexible rotor"):
 
 ``paper``
     the paper's single plane (Table 1): disk, shaft and journal with one touch-down bearing and
@@ -9,6 +9,13 @@ A rotor is one of two kinds (docs/model.md, "Rotors beyond one plane"):
     a rigid rotor on two planes: mass ``M``, polar and transverse inertia ``Jp``, ``Jt``, with
     touch-down bearings ``[tdb.NAME]`` and AMBs ``[amb.NAME]`` at their distance ``z`` from the
     centre of mass, and unbalances ``[[unbalance]]``.
+``modal``
+    a flexible rotor reduced to modes, its matrices in an ``.npz`` beside the file
+    (``matrices``, :mod:`rotordrop.rotors.modal`); its stations and unbalances sit at nodes
+    (``node``). ``rotordrop rotor from-ross`` makes one from a ROSS rotor.
+
+Rotors beyond the paper's may also have linear stations ``[linear.NAME]``: a bearing or seal of
+stiffness ``kxx .. kyy`` and damping ``cxx .. cyy``, numbers or lists over ``speeds``.
 
 A rotor file::
 
@@ -47,7 +54,7 @@ from ..errors import ParameterError
 from ..params import FIELDS, Params
 
 KINDS = ("paper", "rigid", "modal")
-SHIPPED = ("paper", "rigid-symmetric", "flywheel", "ross-example")
+SHIPPED = ("paper", "rigid-symmetric", "flywheel", "ross-example", "ross-example-bearings")
 
 # the keys that every rotor beyond the paper's has: unit, meaning, allowed kind, and the Params
 # key it defaults to (or a number)
@@ -294,6 +301,15 @@ class Rotor:
         return cls.from_toml(body, name=path.stem, source=str(path))
 
     @classmethod
+    def from_ross(cls, rotor, tdb_nodes, amb_nodes=(), **options) -> "Rotor":
+        """A flexible rotor (kind ``modal``) from a ROSS rotor: a ``ross.Rotor``, a file that
+        ``ross.Rotor.load`` reads, or ``ross:NAME``; needs the extra ``rotordrop[ross]``. See
+        :func:`rotordrop.rotors.from_ross.from_ross` for ``options`` (``max_frequency``,
+        ``speed``, ``unbalances``, ``name``); save it with :meth:`save`."""
+        from .from_ross import from_ross
+        return from_ross(rotor, tdb_nodes=tdb_nodes, amb_nodes=amb_nodes, **options)
+
+    @classmethod
     def from_toml(cls, text: str, name: str = "rotor", source: str = "") -> "Rotor":
         """Parse and validate the text of a rotor file."""
         try:
@@ -364,6 +380,11 @@ class Rotor:
         for key, (unit, _, allowed, default) in keys.items():
             if default is None and key not in values:
                 raise ParameterError(f"{where}[rotor] {key} is missing: give it in {unit}")
+        if kind == "rigid" and values["Jp"] > 2 * values["Jt"] * (1 + 1e-12):
+            # the principal moments of a body obey Jp <= Jx + Jy = 2 Jt (a flat disk: equal)
+            raise ParameterError(f"{where}[rotor] Jp={values['Jp']:g} is not allowed with "
+                                 f"Jt={values['Jt']:g}: a rigid body's polar inertia is at most "
+                                 "twice its transverse one (Jp <= 2 Jt, a thin disk)")
         position = "node" if kind == "modal" else "z"
         nodes = matrices.nodes if matrices is not None else 0
         unbalances = data.get("unbalance", [])

@@ -52,6 +52,10 @@ def import_ross():
     except ImportError as exc:
         raise ParameterError("converting a ROSS rotor needs ROSS, which is not installed "
                              f"({exc}): pip install 'rotordrop[ross]'") from None
+    if not hasattr(ross, "Rotor"):  # a folder named ross on the path, not the package
+        raise ParameterError(f"converting a ROSS rotor needs ROSS: 'ross' here is "
+                             f"{getattr(ross, '__path__', ross)!s}, not ross-rotordynamics: "
+                             "pip install 'rotordrop[ross]'")
     return ross
 
 
