@@ -244,8 +244,11 @@ METRIC_KEYS = ("max_radial_force_N", "mean_radial_force_N", "backward_whirl_s",
 
 def check_flexible_full(context: Context, runner, Check, duration: float = 1.0,
                         dt: float = 1e-6):
-    """Every mode kept (modal coordinates) against the unreduced finite-element coordinates;
-    then the 3 kHz cut-off against every mode over a 1 s drop (RK4 at ``dt``)."""
+    """Every mode kept (modal coordinates) against the unreduced finite-element coordinates
+    (RK4 at ``dt``); then the 3 kHz cut-off against every mode over a 1 s drop, on the adaptive
+    solver: RK4 at 1 us chatters in the friction there (its energy audit warns and misses by
+    2.5e-3), the adaptive solver's error control keeps its steps within the friction's
+    stability."""
     runs = {}
     for kind in ("drop-full", "drop-physical"):
         runs[kind] = runner.simulate(f"flexible-first-30ms-{kind}", rotor=context.rotor(kind),
@@ -256,11 +259,14 @@ def check_flexible_full(context: Context, runner, Check, duration: float = 1.0,
     long = {}
     for kind in ("drop", "drop-full"):
         r = runner.simulate(f"flexible-1s-{kind}", rotor=context.rotor(kind), control="none",
-                            duration=duration, dt=dt, record_every=100)
+                            duration=duration, dt=dt, record_every=100, solver="adaptive")
         long[kind] = {name: {k: st.get(k) for k in METRIC_KEYS}
                       for name, st in r.metrics["stations"].items()}
         long[kind]["coordinates"] = context.rotor(kind).matrices.n
         long[kind]["wall_s"] = r.metrics["wall_s"]
+        # with no control and Table 1's bearing, the drop's backward whirl can grow until the
+        # contact's penetration passes the clearance: a run that ends there says so
+        long[kind]["status"] = r.metrics["status_message"] or r.metrics["status"]
     return Check("flexible_full", "ROSS example dropped (velocity 200 N): every mode kept in "
                  "modal coordinates against the unreduced finite-element ones, first 30 ms",
                  worst, "fraction of clearance", "<= 1e-6", bool(worst <= 1e-6),

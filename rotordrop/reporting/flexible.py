@@ -86,7 +86,9 @@ def _station_rows(label: str, rotor_label: str, result) -> list[dict]:
              **{k: s[k] for k in ("max_radial_force_N", "mean_radial_force_N",
                                   "backward_whirl_revolutions", "backward_whirl_s",
                                   "response_form")},
-             "max_tilt_rad": m["max_tilt_rad"], "rrd": m.get("rrd")}
+             "max_tilt_rad": m["max_tilt_rad"], "rrd": m.get("rrd"),
+             # a drop whose contact ran past the model's range ends early: say where
+             "end": "" if m["status"] == "ok" else m["status_message"]}
             for name, s in m["stations"].items()]
 
 
