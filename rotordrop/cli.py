@@ -165,6 +165,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_flags(sim)
     sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
     sim.add_argument("--save", metavar="PATH", help="write the whole result (.npz)")
+    sim.add_argument("--until-stop", action="store_true", help="run until the spin falls below "
+                     "--stop-speed (checked every 10 ms), --duration being the time limit")
+    sim.add_argument("--stop-speed", type=_float("--stop-speed"), default=1.0,
+                     metavar="RAD_S", help="--until-stop: the spin at which the run ends "
+                     "(default: 1 rad/s)")
     sw = sub.add_parser("sweep", help="run a grid of drops (all local cores, or a Dask "
                         "cluster)")
     _add_run_flags(sw, controls_list=True)
@@ -335,10 +340,31 @@ def _summary(metrics: dict) -> str:
         f"  response form          {metrics['response_form']}   (backward whirl for "
         f"{metrics['backward_whirl_s']:.2f} s; bouncing stops at "
         f"{metrics['bouncing_stops_s']:.2f} s)",
-        f"  final disk spin        {metrics['final_spin_rad_s']:10.1f} rad/s",
+        f"  final disk spin        {metrics['final_spin_rad_s']:10.1f} rad/s"
+        + (f"   (stopped at {metrics['stopped_at_s']:.3f} s)"
+           if metrics.get("stopped_at_s") is not None else
+           ("   (time limit reached before the stop speed)" if metrics.get("until_stop")
+            else "")),
         f"  energy residual        {metrics['energy']['relative_residual']:10.2e} of "
         f"{metrics['energy']['flow_J']:.4g} J that flowed",
     ]
+    if metrics.get("max_flash_temperature_K") is not None:
+        heat = metrics["friction_heat_J"]
+        lines += [
+            f"  friction heat          {heat['sliding']:10.1f} J sliding, "
+            f"{heat['rolling']:.1f} J rolling, {heat['ring_rotation']:.1f} J ring damping",
+            f"  flash temperature      {metrics['max_flash_temperature_K']:10.1f} K   at t = "
+            f"{metrics['max_flash_temperature_time_s']:.6f} s",
+            f"  bulk temperatures      {metrics['max_journal_temperature_K']:10.1f} K journal, "
+            f"{metrics['max_ring_temperature_K']:.1f} K inner ring (max)",
+            f"  clearance, preload     {metrics['min_clearance_m'] * 1e6:10.2f} um least, "
+            f"{metrics['max_preload_N']:.2f} N most"
+            + ("  (fed back: thermal = on)" if metrics["params"]["thermal"] == "on" else ""),
+            f"  life                   {metrics['l10_fraction']:10.3g} of L10 used"
+            + (f" ({metrics['drops_to_l10']:.3g} such drops); " if metrics["drops_to_l10"]
+               else "; ")
+            + (f"static safety C0 / max N = {metrics['static_safety']:.2f}"
+               if metrics["static_safety"] else "no load")]
     if metrics.get("actuator") == "magnetic" or "pd" in (metrics["control"], metrics.get("then")):
         relev = metrics["relevitation_time_s"]
         switch = metrics.get("switch_time_s")
@@ -399,6 +425,7 @@ def cmd_simulate(args) -> int:
                       duration=args.duration, dt=args.dt, record_every=args.record_every,
                       name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty(),
                       then=args.then, switch_at=args.switch_at, rotor=rotor,
+                      until_stop=args.until_stop, stop_speed=args.stop_speed,
                       **solver_from_args(args))
     failures = list(result.metrics.get("write_errors", []))
     if args.save:

@@ -293,6 +293,8 @@ class PaperDriver:
         self.q = prepare(p, run.control, force, run.then, run.switch_auto)
         if run.solver.adaptive:
             self.q[K.Q_STICK_TAU] = run.solver.stick_tau
+        self.q0 = self.q.copy()     # thermal = on changes q's clearance and N0 as it runs
+        self.growth_work = 0.0
         self.y0 = initial_state(p)
         self.ny = K.NY
         self.nrec = K.NREC
@@ -357,18 +359,35 @@ class PaperDriver:
     def max_tilt(self):
         return None
 
+    def main_spin(self, y) -> float:
+        """The disk's spin (rad/s): what ``until_stop`` watches."""
+        return float(y[K.WD])
+
     def spins(self, y) -> dict:
         return {"final_spin_rad_s": float(y[K.WD]), "final_journal_spin_rad_s": float(y[K.WS]),
                 "final_ring_spin_rad_s": float(y[K.WB])}
 
+    def set_geometry(self, station: str, clearance: float, preload: float, y) -> None:
+        """thermal = on: the clearance (m) and preload N0 (N) that the temperatures give, from
+        the state ``y`` on; the contact energy this changes at ``y`` is booked as the thermal
+        growth's work."""
+        before, after = np.zeros(K.NEN), np.zeros(K.NEN)
+        K.energy_terms(y, self.q, before)
+        self.q[K.Q_CLEARANCE] = clearance
+        self.q[K.Q_N0] = preload
+        K.energy_terms(y, self.q, after)
+        self.growth_work += float(after.sum() - before.sum())
+
     def energy(self, y) -> dict:
         start = np.zeros(K.NEN)
         end = np.zeros(K.NEN)
-        K.energy_terms(self.y0, self.q, start)
+        K.energy_terms(self.y0, self.q0, start)
         K.energy_terms(y, self.q, end)
         dissipated = {n[2:] + "_J": float(y[K.FIRST_DISSIPATION + i])
                       for i, n in enumerate(DISSIPATION_NAMES)}
         work = {n[2:] + "_J": float(y[K.FIRST_WORK + i]) for i, n in enumerate(WORK_NAMES)}
+        if self.run.params.thermal == "on":
+            work["thermal_growth_J"] = self.growth_work
         return energy_audit(start, end, ENERGY_NAMES, dissipated, work)
 
 
@@ -385,6 +404,8 @@ class StructureDriver:
         self.qf, self.qi, self.qs = S.prepare(
             s, run.control, force, run.then, run.switch_auto,
             run.solver.stick_tau if run.solver.adaptive else 0.0)
+        self.qs0 = self.qs.copy()   # thermal = on changes the stations' clearance and N0
+        self.growth_work = 0.0
         self.y0 = S.initial_state(s)
         self.ny = lay.ny
         self.n_stations = lay.nt + lay.na
@@ -491,6 +512,10 @@ class StructureDriver:
     def max_tilt(self):
         return float(math.sqrt(self.mg[K.M_MAX_TILT2])) if self.s.tilt is not None else None
 
+    def main_spin(self, y) -> float:
+        """The rotor's spin W (rad/s): what ``until_stop`` watches."""
+        return float(y[self.lay.npos + self.lay.n + self.s.main_spin])
+
     def spins(self, y) -> dict:
         lay = self.lay
         w = y[lay.npos + lay.n:lay.npos + lay.n + lay.m]
@@ -501,11 +526,21 @@ class StructureDriver:
             for i, st in enumerate(self.s.tdb)}
         return out
 
+    def set_geometry(self, station: str, clearance: float, preload: float, y) -> None:
+        """:meth:`PaperDriver.set_geometry` for the station named ``station``."""
+        row = [st.name for st in self.s.tdb].index(station)
+        before, after = np.zeros(K.NSE), np.zeros(K.NSE)
+        K.structure_energy_terms(y, self.qf, self.qi, self.qs, before)
+        self.qs[row, K.Q_CLEARANCE] = clearance
+        self.qs[row, K.Q_N0] = preload
+        K.structure_energy_terms(y, self.qf, self.qi, self.qs, after)
+        self.growth_work += float(after.sum() - before.sum())
+
     def energy(self, y) -> dict:
         lay = self.lay
         start = np.zeros(K.NSE)
         end = np.zeros(K.NSE)
-        K.structure_energy_terms(self.y0, self.qf, self.qi, self.qs, start)
+        K.structure_energy_terms(self.y0, self.qf, self.qi, self.qs0, start)
         K.structure_energy_terms(y, self.qf, self.qi, self.qs, end)
         dissipated = {}
         for k, (name, _) in enumerate(self.s.damping):
@@ -523,4 +558,6 @@ class StructureDriver:
                 "spin_rate_J": float(y[w + K.SQ_W_SPIN_RATE])}
         if self.s.linear:
             work["linear_stations_J"] = float(y[w + K.SQ_W_LINEAR])
+        if self.run.params.thermal == "on":
+            work["thermal_growth_J"] = self.growth_work
         return energy_audit(start, end, STRUCTURE_ENERGY_NAMES, dissipated, work)

@@ -40,6 +40,8 @@ CONTROLS = ("none", "velocity", "whirl", "pd")
 # the kernel's law codes by name: off during an outage, then one of CONTROLS
 LAW_NAMES = {K.LAW_OFF: "off", **{i: c for i, c in enumerate(CONTROLS)}}
 ACTUATORS = ("ideal", "magnetic")
+THERMAL = ("off", "on")
+HEAT_PARTITIONS = ("blok", "fixed")
 
 
 @dataclass(frozen=True)
@@ -122,6 +124,35 @@ class Params:
                           "nonnegative")
     switch_hold_s: float = _p(0.05, "s", "--switch-at auto: how long the journal must stay in "
                               "the lower half before the second law takes over")
+    # heat and life (docs/model.md, "Heat and life"); the bearing's defaults: a 6006 deep-groove
+    # ball bearing, the 30 mm bore that Table 1's Rb and Rm describe
+    thermal: str = _p("off", "", "heat and life: temperatures without feedback (off), or the "
+                      "clearance and preload they give fed back into the contact (on)",
+                      "choice", THERMAL)
+    bearing_C: float = _p(13800.0, "N", "basic dynamic load rating C of the touch-down bearing "
+                          "(ISO 281; 6006)")
+    bearing_C0: float = _p(8300.0, "N", "basic static load rating C0 (ISO 76; 6006)")
+    bearing_width: float = _p(0.013, "m", "width of the bearing and of the journal's contact")
+    E_contact: float = _p(2.08e11, "Pa", "Young's modulus of journal and ring (steel)")
+    nu_contact: float = _p(0.3, "1", "Poisson's ratio of journal and ring (< 0.5)")
+    k_thermal: float = _p(46.0, "W/(m K)", "thermal conductivity of journal and ring (steel)")
+    rho_steel: float = _p(7850.0, "kg/m^3", "density of journal and ring (the diffusivity)")
+    c_steel: float = _p(460.0, "J/(kg K)", "specific heat of journal, rings and housing")
+    alpha_thermal: float = _p(1.2e-5, "1/K", "thermal expansion coefficient of journal and "
+                              "rings", "nonnegative")
+    sleeve_depth: float = _p(0.002, "m", "depth of the journal's surface sleeve that heats as "
+                             "one body (its capacity: rho c 2 pi Rs w depth)")
+    G_journal: float = _p(7.5, "W/K", "conductance from the journal's sleeve into the shaft "
+                          "(taken as the ambient)", "nonnegative")
+    G_rings: float = _p(0.5, "W/K", "conductance from the inner to the outer ring through the "
+                        "balls", "nonnegative")
+    G_housing: float = _p(2.0, "W/K", "conductance from the outer ring and housing to the "
+                          "ambient (a vacuum housing: far less)", "nonnegative")
+    T_ambient: float = _p(293.15, "K", "ambient and starting temperature")
+    heat_partition: str = _p("blok", "", "D19: the sliding heat's split: Blok's partition, or "
+                             "journal_heat_share", "choice", HEAT_PARTITIONS)
+    journal_heat_share: float = _p(0.5, "1", "the journal's share of the sliding heat with "
+                                   "heat_partition = fixed (0 .. 1)", "nonnegative")
 
     def __post_init__(self):
         validate(self)
@@ -233,6 +264,12 @@ def validate(p: Params) -> Params:
         raise ParameterError(f"parameter amb_gap={p.amb_gap} is not allowed: the air gap must "
                              f"exceed the touch-down clearance {p.clearance:g} m, or the "
                              "journal reaches the poles first")
+    if not p.nu_contact < 0.5:
+        raise ParameterError(f"parameter nu_contact={p.nu_contact} is not allowed: Poisson's "
+                             "ratio must be < 0.5")
+    if not p.journal_heat_share <= 1.0:
+        raise ParameterError(f"parameter journal_heat_share={p.journal_heat_share} is not "
+                             "allowed: a share lies in 0 .. 1")
     if math.hypot(p.x0, p.y0) >= p.clearance:
         raise ParameterError(f"parameter x0, y0=({p.x0}, {p.y0}) is not allowed: the initial "
                              f"offset must lie inside the clearance {p.clearance:g} m")

@@ -90,6 +90,7 @@ def blueprint():
                 rrb.TimeSeriesView(origin="/contact", name="Slip (m/s), penetration (um)"),
                 rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
                 rrb.TimeSeriesView(origin="/energy", name="Energy (J)"),
+                rrb.TimeSeriesView(origin="/heat", name="Heat: temperatures (K), clearance (um)"),
             ),
             column_shares=[2, 3]),
         rrb.TimePanel(timeline="sim_time", expanded=True),
@@ -351,9 +352,33 @@ class RunRecording:
             self.rec.send_columns("/force/impacts", _times(t), self.rr.Scalars.columns(
                 scalars=result.impacts[:, K.IMP_PEAK]))
 
+    def _send_heat(self, result) -> None:
+        """Each touch-down bearing's temperatures, flash temperature and clearance (computed
+        once the run is done: rotordrop.thermal)."""
+        rr = self.rr
+        t = result.time
+        for name, series in result.heat_series.items():
+            if len(series["flash_K"]) != len(t):
+                continue
+            self.rec.log(f"/heat/temperature/{name}", rr.SeriesLines(names=[
+                f"{name} journal (K)", f"{name} inner ring (K)", f"{name} outer ring (K)"]),
+                static=True)
+            self.rec.log(f"/heat/flash/{name}", rr.SeriesLines(
+                names=[f"{name} flash temperature (K)"]), static=True)
+            self.rec.log(f"/heat/clearance/{name}", rr.SeriesLines(
+                names=[f"{name} clearance (um)"]), static=True)
+            times = _times(t)
+            self.rec.send_columns(f"/heat/temperature/{name}", times, rr.Scalars.columns(
+                scalars=series["temperatures_K"]))
+            self.rec.send_columns(f"/heat/flash/{name}", times, rr.Scalars.columns(
+                scalars=series["flash_K"]))
+            self.rec.send_columns(f"/heat/clearance/{name}", times, rr.Scalars.columns(
+                scalars=series["clearance_m"] * UM))
+
     def _send_summary(self, result) -> None:
         rr = self.rr
         self._send_impacts(result)
+        self._send_heat(result)
         laws = law_changes(result)
         if laws:
             self.rec.send_columns("/forms/laws", _times(np.array([t for t, _ in laws])),
@@ -444,7 +469,8 @@ def structure_blueprint(structure):
     series = [rrb.TimeSeriesView(origin="/force", name="Forces per station (N)"),
               rrb.TimeSeriesView(origin="/tilt", name="Tilt (rad)"),
               rrb.TimeSeriesView(origin="/spin", name="Spins (rad/s)"),
-              rrb.TimeSeriesView(origin="/energy", name="Energy (J)")]
+              rrb.TimeSeriesView(origin="/energy", name="Energy (J)"),
+              rrb.TimeSeriesView(origin="/heat", name="Heat: temperatures (K), clearance (um)")]
     if modal:
         series.insert(1, rrb.TimeSeriesView(origin="/modes/energy",
                                             name="Energy of each mode pair (J)"))

@@ -34,6 +34,7 @@ from .rotors.description import split_keys
 from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
 from .solvers import SolverOptions, solver_options, structure_tolerances, tolerances
+from .thermal import HEAT_KEYS, GrowthLoop, station_heat
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
 # relevitated: N = 0 and the journal within c/2 of the centre at every step from t_r to the end,
@@ -85,6 +86,7 @@ class RunPlan:
     solver: SolverOptions = SolverOptions()
     rotor: Rotor = field(default_factory=Rotor.paper)
     structure: object = None   # the engine's Structure; None: the paper's own kernels
+    stop_speed: float | None = None   # until_stop: end once |W| < this (rad/s); None: no
 
     @property
     def switch_auto(self) -> bool:
@@ -143,7 +145,8 @@ def resolve(params=None, rotor=None) -> tuple[Params, Rotor]:
 
 def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
          criteria: F.FormCriteria | None = None, then=None, switch_at=None,
-         solver: SolverOptions | None = None, rotor=None, engine: str = "auto") -> RunPlan:
+         solver: SolverOptions | None = None, rotor=None, engine: str = "auto",
+         until_stop: bool = False, stop_speed: float = 1.0) -> RunPlan:
     """Validate every input of a run before any work; raise ParameterError on the first problem.
 
     With the adaptive ``solver``, ``dt`` is the nominal step: the recording's grid is
@@ -204,8 +207,16 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
                              f"at least {math.ceil(steps * width * 8 / (0.8 * have))}")
     criteria = F.FormCriteria() if criteria is None else criteria
     steps_per_window = max(1, int(round(criteria.window_s / dt)))
+    if not isinstance(until_stop, bool):
+        raise ParameterError(f"until_stop={until_stop!r} is not allowed: give True or False")
+    if until_stop:
+        stop_speed = _number("stop_speed", stop_speed, "give a spin speed > 0 in rad/s")
+        if not stop_speed > 0:
+            raise ParameterError(f"--stop-speed {stop_speed} is not allowed: give a spin speed "
+                                 "> 0 in rad/s")
     return RunPlan(params, control, force, duration, dt, record_every, steps, records, criteria,
-                   steps_per_window, then, switch_at, solver, rotor, structure)
+                   steps_per_window, then, switch_at, solver, rotor, structure,
+                   float(stop_speed) if until_stop else None)
 
 
 @dataclass
@@ -241,6 +252,10 @@ class Result:
     rotor: dict = field(default_factory=lambda: Rotor.paper().to_dict())
     engine: str = "paper"
     station_impacts: dict = field(default_factory=dict)
+    # each touch-down bearing's temperatures, flash temperature, clearance and preload at the
+    # recorded rows (rotordrop.thermal.station_heat; not saved with the result)
+    heat_series: dict = field(default_factory=dict, repr=False)
+    stopped_at: float | None = None   # until_stop: when the spin fell below stop_speed (s)
 
     @property
     def is_paper(self) -> bool:
@@ -282,6 +297,21 @@ class Result:
             ", contact_angle, whirl_rate, amb_force" if self.is_paper else
             ", tdb.NAME.X, .Y, .X_dot, .Y_dot, .contact_angle, .whirl_rate, amb.NAME.amb_force,"
             " tilt"))
+
+    def heat(self) -> dict:
+        """Each touch-down bearing's heat series at the recorded rows, by station:
+        ``temperatures_K`` (rows, 3: the journal's sleeve, the inner ring, the outer ring),
+        ``flash_K``, ``clearance_m``, ``preload_N``; found again from the records for a loaded
+        result (the same rows and arithmetic as the run's)."""
+        if not self.heat_series and len(self.records):
+            from types import SimpleNamespace
+            run = SimpleNamespace(structure=None if self.is_paper else self.structure(),
+                                  params=self.params)
+            for name, p in _heat_stations(run).items():
+                self.heat_series[name] = station_heat(
+                    p, self.time, _station_series(self, run, name, slice(None)),
+                    self.metrics["stations"][name]["max_radial_force_N"])["series"]
+        return self.heat_series
 
     def point(self, station: str, what: str = "X") -> np.ndarray:
         """A station's point (``tdb.A``, ``amb.B``): its X or Y (m) or their rates (m/s), from
@@ -354,7 +384,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
              impact_capacity=200_000, then=None, switch_at=None, solver="rk4", rtol=None,
              atol=None, max_step=None, stick_tau=None, landing_tol=None, rotor=None,
-             engine="auto") -> Result:
+             engine="auto", until_stop=False, stop_speed=1.0) -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (docs/model.md).
 
     Parameters
@@ -411,6 +441,10 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         ``auto`` runs the paper's own 11-DOF kernels for the rotor ``paper`` and the structure
         engine for any other; ``structure`` the engine for every rotor (it reproduces the
         paper's kernels: the verification compares them).
+    until_stop : bool
+        Run until the rotor's spin (the paper's disk's) falls below ``stop_speed`` (rad/s),
+        checked every 10 ms of simulated time; ``duration`` is then the time limit. The
+        metrics are over the time run (``stopped_at_s``).
 
     Returns
     -------
@@ -427,7 +461,9 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     """
     options = solver_options(solver, rtol, atol, max_step, stick_tau, landing_tol)
     run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at,
-               options, rotor, engine)
+               options, rotor, engine, until_stop, stop_speed)
+    if run.stop_speed is not None:  # the stop is checked once a chunk: at most 10 ms late
+        chunk_steps = min(int(chunk_steps), max(1, int(round(0.01 / run.dt))))
     force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
     name = name or default_name(run.laws, force)
     rrd_path = None
@@ -521,12 +557,20 @@ def _integrate(result, run, driver, y, progress, chunk_steps, on_chunk, interrup
     done = 0
     status_code = K.STATUS_OK
     rows_sent = 0
+    growth = _Growth(run) if run.params.thermal == "on" else None
     try:
         while not interrupted and done < run.steps:
             n = min(chunk_steps, run.steps - done)
+            if growth is not None:
+                n = min(n, growth.block_steps(run.dt))
             status_code, advanced = driver.rk4(y, done, n)
             done += advanced
             if status_code != K.STATUS_OK:
+                break
+            if growth is not None:
+                growth.feed(result, driver, y, (done - 1) // run.record_every + 1)
+            if run.stop_speed is not None and abs(driver.main_spin(y)) < run.stop_speed:
+                result.stopped_at = done * run.dt
                 break
             show.update(advanced)
             show.set_postfix_str(f"t = {done * run.dt:.3f} s", refresh=False)
@@ -547,6 +591,9 @@ def _integrate(result, run, driver, y, progress, chunk_steps, on_chunk, interrup
               "rejected_steps": 0, "min_step_s": run.dt if done else None,
               "max_step_s": run.dt if done else None}
     result.metrics = _metrics(result, run, driver, y, counts, status_code, status, wall)
+    if growth is not None:
+        result.metrics["warnings"] += growth.warnings()
+        result.metrics["shortest_growth_block_s"] = growth.shortest_block_s
 
 
 def _close(result, driver, rows, interrupted, status_code, on_chunk, rows_sent) -> str:
@@ -580,11 +627,18 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
     status_code = K.STATUS_OK
     rows_sent = 0
     shown = 0
+    growth = _Growth(run) if run.params.thermal == "on" else None
     try:
         while not interrupted and st[K.S_T] < t_end:
-            t_stop = min(t_end, st[K.S_T] + chunk_s)
+            t_stop = min(t_end, st[K.S_T] + (chunk_s if growth is None
+                                              else min(chunk_s, growth.block_s)))
             status_code = driver.adaptive(y, t_stop, t_end, tol, st)
             if status_code != K.STATUS_OK:
+                break
+            if growth is not None and growth.feed(result, driver, y, int(st[K.S_NEXT_ROW])):
+                st[K.S_HAVE_K1] = 0.0   # f(y) is found again with the new geometry
+            if run.stop_speed is not None and abs(driver.main_spin(y)) < run.stop_speed:
+                result.stopped_at = float(st[K.S_T])
                 break
             nominal = min(run.steps, int(round(st[K.S_T] / run.dt)))
             show.update(nominal - shown)
@@ -613,6 +667,9 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
               "unlanded_events": int(st[K.S_EVENT_MISSES]),
               "max_landing_delta_m": float(st[K.S_MAX_EVENT_DELTA])}
     result.metrics = _metrics(result, run, driver, y, counts, status_code, status, wall)
+    if growth is not None:
+        result.metrics["warnings"] += growth.warnings()
+        result.metrics["shortest_growth_block_s"] = growth.shortest_block_s
 
 
 # the keys of each station in the JSON's ``stations`` (the top-level keys are the worst's)
@@ -620,7 +677,113 @@ STATION_KEYS = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_fo
                 "max_penetration_m", "first_contact_s", "contact_fraction", "contact_onsets",
                 "backward_whirl_revolutions", "forward_whirl_revolutions", "response_form",
                 "backward_whirl_s", "sustained_backward_whirl", "bouncing_stops_s", "impacts",
-                "forms")
+                "forms", *HEAT_KEYS)
+
+
+HEAT_SERIES = ("N", "F_mu", "slip", "E_sliding_friction", "E_rolling_friction",
+               "E_ring_rotation_damping", "psi_b", "psi_b_dot")
+
+
+def _heat_stations(run: RunPlan) -> dict:
+    """The touch-down bearings whose heat is counted: their parameters by name."""
+    if run.structure is None:
+        return {"A": run.params}
+    return {st.name: st.params for st in run.structure.tdb}
+
+
+def _station_series(result: Result, run: RunPlan, name: str, rows: slice) -> dict:
+    """What :func:`rotordrop.thermal.station_heat` reads of one station over ``rows`` of the
+    records (during the run too: the arrays are read in place, the structure not rebuilt)."""
+    records = result.records[rows]
+    names = result.names
+    if run.structure is None:
+        column = {key: records[:, names.index(key)] for key in HEAT_SERIES}
+        column["W"] = records[:, names.index("psi_s_dot")]
+        column["whirl"] = whirl_rate(*(records[:, names.index(k)]
+                                       for k in ("Xs", "Ys", "Xs_dot", "Ys_dot")))
+        return column
+    s = run.structure
+    st = next(st for st in s.tdb if st.name == name)
+    column = {key: records[:, names.index(f"tdb.{name}.{key}")] for key in HEAT_SERIES}
+    column["W"] = records[:, names.index(f"{s.spins[st.spin]}_dot")]
+    npos = Layout.of(s).npos
+    q, v = records[:, 1:1 + s.n], records[:, 1 + npos:1 + npos + s.n]
+    column["whirl"] = whirl_rate(q @ st.rows[0], q @ st.rows[1], v @ st.rows[0], v @ st.rows[1])
+    return column
+
+
+def _heat_and_life(result: Result, run: RunPlan, stations: dict) -> dict:
+    """Each touch-down bearing's heat and life over the run (:func:`rotordrop.thermal.
+    station_heat`) from the recorded rows; the temperatures, flash temperature, clearance and
+    preload series go to ``result.heat_series`` (for the recording and the report)."""
+    out, series = {}, {}
+    t = result.time
+    if len(t) == 0:
+        return {name: {key: None for key in HEAT_KEYS} for name in stations}
+    for name, p in _heat_stations(run).items():
+        arrays = _station_series(result, run, name, slice(None))
+        heat = station_heat(p, t, arrays, stations[name]["max_radial_force_N"])
+        series[name] = heat.pop("series")
+        out[name] = heat
+    result.heat_series = series
+    return out
+
+
+class _Growth:
+    """thermal = on: after each block of the mechanics, the block's recorded rows go into the
+    thermal network (:class:`rotordrop.thermal.GrowthLoop`) and the clearance and preload it
+    gives go back into the driver's contact."""
+
+    BLOCK_S = 1e-3       # the mechanics' longest block: the geometry is held over at most this
+    MIN_BLOCK_S = 2e-5   # and its shortest
+    # a block's change of clearance beyond this fraction of it halves the next block (a step
+    # of penetration every block is an impulse of the model's making); below a quarter of it
+    # the block doubles again (D20)
+    STEP_LIMIT = 1e-3
+
+    def __init__(self, run: RunPlan):
+        self.run = run
+        self.loop = GrowthLoop(_heat_stations(run))
+        self.clearance = {name: p.clearance for name, p in self.loop.params.items()}
+        self.block_s = self.BLOCK_S
+        self.shortest_block_s = self.BLOCK_S
+        self.excess = 0.0   # the largest step (fraction of the clearance) in a shortest block
+
+    def block_steps(self, dt: float) -> int:
+        """The next block in steps of ``dt``."""
+        return max(1, int(round(self.block_s / dt)))
+
+    def warnings(self) -> list[str]:
+        if self.excess <= self.STEP_LIMIT:
+            return []
+        return [f"thermal = on: the clearance changed by up to {self.excess:.2g} of itself in "
+                f"one block of {self.MIN_BLOCK_S * 1e6:g} us, the shortest (more than "
+                f"{self.STEP_LIMIT:g}): the growth outpaces the blocks, and each block's step of "
+                "penetration is an impulse of the model's making"]
+
+    def feed(self, result: Result, driver, y, rows: int) -> bool:
+        """Fold in the rows up to ``rows`` and set the geometry they give; whether any were."""
+        first = self.loop.row
+        if rows - 1 <= first:
+            return False
+        span = slice(first, rows)
+        step = 0.0
+        series = {name: _station_series(result, self.run, name, span)
+                  for name in self.loop.params}
+        for name, (clearance, preload) in self.loop.advance(result.records[span, K.REC_T],
+                                                            series).items():
+            p = self.loop.params[name]
+            step = max(step, abs(clearance - self.clearance[name]) / p.clearance)
+            self.clearance[name] = clearance
+            driver.set_geometry(name, clearance, preload, y)
+        if step > self.STEP_LIMIT and self.block_s <= self.MIN_BLOCK_S:
+            self.excess = max(self.excess, step)
+        if step > self.STEP_LIMIT:
+            self.block_s = max(self.MIN_BLOCK_S, 0.5 * self.block_s)
+        elif step < 0.25 * self.STEP_LIMIT:
+            self.block_s = min(self.BLOCK_S, 2.0 * self.block_s)
+        self.shortest_block_s = min(self.shortest_block_s, self.block_s)
+        return True
 
 
 def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, status,
@@ -652,6 +815,10 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
                   f"t = {t_end:.9g} s")
     elif status == "interrupted":
         reason = f"interrupted at t = {t_end:.9g} s"
+    heat = _heat_and_life(result, run, stations)
+    for name, m in stations.items():
+        m.update({key: heat[name][key] for key in HEAT_KEYS})
+    top = stations[worst] if worst else {}
     t_lev = driver.levitated_since()
     # to half a step: a run's end, steps times dt, is rounded (200000 x 1e-6 < 0.2)
     relevitated = bool(t_lev >= 0.0 and t_end - t_lev >= RELEVITATION_HOLD_S - 0.5 * run.dt)
@@ -669,7 +836,7 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
             "contact_fraction", "contact_onsets", "backward_whirl_revolutions",
             "forward_whirl_revolutions", "net_contact_angle_rad", "response_form",
             "dominant_form", "forms", "form_time_s", "longest_stretch_s", "backward_whirl_s",
-            "sustained_backward_whirl", "bouncing_stops_s")},
+            "sustained_backward_whirl", "bouncing_stops_s", *HEAT_KEYS)},
         **driver.spins(y),
         "energy": driver.energy(y),
         "invariants": top["invariants"],
@@ -704,6 +871,9 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
         "actuator": p.actuator,
         "force_N": result.force,
         "duration_s": run.duration,
+        "until_stop": run.stop_speed is not None,
+        "stop_speed_rad_s": run.stop_speed,
+        "stopped_at_s": result.stopped_at,
         "dt_s": run.dt,
         "record_every": run.record_every,
         "rrd": result.rrd_path,

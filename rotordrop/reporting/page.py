@@ -27,6 +27,7 @@ from ..params import FIELDS, Params
 from ..simulation import Result, simulate
 from ..studies.sweeps import sweep
 from .flexible import FlexiblePlan, flexible
+from .heat import HeatPlan, heat_and_life
 from .two_planes import TwoPlanesPlan, own_rotors, two_planes
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
@@ -71,6 +72,8 @@ class ReportPlan:
     two_planes: object = None
     # the section "A flexible rotor" (rotordrop.reporting.flexible)
     flexible: object = None
+    # the section "Heat and life" (rotordrop.reporting.heat)
+    heat: object = None
 
     @classmethod
     def quick(cls):
@@ -87,7 +90,8 @@ class ReportPlan:
                    horizon_forces=(10.0,), horizon_samples=2, horizon_s=0.1,
                    discrepancy=dict(keys=("Jb", "Kb"), factors=(10.0,), duration=0.02,
                                     refine=1, iterations=2),
-                   two_planes=TwoPlanesPlan.quick(), flexible=FlexiblePlan.quick())
+                   two_planes=TwoPlanesPlan.quick(), flexible=FlexiblePlan.quick(),
+                   heat=HeatPlan.quick())
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -636,6 +640,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
     planes = two_planes(out, two_planes_plan, workers, cases)
     log("report: a flexible rotor (ROSS's example, dropped)")
     flex = flexible(out, plan.flexible or FlexiblePlan())
+    log("report: heat and life (coast-downs, thermal growth)")
+    heat = heat_and_life(out, plan.heat or HeatPlan())
     yours = own_rotors(out, rotors, two_planes_plan)
     verification = Path(verification)
     if verification.exists():
@@ -685,20 +691,22 @@ def build_report(out="reports/site", verification="verification/results.json", q
                         + [f"recontrol-{s}" for s in recontrol["maps"]]
                         + [f"recontrol-example-{k}" for k in recontrol["example_figures"]]
                         + list(planes["figures"]) + list(flex["figures"])
+                        + list(heat["figures"])
                         + [key for section in yours for key in section["figures"]])
     expected_tables = ["summary", "thresholds", "recontrol-answers", "recontrol-smallest",
                        "design-force", "checks", "decisions", "sensitivity", "refinement",
                        "parameters", "provenance", "two-planes-comparison",
                        "two-planes-stations", "two-planes-thresholds", "two-planes-misaligned",
                        "two-planes-modes", "flexible-stations", "flexible-modes",
-                       "flexible-stress"] + [f"rotor-{s['name']}" for s in yours]
+                       "flexible-stress", "heat-coast-down", "heat-growth"] + [
+                           f"rotor-{s['name']}" for s in yours]
     if checks.get("reference_runs"):
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, sweep_example=sweep_example,
         regime=regime["regime"]["none"], checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
-        fidelity=fidelity, site=site, planes=planes, flex=flex, yours=yours,
+        fidelity=fidelity, site=site, planes=planes, flex=flex, heat=heat, yours=yours,
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)

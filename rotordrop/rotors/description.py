@@ -98,7 +98,11 @@ PAPER_ROTOR_KEYS = ("Md", "Ms", "Jd", "Js", "Ks", "Ks_psi", "Cs_psi", "Cd_psi", 
 # a touch-down bearing's keys (defaults: the run's Params) and its geometry
 TDB_KEYS = ("Rs", "Rb", "Rm", "Mb", "Jb", "Kb", "Cb", "Cb_psi", "Mh", "Khx", "Khy", "Chx", "Chy",
             "Kc", "Cc", "mu_d", "mu_s", "mu_psi", "N0", "v_eps", "w_eps", "v_stribeck",
-            "Kc_hc", "alpha_hc", "contact_force", "friction_law", "contact_law")
+            "Kc_hc", "alpha_hc", "contact_force", "friction_law", "contact_law",
+            # heat and life: the bearing's catalogue data, materials and thermal network
+            "bearing_C", "bearing_C0", "bearing_width", "E_contact", "nu_contact", "k_thermal",
+            "rho_steel", "c_steel", "alpha_thermal", "sleeve_depth", "G_journal", "G_rings",
+            "G_housing", "heat_partition", "journal_heat_share")
 AMB_KEYS = ("actuator", "amb_capacity", "amb_gap", "amb_i0", "amb_bandwidth_hz", "pd_P", "pd_D",
             "v_eps")
 GEOMETRY_KEYS = {

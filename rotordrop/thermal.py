@@ -1,0 +1,349 @@
+"""The touch-down bearing's heat and life (docs/model.md, "Heat and life"): where friction's heat
+goes, the flash temperature at the contact, the bulk temperatures of a lumped thermal network,
+the thermal growth of journal and ring, and the life one drop uses.
+
+Each piece of physics is one function over plain floats or arrays:
+
+- :func:`hertz_half_width`: the Hertz line contact of a journal (convex, radius Rs) in a ring's
+  bore (concave, Rb) over the bearing's width;
+- :func:`blok_share`: Blok's partition of the sliding heat between journal and ring;
+- :func:`flash_temperature`: the rise under a uniform rectangular heat source moving over a
+  half-space, between the stationary and the high-Peclet limits;
+- :class:`ThermalNetwork`: the journal's surface, the inner ring, the outer ring with its housing
+  and the ambient, stepped exactly for a heat input constant over each step;
+- :func:`grown_geometry`: the clearance and preload that the temperatures give;
+- :class:`GrowthLoop`: ``thermal = on``, the network advanced with the mechanics block by
+  block and the geometry it gives;
+- :func:`l10_fraction`: Miner's sum of the inner ring's revolutions over the basic rating life
+  L10 = (C / P)^3 10^6 revolutions (ISO 281, ball bearing).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+
+def hertz_half_width(load, rs: float, rb: float, width: float, modulus: float,
+                     poisson: float):
+    """The half-width b (m) of the Hertz line contact under ``load`` (N, >= 0) between a
+    cylinder of radius ``rs`` (m) inside a bore of radius ``rb`` > rs (m), both of Young's
+    modulus ``modulus`` (Pa) and Poisson's ratio ``poisson``, over ``width`` (m):
+    b = sqrt(4 N R' / (pi w E*)), 1 / R' = 1 / rs - 1 / rb, 1 / E* = 2 (1 - nu^2) / E."""
+    r_eff = rs * rb / (rb - rs)
+    e_star = modulus / (2.0 * (1.0 - poisson ** 2))
+    return np.sqrt(4.0 * np.maximum(load, 0.0) * r_eff / (math.pi * width * e_star))
+
+
+def blok_share(rise_journal, rise_ring):
+    """The share of the sliding heat that enters the journal, Blok's partition: the split that
+    gives both surfaces the same flash temperature. ``rise_*``: each body's flash rise (K) per
+    unit flux (W/m^2) at its own sweep speed (:func:`flash_temperature` of flux 1), so the
+    share is rise_ring / (rise_journal + rise_ring); one half where neither is heated. In the
+    high-Peclet limit, for one material, it is sqrt(V_j) / (sqrt(V_j) + sqrt(V_b))."""
+    rj = np.asarray(rise_journal, dtype=float)
+    rb = np.asarray(rise_ring, dtype=float)
+    total = rj + rb
+    ok = np.isfinite(total) & (total > 0)
+    return np.where(ok, rb / np.where(ok, total, 1.0), 0.5)
+
+
+def stationary_rectangle(flux, half_width, width, conductivity):
+    """The centre temperature rise (K) under a uniform flux ``flux`` (W/m^2) on a rectangle
+    2 ``half_width`` x ``width`` (m) resting on a half-space of ``conductivity`` (W/(m K)):
+    (q / (pi k)) (a asinh(c / a) + c asinh(a / c)), a = 2 b, c = w (Carslaw and Jaeger)."""
+    a = 2.0 * np.asarray(half_width, dtype=float)
+    c = float(width)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shape = np.where(a > 0, a * np.arcsinh(c / np.where(a > 0, a, 1.0))
+                         + c * np.arcsinh(a / c), 0.0)
+    return flux / (math.pi * conductivity) * shape
+
+
+def moving_band(flux, half_width, speed, conductivity, diffusivity):
+    """The largest rise (K) under a band source of half-width b moving at ``speed`` over a
+    half-space, in the high-Peclet limit (Pe = V b / (2 kappa) >> 1, where each surface point
+    is heated in one dimension for the time 2 b / V): (2 q b / k) / sqrt(pi Pe)."""
+    b = np.asarray(half_width, dtype=float)
+    peclet = np.abs(speed) * b / (2.0 * diffusivity)
+    with np.errstate(divide="ignore"):
+        return np.where(peclet > 0, 2.0 * flux * b / (conductivity * np.sqrt(
+            math.pi * np.where(peclet > 0, peclet, 1.0))), np.inf)
+
+
+def flash_temperature(flux, half_width, width, speed, conductivity, diffusivity):
+    """The flash temperature rise (K) of a surface under a uniform rectangular heat source
+    (flux W/m^2, 2 b along the motion by ``width`` across) moving at ``speed`` (m/s): the two
+    exact limits :func:`stationary_rectangle` (Pe -> 0) and :func:`moving_band` (Pe -> inf)
+    joined as (theta_0^-2 + theta_inf^-2)^(-1/2). Between them it is a blend, not a solution:
+    the tests give its error against the moving point source integrated over the rectangle."""
+    theta0 = stationary_rectangle(flux, half_width, width, conductivity)
+    theta_inf = moving_band(flux, half_width, speed, conductivity, diffusivity)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = 1.0 / np.sqrt(1.0 / np.where(theta0 > 0, theta0, np.inf) ** 2
+                            + 1.0 / theta_inf ** 2)
+    return np.where(theta0 > 0, out, 0.0)
+
+
+@dataclass(frozen=True)
+class ThermalNetwork:
+    """The lumped thermal network of one touch-down bearing: three bodies of heat capacities
+    ``capacities`` (J/K: the journal's surface, the inner ring, the outer ring with its
+    housing) joined by conductances (W/K): journal to the rest of the shaft (taken as the
+    ambient), inner to outer ring through the balls, the housing to the ambient at
+    ``ambient`` (K).
+
+    C T' = -G (T - T_a) + P with P the heat into each body (W); :meth:`step` is exact for P
+    constant over the step (the matrix exponential of -C^-1 G once a step length)."""
+
+    capacities: tuple
+    g_journal: float
+    g_rings: float
+    g_housing: float
+    ambient: float
+
+    @property
+    def G(self) -> np.ndarray:
+        g = np.zeros((3, 3))
+        g[0, 0] = self.g_journal
+        g[1, 1] = g[2, 2] = self.g_rings
+        g[1, 2] = g[2, 1] = -self.g_rings
+        g[2, 2] += self.g_housing
+        return g
+
+    def propagators(self, h: float):
+        """For a step of ``h`` (s), A = -C^-1 G: E = exp(A h), S = int_0^h exp(A s) ds and
+        S2 = int_0^h (h - s) exp(A s) ds, from one block exponential (Van Loan); kept for
+        the step lengths met before (the growth loop asks for the same few every block)."""
+        return _propagators(self, float(h))
+
+    def _propagators(self, h: float):
+        a = -np.diag(1.0 / np.asarray(self.capacities)) @ self.G
+        block = np.zeros((9, 9))
+        block[:3, :3] = a * h
+        block[:3, 3:6] = np.eye(3) * h
+        block[3:6, 6:] = np.eye(3) * h
+        e = scipy.linalg.expm(block)
+        return e[:3, :3], e[:3, 3:6], e[:3, 6:]
+
+    def run(self, heat: np.ndarray, h: float, start=None) -> dict:
+        """Temperatures (K) at every step end for the heat (J) put into each body over each
+        step of ``h`` s (``heat`` shape (steps, 3)), from ``start`` (default the ambient): the
+        temperatures (steps + 1, 3), and the heat (J) that left to the ambient, integrated
+        on its own (int (T - T_a) dt over each step, exactly) for the network's balance.
+
+        The recurrence x_{k+1} = E x_k + S f_k runs in the eigenbasis of E (real: A is
+        similar to the symmetric -C^-1/2 G C^-1/2), one scalar filter a mode."""
+        import scipy.signal
+        heat = np.asarray(heat, dtype=float).reshape(-1, 3)
+        e, s, s2 = self.propagators(h)
+        root = np.sqrt(np.asarray(self.capacities, dtype=float))
+        mu, q = np.linalg.eigh(-(self.G / root[:, None]) / root[None, :])
+        to_modes = q.T * root[None, :]          # z = Q^T C^1/2 x
+        from_modes = q / root[:, None]          # x = C^-1/2 Q z
+        rise0 = (np.full(3, self.ambient) if start is None else np.asarray(start)) \
+            - self.ambient
+        forcing = heat / (np.asarray(self.capacities) * h)
+        drive = (forcing @ s.T) @ to_modes.T
+        z0 = to_modes @ rise0
+        modes = np.empty((len(heat) + 1, 3))
+        modes[0] = z0
+        for j, lam in enumerate(np.exp(mu * h)):
+            if len(heat):
+                modes[1:, j], _ = scipy.signal.lfilter([1.0], [1.0, -lam], drive[:, j],
+                                                       zi=[lam * z0[j]])
+        rise = modes @ from_modes.T
+        to_ambient = np.array([self.g_journal, 0.0, self.g_housing])
+        lost = float(to_ambient @ (s @ rise[:-1].sum(axis=0) + s2 @ forcing.sum(axis=0)))
+        return {"temperatures": self.ambient + rise, "lost_J": lost}
+
+
+@functools.lru_cache(maxsize=64)
+def _propagators(net: ThermalNetwork, h: float):
+    return net._propagators(h)
+
+
+def grown_geometry(rs: float, rb: float, n0: float, stiffness: float, alpha: float,
+                   rise_journal, rise_inner, rise_outer, rm: float):
+    """The clearance (m) and the preload (N) that the temperature rises (K) above assembly
+    give: the journal grows by alpha Rs dT_j, the ring's bore by alpha Rb dT_i, so the
+    clearance is (Rb - Rs) + alpha (Rb dT_i - Rs dT_j); the inner ring grows against the
+    outer by alpha Rm (dT_i - dT_o), pressed through the balls' stiffness Kb: the preload is
+    N0 + Kb max(0, alpha Rm (dT_i - dT_o))."""
+    clearance = (rb - rs) + alpha * (rb * np.asarray(rise_inner) - rs * np.asarray(rise_journal))
+    squeeze = alpha * rm * (np.asarray(rise_inner) - np.asarray(rise_outer))
+    return clearance, n0 + stiffness * np.maximum(0.0, squeeze)
+
+
+def l10_fraction(revolutions, load, rating: float) -> float:
+    """Miner's sum over a drop: sum of each interval's inner-ring revolutions over L10 at its
+    load, L10 = (C / P)^3 10^6 revolutions (ISO 281, ball bearing), P the radial load (N)."""
+    load = np.maximum(np.asarray(load, dtype=float), 0.0)
+    return float(np.sum(np.abs(revolutions) * (load / rating) ** 3) / 1e6)
+
+
+# --- one run's heat and life ---------------------------------------------------------------------
+HEAT_KEYS = ("friction_heat_J", "max_flash_temperature_K", "max_flash_temperature_time_s",
+             "max_journal_temperature_K", "max_ring_temperature_K", "min_clearance_m",
+             "max_preload_N", "l10_fraction", "drops_to_l10", "static_safety", "heat_balance")
+
+
+def network_of(p) -> ThermalNetwork:
+    """The thermal network of a touch-down bearing of parameters ``p``: the journal's sleeve
+    (rho c 2 pi Rs w depth), the inner ring (Mb c), the outer ring with its housing (Mh c)."""
+    sleeve = p.rho_steel * p.c_steel * 2 * math.pi * p.Rs * p.bearing_width * p.sleeve_depth
+    return ThermalNetwork((sleeve, p.Mb * p.c_steel, p.Mh * p.c_steel), p.G_journal, p.G_rings,
+                          p.G_housing, p.T_ambient)
+
+
+def journal_share(p, half_width, speed_journal, speed_ring):
+    """The journal's share of the sliding heat (D19): Blok's partition for the contact's
+    half-width (m) and the speeds (m/s) at which it sweeps each surface, or the key's."""
+    if p.heat_partition == "fixed":
+        return np.full(np.shape(speed_journal), p.journal_heat_share)
+    diffusivity = p.k_thermal / (p.rho_steel * p.c_steel)
+    rise = [flash_temperature(1.0, half_width, p.bearing_width, v, p.k_thermal, diffusivity)
+            for v in (speed_journal, speed_ring)]
+    return blok_share(*rise)
+
+
+def body_heat(p, sliding, rolling, ring_rotation, share) -> np.ndarray:
+    """The heat (J) into (journal, inner ring, outer ring) of each interval: the sliding heat
+    by ``share``; the rolling friction (between the races) and the ring's rotational damping
+    (between the rings) half to each ring."""
+    between = 0.5 * (np.asarray(rolling) + np.asarray(ring_rotation))
+    return np.column_stack([share * sliding, (1.0 - share) * sliding + between, between])
+
+
+def interval_heat(p, series: dict) -> dict:
+    """The heat (J) into (journal, inner ring, outer ring) over each interval between rows of
+    ``series`` (see :func:`station_heat`), shape (rows - 1, 3); the journal's share of the
+    sliding heat at each row, and the speeds (m/s) at which the contact sweeps the journal
+    (Rs |W - whirl|) and the ring's bore (Rb |psi_b' - whirl|)."""
+    slide = np.diff(series["E_sliding_friction"])
+    roll = np.diff(series["E_rolling_friction"])
+    ring = np.diff(series["E_ring_rotation_damping"])
+    v_journal = p.Rs * np.abs(series["W"] - series["whirl"])
+    v_ring = p.Rb * np.abs(series["psi_b_dot"] - series["whirl"])
+    b = hertz_half_width(series["N"], p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact)
+    share = journal_share(p, b, v_journal, v_ring)
+    return {"heat": body_heat(p, slide, roll, ring, share[1:]), "share": share,
+            "v_journal": v_journal, "v_ring": v_ring, "half_width": b}
+
+
+def network_run(net: ThermalNetwork, t, heat, start=None) -> tuple:
+    """The temperatures (K, shape (rows, 3)) at the rows at times ``t`` from ``start`` (default
+    the ambient) and the heat (J) lost to the ambient, for ``heat`` (J, (rows - 1, 3)) put in
+    at a constant rate over each interval: one :meth:`ThermalNetwork.run` on a uniform grid,
+    interval by interval where the grid is not (a run's last row, between two of the grid)."""
+    t = np.asarray(t, dtype=float)
+    first = np.full(3, net.ambient) if start is None else np.asarray(start, dtype=float)
+    temperatures = np.empty((len(t), 3))
+    temperatures[0] = first
+    lost = 0.0
+    if len(t) < 2:
+        return temperatures, lost
+    steps = np.diff(t)
+    h = float(np.median(steps))
+    uniform = np.abs(steps - h) <= 1e-6 * h
+    end = len(steps) if uniform.all() else int(np.argmin(uniform))
+    if end:
+        out = net.run(heat[:end], h, start=first)
+        temperatures[:end + 1], lost = out["temperatures"], out["lost_J"]
+    for k in range(end, len(steps)):
+        out = net.run(heat[k:k + 1], float(steps[k]), start=temperatures[k])
+        temperatures[k + 1] = out["temperatures"][-1]
+        lost += out["lost_J"]
+    return temperatures, lost
+
+
+class GrowthLoop:
+    """``thermal = on``: the temperatures of each touch-down bearing advanced with the
+    mechanics, and the clearance and preload they give, for the caller to feed back.
+
+    The thermal network's time constants are seconds, the contact's microseconds: the
+    mechanics runs a block (at most 1 ms) with the geometry held, the network then takes the
+    block's recorded heat exactly (:func:`network_run`, the same rows and arithmetic as the
+    run's heat and life afterwards), and the geometry for the next block follows from the
+    temperatures at its end (docs/model.md, D20)."""
+
+    def __init__(self, params: dict):
+        self.params = dict(params)
+        self.networks = {name: network_of(p) for name, p in self.params.items()}
+        self.temperatures = {name: np.full(3, p.T_ambient) for name, p in self.params.items()}
+        self.row = 0       # the last row folded in
+
+    def advance(self, t, series: dict) -> dict:
+        """Fold in the rows from :attr:`row` (``t`` and each station's ``series`` over them,
+        the first being the row last folded in); the clearance (m) and preload (N) of each
+        station at the last row, by station name."""
+        out = {}
+        for name, p in self.params.items():
+            heat = interval_heat(p, series[name])["heat"]
+            temperatures, _ = network_run(self.networks[name], t, heat,
+                                          start=self.temperatures[name])
+            self.temperatures[name] = temperatures[-1]
+            rise = temperatures[-1] - p.T_ambient
+            clearance, preload = grown_geometry(p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal,
+                                                rise[0], rise[1], rise[2], p.Rm)
+            out[name] = (float(clearance), float(preload))
+        self.row += len(t) - 1
+        return out
+
+
+def station_heat(p, t, series: dict, max_force: float) -> dict:
+    """The heat and life of one touch-down bearing over a run, from its recorded ``series``
+    (each an array over the rows at times ``t``): ``N``, ``F_mu``, ``slip`` (m/s), the
+    journal's spin ``W`` and the ring's ``psi_b`` and ``psi_b_dot`` (rad, rad/s), the whirl
+    rate ``whirl`` (rad/s), and the cumulative heat of the sliding friction, the rolling
+    friction and the ring's rotational damping (J). ``max_force``: the run's largest N (every
+    step). Temperatures in K; the flash temperature and the growth over the recorded rows."""
+    t = np.asarray(t, dtype=float)
+    parts = interval_heat(p, series)
+    heat, share = parts["heat"], parts["share"]
+    v_journal, v_ring = parts["v_journal"], parts["v_ring"]
+    net = network_of(p)
+    temperatures, lost = network_run(net, t, heat)
+    rise = temperatures - p.T_ambient
+    clearance, preload = grown_geometry(p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal, rise[:, 0],
+                                        rise[:, 1], rise[:, 2], p.Rm)
+    n = np.maximum(series["N"], 0.0)
+    b = parts["half_width"]
+    diffusivity = p.k_thermal / (p.rho_steel * p.c_steel)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        flux = np.where(b > 0, np.abs(series["F_mu"] * series["slip"])
+                        / (2 * np.where(b > 0, b, 1.0) * p.bearing_width), 0.0)
+    flash_j = temperatures[:, 0] + flash_temperature(share * flux, b, p.bearing_width, v_journal,
+                                                     p.k_thermal, diffusivity)
+    flash_b = temperatures[:, 1] + flash_temperature((1 - share) * flux, b, p.bearing_width,
+                                                     v_ring, p.k_thermal, diffusivity)
+    flash = np.where(n > 0, np.maximum(flash_j, flash_b), np.maximum(temperatures[:, 0],
+                                                                     temperatures[:, 1]))
+    k_flash = int(np.argmax(flash))
+    revolutions = np.diff(series["psi_b"]) / (2 * math.pi)
+    load = 0.5 * (n[1:] + n[:-1])
+    fraction = l10_fraction(revolutions, load, p.bearing_C)
+    heat_in = float(heat.sum())
+    stored = float(np.asarray(net.capacities) @ rise[-1])
+    return {
+        "friction_heat_J": {"sliding": float(series["E_sliding_friction"][-1]),
+                            "rolling": float(series["E_rolling_friction"][-1]),
+                            "ring_rotation": float(series["E_ring_rotation_damping"][-1])},
+        "max_flash_temperature_K": float(flash[k_flash]),
+        "max_flash_temperature_time_s": float(t[k_flash]),
+        "max_journal_temperature_K": float(temperatures[:, 0].max()),
+        "max_ring_temperature_K": float(temperatures[:, 1].max()),
+        "min_clearance_m": float(np.min(clearance)),
+        "max_preload_N": float(np.max(preload)),
+        "l10_fraction": fraction,
+        "drops_to_l10": (1.0 / fraction) if fraction > 0 else None,
+        "static_safety": (p.bearing_C0 / max_force) if max_force > 0 else None,
+        "heat_balance": {"into_network_J": heat_in, "stored_J": stored, "lost_J": lost,
+                         "residual_J": heat_in - stored - lost},
+        "series": {"temperatures_K": temperatures, "flash_K": flash, "clearance_m": clearance,
+                   "preload_N": preload},
+    }
