@@ -106,3 +106,59 @@ def test_python_api_has_the_command_names():
     import rotordrop
     for name in ("simulate", "sweep", "report"):
         assert callable(getattr(rotordrop, name))
+
+
+def test_paged_screenshot_shows_the_whole_long_page(tmp_path):
+    """A 15000 px page of bands of known colours: the joined screenshot is as tall as the page
+    and shows each band's own colour where the band is (a full-page capture repeats its top from
+    about 8200 px down), and a page whose parts repeat is caught."""
+    if check_report.chromium() is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is missing under CI: .ci/run installs it")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    import matplotlib.image as mpimg
+    from browser import browser, serve_folder
+    colours = [(i * 16 % 256, (255 - i * 16) % 256, i * 40 % 256) for i in range(15)]
+    bands = "".join(f'<div style="height:1000px;background:rgb{c}"></div>' for c in colours)
+    (tmp_path / "long.html").write_text(
+        f'<html><body style="margin:0">{bands}</body></html>')
+    with serve_folder(tmp_path) as base, browser() as chrome:
+        tab = chrome.new_page(viewport={"width": 400, "height": check_report.PART_HEIGHT})
+        tab.goto(base + "long.html")
+        problems = check_report.paged_screenshot(tab, tmp_path / "shot.png")
+        image = mpimg.imread(tmp_path / "shot.png")[:, :, :3]
+        assert problems == []
+        assert image.shape[0] == 15000
+        for i, colour in enumerate(colours):
+            shown = (image[i * 1000 + 500, 200] * 255).round()
+            assert tuple(shown) == colour, (i, shown, colour)
+        # two bands of one colour, two viewports tall each: the parts repeat
+        same = '<div style="height:2000px;background:rgb(10,200,30)"></div>' * 2
+        (tmp_path / "same.html").write_text(f'<html><body style="margin:0">{same}</body></html>')
+        tab.goto(base + "same.html")
+        problems = check_report.paged_screenshot(tab, tmp_path / "same.png")
+        assert any("blank" in p or "the same image" in p for p in problems)
+
+
+def test_whirl_axis_shows_the_contact_phase_not_the_flight_spike():
+    """A journal that flies past 1 um from the centre at 0.1 m/s (whirl rate v d / r^2, up to
+    1e5 rad/s) and then rolls round the clearance at -300 rad/s: the axis spans the rolling."""
+    import numpy as np
+    from rotordrop.forms import whirl_rate
+    from rotordrop.reporting.page import contact_whirl_limits
+    c = 2e-4
+    s = np.linspace(-1e-4, 1e-4, 2001)                 # flight: x = s, y = 1 um
+    x, y = s, np.full_like(s, 1e-6)
+    vx, vy = np.full_like(s, 0.1), np.zeros_like(s)
+    angle = np.linspace(0, 3, 1000)                    # contact: on the clearance
+    omega = -300.0
+    x = np.concatenate([x, c * np.cos(omega * angle / 300)])
+    y = np.concatenate([y, c * np.sin(omega * angle / 300)])
+    vx = np.concatenate([vx, -c * omega * np.sin(omega * angle / 300)])
+    vy = np.concatenate([vy, c * omega * np.cos(omega * angle / 300)])
+    force = np.concatenate([np.zeros(2001), np.full(1000, 500.0)])
+    whirl = whirl_rate(x, y, vx, vy)
+    assert abs(whirl).max() > 9e4                      # the spike the axis must not follow
+    low, high = contact_whirl_limits(whirl, force)
+    assert low < omega < high and high - low < 2.0    # the contact's range with a margin of 1
+    assert contact_whirl_limits(whirl, np.zeros_like(force)) is None

@@ -2,7 +2,8 @@
 the Rerun viewer copied into it draws a recording.
 
 Serves the site folder on loopback (as a published site is served), loads the page through
-Playwright for Python, takes a screenshot, and checks that the page's own render check (every
+Playwright for Python, takes a screenshot of the whole page (one viewport at a time, joined,
+each part checked to show something of its own), and checks that the page's own render check (every
 expected figure and table present) passed, that no script error was raised and that the page
 logged no console error; with ``--results`` it also checks that no verification check failed.
 Then it follows the page's link that opens the velocity case in the embedded viewer and checks
@@ -17,6 +18,7 @@ where .ci/run installs Chromium, its absence fails.
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import re
@@ -64,7 +66,7 @@ def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case
     problems = []
     errors = []
     with serve_folder(page.parent) as base, browser() as chrome:
-        tab = chrome.new_page(viewport={"width": 1280, "height": 2000})
+        tab = chrome.new_page(viewport={"width": 1280, "height": PART_HEIGHT})
         def console(message):
             # Chromium's own request for /favicon.ico is not the page's
             if message.type == "error" and not message.location.get("url", "").endswith(
@@ -77,13 +79,11 @@ def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case
             tab.wait_for_selector("body[data-render-check]", timeout=30_000)
         except Exception:  # Playwright's TimeoutError
             problems.append("the page's render check did not run (no data-render-check)")
-        tab.screenshot(path=str(screenshot), full_page=True)
+        problems += paged_screenshot(tab, screenshot)
         state = tab.get_attribute("body", "data-render-check")
         if state is not None and state != "ok":
             problems.append("render check failed: "
                             + (tab.get_attribute("body", "data-render-problems") or ""))
-        if not screenshot.exists() or screenshot.stat().st_size < 10_000:
-            problems.append("no screenshot was taken")
         problems += errors
         if viewer_case is not None:
             link = tab.query_selector(f'a.viewer-link[data-case="{viewer_case}"]')
@@ -100,6 +100,43 @@ def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case
                     problems += [f"embedded viewer: {p}"
                                  for p in check_viewer.problems_of(pixels)]
     return problems + site_problems(page.parent) + _results_problems(results)
+
+
+PART_HEIGHT = 2000   # px: one viewport; Chromium's full-page capture repeats past about 8200
+
+
+def paged_screenshot(tab, screenshot: Path) -> list[str]:
+    """The whole page as one PNG, captured one viewport at a time and joined (a full-page
+    capture of a page this long repeats its top from about 8200 px down); problems found.
+
+    Each part must show something (more than one colour) and differ from every other part, and
+    the parts must reach the page's end: a part that repeats another is the capture's fault."""
+    import matplotlib.image as mpimg
+    import numpy as np
+    height = int(tab.evaluate("document.documentElement.scrollHeight"))
+    parts, problems = [], []
+    for top in range(0, height, PART_HEIGHT):
+        tab.evaluate(f"window.scrollTo(0, {top})")
+        tab.wait_for_timeout(50)
+        # the last part ends at the page's end: the browser scrolls no further than that
+        shown = int(tab.evaluate("window.scrollY"))
+        png = tab.screenshot(full_page=False)
+        image = mpimg.imread(io.BytesIO(png), format="png")[:, :, :3]
+        parts.append(image[top - shown:])
+    tab.evaluate("window.scrollTo(0, 0)")
+    for i, part in enumerate(parts):
+        if part.size == 0 or np.ptp(part) == 0:
+            problems.append(f"screenshot part {i + 1} of {len(parts)} is blank")
+        for j in range(i):
+            if parts[j].shape == part.shape and np.array_equal(parts[j], part):
+                problems.append(f"screenshot parts {j + 1} and {i + 1} are the same image")
+    whole = np.concatenate(parts, axis=0)
+    if whole.shape[0] != height:
+        problems.append(f"the screenshot is {whole.shape[0]} px tall, the page {height} px")
+    mpimg.imsave(screenshot, whole)
+    if not screenshot.exists() or screenshot.stat().st_size < 10_000:
+        problems.append("no screenshot was taken")
+    return problems
 
 
 SITE_LIMIT_BYTES = 150e6

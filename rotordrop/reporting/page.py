@@ -125,6 +125,21 @@ def _envelope(t, v, bins=1500):
     return tt, lo, hi
 
 
+def contact_whirl_limits(whirl: np.ndarray, force: np.ndarray) -> tuple[float, float] | None:
+    """The whirl-rate axis's limits (rad/s): the range while in contact (``force`` > 0), with a
+    tenth of it to spare; None without contact.
+
+    The whirl rate is the orbit's angular speed about the bearing's centre: as the journal passes
+    near the centre in flight it spikes without bound (one sample of the whirl-damping case
+    reached -4e5 rad/s), while in contact its radius is the clearance."""
+    touching = whirl[force > 0]
+    if not touching.size:
+        return None
+    low, high = float(touching.min()), float(touching.max())
+    margin = 0.1 * max(high - low, 1.0)
+    return low - margin, high + margin
+
+
 def case_figures(result: Result) -> dict:
     """The six figures of one case, as SVG text."""
     plt = _plt()
@@ -169,9 +184,15 @@ def case_figures(result: Result) -> dict:
     ax.set_ylabel("spin (rad/s)")
     ax.legend(fontsize=6, ncol=3, loc="lower left")
     whirl_ax = ax.twinx()
-    tt, lo, hi = _envelope(t, result["whirl_rate"])
+    whirl = result["whirl_rate"]
+    tt, lo, hi = _envelope(t, whirl)
     whirl_ax.fill_between(tt, lo, hi, color="#c83232", alpha=0.35, lw=0, rasterized=True)
     whirl_ax.set_ylabel("whirl rate (rad/s, red)", color="#c83232")
+    limits = contact_whirl_limits(whirl, result["N"])
+    if limits is not None:
+        whirl_ax.set_ylim(*limits)
+        if lo.min() < limits[0] or hi.max() > limits[1]:
+            whirl_ax.set_ylabel("whirl rate (rad/s, red, in contact)", color="#c83232")
     whirl_ax.grid(False)
     figs["spins"] = svg(fig)
 
