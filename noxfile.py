@@ -1,11 +1,12 @@
-"""nox sessions of rotordrop: `nox -s tests` (the default), `nox -s verify`, `nox -s ross`,
-`nox -s bench`.
+"""nox sessions of rotordrop: `nox -s tests` (the default), `nox -s verify`, `nox -s docs`,
+`nox -s ross`, `nox -s bench`.
 
 Each session installs the package into its own virtual environment and compiles the Numba
 kernels into a fresh cache directory inside it (Numba's cache does not notice every edit).
 """
 
 import os
+import shutil
 from pathlib import Path
 
 import nox
@@ -16,6 +17,7 @@ nox.options.reuse_existing_virtualenvs = False
 PYPROJECT = nox.project.load_toml("pyproject.toml")
 TEST_DEPS = nox.project.dependency_groups(PYPROJECT, "test")
 VERIFY_DEPS = nox.project.dependency_groups(PYPROJECT, "verify")
+DOCS_DEPS = nox.project.dependency_groups(PYPROJECT, "docs")
 
 
 def _fresh_numba_cache(session) -> dict:
@@ -51,6 +53,24 @@ def verify(session):
     session.run("python", "verification/check_viewer.py", "reports/site/runs/paper-velocity.rrd")
     session.run("python", "verification/check_report.py", "reports/site/index.html",
                 "--results", "verification/results.json")
+
+
+@nox.session
+def docs(session):
+    """Build the documentation (user guide with every example executed, model, command-line and
+    API reference) into reports/site/docs with warnings as errors, then check it in headless
+    Chromium. After `nox -s verify` the docs sit under the report, as they are published."""
+    session.install(".[dask]", *DOCS_DEPS)
+    env = _fresh_numba_cache(session)
+    env["ROTORDROP_DOCS_SCRATCH"] = str(Path(session.create_tmp()).resolve() / "docs-scratch")
+    # built in docs/_build (MyST-NB keeps its executed notebooks beside the output folder),
+    # then published under the report
+    # -E: read every page again, so that every example runs on every build
+    session.run("sphinx-build", "-W", "--keep-going", "-E", "-b", "html", "-d",
+                "docs/_build/doctrees", "docs", "docs/_build/html", *session.posargs, env=env)
+    shutil.rmtree("reports/site/docs", ignore_errors=True)
+    shutil.copytree("docs/_build/html", "reports/site/docs")
+    session.run("python", "verification/check_docs.py", "reports/site/docs")
 
 
 @nox.session

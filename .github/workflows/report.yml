@@ -1,5 +1,5 @@
-# Build the verification and the HTML report with `nox -s verify`, and publish reports/site as
-# the project's pages.
+# Build the verification and the HTML report with `nox -s verify`, the documentation under it
+# with `nox -s docs` (reports/site/docs), and publish reports/site as the project's pages.
 name: report
 on:
   push:
@@ -23,6 +23,7 @@ jobs:
       - run: python -m pip install nox playwright && python -m playwright install --with-deps chromium
       - run: nox -s tests
       - run: nox -s verify
+      - run: nox -s docs
       - uses: actions/upload-pages-artifact@v3
         with:
           path: reports/site

@@ -1,0 +1,86 @@
+"""A Sphinx directive that writes the command-line reference from rotordrop's own parser, so
+the reference cannot drift from the command: ``.. rotordrop-cli::`` (in MyST,
+```` ```{rotordrop-cli} ````) gives one section a subcommand, nested subcommands included,
+with its usage line, its help and a table of its arguments."""
+
+from __future__ import annotations
+
+import argparse
+
+from docutils import nodes
+from docutils.statemachine import StringList
+from sphinx.util.docutils import SphinxDirective
+
+
+def _escape(text: str) -> str:
+    return text.replace("\\", "\\\\").replace("*", "\\*").replace("`", "\\`").replace("|", "\\|")
+
+
+def _subcommands(parser: argparse.ArgumentParser):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            helps = {a.dest: a.help for a in action._choices_actions}
+            for name, sub in action.choices.items():
+                yield name, helps.get(name, ""), sub
+
+
+def _rows(parser: argparse.ArgumentParser) -> list[tuple[str, str]]:
+    rows = []
+    for action in parser._actions:
+        if isinstance(action, (argparse._HelpAction, argparse._SubParsersAction)):
+            continue
+        if action.option_strings:
+            name = ", ".join(action.option_strings)
+            if action.nargs != 0:
+                name += " " + (action.metavar or action.dest.upper())
+        else:
+            name = action.metavar or action.dest
+        text = action.help or ""
+        if "%" in text:  # argparse's own substitution: %(default)s and the like
+            text = text % {**vars(action), "prog": "rotordrop"}
+        if action.choices and not isinstance(action.choices, dict):
+            text += f" (one of: {', '.join(map(str, action.choices))})"
+        rows.append((name, text))
+    return rows
+
+
+def _lines(parser: argparse.ArgumentParser, title: str, about: str, level: int) -> list[str]:
+    underline = "=-~^"[level]
+    lines = [title, underline * len(title), ""]
+    if about:
+        lines += [_escape(about), ""]
+    usage = parser.format_usage().strip().replace("usage: ", "", 1)
+    lines += ["::", ""] + ["   " + line for line in usage.splitlines()] + [""]
+    rows = _rows(parser)
+    if rows:
+        lines += [".. list-table::", "   :header-rows: 1", "   :widths: 30 70", "",
+                  "   * - argument", "     - meaning"]
+        for name, text in rows:
+            lines += [f"   * - ``{name}``", f"     - {_escape(text) or ' '}"]
+        lines.append("")
+    for name, help_text, sub in _subcommands(parser):
+        lines += _lines(sub, f"{title} {name}", help_text, min(level + 1, 3))
+    return lines
+
+
+class RotordropCli(SphinxDirective):
+    """The reference of every ``rotordrop`` subcommand, from :func:`rotordrop.cli.build_parser`."""
+
+    has_content = False
+
+    def run(self):
+        from rotordrop.cli import build_parser
+        parser = build_parser()
+        lines = []
+        for name, help_text, sub in _subcommands(parser):
+            lines += _lines(sub, f"rotordrop {name}", help_text, 0)
+        node = nodes.section()
+        node.document = self.state.document
+        self.state.nested_parse(StringList(lines, source="rotordrop.cli.build_parser"), 0, node,
+                                match_titles=True)
+        return node.children
+
+
+def setup(app):
+    app.add_directive("rotordrop-cli", RotordropCli)
+    return {"parallel_read_safe": True, "version": "1"}
