@@ -83,7 +83,8 @@ def flash_temperature(flux, half_width, width, speed, conductivity, diffusivity)
     the tests give its error against the moving point source integrated over the rectangle."""
     theta0 = stationary_rectangle(flux, half_width, width, conductivity)
     theta_inf = moving_band(flux, half_width, speed, conductivity, diffusivity)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # a rise of 1e-160 K squares past the largest float: its inverse square is inf, the blend 0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         out = 1.0 / np.sqrt(1.0 / np.where(theta0 > 0, theta0, np.inf) ** 2
                             + 1.0 / theta_inf ** 2)
     return np.where(theta0 > 0, out, 0.0)
