@@ -145,3 +145,21 @@ def test_bad_sampling_flags_are_one_line_exit_2(tmp_path, args, words):
     assert len(lines) == 1 and "Traceback" not in proc.stderr
     for word in words:
         assert word in lines[0], lines[0]
+
+
+def test_fisher_and_holm_against_hand_computed_values():
+    """Fisher's exact test on [[3, 0], [0, 3]]: of the C(6, 3) = 20 tables with these margins,
+    the two as extreme have probability 1/20 each, so p = 0.1. Holm at 0.05 over
+    (0.01, 0.04, 0.03, 0.005): 0.005 <= 0.0125 and 0.01 <= 0.0167 are rejected, 0.03 > 0.025
+    stops the procedure."""
+    from rotordrop.studies.uncertainty import compare_studies, holm, two_proportion_p
+    assert two_proportion_p(3, 3, 0, 3) == pytest.approx(0.1, rel=1e-12)
+    assert two_proportion_p(5, 10, 5, 10) == pytest.approx(1.0)
+    assert holm([0.01, 0.04, 0.03, 0.005]) == [True, False, False, True]
+    assert holm([0.2, 0.3]) == [False, False]
+    first = [{"control": "whirl", "force_N": 10.0, "backward_whirl": 3, "samples": 3},
+             {"control": "whirl", "force_N": 12.0, "backward_whirl": 40, "samples": 100}]
+    second = [{"control": "whirl", "force_N": 12.0, "backward_whirl": 5, "samples": 100},
+              {"control": "whirl", "force_N": 10.0, "backward_whirl": 0, "samples": 3}]
+    rows = compare_studies(first, second)
+    assert [r["differ"] for r in rows] == [False, True]   # p = 0.1 stands; 40 % against 5 % not

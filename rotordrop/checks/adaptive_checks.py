@@ -17,6 +17,10 @@
   0-40 N in 2 N steps, 5 s) with both solvers: the same form and verdict in every run, the
   same threshold bracket, and the numbers outside the criteria above in no more runs than RK4
   at 0.5 us is from RK4 at 1 us: the bouncing is chaotic, and a run is one sample of it.
+- ``solver_probability``: the probability of sustained backward whirl over random drop phases
+  at 8-12 N, velocity and whirl damping, against RK4 at 0.25 us: Fisher's exact test a cell,
+  Holm's correction over the cells (a family-wise 5 %), so that a study's probability does not
+  depend on the solver it ran on.
 """
 
 from __future__ import annotations
@@ -211,3 +215,51 @@ def check_force_sweep(Check, workers=None):
                   "threshold_brackets_N": brackets, "refined_brackets_N": refined,
                   "kernel_wall_s": wall,
                   "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})
+
+
+PROBABILITY_FORCES = (8.0, 10.0, 12.0)
+PROBABILITY_SAMPLES = 24
+
+
+def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
+                             forces=PROBABILITY_FORCES, workers=None):
+    """The probability of sustained backward whirl over random drop phases, adaptive solver
+    against RK4 at 0.25 us (which does not chatter while the journal rolls), at the forces
+    where it is neither 0 nor 1: a chaotic run cannot agree run by run, but the two solvers'
+    whirl counts must agree in distribution. Fisher's exact test in each cell, Holm's
+    correction over the cells at a family-wise 5 %; and the design forces (the smallest grid
+    force whose 95 % upper bound is below 5 %), where the sample count resolves them."""
+    from ..studies.sweeps import sweep
+    from ..studies.uncertainty import compare_studies
+    studies = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for label, options in (("adaptive", dict(solver="adaptive", dt=1e-6, record_every=1000)),
+                               ("rk4_0.25us", dict(solver="rk4", dt=2.5e-7,
+                                                   record_every=4000))):
+            studies[label] = sweep(controls=("velocity", "whirl"),
+                                   grid=[("force", list(forces))], samples=samples, seed=2024,
+                                   vary={"psi0": "uniform:0:6.283185"}, duration=2.5,
+                                   rrd=False, threshold=False, workers=workers,
+                                   out=Path(folder) / label, **options)
+    cells = compare_studies(studies["adaptive"]["probability"],
+                            studies["rk4_0.25us"]["probability"])
+    design = {}
+    for control in ("velocity", "whirl"):
+        a = studies["adaptive"]["design_force"][control]
+        r = studies["rk4_0.25us"]["design_force"][control]
+        design[control] = {"adaptive": a["force_N_p_high_below_5pct"],
+                           "rk4_0.25us": r["force_N_p_high_below_5pct"]}
+    resolvable = 1.96 ** 2 / (samples + 1.96 ** 2) < 0.05
+    design_agree = all(d["adaptive"] == d["rk4_0.25us"] for d in design.values())
+    differ = [c for c in cells if c["differ"]]
+    smallest = min(c["p_value"] for c in cells)
+    return Check("solver_probability", f"P(backward whirl) over {samples} random phases at "
+                 f"{', '.join(f'{f:g}' for f in forces)} N, velocity and whirl damping: "
+                 "adaptive against RK4 at 0.25 us", smallest, "smallest Fisher p-value of the "
+                 f"{len(cells)} cells", "no cell differs under Holm's correction at a "
+                 "family-wise 5 %; the design forces agree where the samples resolve them",
+                 not differ and (design_agree or not resolvable),
+                 {"cells": cells, "design_force_N": design,
+                  "design_forces_resolvable": resolvable,
+                  "kernel_wall_s": {label: sum(r["wall_s"] for r in s["rows"])
+                                    for label, s in studies.items()}})

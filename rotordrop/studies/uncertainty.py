@@ -223,3 +223,43 @@ def write_probability(out, rows: list[dict], grid_keys: list[str], samples: int)
     design = design_forces(table, grid_keys, samples)
     write_json_atomic(out / "design_force.json", design)
     return {"probability": table, "design_force": design}
+
+
+# --- two studies of the same cells compared: do two solvers agree in distribution? ----------------
+def two_proportion_p(x1: int, n1: int, x2: int, n2: int) -> float:
+    """The two-sided p-value of Fisher's exact test that ``x1`` of ``n1`` and ``x2`` of ``n2``
+    come from one proportion (scipy.stats.fisher_exact: exact at the sample sizes of a
+    verification check, where the normal approximation is not)."""
+    import scipy.stats
+    return float(scipy.stats.fisher_exact([[x1, n1 - x1], [x2, n2 - x2]])[1])
+
+
+def holm(pvalues, alpha: float = 0.05) -> list[bool]:
+    """Holm's step-down correction for many comparisons: which hypotheses are rejected at
+    family-wise error ``alpha`` (the smallest p-value against alpha / m, the next against
+    alpha / (m - 1), ..., stopping at the first that is not rejected)."""
+    order = sorted(range(len(pvalues)), key=lambda i: pvalues[i])
+    rejected = [False] * len(pvalues)
+    for rank, i in enumerate(order):
+        if pvalues[i] > alpha / (len(pvalues) - rank):
+            break
+        rejected[i] = True
+    return rejected
+
+
+def compare_studies(first: list[dict], second: list[dict], alpha: float = 0.05) -> list[dict]:
+    """Cell by cell (``control``, ``force_N``) of two ``probability.csv`` tables: both counts,
+    Fisher's p-value and whether Holm's correction over every cell rejects the same
+    proportion."""
+    other = {(r["control"], r["force_N"]): r for r in second}
+    rows = []
+    for r in first:
+        s = other[(r["control"], r["force_N"])]
+        rows.append({"control": r["control"], "force_N": r["force_N"],
+                     "first": [r["backward_whirl"], r["samples"]],
+                     "second": [s["backward_whirl"], s["samples"]],
+                     "p_value": two_proportion_p(r["backward_whirl"], r["samples"],
+                                                 s["backward_whirl"], s["samples"])})
+    for row, rejected in zip(rows, holm([row["p_value"] for row in rows], alpha)):
+        row["differ"] = rejected
+    return rows
