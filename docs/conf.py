@@ -47,12 +47,17 @@ html_theme = "pydata_sphinx_theme"
 html_title = f"rotordrop {release}"
 html_theme_options = {
     "navigation_with_keys": False,
+    "header_links_before_dropdown": 5,
+    # the search as an icon: the field does not fit beside five links at 1280 px
+    "navbar_persistent": ["search-button"],
     "show_toc_level": 2,
     "footer_start": ["copyright"],
 }
 html_static_path = []
 # the theme's light and dark modes: start light (an unset mode is a console error)
 html_context = {"default_mode": "light"}
+# quotes and ellipses, not dashes: "--then" in a flag's help stays two hyphens
+smartquotes_action = "qe"
 copybutton_prompt_text = r"\$ |>>> "
 copybutton_prompt_is_regexp = True
 

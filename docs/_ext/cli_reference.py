@@ -1,7 +1,7 @@
 """A Sphinx directive that writes the command-line reference from rotordrop's own parser, so
-the reference cannot drift from the command: ``.. rotordrop-cli::`` (in MyST,
-```` ```{rotordrop-cli} ````) gives one section a subcommand, nested subcommands included,
-with its usage line, its help and a table of its arguments."""
+the reference cannot drift from the command: ``.. rotordrop-cli::`` in a reStructuredText page
+(its output is parsed as reStructuredText) gives one section a subcommand, nested subcommands
+included, with its usage line, its help and a table of its arguments."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import argparse
 from docutils import nodes
 from docutils.statemachine import StringList
 from sphinx.util.docutils import SphinxDirective
+from sphinx.util.nodes import nested_parse_with_titles
 
 
 def _escape(text: str) -> str:
@@ -45,12 +46,12 @@ def _rows(parser: argparse.ArgumentParser) -> list[tuple[str, str]]:
 
 
 def _lines(parser: argparse.ArgumentParser, title: str, about: str, level: int) -> list[str]:
-    underline = "=-~^"[level]
+    underline = "-~^\""[level]   # below the page title's "="
     lines = [title, underline * len(title), ""]
     if about:
         lines += [_escape(about), ""]
     usage = parser.format_usage().strip().replace("usage: ", "", 1)
-    lines += ["::", ""] + ["   " + line for line in usage.splitlines()] + [""]
+    lines += [".. code-block:: text", ""] + ["   " + line for line in usage.splitlines()] + [""]
     rows = _rows(parser)
     if rows:
         lines += [".. list-table::", "   :header-rows: 1", "   :widths: 30 70", "",
@@ -69,15 +70,16 @@ class RotordropCli(SphinxDirective):
     has_content = False
 
     def run(self):
+        import os
         from rotordrop.cli import build_parser
+        # argparse wraps the usage lines at the terminal's width: a page's, here
+        os.environ["COLUMNS"] = "80"
         parser = build_parser()
         lines = []
         for name, help_text, sub in _subcommands(parser):
             lines += _lines(sub, f"rotordrop {name}", help_text, 0)
-        node = nodes.section()
-        node.document = self.state.document
-        self.state.nested_parse(StringList(lines, source="rotordrop.cli.build_parser"), 0, node,
-                                match_titles=True)
+        node = nodes.container()
+        nested_parse_with_titles(self.state, StringList(lines, source="rotordrop.cli"), node)
         return node.children
 
 
