@@ -4,7 +4,8 @@ One :class:`RunRecording` per run: its own recording id, application id ``rotord
 recording name = the run's name, and the parameters, control and metrics as recording
 properties. :meth:`RunRecording.send_rows` is called by :func:`rotordrop.simulate` after each
 kernel chunk; a writer thread sends the new rows with ``send_columns`` (never one ``log`` call a
-sample) while the kernel, which releases the GIL, computes the next chunk;
+sample), batched to at least 0.1 s of simulated time, while the kernel, which releases the GIL,
+computes the next chunk;
 :meth:`RunRecording.close` sends what only the end of a run knows (the peak of every contact
 impact as a marker at its exact step, the response-form stretches, the metrics) and closes the
 file, also when the run failed or was interrupted.
@@ -164,6 +165,7 @@ class RunRecording:
         self._setup(result)
         self._e0 = None
         self.rows_sent = 0
+        self._held: list[np.ndarray] = []   # rows not yet sent (send_rows batches them)
         self.closed = False
         self.failure: str | None = None  # why the file could not be written, once it could not
         # its properties are sent once the file is open (a stream that buffered them before a
@@ -265,16 +267,30 @@ class RunRecording:
         self.rec.log("/orbit/journal_stator", rr.Points2D.from_fields(
             colors=[(44, 160, 44)], radii=[2.0]), static=True)
 
+    # rows are sent in batches of at least this much simulated time: each send_columns costs
+    # the file a chunk's overhead an entity, and a run of short chunks (thermal = on's 1 ms
+    # blocks, --until-stop's 10 ms) sent one by one made a 1 s recording 21.8 MB instead of 6.1
+    BATCH_S = 0.1
+
     def send_rows(self, result, first: int, end: int) -> None:
-        """Send recorded rows [first, end) of ``result.records``, decimated to the interval."""
+        """Send recorded rows [first, end) of ``result.records``, decimated to the interval,
+        once they and the rows held before span :attr:`BATCH_S` (:meth:`close` sends the
+        rest)."""
         if self.closed or self.failure is not None or self._error is not None:
             return
         start = -(-max(first, self.rows_sent) // self.stride) * self.stride
         if start >= end:
             return
-        rows = result.records[start:end:self.stride]
+        self._held.append(result.records[start:end:self.stride])
         self.rows_sent = end
-        self._queue.put((result, rows))
+        if self._held[-1][-1, K.REC_T] - self._held[0][0, K.REC_T] >= self.BATCH_S * (1 - 1e-9):
+            self._flush(result)
+
+    def _flush(self, result) -> None:
+        if self._held:
+            rows = self._held[0] if len(self._held) == 1 else np.concatenate(self._held)
+            self._held = []
+            self._queue.put((result, rows))
 
     def _send(self, result, rows: np.ndarray) -> None:
         rr = self.rr
@@ -329,6 +345,8 @@ class RunRecording:
         A write that fails here or before is noted in ``failure``, not raised."""
         if self.closed:
             return
+        if self.failure is None and self._error is None:
+            self._flush(result)
         self._queue.put(None)
         self._writer.join()
         if self._error is not None:
@@ -357,9 +375,11 @@ class RunRecording:
         once the run is done: rotordrop.thermal)."""
         rr = self.rr
         t = result.time
+        every = slice(None, None, self.stride)   # the recording's rows, not every record
         for name, series in result.heat_series.items():
             if len(series["flash_K"]) != len(t):
                 continue
+            series = {key: value[every] for key, value in series.items()}
             self.rec.log(f"/heat/temperature/{name}", rr.SeriesLines(names=[
                 f"{name} journal (K)", f"{name} inner ring (K)", f"{name} outer ring (K)"]),
                 static=True)
@@ -367,7 +387,7 @@ class RunRecording:
                 names=[f"{name} flash temperature (K)"]), static=True)
             self.rec.log(f"/heat/clearance/{name}", rr.SeriesLines(
                 names=[f"{name} clearance (um)"]), static=True)
-            times = _times(t)
+            times = _times(t[every])
             self.rec.send_columns(f"/heat/temperature/{name}", times, rr.Scalars.columns(
                 scalars=series["temperatures_K"]))
             self.rec.send_columns(f"/heat/flash/{name}", times, rr.Scalars.columns(

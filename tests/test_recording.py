@@ -242,3 +242,30 @@ def test_reference_markers_agree_with_rk4_at_the_first_impact(reference_recorded
     _, residual = column(path, "/energy/residual")
     _, mechanical = column(path, "/energy/mechanical")
     assert max(abs(r[0]) for r in residual) < 1e-6 * max(sum(m) for m in mechanical)
+
+
+def test_short_chunks_make_the_same_recording_not_a_bigger_one(tmp_path):
+    """A run in 1 ms chunks (as thermal = on's blocks) records the same rows as one in the
+    default 0.1 s chunks, in a file of about the same size: the rows are sent in batches, not a
+    chunk at a time (each send costs the file a chunk's overhead an entity: 2.2x the size)."""
+    sizes, series = {}, {}
+    for label, chunk in (("default", 100_000), ("short", 1_000)):
+        path = tmp_path / f"{label}.rrd"
+        rd.simulate(control="velocity", duration=0.3, chunk_steps=chunk, rrd=path)
+        sizes[label] = path.stat().st_size
+        series[label] = column(str(path), "/force/contact")
+    assert np.array_equal(series["short"][0], series["default"][0])
+    assert np.array_equal(series["short"][1], series["default"][1])
+    assert sizes["short"] < 1.1 * sizes["default"]
+
+
+def test_the_heat_series_are_recorded_at_the_recording_rows(tmp_path):
+    """The /heat series follow the recording's interval, as every other series does (at every
+    record they made a recording 2.5x bigger)."""
+    path = tmp_path / "heat.rrd"
+    result = rd.simulate(control="velocity", duration=0.05, record_every=10,
+                         rrd_interval_s=1e-4, rrd=path)
+    t_heat, _ = column(str(path), "/heat/clearance/A")
+    t_force, _ = column(str(path), "/force/contact")
+    assert len(t_heat) == len(t_force) == round(0.05 / 1e-4) + 1
+    assert len(result.time) == round(0.05 / 1e-5) + 1

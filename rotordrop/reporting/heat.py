@@ -103,13 +103,18 @@ def growth_figure(off, on, title: str) -> str:
     return _svg(fig)
 
 
+# the site's recordings of these coast-downs: a row every 5 ms (a 15 s drop is a few MB; the
+# temperatures change over seconds, and the figures use every recorded row)
+RRD_INTERVAL_S = 5e-3
+
+
 def heat_and_life(out, plan: HeatPlan) -> dict:
     """Run (or read from the cache) what the section shows; return its tables and figures."""
     from .page import recorded
     figures, rows = {}, []
     for control, force in STRATEGIES:
         label = control + (f" {force:g} N" if force else "")
-        r = recorded(out, f"heat-{control}", plan.limit_s, 100, interval_s=1e-3,
+        r = recorded(out, f"heat-{control}", plan.limit_s, 100, interval_s=RRD_INTERVAL_S,
                      control=control, force=force, solver=plan.solver, until_stop=True,
                      stop_speed=plan.stop_speed)
         rows.append(_row(label, r))
@@ -119,7 +124,7 @@ def heat_and_life(out, plan: HeatPlan) -> dict:
     for thermal in ("off", "on"):
         p = Params(omega0=GROWTH_SPEED, thermal=thermal, **VACUUM)
         growth[thermal] = recorded(out, f"heat-growth-{thermal}", plan.growth_limit_s, 100,
-                                   params=p, interval_s=1e-3, control="velocity", force=40.0,
+                                   params=p, interval_s=RRD_INTERVAL_S, control="velocity", force=40.0,
                                    solver=plan.solver, until_stop=True,
                                    stop_speed=plan.stop_speed)
     figures["heat-growth"] = growth_figure(
