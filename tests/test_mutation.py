@@ -22,7 +22,9 @@ RUNNER = ROOT / "verification" / "run.py"
 FRICTION_TORQUE = "- f_mu * q[Q_RS]) * q[Q_IJS]"
 
 
-def verify_copy(tmp_path: Path, mutate: bool) -> tuple[int, dict]:
+def start_copy(tmp_path: Path, mutate: bool):
+    """Copy the package (flipping the sign in the copy when ``mutate``) and start the quick
+    checks on it; the running process and where its results go."""
     package = tmp_path / "rotordrop"
     shutil.copytree(Path(rotordrop.__file__).parent, package,
                     ignore=shutil.ignore_patterns("__pycache__"))
@@ -33,23 +35,39 @@ def verify_copy(tmp_path: Path, mutate: bool) -> tuple[int, dict]:
         kernels.write_text(source.replace(FRICTION_TORQUE, "+ f_mu * q[Q_RS]) * q[Q_IJS]"))
     out = tmp_path / "results.json"
     env = dict(os.environ, PYTHONPATH=str(tmp_path), NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    proc = subprocess.run([sys.executable, str(RUNNER), "--quick", "--no-rrd", "--out", str(out)],
-                          env=env, cwd=tmp_path, capture_output=True, text=True, timeout=900)
-    assert out.exists(), proc.stderr
-    results = json.loads(out.read_text())
-    assert Path(results["provenance"]["package_path"]) == package.resolve()  # the copy ran
-    return proc.returncode, results
+    # its output to a file: a pipe that nobody reads while the other copy runs could fill
+    with open(tmp_path / "log.txt", "w") as log:
+        proc = subprocess.Popen([sys.executable, str(RUNNER), "--quick", "--no-rrd", "--out",
+                                 str(out)], env=env, cwd=tmp_path, stdout=log,
+                                stderr=subprocess.STDOUT)
+    return proc, out, package
 
 
-@pytest.mark.skipif(not RUNNER.exists(), reason="verification/run.py is not beside the tests")
-def test_flipped_friction_torque_fails_verification(tmp_path):
-    code, results = verify_copy(tmp_path / "mutant", mutate=True)
+@pytest.fixture(scope="module")
+def copies(tmp_path_factory):
+    """The mutant and the unmutated copy, verified at once (each compiles its kernels afresh,
+    most of its minute: side by side they take one core each)."""
+    if not RUNNER.exists():
+        pytest.skip("verification/run.py is not beside the tests")
+    started = {label: start_copy(tmp_path_factory.mktemp(label), mutate=label == "mutant")
+               for label in ("mutant", "original")}
+    done = {}
+    for label, (proc, out, package) in started.items():
+        proc.wait(timeout=900)
+        assert out.exists(), (out.parent / "log.txt").read_text()
+        results = json.loads(out.read_text())
+        assert Path(results["provenance"]["package_path"]) == package.resolve()  # the copy ran
+        done[label] = (proc.returncode, results)
+    return done
+
+
+def test_flipped_friction_torque_fails_verification(copies):
+    code, results = copies["mutant"]
     assert code != 0
     verdicts = {c["id"]: c["passed"] for c in results["checks"]}
     assert not verdicts["energy_balance"]
 
 
-@pytest.mark.skipif(not RUNNER.exists(), reason="verification/run.py is not beside the tests")
-def test_unmutated_copy_passes_the_same_checks(tmp_path):
-    code, results = verify_copy(tmp_path / "original", mutate=False)
+def test_unmutated_copy_passes_the_same_checks(copies):
+    code, results = copies["original"]
     assert code == 0, [c for c in results["checks"] if not c["passed"]]
