@@ -1,0 +1,60 @@
+"""The 400-phase study behind the check ``solver_probability`` (issue 21): P(sustained backward
+whirl) over random drop phases at 8-14 N, velocity and whirl damping, on the adaptive solver at
+its defaults and ten times tighter, and on RK4 at 0.25 us; then Fisher's exact test a cell with
+Holm's correction (rotordrop.studies.uncertainty.compare_studies).
+
+Not part of ``nox -s verify``: RK4 at 0.25 us costs about 2 s a 2.5 s drop, 3200 drops about
+an hour on two cores (the adaptive settings a few minutes each). Resumable: each setting's
+sweep keeps its cases in ``OUT/SETTING/cases``. Usage::
+
+    python verification/solver_study.py [--out runs/solver-study] [--samples 400]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+SETTINGS = {
+    "adaptive": dict(solver="adaptive", dt=1e-6, record_every=1000),
+    "adaptive-tight": dict(solver="adaptive", dt=1e-6, record_every=1000, rtol=1e-8,
+                           atol=1e-11),
+    "rk4-0.25us": dict(solver="rk4", dt=2.5e-7, record_every=4000),
+}
+
+
+def main(argv=None) -> int:
+    import rotordrop as rd
+    from rotordrop.studies.uncertainty import compare_studies
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("runs/solver-study"))
+    parser.add_argument("--samples", type=int, default=400)
+    parser.add_argument("--forces", default="8,10,12,14")
+    args = parser.parse_args(argv)
+    forces = [float(f) for f in args.forces.split(",")]
+    tables = {}
+    for name, options in SETTINGS.items():
+        study = rd.sweep(controls=("velocity", "whirl"), grid=[("force", forces)],
+                         samples=args.samples, seed=2024,
+                         vary={"psi0": "uniform:0:6.283185307179586"}, duration=2.5,
+                         rrd=False, threshold=False, out=args.out / name, **options)
+        tables[name] = study
+        for row in study["probability"]:
+            print(f"{name:15} {row['control']:9} {row['force_N']:5g} N  "
+                  f"{row['backward_whirl']:4d} of {row['samples']}  p = {row['p']:.3f} "
+                  f"[{row['p_low']:.3f}, {row['p_high']:.3f}]")
+    summary = {}
+    for other in ("adaptive-tight", "rk4-0.25us"):
+        summary[other] = compare_studies(tables["adaptive"]["probability"],
+                                         tables[other]["probability"])
+        for cell in summary[other]:
+            print(f"adaptive against {other}: {cell['control']} {cell['force_N']:g} N "
+                  f"p = {cell['p_value']:.3f}" + ("  DIFFER (Holm)" if cell["differ"] else ""))
+    summary["design_force"] = {name: t["design_force"] for name, t in tables.items()}
+    (args.out / "comparison.json").write_text(json.dumps(summary, indent=1, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
