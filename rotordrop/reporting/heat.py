@@ -103,8 +103,8 @@ def growth_figure(off, on, title: str) -> str:
     return _svg(fig)
 
 
-# the site's recordings of these coast-downs: a row every 5 ms (a 15 s drop is a few MB; the
-# temperatures change over seconds, and the figures use every recorded row)
+# the site keeps one recording of this section (the uncontrolled coast-down), a row every 5 ms
+# (the temperatures change over seconds; the figures use every recorded row)
 RRD_INTERVAL_S = 5e-3
 
 
@@ -115,6 +115,7 @@ def heat_and_life(out, plan: HeatPlan) -> dict:
     for control, force in STRATEGIES:
         label = control + (f" {force:g} N" if force else "")
         r = recorded(out, f"heat-{control}", plan.limit_s, 100, interval_s=RRD_INTERVAL_S,
+                     on_site=control == "none",
                      control=control, force=force, solver=plan.solver, until_stop=True,
                      stop_speed=plan.stop_speed)
         rows.append(_row(label, r))
@@ -124,7 +125,8 @@ def heat_and_life(out, plan: HeatPlan) -> dict:
     for thermal in ("off", "on"):
         p = Params(omega0=GROWTH_SPEED, thermal=thermal, **VACUUM)
         growth[thermal] = recorded(out, f"heat-growth-{thermal}", plan.growth_limit_s, 100,
-                                   params=p, interval_s=RRD_INTERVAL_S, control="velocity", force=40.0,
+                                   params=p, interval_s=RRD_INTERVAL_S, on_site=False,
+                                   control="velocity", force=40.0,
                                    solver=plan.solver, until_stop=True,
                                    stop_speed=plan.stop_speed)
     figures["heat-growth"] = growth_figure(

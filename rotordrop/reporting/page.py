@@ -424,10 +424,11 @@ def site_bytes(out: Path) -> int:
 
 
 def recorded(out: Path, name: str, duration: float, record_every: int, params=None,
-             interval_s: float = 1e-4, **kwargs) -> Result:
-    """One run of the report with its recording on the site (``out/runs/NAME.rrd``), cached
-    in the work folder as ``runs/NAME.npz`` and run again only when its inputs (the rotor's
-    content among them) or the version changed."""
+             interval_s: float = 1e-4, on_site: bool = True, **kwargs) -> Result:
+    """One run of the report with its recording on the site (``out/runs/NAME.rrd``; none with
+    ``on_site=False``, for runs the page draws but does not link), cached in the work folder as
+    ``runs/NAME.npz`` and run again only when its inputs (the rotor's content among them) or
+    the version changed."""
     import hashlib
     from ..rotors import Rotor
     runs = out / "runs"
@@ -443,7 +444,10 @@ def recorded(out: Path, name: str, duration: float, record_every: int, params=No
               **{k: v for k, v in kwargs.items() if k != "rotor"}}
     key = hashlib.sha1(json.dumps(inputs, sort_keys=True, default=str).encode()).hexdigest()
     stamp = cache.with_suffix(".key")
-    if cache.exists() and (runs / f"{name}.rrd").exists() and stamp.exists():
+    rrd = runs / f"{name}.rrd"
+    if not on_site and rrd.exists():
+        rrd.unlink()   # an earlier build's
+    if cache.exists() and (rrd.exists() or not on_site) and stamp.exists():
         try:
             result = Result.load(cache)
             if stamp.read_text() == key and result.status == "ok":
@@ -451,8 +455,8 @@ def recorded(out: Path, name: str, duration: float, record_every: int, params=No
         except (OSError, ValueError, KeyError):
             pass
     result = simulate(params, duration=duration, dt=1e-6, record_every=record_every, name=name,
-                      rrd=runs / f"{name}.rrd", rrd_interval_s=interval_s, **kwargs)
-    result.rrd_path = f"runs/{name}.rrd"
+                      rrd=rrd if on_site else False, rrd_interval_s=interval_s, **kwargs)
+    result.rrd_path = f"runs/{name}.rrd" if on_site else None
     result.metrics["rrd"] = result.rrd_path
     result.save(cache)
     write_text_atomic(stamp, key)
@@ -460,8 +464,9 @@ def recorded(out: Path, name: str, duration: float, record_every: int, params=No
 
 
 def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
-    # one row a 0.2 ms on the site (12 MB a 5 s case); the metrics use every step regardless
-    return recorded(out, f"paper-{control}", plan.case_s, plan.record_every, interval_s=2e-4,
+    # one row a 0.4 ms on the site (7.5 MB a 5 s case: the site's 150 MB); the metrics use
+    # every step regardless, and every impact's peak is marked at its step
+    return recorded(out, f"paper-{control}", plan.case_s, plan.record_every, interval_s=4e-4,
                     control=control, force=40.0 if control != "none" else 0.0)
 
 
