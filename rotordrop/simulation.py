@@ -307,10 +307,7 @@ class Result:
             from types import SimpleNamespace
             run = SimpleNamespace(structure=None if self.is_paper else self.structure(),
                                   params=self.params)
-            for name, p in _heat_stations(run).items():
-                self.heat_series[name] = station_heat(
-                    p, self.time, _station_series(self, run, name, slice(None)),
-                    self.metrics["stations"][name]["max_radial_force_N"])["series"]
+            _heat_and_life(self, run, self.metrics["stations"])
         return self.heat_series
 
     def point(self, station: str, what: str = "X") -> np.ndarray:
@@ -592,8 +589,7 @@ def _integrate(result, run, driver, y, progress, chunk_steps, on_chunk, interrup
               "max_step_s": run.dt if done else None}
     result.metrics = _metrics(result, run, driver, y, counts, status_code, status, wall)
     if growth is not None:
-        result.metrics["warnings"] += growth.warnings()
-        result.metrics["shortest_growth_block_s"] = growth.shortest_block_s
+        growth.report(result.metrics)
 
 
 def _close(result, driver, rows, interrupted, status_code, on_chunk, rows_sent) -> str:
@@ -668,8 +664,7 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
               "max_landing_delta_m": float(st[K.S_MAX_EVENT_DELTA])}
     result.metrics = _metrics(result, run, driver, y, counts, status_code, status, wall)
     if growth is not None:
-        result.metrics["warnings"] += growth.warnings()
-        result.metrics["shortest_growth_block_s"] = growth.shortest_block_s
+        growth.report(result.metrics)
 
 
 # the keys of each station in the JSON's ``stations`` (the top-level keys are the worst's)
@@ -753,6 +748,11 @@ class _Growth:
         """The next block in steps of ``dt``."""
         return max(1, int(round(self.block_s / dt)))
 
+    def report(self, metrics: dict) -> None:
+        """Add the blocks' warning, if any, and the shortest block to a run's ``metrics``."""
+        metrics["warnings"] += self.warnings()
+        metrics["shortest_growth_block_s"] = self.shortest_block_s
+
     def warnings(self) -> list[str]:
         if self.excess <= self.STEP_LIMIT:
             return []
@@ -818,7 +818,6 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
     heat = _heat_and_life(result, run, stations)
     for name, m in stations.items():
         m.update({key: heat[name][key] for key in HEAT_KEYS})
-    top = stations[worst] if worst else {}
     t_lev = driver.levitated_since()
     # to half a step: a run's end, steps times dt, is rounded (200000 x 1e-6 < 0.2)
     relevitated = bool(t_lev >= 0.0 and t_end - t_lev >= RELEVITATION_HOLD_S - 0.5 * run.dt)
