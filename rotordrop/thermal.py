@@ -212,7 +212,7 @@ def journal_share(p, half_width, speed_journal, speed_ring):
     return blok_share(*rise)
 
 
-def body_heat(p, sliding, rolling, ring_rotation, share) -> np.ndarray:
+def body_heat(sliding, rolling, ring_rotation, share) -> np.ndarray:
     """The heat (J) into (journal, inner ring, outer ring) of each interval: the sliding heat
     by ``share``; the rolling friction (between the races) and the ring's rotational damping
     (between the rings) half to each ring."""
@@ -232,7 +232,7 @@ def interval_heat(p, series: dict) -> dict:
     v_ring = p.Rb * np.abs(series["psi_b_dot"] - series["whirl"])
     b = hertz_half_width(series["N"], p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact)
     share = journal_share(p, b, v_journal, v_ring)
-    return {"heat": body_heat(p, slide, roll, ring, share[1:]), "share": share,
+    return {"heat": body_heat(slide, roll, ring, share[1:]), "share": share,
             "v_journal": v_journal, "v_ring": v_ring, "half_width": b}
 
 

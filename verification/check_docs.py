@@ -24,7 +24,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from browser import browser, chromium, report_problems, serve_folder  # noqa: E402
-from check_report import SITE_LIMIT_BYTES  # noqa: E402
+from check_report import site_problems  # noqa: E402
 
 # page (relative to the docs' root) -> the heading it must show, and its screenshot
 PAGES = {
@@ -89,13 +89,6 @@ def render_problems(docs: Path, shots: Path) -> list[str]:
     return problems
 
 
-def size_problems(site: Path) -> list[str]:
-    size = sum(p.stat().st_size for p in site.rglob("*") if p.is_file())
-    return [] if size < SITE_LIMIT_BYTES else [
-        f"the site {site} is {size / 1e6:.1f} MB with the docs: keep it under "
-        f"{SITE_LIMIT_BYTES / 1e6:g} MB"]
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("docs", type=Path, nargs="?", default=Path("reports/site/docs"))
@@ -108,7 +101,7 @@ def main(argv=None) -> int:
                   "the rendering was not checked, only the files")
         else:
             problems += render_problems(docs, docs.parent)
-    problems += size_problems(docs.parent)
+    problems += site_problems(docs.parent)   # the report's limit, the docs included
     return report_problems("check_docs", problems, f"{docs} renders: the index, the guide and "
                            f"the API of simulate, with search; screenshots in {docs.parent}")
 
