@@ -52,7 +52,8 @@ def test_the_shipped_ross_example_is_what_its_script_makes(tmp_path):
             data["rotor"].pop("matrices")
             data["rotor"].pop("matrices_sha256")
             data["provenance"].pop("ross_version")
-        assert a == b
+        difference = _first_difference(a, b, where=name)
+        assert difference is None, difference
         for key, array in fresh.matrices.arrays.items():
             other = shipped.matrices.arrays[key]
             scale = max(np.abs(other).max(), 1e-300)
@@ -63,6 +64,29 @@ def test_the_shipped_ross_example_is_what_its_script_makes(tmp_path):
             if key in ("G", "C"):
                 array, other = np.abs(array), np.abs(other)
             assert np.allclose(array, other, rtol=1e-7, atol=1e-9 * scale), (name, key)
+
+
+def _first_difference(a, b, rtol=1e-9, where="file"):
+    """Where nested dicts and lists first differ, floats compared to rtol (None if nowhere):
+    provenance figures such as z_cm_m are sums whose last bit depends on the BLAS's order
+    (0.75 against 0.7499999999999999)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        if a.keys() != b.keys():
+            return f"{where}: keys {sorted(a)} against {sorted(b)}"
+        found = (_first_difference(a[k], b[k], rtol, f"{where}.{k}") for k in a)
+        return next((f for f in found if f), None)
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return f"{where}: {len(a)} items against {len(b)}"
+        found = (_first_difference(x, y, rtol, f"{where}[{i}]")
+                 for i, (x, y) in enumerate(zip(a, b)))
+        return next((f for f in found if f), None)
+    numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (a, b))
+    if numbers and (isinstance(a, float) or isinstance(b, float)):
+        same = abs(a - b) <= rtol * max(abs(a), abs(b), 1e-300)
+    else:
+        same = a == b
+    return None if same else f"{where}: {a!r} against {b!r}"
 
 
 def _command(*args, cwd=None):
