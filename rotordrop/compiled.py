@@ -70,6 +70,7 @@ def compile_kernels(reference: bool = False, adaptive: bool = False,
             K.finish(y.copy(), q, 1e-6, 1, 1, rec, m, windows, impacts)
             K.energy_terms(y, q, np.zeros(K.NEN))
             K.energy_series(rec, q, np.zeros((2, K.NEN)))
+            _compile_heat()
             _done.add("simulate")
         if adaptive and "adaptive" not in _done:
             rec = np.zeros((2, K.NREC))
@@ -89,6 +90,11 @@ def compile_kernels(reference: bool = False, adaptive: bool = False,
             K.auxiliary_series(np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])), q,
                                np.inf, np.zeros((2, K.NAUX)))
             _done.add("reference")
+
+
+def _compile_heat() -> None:
+    """The thermal network's recurrence, which every run's heat and life steps through."""
+    K.network_steps(np.eye(3), np.eye(3), np.zeros((1, 3)), np.zeros((2, 3)))
 
 
 def _compile_structure(wanted: set) -> None:
@@ -118,6 +124,7 @@ def _compile_structure(wanted: set) -> None:
                            aux[:2], scr, trig)
         K.structure_energy_terms(y, qf, qi, qs, np.zeros(K.NSE))
         K.structure_energy_series(rec, qf, qi, qs, np.zeros((2, K.NSE)))
+        _compile_heat()
         _done.add("structure-simulate")
     if "structure-adaptive" in wanted and "structure-adaptive" not in _done:
         mg = K.initial_metrics()

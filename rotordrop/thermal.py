@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .kernels.thermal import network_steps
+
 
 def hertz_half_width(load, rs: float, rb: float, width: float, modulus: float,
                      poisson: float):
@@ -137,27 +139,15 @@ class ThermalNetwork:
         temperatures (steps + 1, 3), and the heat (J) that left to the ambient, integrated
         on its own (int (T - T_a) dt over each step, exactly) for the network's balance.
 
-        The recurrence x_{k+1} = E x_k + S f_k runs in the eigenbasis of E (real: A is
-        similar to the symmetric -C^-1/2 G C^-1/2), one scalar filter a mode."""
-        import scipy.signal
+        The recurrence x_{k+1} = E x_k + S f_k (x the rise above the ambient, f the heat
+        rate over the capacities) runs in :func:`rotordrop.kernels.thermal.network_steps`."""
         heat = np.asarray(heat, dtype=float).reshape(-1, 3)
         e, s, s2 = self.propagators(h)
-        root = np.sqrt(np.asarray(self.capacities, dtype=float))
-        mu, q = np.linalg.eigh(-(self.G / root[:, None]) / root[None, :])
-        to_modes = q.T * root[None, :]          # z = Q^T C^1/2 x
-        from_modes = q / root[:, None]          # x = C^-1/2 Q z
-        rise0 = (np.full(3, self.ambient) if start is None else np.asarray(start)) \
+        rise = np.empty((len(heat) + 1, 3))
+        rise[0] = (np.full(3, self.ambient) if start is None else np.asarray(start)) \
             - self.ambient
         forcing = heat / (np.asarray(self.capacities) * h)
-        drive = (forcing @ s.T) @ to_modes.T
-        z0 = to_modes @ rise0
-        modes = np.empty((len(heat) + 1, 3))
-        modes[0] = z0
-        for j, lam in enumerate(np.exp(mu * h)):
-            if len(heat):
-                modes[1:, j], _ = scipy.signal.lfilter([1.0], [1.0, -lam], drive[:, j],
-                                                       zi=[lam * z0[j]])
-        rise = modes @ from_modes.T
+        network_steps(e, s, np.ascontiguousarray(forcing), rise)
         to_ambient = np.array([self.g_journal, 0.0, self.g_housing])
         lost = float(to_ambient @ (s @ rise[:-1].sum(axis=0) + s2 @ forcing.sum(axis=0)))
         return {"temperatures": self.ambient + rise, "lost_J": lost}
@@ -201,15 +191,34 @@ def network_of(p) -> ThermalNetwork:
                           p.G_housing, p.T_ambient)
 
 
-def journal_share(p, half_width, speed_journal, speed_ring):
+def unit_rises(p, half_width, speed_journal, speed_ring) -> tuple:
+    """The flash rise (K) per unit flux (W/m^2) of the journal and of the ring's bore
+    (:func:`flash_temperature` of flux 1 at each surface's sweep speed, m/s) for the contact's
+    half-width (m): zero where there is no contact (b = 0), evaluated only where there is. The
+    rise is proportional to the flux, so these give both Blok's partition and the flash
+    temperatures."""
+    b = np.asarray(half_width, dtype=float)
+    touching = b > 0
+    diffusivity = p.k_thermal / (p.rho_steel * p.c_steel)
+    rises = []
+    for speed in (speed_journal, speed_ring):
+        rise = np.zeros(b.shape)
+        rise[touching] = flash_temperature(1.0, b[touching], p.bearing_width,
+                                           np.broadcast_to(speed, b.shape)[touching],
+                                           p.k_thermal, diffusivity)
+        rises.append(rise)
+    return tuple(rises)
+
+
+def journal_share(p, half_width, speed_journal, speed_ring, rises=None):
     """The journal's share of the sliding heat (D19): Blok's partition for the contact's
-    half-width (m) and the speeds (m/s) at which it sweeps each surface, or the key's."""
+    half-width (m) and the speeds (m/s) at which it sweeps each surface (or their
+    :func:`unit_rises`, if already at hand), or the key's."""
     if p.heat_partition == "fixed":
         return np.full(np.shape(speed_journal), p.journal_heat_share)
-    diffusivity = p.k_thermal / (p.rho_steel * p.c_steel)
-    rise = [flash_temperature(1.0, half_width, p.bearing_width, v, p.k_thermal, diffusivity)
-            for v in (speed_journal, speed_ring)]
-    return blok_share(*rise)
+    if rises is None:
+        rises = unit_rises(p, half_width, speed_journal, speed_ring)
+    return blok_share(*rises)
 
 
 def body_heat(sliding, rolling, ring_rotation, share) -> np.ndarray:
@@ -223,17 +232,19 @@ def body_heat(sliding, rolling, ring_rotation, share) -> np.ndarray:
 def interval_heat(p, series: dict) -> dict:
     """The heat (J) into (journal, inner ring, outer ring) over each interval between rows of
     ``series`` (see :func:`station_heat`), shape (rows - 1, 3); the journal's share of the
-    sliding heat at each row, and the speeds (m/s) at which the contact sweeps the journal
-    (Rs |W - whirl|) and the ring's bore (Rb |psi_b' - whirl|)."""
+    sliding heat at each row, the speeds (m/s) at which the contact sweeps the journal
+    (Rs |W - whirl|) and the ring's bore (Rb |psi_b' - whirl|), the contact's half-width (m)
+    and each surface's :func:`unit_rises`."""
     slide = np.diff(series["E_sliding_friction"])
     roll = np.diff(series["E_rolling_friction"])
     ring = np.diff(series["E_ring_rotation_damping"])
     v_journal = p.Rs * np.abs(series["W"] - series["whirl"])
     v_ring = p.Rb * np.abs(series["psi_b_dot"] - series["whirl"])
     b = hertz_half_width(series["N"], p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact)
-    share = journal_share(p, b, v_journal, v_ring)
+    rises = unit_rises(p, b, v_journal, v_ring)
+    share = journal_share(p, b, v_journal, v_ring, rises)
     return {"heat": body_heat(slide, roll, ring, share[1:]), "share": share,
-            "v_journal": v_journal, "v_ring": v_ring, "half_width": b}
+            "v_journal": v_journal, "v_ring": v_ring, "half_width": b, "unit_rises": rises}
 
 
 def network_run(net: ThermalNetwork, t, heat, start=None) -> tuple:
@@ -306,7 +317,6 @@ def station_heat(p, t, series: dict, max_force: float) -> dict:
     t = np.asarray(t, dtype=float)
     parts = interval_heat(p, series)
     heat, share = parts["heat"], parts["share"]
-    v_journal, v_ring = parts["v_journal"], parts["v_ring"]
     net = network_of(p)
     temperatures, lost = network_run(net, t, heat)
     rise = temperatures - p.T_ambient
@@ -314,14 +324,12 @@ def station_heat(p, t, series: dict, max_force: float) -> dict:
                                         rise[:, 1], rise[:, 2], p.Rm)
     n = np.maximum(series["N"], 0.0)
     b = parts["half_width"]
-    diffusivity = p.k_thermal / (p.rho_steel * p.c_steel)
     with np.errstate(divide="ignore", invalid="ignore"):
         flux = np.where(b > 0, np.abs(series["F_mu"] * series["slip"])
                         / (2 * np.where(b > 0, b, 1.0) * p.bearing_width), 0.0)
-    flash_j = temperatures[:, 0] + flash_temperature(share * flux, b, p.bearing_width, v_journal,
-                                                     p.k_thermal, diffusivity)
-    flash_b = temperatures[:, 1] + flash_temperature((1 - share) * flux, b, p.bearing_width,
-                                                     v_ring, p.k_thermal, diffusivity)
+    rise_journal, rise_ring = parts["unit_rises"]
+    flash_j = temperatures[:, 0] + share * flux * rise_journal
+    flash_b = temperatures[:, 1] + (1 - share) * flux * rise_ring
     flash = np.where(n > 0, np.maximum(flash_j, flash_b), np.maximum(temperatures[:, 0],
                                                                      temperatures[:, 1]))
     k_flash = int(np.argmax(flash))

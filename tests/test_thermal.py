@@ -111,3 +111,22 @@ def test_miner_s_sum_over_a_constant_load_is_revolutions_over_l10():
     revolutions = np.full(1000, 2.5)
     assert l10_fraction(revolutions, np.full(1000, p), c) == pytest.approx(2500.0 / l10,
                                                                            rel=1e-12)
+
+
+def test_unit_rises_scale_to_the_flash_temperature_of_any_flux():
+    """The flash rise is proportional to the flux (both limits and their blend are): the
+    unit-flux rises that give Blok's share also give the flash temperatures, and are zero
+    off contact."""
+    from rotordrop.params import Params
+    from rotordrop.thermal import unit_rises
+    p = Params()
+    kappa = p.k_thermal / (p.rho_steel * p.c_steel)
+    rng = np.random.default_rng(7)
+    b = np.where(rng.random(200) < 0.3, 0.0, rng.uniform(1e-6, 1e-3, 200))
+    vj, vb = rng.uniform(0.0, 30.0, 200), rng.uniform(0.0, 5.0, 200)
+    flux = rng.uniform(0.0, 1e9, 200)
+    rj, rb = unit_rises(p, b, vj, vb)
+    for rise, speed in ((rj, vj), (rb, vb)):
+        direct = flash_temperature(flux, b, p.bearing_width, speed, p.k_thermal, kappa)
+        assert np.allclose(flux * rise, direct, rtol=1e-12, atol=0.0)
+        assert np.all(rise[b == 0] == 0.0) and np.all(rise[b > 0] > 0.0)

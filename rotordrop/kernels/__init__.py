@@ -6,8 +6,9 @@ magnets), :mod:`~rotordrop.kernels.paper` (the paper's 11-DOF right-hand side an
 :mod:`~rotordrop.kernels.structure` (any rotor: a linear structure joined to stations),
 :mod:`~rotordrop.kernels.metrics` (what every step folds in), :mod:`~rotordrop.kernels.rk4` and
 :mod:`~rotordrop.kernels.dopri` (the integrators; :mod:`~rotordrop.kernels.dopri_structure` for
-rotor structures). Validation and preparation happen in Python
-(:mod:`rotordrop.params`, :mod:`rotordrop.simulation`).
+rotor structures), :mod:`~rotordrop.kernels.thermal` (the touch-down bearing's thermal network).
+Validation and preparation happen in Python (:mod:`rotordrop.params`,
+:mod:`rotordrop.simulation`).
 
 Numba's ``cache=True`` checks only the source file of the function it compiles, not those of the
 functions it inlines from the other modules: the nox sessions compile into a fresh cache
@@ -27,5 +28,6 @@ from .paper import (auxiliary, auxiliary_series, energy_series, energy_terms, rh
                     rhs_called, rhs_ode, stick_correction)
 from .rk4 import (finish, finish_structure, integrate_chunk,  # noqa: F401
                   integrate_structure_chunk)
+from .thermal import network_steps  # noqa: F401
 from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
                         structure_energy_terms, structure_rhs_called, structure_rhs_ode)
