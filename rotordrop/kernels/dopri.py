@@ -14,7 +14,7 @@ from .layout import (A_DELTA, A_N, KERNEL, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_
                      Q_SWITCH_AUTO, STATUS_OK, STATUS_STEP_UNDERFLOW, VXB, VXS, VYB, VYS, XB, XS,
                      YB, YS)
 from .metrics import _check, _record, _sample, _sample_amb
-from .paper import rhs, rhs_called
+from .paper import recorded_auxiliary, rhs, rhs_called
 
 # --- the adaptive solver: Dormand-Prince 5(4) -----------------------------------------------------
 # The pair of Dormand & Prince (1980): nodes DP_C, stage matrix DP_A (row j: the weights of
@@ -291,7 +291,9 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
     Every accepted step's starting state is folded into ``m``, ``windows`` and ``impacts`` with
     the step's length in units of ``dt_nominal`` as its weight, the largest force and
     penetration are refined on the dense output, and the states on the recording grid
-    (multiples of ``record_dt``) are written to ``rec`` from the dense output.
+    (multiples of ``record_dt``) are written to ``rec`` from the dense output, each with its
+    auxiliary values (:func:`~rotordrop.kernels.paper.recorded_auxiliary`: the forces without
+    the accelerations, not counted in ``st[S_RHS]``).
 
     Returns
     -------
@@ -453,9 +455,7 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
             b1, b3, b4, b5, b6, b7 = _dense_weights(theta)
             for j in range(NY):
                 yd[j] = _dense_one(j, y, h_try, k, b1, b3, b4, b5, b6, b7)
-            s, c = _rotate(s0, c0, yd[PD] - y[PD])
-            rhs_called(yd, s, c, q, law, yt, aux_rec)
-            st[S_RHS] += 1.0
+            recorded_auxiliary(yd, q, law, aux_rec)
             _record(rec, row, row * record_dt, yd, aux_rec)
             row += 1
         st[S_STEPS] += 1.0

@@ -64,6 +64,63 @@ def stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r, fx, fy
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
+def journal_forces(y, q, law):
+    """What the magnetic bearing and the contact exert on the journal at state ``y`` under
+    law ``law``: the AMB's delivered force (fx, fy, N), its commanded force (fcx, fcy, N), its
+    current commands (icx, icy, A), whether one was clipped, the currents' rates (A/s); the
+    contact's penetration delta (m), normal force N and its elastic part (N), friction F_mu
+    (N, with the adaptive solver's stick treatment), slip (m/s), penetration rate (m/s) and
+    normal (nx, ny)."""
+    xs, ys, ws = y[XS], y[YS], y[WS]
+    vxs, vys, wb = y[VXS], y[VYS], y[WB]
+    ex = xs - y[XB]
+    ey = ys - y[YB]
+    r = math.sqrt(ex * ex + ey * ey)
+    inv_r = 1.0 / r
+
+    # magnetic bearing force on the journal: what the law commands, then what the AMB delivers
+    fx, fy, fcx, fcy, icx, icy, clipped, dix, diy = amb_station(law, xs, ys, vxs, vys, y[IX],
+                                                                y[IY], q)
+
+    # contact between journal and inner ring
+    delta, n_force, n_elastic, f_mu, slip, ddot, nx, ny = contact_forces(
+        ex, ey, r, inv_r, vxs - y[VXB], vys - y[VYB], ws, wb, q)
+    if delta > 0.0:
+        tau = q[Q_STICK_TAU]
+        if tau > 0.0:
+            slope = friction_slope(slip, q) * n_force
+            if slope > 0.0:
+                f_mu += stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r,
+                                         fx, fy, _spin_sign(wb, q[Q_WEPS]), q)
+                # a predicted slip beyond the ramp slides: no more than the law's largest force
+                limit = q[Q_MUS] * n_force
+                f_mu = min(limit, max(-limit, f_mu))
+    return (fx, fy, fcx, fcy, icx, icy, clipped, dix, diy, delta, n_force, n_elastic, f_mu,
+            slip, ddot, nx, ny)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _store_auxiliary(aux, n_force, f_mu, slip, delta, nx, ny, fx, fy, n_elastic, ddot, fcx, fcy,
+                     icx, icy, clipped, law):
+    aux[A_N] = n_force
+    aux[A_FMU] = f_mu
+    aux[A_SLIP] = slip
+    aux[A_DELTA] = delta
+    aux[A_NX] = nx
+    aux[A_NY] = ny
+    aux[A_FX] = fx
+    aux[A_FY] = fy
+    aux[A_NEL] = n_elastic
+    aux[A_DDOT] = ddot
+    aux[A_FCX] = fcx
+    aux[A_FCY] = fcy
+    aux[A_ICX] = icx
+    aux[A_ICY] = icy
+    aux[A_CLIPPED] = clipped
+    aux[A_LAW] = law
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
 def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     """Right-hand side of the 11 equations of docs/model.md plus the energy quadratures.
 
@@ -94,31 +151,11 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     g = q[Q_G]
     md = q[Q_MD]
     ed = q[Q_ED]
-
-    ex = xs - xb
-    ey = ys - yb
-    r = math.sqrt(ex * ex + ey * ey)
-    inv_r = 1.0 / r
     sign_wd = _spin_sign(wd, q[Q_WEPS])
     sign_wb = _spin_sign(wb, q[Q_WEPS])
 
-    # magnetic bearing force on the journal: what the law commands, then what the AMB delivers
-    fx, fy, fcx, fcy, icx, icy, clipped, dy[IX], dy[IY] = amb_station(law, xs, ys, vxs, vys,
-                                                                      y[IX], y[IY], q)
-
-    # contact between journal and inner ring
-    delta, n_force, n_elastic, f_mu, slip, ddot, nx, ny = contact_forces(
-        ex, ey, r, inv_r, vxs - vxb, vys - vyb, ws, wb, q)
-    if delta > 0.0:
-        tau = q[Q_STICK_TAU]
-        if tau > 0.0:
-            slope = friction_slope(slip, q) * n_force
-            if slope > 0.0:
-                f_mu += stick_correction(y, slip, f_mu, slope, tau, n_force, nx, ny, ddot, r,
-                                         fx, fy, sign_wb, q)
-                # a predicted slip beyond the ramp slides: no more than the law's largest force
-                limit = q[Q_MUS] * n_force
-                f_mu = min(limit, max(-limit, f_mu))
+    (fx, fy, fcx, fcy, icx, icy, clipped, dy[IX], dy[IY], delta, n_force, n_elastic, f_mu, slip,
+     ddot, nx, ny) = journal_forces(y, q, law)
     # contact force on the journal: -N n - F_mu t, with t = (-ny, nx)
     fjx = -n_force * nx + f_mu * ny
     fjy = -n_force * ny - f_mu * nx
@@ -181,22 +218,20 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     dy[W_AMB] = fx * vxs + fy * vys
     dy[INT_N] = n_force
 
-    aux[A_N] = n_force
-    aux[A_FMU] = f_mu
-    aux[A_SLIP] = slip
-    aux[A_DELTA] = delta
-    aux[A_NX] = nx
-    aux[A_NY] = ny
-    aux[A_FX] = fx
-    aux[A_FY] = fy
-    aux[A_NEL] = n_elastic
-    aux[A_DDOT] = ddot
-    aux[A_FCX] = fcx
-    aux[A_FCY] = fcy
-    aux[A_ICX] = icx
-    aux[A_ICY] = icy
-    aux[A_CLIPPED] = clipped
-    aux[A_LAW] = law
+    _store_auxiliary(aux, n_force, f_mu, slip, delta, nx, ny, fx, fy, n_elastic, ddot, fcx, fcy,
+                     icx, icy, clipped, law)
+
+
+@njit(**KERNEL, _nrt=False)
+def recorded_auxiliary(y, q, law, aux):
+    """The auxiliary values of :func:`rhs` at state ``y`` under law ``law``, into ``aux``
+    (shape (NAUX,)), without the accelerations: what a recorded row of the adaptive solver
+    holds beside its interpolated state. The same arithmetic as :func:`rhs`'s (one
+    :func:`journal_forces`), at about a third of its cost."""
+    (fx, fy, fcx, fcy, icx, icy, clipped, _dix, _diy, delta, n_force, n_elastic, f_mu, slip,
+     ddot, nx, ny) = journal_forces(y, q, law)
+    _store_auxiliary(aux, n_force, f_mu, slip, delta, nx, ny, fx, fy, n_elastic, ddot, fcx, fcy,
+                     icx, icy, clipped, law)
 
 
 @njit(**KERNEL, _nrt=False)
