@@ -6,7 +6,8 @@ Each piece of physics is one function over plain floats or arrays:
 
 - :func:`hertz_half_width`: the Hertz line contact of a journal (convex, radius Rs) in a ring's
   bore (concave, Rb) over the bearing's width;
-- :func:`blok_share`: Blok's partition of the sliding heat between journal and ring;
+- :func:`blok_share`: Blok's partition of the sliding heat between journal and ring, from
+  each surface's flash rise per unit flux (:func:`unit_rises`);
 - :func:`flash_temperature`: the rise under a uniform rectangular heat source moving over a
   half-space, between the stationary and the high-Peclet limits;
 - :class:`ThermalNetwork`: the journal's surface, the inner ring, the outer ring with its housing
@@ -210,14 +211,11 @@ def unit_rises(p, half_width, speed_journal, speed_ring) -> tuple:
     return tuple(rises)
 
 
-def journal_share(p, half_width, speed_journal, speed_ring, rises=None):
-    """The journal's share of the sliding heat (D19): Blok's partition for the contact's
-    half-width (m) and the speeds (m/s) at which it sweeps each surface (or their
-    :func:`unit_rises`, if already at hand), or the key's."""
+def journal_share(p, rises) -> np.ndarray:
+    """The journal's share of the sliding heat (D19): Blok's partition of the surfaces'
+    :func:`unit_rises` (journal, ring), or the key's ``journal_heat_share``."""
     if p.heat_partition == "fixed":
-        return np.full(np.shape(speed_journal), p.journal_heat_share)
-    if rises is None:
-        rises = unit_rises(p, half_width, speed_journal, speed_ring)
+        return np.full(np.shape(rises[0]), p.journal_heat_share)
     return blok_share(*rises)
 
 
@@ -242,7 +240,7 @@ def interval_heat(p, series: dict) -> dict:
     v_ring = p.Rb * np.abs(series["psi_b_dot"] - series["whirl"])
     b = hertz_half_width(series["N"], p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact)
     rises = unit_rises(p, b, v_journal, v_ring)
-    share = journal_share(p, b, v_journal, v_ring, rises)
+    share = journal_share(p, rises)
     return {"heat": body_heat(slide, roll, ring, share[1:]), "share": share,
             "v_journal": v_journal, "v_ring": v_ring, "half_width": b, "unit_rises": rises}
 

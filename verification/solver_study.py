@@ -13,7 +13,6 @@ sweep keeps its cases in ``OUT/SETTING/cases``. Usage::
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 SETTINGS = {
@@ -26,6 +25,7 @@ SETTINGS = {
 
 def main(argv=None) -> int:
     import rotordrop as rd
+    from rotordrop.io import write_json_atomic
     from rotordrop.studies.uncertainty import compare_studies
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("runs/solver-study"))
@@ -52,7 +52,7 @@ def main(argv=None) -> int:
             print(f"adaptive against {other}: {cell['control']} {cell['force_N']:g} N "
                   f"p = {cell['p_value']:.3f}" + ("  DIFFER (Holm)" if cell["differ"] else ""))
     summary["design_force"] = {name: t["design_force"] for name, t in tables.items()}
-    (args.out / "comparison.json").write_text(json.dumps(summary, indent=1, default=str))
+    write_json_atomic(args.out / "comparison.json", summary)
     return 0
 
 
