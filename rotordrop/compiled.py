@@ -93,8 +93,11 @@ def compile_kernels(reference: bool = False, adaptive: bool = False,
 
 
 def _compile_heat() -> None:
-    """The thermal network's recurrence, which every run's heat and life steps through."""
-    K.network_steps(np.eye(3), np.eye(3), np.zeros((1, 3)), np.zeros((2, 3)))
+    """The contact's heat row by row and the thermal network's recurrence, which every run's
+    heat and life passes through."""
+    K.network_steps(np.eye(3), np.eye(3), np.zeros((1, 3)), np.ones(3), np.zeros((2, 3)))
+    K.station_rows(np.zeros((2, K.NHS)), np.arange(K.NHS), np.zeros((2, 4)), np.arange(4),
+                   np.ones(K.NHC), np.zeros((1, 3)), np.zeros((2, 2)))
 
 
 def _compile_structure(wanted: set) -> None:

@@ -34,7 +34,7 @@ from .rotors.description import split_keys
 from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
 from .solvers import SolverOptions, solver_options, structure_tolerances, tolerances
-from .thermal import HEAT_KEYS, GrowthLoop, station_heat
+from .thermal import HEAT_KEYS, GrowthLoop, StationSeries, station_heat
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
 # relevitated: N = 0 and the journal within c/2 of the centre at every step from t_r to the end,
@@ -675,8 +675,8 @@ STATION_KEYS = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_fo
                 "forms", *HEAT_KEYS)
 
 
-HEAT_SERIES = ("N", "F_mu", "slip", "E_sliding_friction", "E_rolling_friction",
-               "E_ring_rotation_damping", "psi_b", "psi_b_dot")
+HEAT_SERIES = ("N", "F_mu", "slip", None, "psi_b", "psi_b_dot", "E_sliding_friction",
+               "E_rolling_friction", "E_ring_rotation_damping")   # thermal.SERIES, W aside
 
 
 def _heat_stations(run: RunPlan) -> dict:
@@ -686,25 +686,23 @@ def _heat_stations(run: RunPlan) -> dict:
     return {st.name: st.params for st in run.structure.tdb}
 
 
-def _station_series(result: Result, run: RunPlan, name: str, rows: slice) -> dict:
-    """What :func:`rotordrop.thermal.station_heat` reads of one station over ``rows`` of the
+def _station_series(result: Result, run: RunPlan, name: str, rows: slice) -> StationSeries:
+    """Where :func:`rotordrop.thermal.station_heat` reads one station over ``rows`` of the
     records (during the run too: the arrays are read in place, the structure not rebuilt)."""
     records = result.records[rows]
     names = result.names
     if run.structure is None:
-        column = {key: records[:, names.index(key)] for key in HEAT_SERIES}
-        column["W"] = records[:, names.index("psi_s_dot")]
-        column["whirl"] = whirl_rate(*(records[:, names.index(k)]
-                                       for k in ("Xs", "Ys", "Xs_dot", "Ys_dot")))
-        return column
+        columns = tuple(names.index(key or "psi_s_dot") for key in HEAT_SERIES)
+        motion = tuple(names.index(k) for k in ("Xs", "Ys", "Xs_dot", "Ys_dot"))
+        return StationSeries(records, columns, records, motion)
     s = run.structure
     st = next(st for st in s.tdb if st.name == name)
-    column = {key: records[:, names.index(f"tdb.{name}.{key}")] for key in HEAT_SERIES}
-    column["W"] = records[:, names.index(f"{s.spins[st.spin]}_dot")]
+    columns = tuple(names.index(f"tdb.{name}.{key}" if key else f"{s.spins[st.spin]}_dot")
+                    for key in HEAT_SERIES)
     npos = Layout.of(s).npos
     q, v = records[:, 1:1 + s.n], records[:, 1 + npos:1 + npos + s.n]
-    column["whirl"] = whirl_rate(q @ st.rows[0], q @ st.rows[1], v @ st.rows[0], v @ st.rows[1])
-    return column
+    motion = np.column_stack([q @ st.rows[0], q @ st.rows[1], v @ st.rows[0], v @ st.rows[1]])
+    return StationSeries(records, columns, motion, (0, 1, 2, 3))
 
 
 def _heat_and_life(result: Result, run: RunPlan, stations: dict) -> dict:

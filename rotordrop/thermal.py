@@ -17,6 +17,11 @@ Each piece of physics is one function over plain floats or arrays:
   block and the geometry it gives;
 - :func:`l10_fraction`: Miner's sum of the inner ring's revolutions over the basic rating life
   L10 = (C / P)^3 10^6 revolutions (ISO 281, ball bearing).
+
+These are the physics as array functions, which the checks and tests use. A run's rows pass
+through their row-by-row form once (:func:`contact_heat`, compiled in
+:func:`rotordrop.kernels.thermal.station_rows`; a test holds it to the array functions), then
+through the network (:func:`station_heat`).
 """
 
 from __future__ import annotations
@@ -28,7 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .kernels.thermal import network_steps
+from .kernels.thermal import (HC_E_STAR, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
+                              HC_WIDTH, NHC, network_steps, station_rows)
 
 
 def hertz_half_width(load, rs: float, rb: float, width: float, modulus: float,
@@ -142,16 +148,17 @@ class ThermalNetwork:
 
         The recurrence x_{k+1} = E x_k + S f_k (x the rise above the ambient, f the heat
         rate over the capacities) runs in :func:`rotordrop.kernels.thermal.network_steps`."""
-        heat = np.asarray(heat, dtype=float).reshape(-1, 3)
+        heat = np.ascontiguousarray(heat, dtype=float).reshape(-1, 3)
         e, s, s2 = self.propagators(h)
         rise = np.empty((len(heat) + 1, 3))
         rise[0] = (np.full(3, self.ambient) if start is None else np.asarray(start)) \
             - self.ambient
-        forcing = heat / (np.asarray(self.capacities) * h)
-        network_steps(e, s, np.ascontiguousarray(forcing), rise)
+        scale = 1.0 / (np.asarray(self.capacities) * h)
+        network_steps(e, s, heat, scale, rise)
         to_ambient = np.array([self.g_journal, 0.0, self.g_housing])
-        lost = float(to_ambient @ (s @ rise[:-1].sum(axis=0) + s2 @ forcing.sum(axis=0)))
-        return {"temperatures": self.ambient + rise, "lost_J": lost}
+        lost = float(to_ambient @ (s @ rise[:-1].sum(axis=0) + s2 @ (scale * heat.sum(axis=0))))
+        rise += self.ambient
+        return {"temperatures": rise, "lost_J": lost}
 
 
 @functools.lru_cache(maxsize=64)
@@ -227,22 +234,62 @@ def body_heat(sliding, rolling, ring_rotation, share) -> np.ndarray:
     return np.column_stack([share * sliding, (1.0 - share) * sliding + between, between])
 
 
-def interval_heat(p, series: dict) -> dict:
-    """The heat (J) into (journal, inner ring, outer ring) over each interval between rows of
-    ``series`` (see :func:`station_heat`), shape (rows - 1, 3); the journal's share of the
-    sliding heat at each row, the speeds (m/s) at which the contact sweeps the journal
-    (Rs |W - whirl|) and the ring's bore (Rb |psi_b' - whirl|), the contact's half-width (m)
-    and each surface's :func:`unit_rises`."""
-    slide = np.diff(series["E_sliding_friction"])
-    roll = np.diff(series["E_rolling_friction"])
-    ring = np.diff(series["E_ring_rotation_damping"])
-    v_journal = p.Rs * np.abs(series["W"] - series["whirl"])
-    v_ring = p.Rb * np.abs(series["psi_b_dot"] - series["whirl"])
-    b = hertz_half_width(series["N"], p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact)
-    rises = unit_rises(p, b, v_journal, v_ring)
-    share = journal_share(p, rises)
-    return {"heat": body_heat(slide, roll, ring, share[1:]), "share": share,
-            "v_journal": v_journal, "v_ring": v_ring, "half_width": b, "unit_rises": rises}
+@dataclass(frozen=True)
+class StationSeries:
+    """Where one touch-down bearing's series are in a run's rows, for
+    :func:`rotordrop.kernels.thermal.station_rows`: ``records`` (rows, width) holds N (N),
+    F_mu (N), the slip (m/s), the journal's spin W (rad/s), the ring's psi_b (rad) and psi_b'
+    (rad/s) and the cumulative heat (J) of the sliding friction, the rolling friction and the
+    ring's rotational damping at ``columns`` (in that order, :data:`SERIES`); ``motion``
+    (rows, m) the journal's X, Y (m) and X', Y' (m/s) at ``motion_columns``, for its whirl
+    rate. Both arrays C-ordered (a block of rows of a run's records is)."""
+
+    records: np.ndarray
+    columns: tuple
+    motion: np.ndarray
+    motion_columns: tuple
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+    def column(self, name: str) -> np.ndarray:
+        """One of :data:`SERIES` over the rows."""
+        return self.records[:, self.columns[SERIES.index(name)]]
+
+
+SERIES = ("N", "F_mu", "slip", "W", "psi_b", "psi_b_dot", "E_sliding_friction",
+          "E_rolling_friction", "E_ring_rotation_damping")
+
+
+def heat_constants(p) -> np.ndarray:
+    """The constants of :func:`rotordrop.kernels.thermal.station_rows` for a touch-down
+    bearing of parameters ``p``, shape (NHC,)."""
+    c = np.empty(NHC)
+    c[HC_RS], c[HC_RB], c[HC_WIDTH] = p.Rs, p.Rb, p.bearing_width
+    c[HC_E_STAR] = p.E_contact / (2.0 * (1.0 - p.nu_contact ** 2))
+    c[HC_K] = p.k_thermal
+    c[HC_KAPPA] = p.k_thermal / (p.rho_steel * p.c_steel)
+    c[HC_SHARE] = p.journal_heat_share if p.heat_partition == "fixed" else -1.0
+    c[HC_RATING] = p.bearing_C
+    return c
+
+
+def contact_heat(p, series: StationSeries) -> tuple:
+    """The heat (J, shape (rows - 1, 3)) into (journal, inner ring, outer ring) over each
+    interval between ``series``' rows, the flash rise (K, shape (rows, 2)) of the journal's and
+    the ring's surface above its bulk at each row, and Miner's sum of L10 over the rows: one
+    pass of :func:`rotordrop.kernels.thermal.station_rows`, the row-by-row form of
+    :func:`hertz_half_width`, :func:`unit_rises`, :func:`journal_share`, :func:`body_heat` and
+    :func:`l10_fraction` (the tests hold it to them)."""
+    rows = len(series)
+    heat = np.empty((max(rows - 1, 0), 3))
+    flash_rise = np.empty((rows, 2))
+    fraction = station_rows(np.ascontiguousarray(series.records, dtype=float),
+                            np.asarray(series.columns, dtype=np.int64),
+                            np.ascontiguousarray(series.motion, dtype=float),
+                            np.asarray(series.motion_columns, dtype=np.int64),
+                            heat_constants(p), heat, flash_rise)
+    return heat, flash_rise, fraction
 
 
 def network_run(net: ThermalNetwork, t, heat, start=None) -> tuple:
@@ -261,6 +308,9 @@ def network_run(net: ThermalNetwork, t, heat, start=None) -> tuple:
     h = float(np.median(steps))
     uniform = np.abs(steps - h) <= 1e-6 * h
     end = len(steps) if uniform.all() else int(np.argmin(uniform))
+    if end == len(steps):
+        out = net.run(heat, h, start=first)
+        return out["temperatures"], out["lost_J"]
     if end:
         out = net.run(heat[:end], h, start=first)
         temperatures[:end + 1], lost = out["temperatures"], out["lost_J"]
@@ -288,12 +338,12 @@ class GrowthLoop:
         self.row = 0       # the last row folded in
 
     def advance(self, t, series: dict) -> dict:
-        """Fold in the rows from :attr:`row` (``t`` and each station's ``series`` over them,
-        the first being the row last folded in); the clearance (m) and preload (N) of each
-        station at the last row, by station name."""
+        """Fold in the rows from :attr:`row` (``t`` and each station's :class:`StationSeries`
+        over them, the first being the row last folded in); the clearance (m) and preload (N)
+        of each station at the last row, by station name."""
         out = {}
         for name, p in self.params.items():
-            heat = interval_heat(p, series[name])["heat"]
+            heat = contact_heat(p, series[name])[0]
             temperatures, _ = network_run(self.networks[name], t, heat,
                                           start=self.temperatures[name])
             self.temperatures[name] = temperatures[-1]
@@ -305,41 +355,27 @@ class GrowthLoop:
         return out
 
 
-def station_heat(p, t, series: dict, max_force: float) -> dict:
+def station_heat(p, t, series: StationSeries, max_force: float) -> dict:
     """The heat and life of one touch-down bearing over a run, from its recorded ``series``
-    (each an array over the rows at times ``t``): ``N``, ``F_mu``, ``slip`` (m/s), the
-    journal's spin ``W`` and the ring's ``psi_b`` and ``psi_b_dot`` (rad, rad/s), the whirl
-    rate ``whirl`` (rad/s), and the cumulative heat of the sliding friction, the rolling
-    friction and the ring's rotational damping (J). ``max_force``: the run's largest N (every
-    step). Temperatures in K; the flash temperature and the growth over the recorded rows."""
+    (:class:`StationSeries`) at times ``t``. ``max_force``: the run's largest N (every step).
+    Temperatures in K; the flash temperature and the growth over the recorded rows."""
     t = np.asarray(t, dtype=float)
-    parts = interval_heat(p, series)
-    heat, share = parts["heat"], parts["share"]
+    heat, flash_rise, fraction = contact_heat(p, series)
     net = network_of(p)
     temperatures, lost = network_run(net, t, heat)
     rise = temperatures - p.T_ambient
     clearance, preload = grown_geometry(p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal, rise[:, 0],
                                         rise[:, 1], rise[:, 2], p.Rm)
-    n = np.maximum(series["N"], 0.0)
-    b = parts["half_width"]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        flux = np.where(b > 0, np.abs(series["F_mu"] * series["slip"])
-                        / (2 * np.where(b > 0, b, 1.0) * p.bearing_width), 0.0)
-    rise_journal, rise_ring = parts["unit_rises"]
-    flash_j = temperatures[:, 0] + share * flux * rise_journal
-    flash_b = temperatures[:, 1] + (1 - share) * flux * rise_ring
-    flash = np.where(n > 0, np.maximum(flash_j, flash_b), np.maximum(temperatures[:, 0],
-                                                                     temperatures[:, 1]))
+    # off contact the flash rises are zero: the hotter bulk of journal and ring
+    flash = np.maximum(temperatures[:, 0] + flash_rise[:, 0],
+                       temperatures[:, 1] + flash_rise[:, 1])
     k_flash = int(np.argmax(flash))
-    revolutions = np.diff(series["psi_b"]) / (2 * math.pi)
-    load = 0.5 * (n[1:] + n[:-1])
-    fraction = l10_fraction(revolutions, load, p.bearing_C)
     heat_in = float(heat.sum())
     stored = float(np.asarray(net.capacities) @ rise[-1])
     return {
-        "friction_heat_J": {"sliding": float(series["E_sliding_friction"][-1]),
-                            "rolling": float(series["E_rolling_friction"][-1]),
-                            "ring_rotation": float(series["E_ring_rotation_damping"][-1])},
+        "friction_heat_J": {"sliding": float(series.column("E_sliding_friction")[-1]),
+                            "rolling": float(series.column("E_rolling_friction")[-1]),
+                            "ring_rotation": float(series.column("E_ring_rotation_damping")[-1])},
         "max_flash_temperature_K": float(flash[k_flash]),
         "max_flash_temperature_time_s": float(t[k_flash]),
         "max_journal_temperature_K": float(temperatures[:, 0].max()),

@@ -130,3 +130,52 @@ def test_unit_rises_scale_to_the_flash_temperature_of_any_flux():
         direct = flash_temperature(flux, b, p.bearing_width, speed, p.k_thermal, kappa)
         assert np.allclose(flux * rise, direct, rtol=1e-12, atol=0.0)
         assert np.all(rise[b == 0] == 0.0) and np.all(rise[b > 0] > 0.0)
+
+
+@pytest.mark.parametrize("partition", ["blok", "fixed"])
+def test_the_row_kernel_is_the_array_functions_composed(partition):
+    """contact_heat (one compiled pass over the rows) against the array functions it is the
+    row-by-row form of: the whirl rate, the Hertz half-width, the unit flash rises, the
+    journal's share, the heat into each body, the flash rises and Miner's sum, on rows with
+    and without contact, at the centre and off it, with a fixed share and Blok's."""
+    from rotordrop.forms import whirl_rate
+    from rotordrop.params import Params
+    from rotordrop.thermal import (SERIES, StationSeries, body_heat, contact_heat,
+                                   journal_share, unit_rises)
+    p = Params(heat_partition=partition, journal_heat_share=0.3)
+    rng = np.random.default_rng(11)
+    rows = 300
+    data = {"N": np.where(rng.random(rows) < 0.3, rng.uniform(-50.0, 0.0, rows),
+                          rng.uniform(0.0, 3000.0, rows)),
+            "F_mu": rng.uniform(-300.0, 300.0, rows), "slip": rng.uniform(-20.0, 20.0, rows),
+            "W": rng.uniform(-1000.0, 1000.0, rows), "psi_b": np.cumsum(rng.uniform(0, 0.1, rows)),
+            "psi_b_dot": rng.uniform(-500.0, 500.0, rows)}
+    for key in SERIES[6:]:
+        data[key] = np.cumsum(rng.uniform(0.0, 1e-3, rows))
+    motion = rng.uniform(-2e-4, 2e-4, (rows, 4))
+    motion[::17, :2] = 0.0            # at the centre: no whirl rate
+    # the columns in another order than SERIES, amid others, as in a run's records
+    order = rng.permutation(len(SERIES) + 3)
+    records = rng.normal(size=(rows, len(SERIES) + 3))
+    for k, key in enumerate(SERIES):
+        records[:, order[k]] = data[key]
+    series = StationSeries(records, tuple(int(order[k]) for k in range(len(SERIES))),
+                           motion[:, ::-1].copy(), (3, 2, 1, 0))
+    heat, flash_rise, miner = contact_heat(p, series)
+
+    whirl = whirl_rate(*motion.T)
+    b = hertz_half_width(data["N"], p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact)
+    rises = unit_rises(p, b, p.Rs * np.abs(data["W"] - whirl),
+                       p.Rb * np.abs(data["psi_b_dot"] - whirl))
+    share = journal_share(p, rises)
+    expected = body_heat(*(np.diff(data[key]) for key in SERIES[6:]), share[1:])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        flux = np.where(b > 0, np.abs(data["F_mu"] * data["slip"]) / (2 * b * p.bearing_width),
+                        0.0)
+    n = np.maximum(data["N"], 0.0)
+    assert np.allclose(heat, expected, rtol=1e-12, atol=1e-18)
+    assert np.allclose(flash_rise[:, 0], share * flux * rises[0], rtol=1e-12, atol=0.0)
+    assert np.allclose(flash_rise[:, 1], (1 - share) * flux * rises[1], rtol=1e-12, atol=0.0)
+    assert np.all(flash_rise[n == 0] == 0.0) and np.all(flash_rise[n > 0] > 0.0)
+    assert miner == pytest.approx(l10_fraction(np.diff(data["psi_b"]) / (2 * math.pi),
+                                               0.5 * (n[1:] + n[:-1]), p.bearing_C), rel=1e-12)

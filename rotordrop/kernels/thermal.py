@@ -1,6 +1,9 @@
-"""The touch-down bearing's thermal network stepped over a run's rows: the exact recurrence of
-a linear network under a heat input held constant over each step (:mod:`rotordrop.thermal`
-prepares the propagators and reads the result)."""
+"""The touch-down bearing's heat over a run's rows: the contact's heat and flash rises row by
+row (:func:`station_rows`), and the thermal network's exact recurrence under a heat input held
+constant over each step (:func:`network_steps`). :mod:`rotordrop.thermal` holds the same
+physics as array functions, prepares the constants and propagators, and reads the results."""
+
+import math
 
 from numba import njit
 
@@ -8,21 +11,132 @@ from .layout import KERNEL
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
-def network_steps(e, s, forcing, rise):
-    """``rise[k + 1] = e @ rise[k] + s @ forcing[k]`` for every row k of ``forcing``.
+def network_steps(e, s, heat, scale, rise):
+    """``rise[k + 1] = e @ rise[k] + s @ (scale * heat[k])`` for every row k of ``heat``.
 
     Parameters
     ----------
     e, s : ndarray, shape (3, 3)
         The step's propagators exp(A h) and int_0^h exp(A s) ds (1).
-    forcing : ndarray, shape (steps, 3)
-        The heat rate into each body over each step over its capacity (K/s).
+    heat : ndarray, shape (steps, 3)
+        The heat (J) into each body over each step.
+    scale : ndarray, shape (3,)
+        1 / (C h) of each body (1/(J/K s)): the heat over the step's capacity is the rate of
+        rise it forces (K/s).
     rise : ndarray, shape (steps + 1, 3)
         In: ``rise[0]``, the rise above the ambient at the start (K). Out: every row.
     """
-    for k in range(forcing.shape[0]):
+    for k in range(heat.shape[0]):
         for i in range(3):
             total = 0.0
             for j in range(3):
-                total += e[i, j] * rise[k, j] + s[i, j] * forcing[k, j]
+                total += e[i, j] * rise[k, j] + s[i, j] * (scale[j] * heat[k, j])
             rise[k + 1, i] = total
+
+# the constants of :func:`station_rows`, by index
+HC_RS, HC_RB, HC_WIDTH, HC_E_STAR, HC_K, HC_KAPPA, HC_SHARE, HC_RATING = range(8)
+NHC = 8
+# the series of :func:`station_rows`, by index into its ``columns``
+HS_N, HS_F_MU, HS_SLIP, HS_SPIN, HS_PSI_B, HS_PSI_B_DOT, HS_SLIDING, HS_ROLLING, HS_RING = range(9)
+NHS = 9
+
+
+@njit(**KERNEL, _nrt=False, nogil=True)
+def stationary_unit_rise(half_width, width, conductivity):
+    """The centre rise (K) per unit flux (W/m^2) under a rectangle 2 ``half_width`` x ``width``
+    (m) at rest on a half-space, 0 where there is no contact (the scalar form of
+    :func:`rotordrop.thermal.stationary_rectangle` of flux 1)."""
+    if half_width <= 0.0:
+        return 0.0
+    a = 2.0 * half_width
+    return (a * math.asinh(width / a) + width * math.asinh(a / width)) / (math.pi * conductivity)
+
+
+@njit(**KERNEL, _nrt=False, nogil=True)
+def unit_flash_rise(stationary, half_width, speed, conductivity, diffusivity):
+    """The flash rise (K) per unit flux (W/m^2) of a surface swept at ``speed`` (m/s) by the
+    rectangle whose rise at rest is ``stationary`` (:func:`stationary_unit_rise`): the two
+    limits joined as (theta_0^-2 + theta_inf^-2)^(-1/2), 0 where there is no contact (the
+    scalar form of :func:`rotordrop.thermal.flash_temperature` of flux 1)."""
+    if stationary <= 0.0:
+        return 0.0
+    peclet = abs(speed) * half_width / (2.0 * diffusivity)
+    if peclet <= 0.0:
+        return stationary
+    moving = 2.0 * half_width / (conductivity * math.sqrt(math.pi * peclet))
+    return 1.0 / math.sqrt(1.0 / (stationary * stationary) + 1.0 / (moving * moving))
+
+
+@njit(**KERNEL, _nrt=False, nogil=True)
+def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
+    """One touch-down bearing's heat over a run's rows, in one pass (the row-by-row form of
+    :func:`rotordrop.thermal.interval_heat`, the flash rises and :func:`rotordrop.thermal.
+    l10_fraction`): the Hertz half-width, each surface's sweep speed and unit flash rise,
+    the journal's share of the sliding heat, the heat into each body between rows and the
+    flash rise of each surface above its bulk.
+
+    Parameters
+    ----------
+    records : ndarray, shape (rows, width)
+        The rows; ``columns`` (shape (NHS,), HS_* order) says where N (N), F_mu (N), the slip
+        (m/s), the journal's spin W (rad/s), the ring's psi_b (rad) and psi_b' (rad/s) and the
+        cumulative sliding, rolling and ring-rotation heat (J) are.
+    motion : ndarray, shape (rows, m)
+        The journal's X, Y (m), X', Y' (m/s) at ``motion_columns`` (shape (4,)), for the whirl
+        rate (X Y' - Y X') / (X^2 + Y^2), 0 at the centre.
+    c : ndarray, shape (NHC,)
+        Rs, Rb (m), the width (m), E* = E / (2 (1 - nu^2)) (Pa), the conductivity (W/(m K)),
+        the diffusivity (m^2/s), the journal's fixed share (negative: Blok's partition) and
+        the bearing's dynamic rating C (N), in HC_* order.
+    heat : ndarray, shape (rows - 1, 3)
+        Out: the heat (J) into the journal, the inner ring and the outer ring over each
+        interval (the sliding heat by the share at the interval's end, the rolling friction
+        and the ring's rotational damping half to each ring).
+    flash_rise : ndarray, shape (rows, 2)
+        Out: the flash rise (K) of the journal's and of the ring's surface above its bulk.
+
+    Returns
+    -------
+    float
+        Miner's sum of the inner ring's revolutions over L10 = (C / P)^3 10^6 revolutions
+        at each interval's mean load P.
+    """
+    rs, rb, width = c[HC_RS], c[HC_RB], c[HC_WIDTH]
+    r_eff = rs * rb / (rb - rs)
+    conductivity, diffusivity, fixed = c[HC_K], c[HC_KAPPA], c[HC_SHARE]
+    hertz = 4.0 * r_eff / (math.pi * width * c[HC_E_STAR])
+    jn, jf, js, jw = columns[HS_N], columns[HS_F_MU], columns[HS_SLIP], columns[HS_SPIN]
+    jp, jpd = columns[HS_PSI_B], columns[HS_PSI_B_DOT]
+    jsl, jro, jri = columns[HS_SLIDING], columns[HS_ROLLING], columns[HS_RING]
+    mx, my, mvx, mvy = motion_columns[0], motion_columns[1], motion_columns[2], motion_columns[3]
+    miner = 0.0
+    for i in range(records.shape[0]):
+        x, y = motion[i, mx], motion[i, my]
+        rho2 = x * x + y * y
+        whirl = (x * motion[i, mvy] - y * motion[i, mvx]) / rho2 if rho2 > 0.0 else 0.0
+        load = max(records[i, jn], 0.0)
+        b = math.sqrt(hertz * load)
+        at_rest = stationary_unit_rise(b, width, conductivity)
+        rise_j = unit_flash_rise(at_rest, b, rs * abs(records[i, jw] - whirl), conductivity,
+                                 diffusivity)
+        rise_b = unit_flash_rise(at_rest, b, rb * abs(records[i, jpd] - whirl), conductivity,
+                                 diffusivity)
+        if fixed >= 0.0:
+            share = fixed
+        else:
+            total = rise_j + rise_b
+            share = rise_b / total if total > 0.0 and total < math.inf else 0.5
+        flux = abs(records[i, jf] * records[i, js]) / (2.0 * b * width) if b > 0.0 else 0.0
+        flash_rise[i, 0] = share * flux * rise_j
+        flash_rise[i, 1] = (1.0 - share) * flux * rise_b
+        if i > 0:
+            slide = records[i, jsl] - records[i - 1, jsl]
+            between = 0.5 * ((records[i, jro] - records[i - 1, jro])
+                             + (records[i, jri] - records[i - 1, jri]))
+            heat[i - 1, 0] = share * slide
+            heat[i - 1, 1] = (1.0 - share) * slide + between
+            heat[i - 1, 2] = between
+            mean_load = 0.5 * (load + max(records[i - 1, jn], 0.0)) / c[HC_RATING]
+            miner += abs(records[i, jp] - records[i - 1, jp]) / (2.0 * math.pi) * (
+                mean_load * mean_load * mean_load)
+    return miner / 1e6
