@@ -17,6 +17,11 @@
   0-40 N in 2 N steps, 5 s) with both solvers: the same form and verdict in every run, the
   same threshold bracket, and the numbers outside the criteria above in no more runs than RK4
   at 0.5 us is from RK4 at 1 us: the bouncing is chaotic, and a run is one sample of it.
+- ``adaptive_discrepancy``: the discrepancy study on the keys nearest to the paper's numbers
+  (Cb, Kb: its refinement's) and those of the contact and the friction (Kc, Cc, mu_d), with
+  every switch, with both solvers: the same status, verdict (consistent with the paper or
+  not) and uncontrolled form in every change, and the same nearest change; the numbers'
+  differences are reported (an uncontrolled peak is a chaotic whirl's).
 - ``solver_probability``: the probability of sustained backward whirl over random drop phases
   at 8-12 N, velocity and whirl damping, against RK4 at 0.25 us: Fisher's exact test a cell,
   Holm's correction over the cells (a family-wise 5 %), so that a study's probability does not
@@ -215,6 +220,49 @@ def check_force_sweep(Check, workers=None):
                   "threshold_brackets_N": brackets, "refined_brackets_N": refined,
                   "kernel_wall_s": wall,
                   "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})
+
+
+DISCREPANCY_KEYS = ("Cb", "Kb", "Kc", "Cc", "mu_d")
+DISCREPANCY_NUMBERS = ("none_max_N", "none_mean_N", "velocity_max_N", "velocity_mean_N",
+                       "whirl_max_N", "whirl_mean_N")
+
+
+def check_discrepancy(Check, keys=DISCREPANCY_KEYS, workers=None):
+    """The discrepancy study (the report's, on ``keys`` and every switch) with the adaptive
+    solver against RK4 (each change at its largest stable step): what the study decides must
+    not depend on the solver: each change's status, verdict and uncontrolled response form,
+    and the nearest change."""
+    from ..studies.fidelity import discrepancy
+    studies = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for solver in ("rk4", "adaptive"):
+            studies[solver] = discrepancy(out=Path(folder) / solver, keys=keys, refine=0,
+                                          workers=workers, solver=solver)
+    base = {r["change"]: r for r in studies["rk4"]["rows"]}
+    verdicts = ("status", "consistent", "none_form")
+    parted, numbers = [], {}
+    for r in studies["adaptive"]["rows"]:
+        b = base[r["change"]]
+        if any(r[k] != b[k] for k in verdicts):
+            parted.append({"change": r["change"], **{k: [b[k], r[k]] for k in verdicts}})
+        numbers[r["change"]] = {k: (r[k] / b[k] - 1.0) if r[k] is not None and b[k] else None
+                                for k in DISCREPANCY_NUMBERS}
+    nearest = {solver: next((r["change"] for r in study["rows"] if r["score"] is not None),
+                            None) for solver, study in studies.items()}
+    means = [abs(d[k]) for d in numbers.values() for k in DISCREPANCY_NUMBERS
+             if k.endswith("_mean_N") and d[k] is not None]
+    changes = len(base)
+    passed = not parted and nearest["rk4"] == nearest["adaptive"]
+    return Check("adaptive_discrepancy", f"discrepancy study on {', '.join(keys)} and every "
+                 f"switch ({changes} changes, {studies['rk4']['cases']} runs of 5 s a solver): "
+                 "adaptive against RK4", len(parted), f"changes of {changes} whose status, "
+                 "verdict or uncontrolled form differs", "none; the same nearest change",
+                 passed, {"parted": parted, "nearest": nearest,
+                          "relative_differences": numbers,
+                          "largest_mean_difference": max(means) if means else None,
+                          "wall_s": {s: study["wall_s"] for s, study in studies.items()},
+                          "scores": {s: {r["change"]: r["score"] for r in study["rows"]}
+                                     for s, study in studies.items()}})
 
 
 PROBABILITY_FORCES = (8.0, 10.0, 12.0)

@@ -35,10 +35,10 @@ returns the object written to ``verification/results.json``:
     restarts at the outage's end and at the switch), and a 1 s re-levitation whose energy
     audit joins ``energy_balance``.
 ``adaptive_order``, ``adaptive_paper_cases``, ``adaptive_contact_events``, ``adaptive_stick``,
-``adaptive_force_sweep``, ``solver_probability``
+``adaptive_force_sweep``, ``adaptive_discrepancy``, ``solver_probability``
     The adaptive solver (:mod:`rotordrop.checks.adaptive_checks`): its order at fixed steps, the paper
-    cases and the force sweep against RK4 at 1 us, its contact landings, its stick treatment, and
-    the probability of backward whirl over random phases against RK4 at 0.25 us.
+    cases, the force sweep and the discrepancy study against RK4, its contact landings, its stick
+    treatment, and the probability of backward whirl over random phases against RK4 at 0.25 us.
 ``structure_paper``, ``rigid_symmetric``, ``free_nutation``, ``modes_closed_form``,
 ``modes_identified``, ``structure_reference``
     The structure engine and the rotors beyond one plane (:mod:`rotordrop.checks.rotor_checks`):
@@ -481,6 +481,7 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(stick)
         add(A.check_contact_events(Check, adaptive))
         add(A.check_force_sweep(Check))
+        add(A.check_discrepancy(Check))
         add(A.check_solver_probability(Check))
         add(R.check_structure_paper(runner, Check, rk4))
         add(R.check_rigid_symmetric(runner, Check))

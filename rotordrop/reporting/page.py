@@ -42,6 +42,10 @@ class ReportPlan:
     case_s: float = 5.0
     sweep_forces: tuple = tuple(float(f) for f in range(0, 41, 2))
     sweep_s: float = 5.0
+    # the force sweep's integrator: over this very sweep the adaptive solver gives RK4's forms,
+    # whirl verdicts and threshold brackets, its numbers outside the agreement in no more runs
+    # than RK4 at half the step (check adaptive_force_sweep)
+    sweep_solver: str = "adaptive"
     regime_x: tuple = (200.0, 400.0, 600.0, 800.0, 1000.0)
     regime_y: tuple = (30.0, 300.0, 3000.0, 30000.0)
     regime_s: float = 1.0
@@ -68,6 +72,9 @@ class ReportPlan:
     uncertainty_solver: str = "adaptive"
     # the discrepancy study: discrepancy()'s arguments; empty: its defaults (every Table 1 key)
     discrepancy: dict = field(default_factory=dict)
+    # its integrator: on a subset of its keys the adaptive solver gives RK4's verdicts and
+    # nearest change (check adaptive_discrepancy)
+    discrepancy_solver: str = "adaptive"
     # the section "Two planes" (rotordrop.reporting.two_planes)
     two_planes: object = None
     # the section "A flexible rotor" (rotordrop.reporting.flexible)
@@ -474,7 +481,8 @@ def _discrepancy(out: Path, plan: ReportPlan, workers) -> dict:
     """The discrepancy study (cached in ``out/discrepancy``): its best ten changes, its
     refinement and conclusion, and the decisions' rows (the switches) for the model section."""
     from ..studies.fidelity import discrepancy
-    study = discrepancy(out=_work(out, "discrepancy"), workers=workers, **plan.discrepancy)
+    study = discrepancy(out=_work(out, "discrepancy"), workers=workers,
+                        **{"solver": plan.discrepancy_solver, **plan.discrepancy})
     baseline = next(r for r in study["rows"] if r["key"] == "" and r["factor"] is None)
     decisions = [r for r in study["rows"] if r["factor"] is None and r["key"]]
     order = {code: i for i, code in enumerate(["D1", "D2", "D3", "D4", "D5", "D6", "D7",
@@ -644,7 +652,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
     log("report: the force sweep")
     force_sweep = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
                         duration=plan.sweep_s, out=_work(out, "sweep"), rrd=False,
-                        workers=workers,
+                        workers=workers, solver=plan.sweep_solver,
                         name="force sweep (paper Figs. 13-14)")
     lows = [e["refined_bracket_N"][0] for e in force_sweep["thresholds"] or []
             if e["control"] == "velocity" and e.get("refined_bracket_N")]
