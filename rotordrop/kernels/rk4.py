@@ -15,7 +15,8 @@ from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, 
                      STRUCTURE_KERNEL)
 from .metrics import _check, _record, _sample, _sample_amb
 from .paper import rhs
-from .structure import header, structure_check, structure_record, structure_rhs, structure_sample
+from .structure import (header, structure_check, structure_record, structure_rhs,
+                        structure_rhs_called, structure_sample)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -180,28 +181,30 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
             window += 1
             next_window += steps_per_window
         law = law_at(t, run, mg[M_SWITCH_T])
-        structure_rhs(y, trig0, qf, qi, h, qs, law, k1, aux0, scr)
-        for s in range(nt):
-            _sample(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s], True, 1.0)
-        structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, True, 1.0)
-        if n == next_record:
-            structure_record(rec, n // record_every, t, y, aux0, qi, h)
-            next_record += record_every
-        status = structure_check(y, k1, aux0, qi, h, qs)
-        if status != STATUS_OK:
-            return status, i
-        for j in range(nmotion):
-            yt[j] = y[j] + half * k1[j]
-        _stage_trig(trig0, trig1, yt, p0, h)
-        structure_rhs(yt, trig1, qf, qi, h, qs, law, k2, aux1, scr)
-        for j in range(nmotion):
-            yt[j] = y[j] + half * k2[j]
-        _stage_trig(trig0, trig1, yt, p0, h)
-        structure_rhs(yt, trig1, qf, qi, h, qs, law, k3, aux1, scr)
-        for j in range(nmotion):
-            yt[j] = y[j] + dt * k3[j]
-        _stage_trig(trig0, trig1, yt, p0, h)
-        structure_rhs(yt, trig1, qf, qi, h, qs, law, k4, aux1, scr)
+        # the four stages in one loop, so that the right-hand side is inlined once (each
+        # inlined copy of it costs about 30 s of compilation)
+        for stage in range(4):
+            if stage == 0:
+                state, stage_trig, stage_aux = y, trig0, aux0
+            else:
+                weight = dt if stage == 3 else half
+                previous = work[stage - 1]
+                for j in range(nmotion):
+                    yt[j] = y[j] + weight * previous[j]
+                _stage_trig(trig0, trig1, yt, p0, h)
+                state, stage_trig, stage_aux = yt, trig1, aux1
+            structure_rhs(state, stage_trig, qf, qi, h, qs, law, work[stage], stage_aux, scr)
+            if stage == 0:
+                for s in range(nt):
+                    _sample(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
+                            True, 1.0)
+                structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, True, 1.0)
+                if n == next_record:
+                    structure_record(rec, n // record_every, t, y, aux0, qi, h)
+                    next_record += record_every
+                status = structure_check(y, k1, aux0, qi, h, qs)
+                if status != STATUS_OK:
+                    return status, i
         for j in range(ny):
             y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
         _stage_trig(trig0, trig0, y, p0, h)
@@ -218,8 +221,8 @@ def finish_structure(y, qf, qi, qs, dt, n_total, record_every, rec, mt, ma, mg, 
     aux0 = aux[0]
     t = n_total * dt
     h = header(qi)
-    structure_rhs(y, trig[0], qf, qi, h, qs, law_at(t, qs[h[SI_NT] + h[SI_NA]], mg[M_SWITCH_T]),
-                  k, aux0, scr)
+    structure_rhs_called(y, trig[0], qf, qi, h, qs,
+                         law_at(t, qs[h[SI_NT] + h[SI_NA]], mg[M_SWITCH_T]), k, aux0, scr)
     for s in range(h[SI_NT]):
         _sample(n_total, t, dt, aux0[s], qs[s], mt[s], windows[s], 0, impacts[s], False, 1.0)
     structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, False, 1.0)
