@@ -21,8 +21,8 @@ def network_steps(e, s, heat, scale, rise):
     heat : ndarray, shape (steps, 3)
         The heat (J) into each body over each step.
     scale : ndarray, shape (3,)
-        1 / (C h) of each body (1/(J/K s)): the heat over the step's capacity is the rate of
-        rise it forces (K/s).
+        1 / (C h) of each body (K/(J s)): the heat over the step's capacity and length is the
+        rate of rise it forces (K/s).
     rise : ndarray, shape (steps + 1, 3)
         In: ``rise[0]``, the rise above the ambient at the start (K). Out: every row.
     """
@@ -32,6 +32,7 @@ def network_steps(e, s, heat, scale, rise):
             for j in range(3):
                 total += e[i, j] * rise[k, j] + s[i, j] * (scale[j] * heat[k, j])
             rise[k + 1, i] = total
+
 
 # the constants of :func:`station_rows`, by index
 HC_RS, HC_RB, HC_WIDTH, HC_E_STAR, HC_K, HC_KAPPA, HC_SHARE, HC_RATING = range(8)
@@ -70,10 +71,11 @@ def unit_flash_rise(stationary, half_width, speed, conductivity, diffusivity):
 @njit(**KERNEL, _nrt=False, nogil=True)
 def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
     """One touch-down bearing's heat over a run's rows, in one pass (the row-by-row form of
-    :func:`rotordrop.thermal.interval_heat`, the flash rises and :func:`rotordrop.thermal.
-    l10_fraction`): the Hertz half-width, each surface's sweep speed and unit flash rise,
-    the journal's share of the sliding heat, the heat into each body between rows and the
-    flash rise of each surface above its bulk.
+    :func:`rotordrop.thermal.hertz_half_width`, :func:`~rotordrop.thermal.unit_rises`,
+    :func:`~rotordrop.thermal.journal_share`, :func:`~rotordrop.thermal.body_heat` and
+    :func:`~rotordrop.thermal.l10_fraction`): the Hertz half-width, each surface's sweep speed
+    and unit flash rise, the journal's share of the sliding heat, the heat into each body
+    between rows and the flash rise of each surface above its bulk.
 
     Parameters
     ----------
