@@ -35,6 +35,7 @@ from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
 from .solvers import SolverOptions, solver_options, structure_tolerances, tolerances
 from .thermal import HEAT_KEYS, GrowthLoop, StationSeries, station_heat
+from .thermal import SERIES as THERMAL_SERIES
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
 # relevitated: N = 0 and the journal within c/2 of the centre at every step from t_r to the end,
@@ -675,8 +676,9 @@ STATION_KEYS = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_fo
                 "forms", *HEAT_KEYS)
 
 
-HEAT_SERIES = ("N", "F_mu", "slip", None, "psi_b", "psi_b_dot", "E_sliding_friction",
-               "E_rolling_friction", "E_ring_rotation_damping")   # thermal.SERIES, W aside
+# thermal.SERIES as the records name them; None where the shaft's spin rate W goes (its
+# column is the rotor's spin, not the station's)
+HEAT_SERIES = tuple(None if key == "W" else key for key in THERMAL_SERIES)
 
 
 def _heat_stations(run: RunPlan) -> dict:

@@ -28,7 +28,6 @@ from .paper import (auxiliary, auxiliary_series, energy_series, energy_terms, rh
                     rhs_called, rhs_ode, stick_correction)
 from .rk4 import (finish, finish_structure, integrate_chunk,  # noqa: F401
                   integrate_structure_chunk)
-from .thermal import (NHC, NHS, network_steps, station_rows,  # noqa: F401
-                      stationary_unit_rise, unit_flash_rise)
+from .thermal import NHC, NHS, network_steps, station_rows  # noqa: F401
 from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
                         structure_energy_terms, structure_rhs_called, structure_rhs_ode)
