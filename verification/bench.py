@@ -13,7 +13,10 @@ and the paper's force sweep on one worker against all workers.
    as RK4 records): wall time of simulate() and of the kernel, right-hand-side evaluations,
    best of three interleaved, and the agreement of the metrics; and the same without the
    dense recording (a row every 1 ms), which is what a study's case costs.
-6. The structure engine (any rotor): its RK4 step on the paper's rotor against the 11-DOF
+6. The RK4 kernel against the plain transcription of the equations
+   (verification/plain_transcription.py: written from docs/model.md without the kernel's
+   factoring, metrics or energy quadratures), kernel time per step, best of five interleaved.
+7. The structure engine (any rotor): its RK4 step on the paper's rotor against the 11-DOF
    kernel (goal: at most 1.5x), the rigid two-plane rotor's step, and the adaptive solver's
    speed-up on the flywheel (1 s drops, best of five interleaved).
 
@@ -113,6 +116,27 @@ def recontrol_overhead(repeats: int = 5) -> dict:
             best[name] = min(best[name], m["ns_per_step"])
     return {"ns_per_step": best, "recontrol_over_plain": best["recontrol"] / best["plain"] - 1,
             "magnetic_over_ideal": best["magnetic_velocity"] / best["plain"] - 1}
+
+
+def against_plain_transcription(repeats: int = 5, duration: float = 1.0) -> dict:
+    """Kernel time per step (ns) of the RK4 kernel and of the plain transcription of the
+    equations (verification/plain_transcription.py) on the velocity-damped drop (fm = 40 N,
+    1 us, a row every 10 steps), interleaved, best of ``repeats``; and the mean radial force of
+    each (the plain one over its recorded rows)."""
+    import rotordrop as rd
+    sys.path.insert(0, str(HERE))
+    import plain_transcription as plain
+    best = {"rk4": float("inf"), "plain": float("inf")}
+    steps = int(round(duration / 1e-6))
+    for _ in range(repeats):
+        m = rd.simulate(control="velocity", force=40.0, duration=duration, dt=1e-6,
+                        record_every=10, rrd=False).metrics
+        best["rk4"] = min(best["rk4"], m["ns_per_step"])
+        rows, wall = plain.run("velocity", 40.0, duration, 1e-6, 10)
+        best["plain"] = min(best["plain"], 1e9 * wall / steps)
+    return {"ns_per_step": best, "rk4_over_plain": best["rk4"] / best["plain"],
+            "rk4_mean_radial_force_N": m["mean_radial_force_N"],
+            "plain_mean_radial_force_N": float(rows[:, -1].mean())}
 
 
 def adaptive_against_rk4(repeats: int = 3) -> dict:
@@ -264,6 +288,13 @@ def main(argv=None) -> int:
           f"({actuator['recontrol_over_plain'] * 100:+.1f} %), the plain law through the magnets "
           f"{ns_act['magnetic_velocity']:.0f} ns/step "
           f"({actuator['magnetic_over_ideal'] * 100:+.1f} %) (goal: at most +25 %)")
+    transcription = against_plain_transcription()
+    ns_p = transcription["ns_per_step"]
+    print(f"RK4 kernel against the plain transcription of the equations, 1 s drops, best of "
+          f"five: {ns_p['rk4']:.0f} against {ns_p['plain']:.0f} ns/step "
+          f"({transcription['rk4_over_plain']:.2f}x; goal: at most 0.36x); mean radial force "
+          f"{transcription['rk4_mean_radial_force_N']:.3f} N against "
+          f"{transcription['plain_mean_radial_force_N']:.3f} N")
     adaptive = adaptive_against_rk4()
     for key, rows in adaptive.items():
         every = key.rsplit("_", 1)[1]
@@ -291,6 +322,7 @@ def main(argv=None) -> int:
           f"{'met' if engine['flywheel_agreement'] else 'NOT met'})")
     sweep_times = None if args.no_sweep else sweep_benchmark()
     result = {"rerun": recording, "sweep": sweep_times, "actuator": actuator,
+              "plain_transcription": transcription,
               "adaptive": adaptive, "structure_engine": engine,
               "cold_start_s": cold,
               "warm_start_s": warm, "rk4_ns_per_step": ns,
