@@ -36,7 +36,9 @@ def tests(session):
     env = _fresh_numba_cache(session)
     if os.environ.get("CI"):
         env["HYPOTHESIS_PROFILE"] = "ci"
-    session.run("pytest", *session.posargs, env=env)
+    # on every core; tests/conftest.py keeps each file (and the structure engine's) on one worker
+    session.run("pytest", "--numprocesses", "auto", "--dist", "loadgroup", *session.posargs,
+                env=env)
 
 
 @nox.session

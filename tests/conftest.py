@@ -27,6 +27,22 @@ def pytest_ignore_collect(collection_path, config):
     return None
 
 
+# The suite runs on every core (``nox -s tests``: pytest-xdist, ``--dist loadgroup``). A file's
+# tests stay on one worker, so that its fixtures run once; the files that drive the structure
+# engine share one worker and go first, so that its kernels (about three minutes to compile
+# into an empty Numba cache) are compiled once, while the other worker takes the rest.
+STRUCTURE_ENGINE_FILES = ("test_rotors.py", "test_flexible.py", "test_heat.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            name = item.path.name
+            group = "structure_engine" if name in STRUCTURE_ENGINE_FILES else name
+            item.add_marker(pytest.mark.xdist_group(group))
+    items.sort(key=lambda item: item.path.name not in STRUCTURE_ENGINE_FILES)
+
+
 # the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")
 PAPER = {
     "none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
