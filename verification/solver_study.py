@@ -8,6 +8,11 @@ an hour on two cores (the adaptive settings a few minutes each). Resumable: each
 sweep keeps its cases in ``OUT/SETTING/cases``. Usage::
 
     python verification/solver_study.py [--out runs/solver-study] [--samples 400]
+        [--forces 8,10,12,14] [--controls velocity,whirl] [--settings adaptive,rk4-0.25us]
+
+A subset of forces, controls or settings (in a folder of its own: a sweep's folder holds one
+grid) runs those cells alone, and sample j is the same phase in every cell, so a cell run
+alone is that cell of the whole study; each setting run is compared with ``adaptive``.
 """
 
 from __future__ import annotations
@@ -31,11 +36,20 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=Path("runs/solver-study"))
     parser.add_argument("--samples", type=int, default=400)
     parser.add_argument("--forces", default="8,10,12,14")
+    parser.add_argument("--controls", default="velocity,whirl")
+    parser.add_argument("--settings", default=",".join(SETTINGS))
     args = parser.parse_args(argv)
     forces = [float(f) for f in args.forces.split(",")]
+    controls = tuple(args.controls.split(","))
+    names = args.settings.split(",")
+    unknown = [name for name in names if name not in SETTINGS]
+    if unknown or "adaptive" not in names:
+        parser.error(f"--settings {args.settings!r}: a comma-separated choice of "
+                     f"{', '.join(SETTINGS)}, with adaptive among them")
     tables = {}
-    for name, options in SETTINGS.items():
-        study = rd.sweep(controls=("velocity", "whirl"), grid=[("force", forces)],
+    for name in names:
+        options = SETTINGS[name]
+        study = rd.sweep(controls=controls, grid=[("force", forces)],
                          samples=args.samples, seed=2024,
                          vary={"psi0": "uniform:0:6.283185307179586"}, duration=2.5,
                          rrd=False, threshold=False, out=args.out / name, **options)
@@ -45,7 +59,7 @@ def main(argv=None) -> int:
                   f"{row['backward_whirl']:4d} of {row['samples']}  p = {row['p']:.3f} "
                   f"[{row['p_low']:.3f}, {row['p_high']:.3f}]")
     summary = {}
-    for other in ("adaptive-tight", "rk4-0.25us"):
+    for other in (name for name in names if name != "adaptive"):
         summary[other] = compare_studies(tables["adaptive"]["probability"],
                                          tables[other]["probability"])
         for cell in summary[other]:
