@@ -163,3 +163,32 @@ def test_fisher_and_holm_against_hand_computed_values():
               {"control": "whirl", "force_N": 10.0, "backward_whirl": 0, "samples": 3}]
     rows = compare_studies(first, second)
     assert [r["differ"] for r in rows] == [False, True]   # p = 0.1 stands; 40 % against 5 % not
+
+
+def test_mcnemar_against_hand_computed_values():
+    """McNemar's exact test: of n cells that part, k one way; under one distribution k is
+    Binomial(n, 1/2). 0 of 5: each tail has 1/32, so p = 2/32 = 0.0625; 1 of 6: each tail
+    (0 or 1, 5 or 6) has 7/64, so p = 14/64; 2 of 4 is the middle: p = 1."""
+    from rotordrop.studies.uncertainty import paired_p
+    assert paired_p(0, 5) == pytest.approx(0.0625, rel=1e-12)
+    assert paired_p(5, 0) == pytest.approx(0.0625, rel=1e-12)
+    assert paired_p(1, 5) == pytest.approx(14 / 64, rel=1e-12)
+    assert paired_p(2, 2) == pytest.approx(1.0)
+    assert paired_p(0, 0) == 1.0
+
+
+def test_a_map_cell_on_a_boundary_has_a_neighbour_of_another_value():
+    from rotordrop.checks.adaptive_checks import _on_a_boundary
+    grid = [["a", "a", "b"],
+            ["a", "a", "a"]]
+    assert _on_a_boundary(grid, 0, 1) and _on_a_boundary(grid, 1, 2)
+    assert not _on_a_boundary(grid, 1, 0) and not _on_a_boundary(grid, 0, 0)
+
+
+def test_the_regime_check_runs_the_report_s_map():
+    from rotordrop.checks import adaptive_checks as A
+    from rotordrop.reporting.page import ReportPlan
+    plan = ReportPlan()
+    assert (plan.regime_x, plan.regime_y, plan.regime_s) == (A.REGIME_OMEGA0, A.REGIME_CB,
+                                                             A.REGIME_S)
+    assert plan.recontrol == {}   # the recontrol check runs recontrol()'s default maps

@@ -22,6 +22,10 @@
   every switch, with both solvers: the same status, verdict (consistent with the paper or
   not) and uncontrolled form in every change, and the same nearest change; the numbers'
   differences are reported (an uncontrolled peak is a chaotic whirl's).
+- ``adaptive_regime_map`` and ``adaptive_recontrol_maps``: the report's regime map and
+  recontrol maps with both solvers: a cell may differ only on a map's boundary (one drop there
+  is one sample of a chaotic bounce), the recontrol cells that part must not lean one way
+  beyond chance (McNemar's exact test), and the smallest capacity's grid brackets must agree.
 - ``solver_probability``: the probability of sustained backward whirl over random drop phases
   at 8-12 N, velocity and whirl damping, against RK4 at 0.25 us: Fisher's exact test a cell,
   Holm's correction over the cells (a family-wise 5 %), so that a study's probability does not
@@ -33,6 +37,8 @@ from __future__ import annotations
 import math
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 from ..solvers import DEFAULTS
 
@@ -263,6 +269,111 @@ def check_discrepancy(Check, keys=DISCREPANCY_KEYS, workers=None):
                           "wall_s": {s: study["wall_s"] for s, study in studies.items()},
                           "scores": {s: {r["change"]: r["score"] for r in study["rows"]}
                                      for s, study in studies.items()}})
+
+
+# the report's regime map (rotordrop.reporting.page.ReportPlan: regime_x, regime_y, regime_s)
+REGIME_OMEGA0 = (200.0, 400.0, 600.0, 800.0, 1000.0)
+REGIME_CB = (30.0, 300.0, 3000.0, 30000.0)
+REGIME_S = 1.0
+
+
+def _on_a_boundary(grid: list[list], i: int, j: int) -> bool:
+    """Whether cell (i, j) of a map has a neighbour (of its four) with another value."""
+    return any(0 <= a < len(grid) and 0 <= b < len(grid[0]) and grid[a][b] != grid[i][j]
+               for a, b in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)))
+
+
+def check_regime_map(Check, workers=None):
+    """The report's regime map (the uncontrolled response form over spin and ring damping)
+    with both solvers: where a cell's form differs it must lie on a boundary between forms on
+    one of the two maps (a drop there is one sample of a chaotic bounce)."""
+    from ..studies.sweeps import sweep
+    grid = [("omega0", list(REGIME_OMEGA0)), ("Cb", list(REGIME_CB))]
+    maps, wall = {}, {}
+    with tempfile.TemporaryDirectory() as folder:
+        for solver in ("rk4", "adaptive"):
+            study = sweep(controls=("none",), grid=grid, duration=REGIME_S, record_every=1000,
+                          out=Path(folder) / solver, rrd=False, workers=workers,
+                          threshold=False, solver=solver)
+            maps[solver] = study["regime"]["none"]["forms"]
+            wall[solver] = sum(r["wall_s"] for r in study["rows"])
+    rk4, adaptive = maps["rk4"], maps["adaptive"]
+    parted = [{"omega0": REGIME_OMEGA0[j], "Cb": REGIME_CB[i], "forms": [rk4[i][j],
+                                                                        adaptive[i][j]],
+               "on_a_boundary": _on_a_boundary(rk4, i, j) or _on_a_boundary(adaptive, i, j)}
+              for i in range(len(rk4)) for j in range(len(rk4[0]))
+              if rk4[i][j] != adaptive[i][j]]
+    cells = len(REGIME_OMEGA0) * len(REGIME_CB)
+    return Check("adaptive_regime_map", f"regime map, {cells} uncontrolled drops of "
+                 f"{REGIME_S:g} s: adaptive against RK4 at 1 us", len(parted),
+                 f"cells of {cells} whose form differs", "only cells on a boundary between "
+                 "forms may differ", all(c["on_a_boundary"] for c in parted),
+                 {"parted": parted, "forms": maps, "kernel_wall_s": wall,
+                  "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})
+
+
+def check_recontrol_maps(Check, workers=None):
+    """The report's recontrol maps (every strategy, capacity against outage and against
+    unbalance) with both solvers. A cell whose verdict (re-levitated or not) differs must lie
+    on a boundary of one of the two maps (it has a neighbour with the other verdict, where a
+    drop is one sample of a chaotic bounce); the cells that part must not lean one way beyond
+    chance (McNemar's exact test, two-sided, at 5 %); and the grid bracket of the smallest
+    capacity after the longest outage must be the same for every strategy."""
+    from ..studies.recontrol_maps import recontrol
+    from ..studies.uncertainty import paired_p
+    studies = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for solver in ("rk4", "adaptive"):
+            studies[solver] = recontrol(out=Path(folder) / solver, workers=workers,
+                                        solver=solver)
+
+    def key(r):
+        return (r["map"], r["strategy"], r["amb_capacity_N"], r["amb_off_s"], r["ed_m"])
+
+    base = {key(r): r for r in studies["rk4"]["rows"]}
+    parted = []
+    for r in studies["adaptive"]["rows"]:
+        b = base[key(r)]
+        if r["relevitated"] != b["relevitated"]:
+            parted.append({"cell": list(key(r)), "relevitated": [b["relevitated"],
+                                                                 r["relevitated"]],
+                           "on_a_boundary": bool(b["neighbours_disagree"]
+                                                 or r["neighbours_disagree"])})
+    # where both re-levitate: does one solver re-levitate earlier? (differences beyond 1 ms)
+    shifts = [r["relevitation_time_s"] - base[key(r)]["relevitation_time_s"]
+              for r in studies["adaptive"]["rows"]
+              if r["relevitated"] and base[key(r)]["relevitated"]]
+    earlier = sum(1 for d in shifts if d < -1e-3)
+    later = sum(1 for d in shifts if d > 1e-3)
+    rk4_only = sum(1 for c in parted if c["relevitated"][0])
+    adaptive_only = len(parted) - rk4_only
+    p_value = paired_p(rk4_only, adaptive_only)
+    brackets = {s["strategy"]: {} for s in studies["rk4"]["smallest_capacity"]}
+    for solver, study in studies.items():
+        for s in study["smallest_capacity"]:
+            brackets[s["strategy"]][solver] = s["bracket_N"]
+    same_brackets = all(b["rk4"] == b.get("adaptive") for b in brackets.values())
+    boundary = sum(1 for r in studies["rk4"]["rows"] if r["neighbours_disagree"])
+    cells = len(base)
+    passed = all(c["on_a_boundary"] for c in parted) and p_value >= 0.05 and same_brackets
+    return Check("adaptive_recontrol_maps", f"recontrol maps, {cells} cells "
+                 f"({studies['rk4']['cases']} drops of 1 s a solver): adaptive against RK4 at "
+                 "1 us", len(parted), f"cells of {cells} whose verdict differs ({boundary} lie "
+                 f"on RK4's boundaries; McNemar p = {p_value:.3g})", "only cells on a map's "
+                 "boundary may differ, with no lean beyond chance (McNemar's exact test at "
+                 "5 %); the same grid brackets of the smallest capacity", passed,
+                 {"parted": parted, "rk4_only": rk4_only, "adaptive_only": adaptive_only,
+                  "mcnemar_p": p_value, "rk4_boundary_cells": boundary,
+                  "relevitation_time_shift": {
+                      "both_relevitated": len(shifts), "adaptive_earlier": earlier,
+                      "adaptive_later": later, "sign_test_p": paired_p(earlier, later),
+                      "median_s": float(np.median(shifts)) if shifts else None},
+                  "grid_brackets_N": brackets,
+                  "refined_brackets_N": {s["strategy"]: {solver: next(
+                      e["refined_bracket_N"] for e in st["smallest_capacity"]
+                      if e["strategy"] == s["strategy"]) for solver, st in studies.items()}
+                      for s in studies["rk4"]["smallest_capacity"]},
+                  "wall_s": {solver: st["wall_s"] for solver, st in studies.items()}})
 
 
 PROBABILITY_FORCES = (8.0, 10.0, 12.0)

@@ -35,10 +35,12 @@ returns the object written to ``verification/results.json``:
     restarts at the outage's end and at the switch), and a 1 s re-levitation whose energy
     audit joins ``energy_balance``.
 ``adaptive_order``, ``adaptive_paper_cases``, ``adaptive_contact_events``, ``adaptive_stick``,
-``adaptive_force_sweep``, ``adaptive_discrepancy``, ``solver_probability``
-    The adaptive solver (:mod:`rotordrop.checks.adaptive_checks`): its order at fixed steps, the paper
-    cases, the force sweep and the discrepancy study against RK4, its contact landings, its stick
-    treatment, and the probability of backward whirl over random phases against RK4 at 0.25 us.
+``adaptive_force_sweep``, ``adaptive_discrepancy``, ``adaptive_regime_map``,
+``adaptive_recontrol_maps``, ``solver_probability``
+    The adaptive solver (:mod:`rotordrop.checks.adaptive_checks`): its order at fixed steps,
+    the paper cases, the force sweep, the discrepancy study, the regime and recontrol maps
+    against RK4, its contact landings, its stick treatment, and the probability of backward
+    whirl over random phases against RK4 at 0.25 us.
 ``structure_paper``, ``rigid_symmetric``, ``free_nutation``, ``modes_closed_form``,
 ``modes_identified``, ``structure_reference``
     The structure engine and the rotors beyond one plane (:mod:`rotordrop.checks.rotor_checks`):
@@ -482,6 +484,8 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(A.check_contact_events(Check, adaptive))
         add(A.check_force_sweep(Check))
         add(A.check_discrepancy(Check))
+        add(A.check_regime_map(Check))
+        add(A.check_recontrol_maps(Check))
         add(A.check_solver_probability(Check))
         add(R.check_structure_paper(runner, Check, rk4))
         add(R.check_rigid_symmetric(runner, Check))

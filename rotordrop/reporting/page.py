@@ -49,8 +49,14 @@ class ReportPlan:
     regime_x: tuple = (200.0, 400.0, 600.0, 800.0, 1000.0)
     regime_y: tuple = (30.0, 300.0, 3000.0, 30000.0)
     regime_s: float = 1.0
+    # the regime map's integrator: the same form in every cell as RK4 (check
+    # adaptive_regime_map)
+    regime_solver: str = "adaptive"
     record_every: int = 100
     recontrol: dict = field(default_factory=dict)  # recontrol()'s grids; empty: its defaults
+    # the recontrol maps' integrator: RK4's verdicts but at cells on a map's boundary, and the
+    # same grid brackets of the smallest capacity (check adaptive_recontrol_maps)
+    recontrol_solver: str = "adaptive"
     recontrol_example: dict = field(default_factory=lambda: dict(
         capacity=150.0, outage=0.5, duration=1.0))
     # the uncertainty studies: drops of uncertainty_s over the forces, `samples` draws each
@@ -505,7 +511,8 @@ def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
     then pd at ``plan.recontrol_example``'s capacity after its outage, recorded in
     ``out/runs``."""
     from ..studies.recontrol_maps import map_figure, recontrol
-    study = recontrol(out=_work(out, "recontrol"), workers=workers, **plan.recontrol)
+    study = recontrol(out=_work(out, "recontrol"), workers=workers,
+                      **{"solver": plan.recontrol_solver, **plan.recontrol})
     ex = plan.recontrol_example
     params = Params(actuator="magnetic", amb_capacity=ex["capacity"], amb_off_s=ex["outage"])
     result = recorded(out, "recontrol-example", ex["duration"], plan.record_every, params,
@@ -662,7 +669,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
     regime = sweep(controls=("none",), grid=[("omega0", list(plan.regime_x)),
                                              ("Cb", list(plan.regime_y))],
                    duration=plan.regime_s, record_every=1000, out=_work(out, "regime"), rrd=False,
-                   workers=workers, threshold=False, name="regime map")
+                   workers=workers, threshold=False, name="regime map",
+                   solver=plan.regime_solver)
     log("report: the discrepancy study (the decisions and what the peak is sensitive to)")
     fidelity = _discrepancy(out, plan, workers)
     log("report: the recontrol maps")
@@ -738,7 +746,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
         expected_tables.append("references")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, sweep_example=sweep_example,
-        regime=regime["regime"]["none"], checks=checks,
+        regime=regime["regime"]["none"], regime_study=regime, checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
         fidelity=fidelity, site=site, planes=planes, flex=flex, heat=heat, yours=yours,
         decision_text=_decision_text(), parameters=_model_tables(), figures=figures,

@@ -234,6 +234,16 @@ def two_proportion_p(x1: int, n1: int, x2: int, n2: int) -> float:
     return float(scipy.stats.fisher_exact([[x1, n1 - x1], [x2, n2 - x2]])[1])
 
 
+def paired_p(first_only: int, second_only: int) -> float:
+    """The two-sided p-value of McNemar's exact test on paired verdicts (the same cells run
+    twice): of the cells where they part, ``first_only`` have the verdict in the first run
+    only and ``second_only`` in the second only; under one distribution each such cell goes
+    either way with probability 1/2 (scipy.stats.binomtest). 1 when none part."""
+    import scipy.stats
+    n = first_only + second_only
+    return 1.0 if n == 0 else float(scipy.stats.binomtest(first_only, n, 0.5).pvalue)
+
+
 def holm(pvalues, alpha: float = 0.05) -> list[bool]:
     """Holm's step-down correction for many comparisons: which hypotheses are rejected at
     family-wise error ``alpha`` (the smallest p-value against alpha / m, the next against
