@@ -370,7 +370,7 @@ def check_recontrol_maps(Check, workers=None):
                       "median_s": float(np.median(shifts)) if shifts else None},
                   "grid_brackets_N": brackets,
                   "refined_brackets_N": {s["strategy"]: {solver: next(
-                      e["refined_bracket_N"] for e in st["smallest_capacity"]
+                      e.get("refined_bracket_N") for e in st["smallest_capacity"]
                       if e["strategy"] == s["strategy"]) for solver, st in studies.items()}
                       for s in studies["rk4"]["smallest_capacity"]},
                   "wall_s": {solver: st["wall_s"] for solver, st in studies.items()}})
