@@ -36,10 +36,9 @@ def tests(session):
     env = _fresh_numba_cache(session)
     if os.environ.get("CI"):
         env["HYPOTHESIS_PROFILE"] = "ci"
-    # on every core; tests/conftest.py keeps each file (and the structure engine's) on one
-    # worker and orders the groups longest first, which xdist keeps with --no-loadscope-reorder
-    session.run("pytest", "--numprocesses", "auto", "--dist", "loadgroup",
-                "--no-loadscope-reorder", *session.posargs, env=env)
+    # on every core; tests/conftest.py keeps each file (and the structure engine's) on one worker
+    session.run("pytest", "--numprocesses", "auto", "--dist", "loadgroup", *session.posargs,
+                env=env)
 
 
 @nox.session

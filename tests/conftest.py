@@ -27,31 +27,20 @@ def pytest_ignore_collect(collection_path, config):
     return None
 
 
-# The suite runs on every core (``nox -s tests``: pytest-xdist, ``--dist loadgroup
-# --no-loadscope-reorder``). A file's tests stay on one worker, so that its fixtures run once;
-# the files that drive the structure engine share one group, so that its kernels (about three
-# minutes to compile into an empty Numba cache) are compiled once. The groups go out longest
-# first (the order below, measured on an empty cache; then the rest as collected), so that no
-# long group starts last and leaves the other worker idle.
+# The suite runs on every core (``nox -s tests``: pytest-xdist, ``--dist loadgroup``). A file's
+# tests stay on one worker, so that its fixtures run once; the files that drive the structure
+# engine share one worker and go first, so that its kernels (about three minutes to compile
+# into an empty Numba cache) are compiled once, while the other worker takes the rest.
 STRUCTURE_ENGINE_FILES = ("test_rotors.py", "test_flexible.py", "test_heat.py")
-LONGEST_FIRST = ("structure_engine", "test_report.py", "test_mutation.py",
-                 "test_reliability.py", "test_viewer.py", "test_adaptive.py", "test_params.py",
-                 "test_actuator.py", "test_reference.py", "test_sweep.py")
 
 
 def pytest_collection_modifyitems(config, items):
-    def group(item):
-        mark = item.get_closest_marker("xdist_group")
-        if mark is not None:
-            return mark.args[0] if mark.args else mark.kwargs.get("name")
-        name = item.path.name
-        return "structure_engine" if name in STRUCTURE_ENGINE_FILES else name
-
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
-            item.add_marker(pytest.mark.xdist_group(group(item)))
-    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: rank.get(group(item), len(rank)))
+            name = item.path.name
+            group = "structure_engine" if name in STRUCTURE_ENGINE_FILES else name
+            item.add_marker(pytest.mark.xdist_group(group))
+    items.sort(key=lambda item: item.path.name not in STRUCTURE_ENGINE_FILES)
 
 
 # the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")
