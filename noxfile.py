@@ -36,9 +36,14 @@ def tests(session):
     env = _fresh_numba_cache(session)
     if os.environ.get("CI"):
         env["HYPOTHESIS_PROFILE"] = "ci"
-    # on every core; tests/conftest.py keeps each file (and the structure engine's) on one worker
-    session.run("pytest", "--numprocesses", "auto", "--dist", "loadgroup", *session.posargs,
-                env=env)
+    # on every core; tests/conftest.py keeps each file (and the structure engine's) on one
+    # worker. The Ctrl-C and kill tests of test_reliability.py hunt races in the timing of a
+    # sweep's start-up: they run afterwards, alone, as they were written to (beside the other
+    # worker's compilation one of them saw its Ctrl-C swallowed inside an import-lock callback)
+    session.run("pytest", "--numprocesses", "auto", "--dist", "loadgroup",
+                "--ignore", "tests/test_reliability.py", *session.posargs, env=env)
+    if not session.posargs:
+        session.run("pytest", "tests/test_reliability.py", env=env)
 
 
 @nox.session
