@@ -15,8 +15,6 @@ import rotordrop as rd
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
 import plain_transcription as plain  # noqa: E402
 
-CLEARANCE = 2e-4  # m, Rb - Rs of Table 1
-
 
 def _kernel_rows(control, duration, params=None):
     result = rd.simulate(params, control=control, force=40.0, duration=duration, dt=1e-6,
