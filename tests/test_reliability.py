@@ -8,6 +8,7 @@ import string
 import subprocess
 import sys
 import time
+import weakref
 
 import numpy as np
 import pytest
@@ -193,6 +194,26 @@ def test_sigint_while_sweep_workers_start(tmp_path):
         assert code == 130, stderr
         assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
         assert not list(out.rglob("*.tmp"))
+
+
+def test_a_ctrl_c_inside_a_callback_still_stops_a_sweep():
+    # 1 of 4 parallel suite runs: the SIGINT landed in an import lock's callback in the parent
+    # ("Exception ignored in: _get_module_lock.<locals>.cb"), Python dropped the
+    # KeyboardInterrupt there, and the sweep ran to its end and exited 0. A weak reference's
+    # callback is such a place, on demand.
+    from rotordrop.studies.sweeps import _Executor
+
+    class Thing:
+        pass
+
+    thing = Thing()
+    ref = weakref.ref(thing, lambda r: signal.raise_signal(signal.SIGINT))
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        with _Executor(workers=2):
+            del thing  # the callback runs here and raises SIGINT inside it
+    assert ref() is None
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_sigint_while_sweep_workers_compile(tmp_path):

@@ -35,13 +35,13 @@ import math
 import os
 import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..compiled import interrupts_deferred
 from ..io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
                  write_json_atomic, write_svg_atomic, write_text_atomic)
 from ..params import CONTROLS, FIELDS, ParameterError, Params
@@ -328,7 +328,7 @@ def _stop_if_asked(result, first, end) -> None:
 @contextlib.contextmanager
 def _sigint_blocked():
     """Block SIGINT in this thread inside the block (processes started inside inherit the
-    mask). Other threads may still take the signal: hold it with ``interrupts_deferred`` too."""
+    mask). Python runs a signal's handler in the main thread alone, at its next safe moment."""
     if not hasattr(signal, "pthread_sigmask"):
         yield
         return
@@ -345,9 +345,16 @@ class _Executor:
     On Ctrl-C (KeyboardInterrupt in the parent) the local workers finish their current chunk,
     close their recordings and drop their case; one still busy after ``STOP_GRACE_S`` (compiling
     the kernels, which opens no file) is terminated. Dask futures are cancelled.
+
+    With local workers the parent's SIGINT only sets a flag for the executor's lifetime, and
+    the executor raises KeyboardInterrupt itself at its safe points (between rows, and on
+    leaving the block): a KeyboardInterrupt raised by Python's own handler can land inside a
+    callback (an import lock's, a weak reference's), where Python prints "Exception ignored"
+    and drops it, and the sweep would run on to its end and exit 0.
     """
 
     STOP_GRACE_S = 10.0
+    POLL_S = 0.05  # how often (s) the parent looks for a Ctrl-C while it waits for rows
 
     def __init__(self, workers=None, scheduler=None):
         self.scheduler = scheduler
@@ -355,6 +362,16 @@ class _Executor:
         self.client = None
         self.pool = None
         self.stop = None
+        self.sigints = []
+        self.previous_handler = None
+
+    def _note_sigint(self, signum, frame) -> None:
+        self.sigints.append(signum)
+
+    def _raise_if_interrupted(self) -> None:
+        if self.sigints:
+            self.sigints.clear()
+            raise KeyboardInterrupt
 
     def __enter__(self):
         if self.scheduler:
@@ -369,6 +386,8 @@ class _Executor:
                 raise ParameterError(f"--scheduler {self.scheduler!r} cannot be reached: "
                                      f"{exc}") from None
         elif self.workers > 1:
+            if threading.current_thread() is threading.main_thread():
+                self.previous_handler = signal.signal(signal.SIGINT, self._note_sigint)
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
             context = multiprocessing.get_context("spawn")
@@ -378,13 +397,20 @@ class _Executor:
         return self
 
     def __exit__(self, exc_type, exc, tb):
-        if self.pool is not None:
-            if exc_type is None:
-                self.pool.shutdown(wait=True)
-            else:
-                self._stop_workers()
-        if self.client is not None:
-            self.client.close()
+        try:
+            if self.pool is not None:
+                if exc_type is None and not self.sigints:
+                    self.pool.shutdown(wait=True)
+                if exc_type is not None or self.sigints:
+                    self._stop_workers()
+            if self.client is not None:
+                self.client.close()
+        finally:
+            if self.previous_handler is not None:
+                signal.signal(signal.SIGINT, self.previous_handler)
+                self.previous_handler = None
+        if exc_type is None:
+            self._raise_if_interrupted()
 
     def _stop_workers(self) -> None:
         self.stop.set()
@@ -407,13 +433,19 @@ class _Executor:
             finally:
                 self.client.cancel([f for f in futures if not f.done()])
         elif self.pool is not None:
-            from concurrent.futures import as_completed
-            # Held while workers start: the parent must not be interrupted halfway through
-            # sending a worker its start-up data, and the workers inherit the blocked mask.
-            with interrupts_deferred(), _sigint_blocked():
+            from concurrent.futures import FIRST_COMPLETED, wait
+            # Blocked while workers start: the workers inherit the blocked mask (and ignore
+            # SIGINT from their first instruction); a SIGINT here waits and is noted on release.
+            with _sigint_blocked():
                 futures = [self.pool.submit(run_case, case, *args) for case in cases]
-            for future in as_completed(futures):
-                yield future.result()
+            pending = set(futures)
+            while pending:
+                self._raise_if_interrupted()
+                done, pending = wait(pending, timeout=self.POLL_S, return_when=FIRST_COMPLETED)
+                for future in done:
+                    self._raise_if_interrupted()
+                    yield future.result()
+            self._raise_if_interrupted()
         else:
             for case in cases:
                 yield run_case(case, *args)
