@@ -18,10 +18,14 @@ Defaults, and why
     ``atol / Rs`` and ``atol * omega_c / Rs`` (the arc at the journal's radius) and no relative
     part, because the disk angle grows to thousands of radians while the shaft's twist, which
     the torsion spring reads, is 1e-5 rad; the currents get ``atol / amb_gap * amb_i0``.
-    Measured on the three paper cases (5 s): the steps are set by the contact events and the
-    force's kinks, not by the error test, so these cost what rtol = 1e-6, atol = 1e-9 cost
-    (120000-128000 steps) while the energy balance closes to 2e-7 instead of 2e-5 and the
-    uncontrolled whirl's rejected steps fall from 23800 to 280.
+    Measured on the three paper cases (5 s): the steps are not set by the error test, so these
+    cost what rtol = 1e-6, atol = 1e-9 cost (120000-128000 steps) while the energy balance
+    closes to 2e-7 instead of 2e-5 and the uncontrolled whirl's rejected steps fall from 23800
+    to 280. What sets them is stability: the housing's support mode (Khx = 1e9 N/m on
+    Mh = 1 kg, 31670 rad/s, damping ratio 0.0015) is amplified by a Dormand-Prince step longer
+    than 45.7 us, in flight and in contact alike (the contact's own mode, 39600 rad/s at
+    damping ratio 0.083, only beyond 65.7 us), and the mean step stays at 28-45 us with
+    tolerances 1 to 1000 times these (``nox -s bench``, section 8).
 ``max_step = 1e-4`` (s)
     0.1 rad of the disk's phase at 1000 rad/s, and 100 steps in each 10 ms form window.
 ``stick_tau = 1e-5`` (s)

@@ -19,6 +19,9 @@ and the paper's force sweep on one worker against all workers.
 7. The structure engine (any rotor): its RK4 step on the paper's rotor against the 11-DOF
    kernel (goal: at most 1.5x), the rigid two-plane rotor's step, and the adaptive solver's
    speed-up on the flywheel (1 s drops, best of five interleaved).
+8. What holds the adaptive step: its mean step on the three paper cases at tolerances 1 to
+   1000 times the defaults, the fastest modes of the equations linearised in flight and in
+   contact, and the step h omega at which the Dormand-Prince step stops damping them.
 
 Everything is measured in this one run, and the figures that matter are ratios, because the
 machines are shared and noisy. The cold compilation time is measured in a subprocess with an
@@ -184,6 +187,101 @@ def adaptive_against_rk4(repeats: int = 3) -> dict:
     return out
 
 
+def dp5_gain(z: complex) -> float:
+    """|R(z)|: the Dormand-Prince 5th-order step's amplification of y' = lambda y at
+    z = h lambda."""
+    import numpy as np
+
+    from rotordrop.kernels.dopri import DP_A, DP_B
+    a = np.zeros((7, 7))
+    for i, row in enumerate(DP_A):
+        a[i + 1, :len(row)] = row
+    return float(abs(1 + z * np.array(DP_B) @ np.linalg.solve(np.eye(7) - z * a, np.ones(7))))
+
+
+def dp5_stable_step(eigenvalue: complex, resolution: float = 1e-3) -> float:
+    """The longest step h (s) such that the Dormand-Prince step does not amplify the mode
+    ``eigenvalue`` (1/s) at any step up to h: |R(h lambda)| <= 1, found on a grid of h |lambda|
+    at ``resolution``."""
+    scale = abs(eigenvalue)
+    x = resolution
+    while x < 5.0 and dp5_gain(x * eigenvalue / scale) <= 1.0 + 1e-12:
+        x += resolution
+    return (x - resolution) / scale
+
+
+def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> list[dict]:
+    """The ``count`` fastest distinct modes (rad/s, with their damping ratio and the coordinate
+    that moves most) of the right-hand side linearised, by central differences, at the middle
+    sample of the ``phase`` ("contact" or "flight") of a 0.5 s RK4 drop."""
+    import numpy as np
+
+    import rotordrop as rd
+    from rotordrop import kernels as K
+    from rotordrop.kernels.paper import rhs_ode
+    from rotordrop.params import Params, prepare
+    res = rd.simulate(control=control, force=force, duration=0.5, rrd=False)
+    states = np.column_stack([res[name] for name in res.names[1:1 + K.NY]])
+    n_force = res["N"]
+    where = np.flatnonzero(n_force > 0 if phase == "contact" else n_force == 0)
+    if where.size == 0:
+        return []
+    y = states[where[where.size // 2]].copy()
+    law = int(res["law"][where[where.size // 2]])
+    q = prepare(Params(), control, force)
+    n = K.NMOTION
+    jac = np.zeros((n, n))
+    for j in range(n):
+        h = 1e-7 * max(1e-6, abs(y[j]))
+        up, down = y.copy(), y.copy()
+        up[j] += h
+        down[j] -= h
+        jac[:, j] = (rhs_ode(0.0, up, q, law)[:n] - rhs_ode(0.0, down, q, law)[:n]) / (2 * h)
+    values, vectors = np.linalg.eig(jac)
+    order = np.argsort(-abs(values))
+    modes = []
+    for i in order:
+        omega = float(abs(values[i]))
+        if values[i].imag < 0 or any(abs(omega - m["omega_rad_s"]) < 1e-3 * omega
+                                     for m in modes):
+            continue
+        # angles as arcs at the journal's radius, so that every coordinate is in metres
+        arc = np.array([Params().Rs if k in (K.PD, K.PS, K.PB) else 1.0 for k in range(K.NDOF)])
+        which = int(np.argmax(abs(vectors[:K.NDOF, i]) * arc))
+        modes.append({"omega_rad_s": omega, "damping_ratio": float(-values[i].real / omega),
+                      "moves_most": res.names[1 + which],
+                      "dp5_stable_step_s": dp5_stable_step(complex(values[i]))})
+        if len(modes) == count:
+            break
+    return modes
+
+
+def step_bound() -> dict:
+    """What holds the adaptive solver's step: its mean step on the three paper cases (1 s)
+    at the default tolerances and 10, 100 and 1000 times looser ones (a step that does not grow
+    with them is held by stability, not by accuracy), the fastest modes of the linearised
+    equations in flight and in contact, and the longest step at which DP5 does not amplify
+    them."""
+    import rotordrop as rd
+    cases = (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0))
+    loosen = (1, 10, 100, 1000)
+    steps = {}
+    for control, force in cases:
+        steps[control] = {}
+        for factor in loosen:
+            m = rd.simulate(control=control, force=force, duration=1.0, record_every=1000,
+                            rrd=False, solver="adaptive", atol=1e-10 * factor,
+                            rtol=1e-7 * factor).metrics
+            steps[control][f"x{factor}"] = {"steps": m["steps"],
+                                            "mean_step_s": 1.0 / m["steps"],
+                                            "rejected_steps": m["rejected_steps"]}
+    modes = {phase: fastest_modes("velocity", 40.0, phase) for phase in ("flight", "contact")}
+    return {"dp5_undamped_limit": dp5_stable_step(1j), "mean_steps": steps,
+            "modes_velocity_40N": modes,
+            "stable_step_s": {phase: min(m["dp5_stable_step_s"] for m in ms)
+                              for phase, ms in modes.items() if ms}}
+
+
 def structure_engine(repeats: int = 5) -> dict:
     """Kernel time per RK4 step (ns) of 1 s drops, interleaved, best of ``repeats``: the
     paper's rotor through its 11-DOF kernel and through the engine, the symmetric rigid rotor
@@ -320,10 +418,23 @@ def main(argv=None) -> int:
           f"({engine['flywheel_adaptive_speedup']:.1f}x, "
           f"{engine['flywheel_adaptive_evaluations']} evaluations; agreement "
           f"{'met' if engine['flywheel_agreement'] else 'NOT met'})")
+    bound = step_bound()
+    print(f"what holds the adaptive step: DP5 amplifies an undamped oscillation of omega beyond "
+          f"h omega = {bound['dp5_undamped_limit']:.3f}; the fastest modes of the velocity case "
+          "(40 N), each with the longest step that DP5 does not amplify it at:")
+    for phase, modes in bound["modes_velocity_40N"].items():
+        print(f"  {phase:<8} " + ", ".join(
+            f"{m['omega_rad_s']:.0f} rad/s (zeta {m['damping_ratio']:.4f}, {m['moves_most']}, "
+            f"{m['dp5_stable_step_s'] * 1e6:.1f} us)" for m in modes))
+    print("  mean steps (us, 1 s drops) at the default tolerances and 10, 100, 1000 times "
+          "looser:")
+    for control, rows in bound["mean_steps"].items():
+        print(f"  {control:<9} " + ", ".join(f"{r['mean_step_s'] * 1e6:.1f}"
+                                              for r in rows.values()))
     sweep_times = None if args.no_sweep else sweep_benchmark()
     result = {"rerun": recording, "sweep": sweep_times, "actuator": actuator,
               "plain_transcription": transcription,
-              "adaptive": adaptive, "structure_engine": engine,
+              "adaptive": adaptive, "structure_engine": engine, "step_bound": bound,
               "cold_start_s": cold,
               "warm_start_s": warm, "rk4_ns_per_step": ns,
               "rk4_kernel_s": kernel, "rk4_simulate_s": walls, "rk4_steps": steps,
