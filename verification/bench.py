@@ -20,8 +20,10 @@ and the paper's force sweep on one worker against all workers.
    kernel (goal: at most 1.5x), the rigid two-plane rotor's step, and the adaptive solver's
    speed-up on the flywheel (1 s drops, best of five interleaved).
 8. What holds the adaptive step: its mean step on the three paper cases at tolerances 1 to
-   1000 times the defaults, the fastest modes of the equations linearised in flight and in
-   contact, and the step h omega at which the Dormand-Prince step stops damping them.
+   1000 times the defaults, the fastest modes of the equations linearised in flight, in
+   contact and in the rolling whirl, the longest step at which the Dormand-Prince step does
+   not amplify each, and scipy's Radau (fully implicit) over 0.1 s of a bouncing phase and of
+   the rolling whirl: the steps that an implicit treatment would need at these tolerances.
 
 Everything is measured in this one run, and the figures that matter are ratios, because the
 machines are shared and noisy. The cold compilation time is measured in a subprocess with an
@@ -40,6 +42,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 
@@ -212,8 +215,9 @@ def dp5_stable_step(eigenvalue: complex, resolution: float = 1e-3) -> float:
 
 def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> list[dict]:
     """The ``count`` fastest distinct modes (rad/s, with their damping ratio and the coordinate
-    that moves most) of the right-hand side linearised, by central differences, at the middle
-    sample of the ``phase`` ("contact" or "flight") of a 0.5 s RK4 drop."""
+    that moves most) of the adaptive solver's right-hand side (its stick treatment on, at the
+    default ``stick_tau``) linearised, by central differences, at the middle sample of the
+    ``phase`` ("contact" or "flight") of a 0.5 s RK4 drop."""
     import numpy as np
 
     import rotordrop as rd
@@ -228,7 +232,9 @@ def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> lis
         return []
     y = states[where[where.size // 2]].copy()
     law = int(res["law"][where[where.size // 2]])
+    from rotordrop.solvers import DEFAULTS
     q = prepare(Params(), control, force)
+    q[K.Q_STICK_TAU] = DEFAULTS["stick_tau"]
     n = K.NMOTION
     jac = np.zeros((n, n))
     for j in range(n):
@@ -250,10 +256,85 @@ def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> lis
         which = int(np.argmax(abs(vectors[:K.NDOF, i]) * arc))
         modes.append({"omega_rad_s": omega, "damping_ratio": float(-values[i].real / omega),
                       "moves_most": res.names[1 + which],
-                      "dp5_stable_step_s": dp5_stable_step(complex(values[i]))})
+                      "slip_m_s": float(res["slip"][where[where.size // 2]]),
+                      "dp5_stable_step_s": (dp5_stable_step(complex(values[i]))
+                                            if values[i].real <= 0.0 else None)})
         if len(modes) == count:
             break
     return modes
+
+
+def housing_ringing(duration: float = 2.0, window_s: float = 0.01) -> dict:
+    """The housing's ringing at its support mode (sqrt(Khx / Mh)) on the three paper cases
+    (RK4, a row every 5 us): in each ``window_s`` window, the largest Hann-windowed Fourier
+    amplitude (m) of Xh within 20 % of that frequency, after a cubic fit is removed; the
+    median over the windows, and the windows' share of contact time."""
+    import numpy as np
+
+    import rotordrop as rd
+    from rotordrop.params import Params
+    p = Params()
+    f_support = math.sqrt(p.Khx / p.Mh) / (2 * math.pi)
+    out = {}
+    for control, force in (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0)):
+        res = rd.simulate(control=control, force=force, duration=duration, record_every=5,
+                          rrd=False)
+        t, xh, n_force = res["time"], res["Xh"], res["N"]
+        dt = t[1] - t[0]
+        n = int(round(window_s / dt))
+        freq = np.fft.rfftfreq(n, dt)
+        band = (freq > 0.8 * f_support) & (freq < 1.2 * f_support)
+        amplitudes = []
+        for k in range(0, t.size - n, n):
+            seg = xh[k:k + n] - np.polyval(np.polyfit(t[k:k + n], xh[k:k + n], 3), t[k:k + n])
+            spectrum = np.fft.rfft(seg * np.hanning(n))
+            amplitudes.append(4.0 * np.abs(spectrum[band]).max() / n)
+        out[control] = {"median_m": float(np.median(amplitudes)),
+                        "contact_share": float(np.mean(n_force > 0))}
+    return out
+
+
+def implicit_ceiling(window_s: float = 0.1) -> dict:
+    """What an implicit step could gain at the adaptive solver's tolerances: scipy's Radau (fully
+    implicit, 5th order, the Jacobian by differences) against our Dormand-Prince steps over
+    ``window_s`` of a bouncing phase (velocity 40 N from 0.3 s) and of the uncontrolled rolling
+    whirl (from 1.0 s), from the same RK4 state, with the same tolerances and the same
+    right-hand side (stick treatment on). Radau locates no contact event, which only adds to
+    its steps: its count bounds from below what any implicit step needs there."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    import rotordrop as rd
+    from rotordrop import kernels as K
+    from rotordrop.kernels.paper import rhs_ode
+    from rotordrop.params import Params, prepare
+    from rotordrop.solvers import solver_options, tolerances
+    p = Params()
+    options = solver_options("adaptive")
+    tol = tolerances(p, options)
+    atol = np.full(K.NY, 1e3)  # the energy quadratures are not in the error norm
+    atol[:K.NMOTION] = tol[K.TOL_ABS]
+    out = {}
+    for label, control, force, t0 in (("bouncing", "velocity", 40.0, 0.3),
+                                      ("rolling_whirl", "none", 0.0, 1.0)):
+        t1 = t0 + window_s
+        res = rd.simulate(control=control, force=force, duration=t0, rrd=False)
+        y0 = np.array([res[name][-1] for name in res.names[1:1 + K.NY]])
+        law = int(res["law"][-1])
+        q = prepare(p, control, force)
+        q[K.Q_STICK_TAU] = options.stick_tau
+        ours = [rd.simulate(control=control, force=force, duration=t, rrd=False,
+                            solver="adaptive").metrics["steps"] for t in (t0, t1)]
+        with warnings.catch_warnings():
+            # the quadratures' columns of the Jacobian are zero: scipy's difference step
+            # grows there until it overflows, harmlessly
+            warnings.simplefilter("ignore", RuntimeWarning)
+            sol = solve_ivp(lambda t, y: rhs_ode(t, y, q, law), (t0, t1), y0, method="Radau",
+                            rtol=options.rtol, atol=atol)
+        out[label] = {"window_s": [t0, t1], "dormand_prince_steps": ours[1] - ours[0],
+                      "radau_steps": int(sol.t.size - 1), "radau_evaluations": int(sol.nfev),
+                      "radau_jacobians": int(sol.njev), "radau_status": int(sol.status)}
+    return out
 
 
 def step_bound() -> dict:
@@ -275,10 +356,14 @@ def step_bound() -> dict:
             steps[control][f"x{factor}"] = {"steps": m["steps"],
                                             "mean_step_s": 1.0 / m["steps"],
                                             "rejected_steps": m["rejected_steps"]}
-    modes = {phase: fastest_modes("velocity", 40.0, phase) for phase in ("flight", "contact")}
+    modes = {"flight": fastest_modes("velocity", 40.0, "flight"),
+             "contact": fastest_modes("velocity", 40.0, "contact"),
+             "rolling_whirl": fastest_modes("none", 0.0, "contact")}
     return {"dp5_undamped_limit": dp5_stable_step(1j), "mean_steps": steps,
-            "modes_velocity_40N": modes,
-            "stable_step_s": {phase: min(m["dp5_stable_step_s"] for m in ms)
+            "modes": modes, "housing_ringing": housing_ringing(),
+            "implicit_ceiling": implicit_ceiling(),
+            "stable_step_s": {phase: min(m["dp5_stable_step_s"] for m in ms
+                                         if m["dp5_stable_step_s"] is not None)
                               for phase, ms in modes.items() if ms}}
 
 
@@ -421,16 +506,27 @@ def main(argv=None) -> int:
     bound = step_bound()
     print(f"what holds the adaptive step: DP5 amplifies an undamped oscillation of omega beyond "
           f"h omega = {bound['dp5_undamped_limit']:.3f}; the fastest modes of the velocity case "
-          "(40 N), each with the longest step that DP5 does not amplify it at:")
-    for phase, modes in bound["modes_velocity_40N"].items():
+          "(40 N) in flight and in contact and of the uncontrolled whirl (rolling contact), "
+          "each with the longest step that DP5 does not amplify it at:")
+    for phase, modes in bound["modes"].items():
         print(f"  {phase:<8} " + ", ".join(
             f"{m['omega_rad_s']:.0f} rad/s (zeta {m['damping_ratio']:.4f}, {m['moves_most']}, "
-            f"{m['dp5_stable_step_s'] * 1e6:.1f} us)" for m in modes))
+            f"{m['dp5_stable_step_s'] * 1e6:.1f} us)" if m["dp5_stable_step_s"] is not None
+            else f"a real mode growing at {m['omega_rad_s']:.3g} 1/s ({m['moves_most']}; slip "
+                 f"{m['slip_m_s'] * 1e3:.2f} mm/s)" for m in modes))
     print("  mean steps (us, 1 s drops) at the default tolerances and 10, 100, 1000 times "
           "looser:")
     for control, rows in bound["mean_steps"].items():
         print(f"  {control:<9} " + ", ".join(f"{r['mean_step_s'] * 1e6:.1f}"
                                               for r in rows.values()))
+    print("  the housing's ringing at its support mode, median over 10 ms windows of 2 s: " +
+          ", ".join(f"{c} {r['median_m']:.1e} m ({100 * r['contact_share']:.0f} % in contact)"
+                    for c, r in bound["housing_ringing"].items()) + " (atol 1e-10 m)")
+    for label, r in bound["implicit_ceiling"].items():
+        t0, t1 = r["window_s"]
+        print(f"  an implicit step's ceiling, {label.replace('_', ' ')} ({t0:g}-{t1:g} s): "
+              f"Radau {r['radau_steps']} steps against our {r['dormand_prince_steps']} "
+              f"({r['dormand_prince_steps'] / r['radau_steps']:.2f}x)")
     sweep_times = None if args.no_sweep else sweep_benchmark()
     result = {"rerun": recording, "sweep": sweep_times, "actuator": actuator,
               "plain_transcription": transcription,
