@@ -38,12 +38,14 @@ def tests(session):
         env["HYPOTHESIS_PROFILE"] = "ci"
     # on every core; tests/conftest.py keeps each file (and the structure engine's) on one
     # worker. The Ctrl-C and kill tests of test_reliability.py hunt races in the timing of a
-    # sweep's start-up: they run afterwards, alone, as they were written to (beside the other
-    # worker's compilation one of them saw its Ctrl-C swallowed inside an import-lock callback)
-    session.run("pytest", "--numprocesses", "auto", "--dist", "loadgroup",
-                "--ignore", "tests/test_reliability.py", *session.posargs, env=env)
-    if not session.posargs:
-        session.run("pytest", "tests/test_reliability.py", env=env)
+    # sweep's start-up: in the full run they run afterwards, alone, with the timing they were
+    # written for. Arguments (``nox -s tests -- -k sweep``) select from the whole suite.
+    parallel = ("pytest", "--numprocesses", "auto", "--dist", "loadgroup")
+    if session.posargs:
+        session.run(*parallel, *session.posargs, env=env)
+        return
+    session.run(*parallel, "--ignore", "tests/test_reliability.py", env=env)
+    session.run("pytest", "tests/test_reliability.py", env=env)
 
 
 @nox.session
