@@ -279,8 +279,9 @@ REGIME_S = 1.0
 
 def _on_a_boundary(grid: list[list], i: int, j: int) -> bool:
     """Whether cell (i, j) of a map has a neighbour (of its four) with another value."""
-    return any(0 <= a < len(grid) and 0 <= b < len(grid[0]) and grid[a][b] != grid[i][j]
-               for a, b in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)))
+    from ..studies.sweeps import four_neighbours
+    return any(grid[a][b] != grid[i][j] for a, b in four_neighbours(i, j, len(grid),
+                                                                    len(grid[0])))
 
 
 def check_regime_map(Check, workers=None):

@@ -41,7 +41,7 @@ from ..io import write_csv_atomic, write_json_atomic, write_svg_atomic
 from ..params import ParameterError, Params, from_mapping
 from ..simulation import RELEVITATION_HOLD_S
 from ..solvers import SolverOptions, solver_options
-from .sweeps import case_runner, make_case
+from .sweeps import case_runner, four_neighbours, make_case
 
 STRATEGIES = {"pd": ("pd", None), "velocity-pd": ("velocity", "pd"),
               "whirl-pd": ("whirl", "pd")}
@@ -208,9 +208,8 @@ def mark_disagreement(rows: list[dict]) -> None:
         ys = sorted({y for _, y in cells})
         for (x, y), row in cells.items():
             i, j = xs.index(x), ys.index(y)
-            near = [cells.get((xs[a], ys[b])) for a, b in ((i - 1, j), (i + 1, j), (i, j - 1),
-                                                            (i, j + 1))
-                    if 0 <= a < len(xs) and 0 <= b < len(ys)]
+            near = [cells.get((xs[a], ys[b])) for a, b in four_neighbours(i, j, len(xs),
+                                                                           len(ys))]
             near = [n for n in near if n is not None]
             row["neighbours"] = len(near)
             row["neighbours_disagree"] = sum(n["relevitated"] != row["relevitated"]

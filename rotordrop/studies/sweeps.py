@@ -561,6 +561,13 @@ def _value(row: dict, key: str):
     return row["force_N"] if key == "force" else row[key]
 
 
+def four_neighbours(i: int, j: int, rows: int, columns: int) -> list[tuple[int, int]]:
+    """The cells of a map of ``rows`` x ``columns`` that share a side with cell (i, j): the
+    neighbours that decide whether a cell lies on a boundary between verdicts or forms."""
+    return [(a, b) for a, b in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1))
+            if 0 <= a < rows and 0 <= b < columns]
+
+
 def _regime(out: Path, sweep_plan, rows: list[dict]) -> dict | None:
     keys = [k for k, _ in sweep_plan.grid]
     if len(keys) != 2:
