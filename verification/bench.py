@@ -177,6 +177,11 @@ def adaptive_against_rk4(repeats: int = 3) -> dict:
                 "adaptive_rejected_steps": best["adaptive"]["rejected_steps"],
                 "adaptive_min_step_s": best["adaptive"]["min_step_s"],
                 "kernel_ratio": best["rk4"]["wall_s"] / best["adaptive"]["wall_s"],
+                # kernel time per right-hand-side evaluation (ns), everything else included
+                "rk4_ns_per_evaluation": 1e9 * best["rk4"]["wall_s"]
+                / best["rk4"]["rhs_evaluations"],
+                "adaptive_ns_per_evaluation": 1e9 * best["adaptive"]["wall_s"]
+                / best["adaptive"]["rhs_evaluations"],
                 "simulate_ratio": calls["rk4"] / calls["adaptive"],
                 "evaluation_ratio": (best["rk4"]["rhs_evaluations"]
                                      / best["adaptive"]["rhs_evaluations"]),
@@ -487,10 +492,13 @@ def main(argv=None) -> int:
             print(f"  {control:<9} simulate() {r['rk4_simulate_s']:.3f} s -> "
                   f"{r['adaptive_simulate_s']:.3f} s ({r['simulate_ratio']:.1f}x), kernel "
                   f"{r['kernel_ratio']:.1f}x, evaluations {r['rk4_rhs_evaluations']} -> "
-                  f"{r['adaptive_rhs_evaluations']} ({r['evaluation_ratio']:.1f}x); mean "
+                  f"{r['adaptive_rhs_evaluations']} ({r['evaluation_ratio']:.1f}x; "
+                  f"{r['rk4_ns_per_evaluation']:.0f} against "
+                  f"{r['adaptive_ns_per_evaluation']:.0f} ns of kernel an evaluation), "
+                  f"{r['adaptive_steps']} steps, {r['adaptive_rejected_steps']} rejected; mean "
                   f"{100 * d['mean_radial_force_N']:.3f} %, max {100 * d['max_radial_force_N']:.2f} "
                   f"%, whirl time {d['backward_whirl_s']:.3f} s, same form "
-                  f"{d['response_form']} (goal: 5x less wall time, agreement "
+                  f"{d['response_form']} (goals: simulate() 5x, kernel 20x; agreement "
                   f"{'met' if r['agrees'] else 'NOT met'})")
     engine = structure_engine()
     ns_e = engine["ns_per_rk4_step"]
