@@ -229,6 +229,7 @@ def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> lis
     from rotordrop import kernels as K
     from rotordrop.kernels.paper import rhs_ode
     from rotordrop.params import Params, prepare
+    from rotordrop.solvers import DEFAULTS
     res = rd.simulate(control=control, force=force, duration=0.5, rrd=False)
     states = np.column_stack([res[name] for name in res.names[1:1 + K.NY]])
     n_force = res["N"]
@@ -237,7 +238,6 @@ def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> lis
         return []
     y = states[where[where.size // 2]].copy()
     law = int(res["law"][where[where.size // 2]])
-    from rotordrop.solvers import DEFAULTS
     q = prepare(Params(), control, force)
     q[K.Q_STICK_TAU] = DEFAULTS["stick_tau"]
     n = K.NMOTION
@@ -250,16 +250,17 @@ def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> lis
         jac[:, j] = (rhs_ode(0.0, up, q, law)[:n] - rhs_ode(0.0, down, q, law)[:n]) / (2 * h)
     values, vectors = np.linalg.eig(jac)
     order = np.argsort(-abs(values))
+    # angles as arcs at the journal's radius, so that every coordinate is in metres
+    arc = np.array([Params().Rs if k in (K.PD, K.PS, K.PB) else 1.0 for k in range(K.NDOF)])
     modes = []
     for i in order:
         omega = float(abs(values[i]))
         if values[i].imag < 0 or any(abs(omega - m["omega_rad_s"]) < 1e-3 * omega
                                      for m in modes):
             continue
-        # angles as arcs at the journal's radius, so that every coordinate is in metres
-        arc = np.array([Params().Rs if k in (K.PD, K.PS, K.PB) else 1.0 for k in range(K.NDOF)])
         which = int(np.argmax(abs(vectors[:K.NDOF, i]) * arc))
         modes.append({"omega_rad_s": omega, "damping_ratio": float(-values[i].real / omega),
+                      "growth_rate_1_s": max(0.0, float(values[i].real)),
                       "moves_most": res.names[1 + which],
                       "slip_m_s": float(res["slip"][where[where.size // 2]]),
                       "dp5_stable_step_s": (dp5_stable_step(complex(values[i]))
@@ -304,8 +305,9 @@ def implicit_ceiling(window_s: float = 0.1) -> dict:
     implicit, 5th order, the Jacobian by differences) against our Dormand-Prince steps over
     ``window_s`` of a bouncing phase (velocity 40 N from 0.3 s) and of the uncontrolled rolling
     whirl (from 1.0 s), from the same RK4 state, with the same tolerances and the same
-    right-hand side (stick treatment on). Radau locates no contact event, which only adds to
-    its steps: its count bounds from below what any implicit step needs there."""
+    right-hand side (stick treatment on). Radau locates no contact event (a kink crossed
+    costs it rejected steps instead), so its count estimates what an implicit step of its
+    order needs there, not a bound for every method."""
     import numpy as np
     from scipy.integrate import solve_ivp
 
@@ -346,8 +348,9 @@ def step_bound() -> dict:
     """What holds the adaptive solver's step: its mean step on the three paper cases (1 s)
     at the default tolerances and 10, 100 and 1000 times looser ones (a step that does not grow
     with them is held by stability, not by accuracy), the fastest modes of the linearised
-    equations in flight and in contact, and the longest step at which DP5 does not amplify
-    them."""
+    equations in flight, in contact and in the rolling whirl with the longest step at which
+    DP5 does not amplify each, the housing's ringing (:func:`housing_ringing`) and scipy's
+    Radau over the same windows (:func:`implicit_ceiling`)."""
     import rotordrop as rd
     cases = (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0))
     loosen = (1, 10, 100, 1000)
@@ -520,7 +523,7 @@ def main(argv=None) -> int:
         print(f"  {phase:<8} " + ", ".join(
             f"{m['omega_rad_s']:.0f} rad/s (zeta {m['damping_ratio']:.4f}, {m['moves_most']}, "
             f"{m['dp5_stable_step_s'] * 1e6:.1f} us)" if m["dp5_stable_step_s"] is not None
-            else f"a real mode growing at {m['omega_rad_s']:.3g} 1/s ({m['moves_most']}; slip "
+            else f"a mode growing at {m['growth_rate_1_s']:.3g} 1/s ({m['moves_most']}; slip "
                  f"{m['slip_m_s'] * 1e3:.2f} mm/s)" for m in modes))
     print("  mean steps (us, 1 s drops) at the default tolerances and 10, 100, 1000 times "
           "looser:")
