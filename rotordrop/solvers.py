@@ -26,8 +26,8 @@ Defaults, and why
     than 45.7 us, in flight and in contact alike (the contact's own mode, 39600 rad/s at
     damping ratio 0.083, only beyond 65.7 us), and the mean step stays at 28-45 us with
     tolerances 1 to 1000 times these (``nox -s bench``, section 8). An implicit method would
-    not take longer steps where the rotor bounces: the housing's ringing after each impact
-    (1.3e-8 m) is followed to ``atol``, and scipy's Radau needs as many steps there.
+    hardly take longer steps where the rotor bounces: the housing's ringing after each impact
+    (1.3e-8 m) is followed to ``atol``, and scipy's Radau takes as many steps there.
 ``max_step = 1e-4`` (s)
     0.1 rad of the disk's phase at 1000 rad/s, and 100 steps in each 10 ms form window.
 ``stick_tau = 1e-5`` (s)
