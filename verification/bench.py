@@ -218,19 +218,17 @@ def dp5_stable_step(eigenvalue: complex, resolution: float = 1e-3) -> float:
     return (x - resolution) / scale
 
 
-def fastest_modes(control: str, force: float, phase: str, count: int = 3) -> list[dict]:
+def fastest_modes(res, control: str, force: float, phase: str, count: int = 3) -> list[dict]:
     """The ``count`` fastest distinct modes (rad/s, with their damping ratio and the coordinate
     that moves most) of the adaptive solver's right-hand side (its stick treatment on, at the
     default ``stick_tau``) linearised, by central differences, at the middle sample of the
-    ``phase`` ("contact" or "flight") of a 0.5 s RK4 drop."""
+    ``phase`` ("contact" or "flight") of the RK4 drop ``res`` of ``control`` at ``force``."""
     import numpy as np
 
-    import rotordrop as rd
     from rotordrop import kernels as K
     from rotordrop.kernels.paper import rhs_ode
     from rotordrop.params import Params, prepare
     from rotordrop.solvers import DEFAULTS
-    res = rd.simulate(control=control, force=force, duration=0.5, rrd=False)
     states = np.column_stack([res[name] for name in res.names[1:1 + K.NY]])
     n_force = res["N"]
     where = np.flatnonzero(n_force > 0 if phase == "contact" else n_force == 0)
@@ -364,9 +362,11 @@ def step_bound() -> dict:
             steps[control][f"x{factor}"] = {"steps": m["steps"],
                                             "mean_step_s": 1.0 / m["steps"],
                                             "rejected_steps": m["rejected_steps"]}
-    modes = {"flight": fastest_modes("velocity", 40.0, "flight"),
-             "contact": fastest_modes("velocity", 40.0, "contact"),
-             "rolling_whirl": fastest_modes("none", 0.0, "contact")}
+    drops = {control: rd.simulate(control=control, force=force, duration=0.5, rrd=False)
+             for control, force in (("velocity", 40.0), ("none", 0.0))}
+    modes = {"flight": fastest_modes(drops["velocity"], "velocity", 40.0, "flight"),
+             "contact": fastest_modes(drops["velocity"], "velocity", 40.0, "contact"),
+             "rolling_whirl": fastest_modes(drops["none"], "none", 0.0, "contact")}
     return {"dp5_undamped_limit": dp5_stable_step(1j), "mean_steps": steps,
             "modes": modes, "housing_ringing": housing_ringing(),
             "implicit_ceiling": implicit_ceiling(),
