@@ -24,16 +24,18 @@ _done: set[str] = set()
 def interrupts_deferred():
     """Hold SIGINT inside the block and deliver it, to the handler in force before, on exit.
 
+    Yields the list of the signals held so far, so that a caller can act on one at a safe
+    point of its own (and clear the list, so that it is not delivered again on exit).
     Only the main thread receives signals; elsewhere (Dask worker threads) the block runs as it
-    is.
+    is, and the list stays empty.
     """
+    pending: list[int] = []
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield pending
         return
-    pending = []
     previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
     try:
-        yield
+        yield pending
     finally:
         signal.signal(signal.SIGINT, previous)
         if pending:

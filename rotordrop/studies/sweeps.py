@@ -35,13 +35,13 @@ import math
 import os
 import signal
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..compiled import interrupts_deferred
 from ..io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
                  write_json_atomic, write_svg_atomic, write_text_atomic)
 from ..params import CONTROLS, FIELDS, ParameterError, Params
@@ -346,11 +346,12 @@ class _Executor:
     close their recordings and drop their case; one still busy after ``STOP_GRACE_S`` (compiling
     the kernels, which opens no file) is terminated. Dask futures are cancelled.
 
-    With local workers the parent's SIGINT only sets a flag for the executor's lifetime, and
-    the executor raises KeyboardInterrupt itself at its safe points (between rows, and on
-    leaving the block): a KeyboardInterrupt raised by Python's own handler can land inside a
-    callback (an import lock's, a weak reference's), where Python prints "Exception ignored"
-    and drops it, and the sweep would run on to its end and exit 0.
+    With local workers the parent's SIGINT is held (:func:`~rotordrop.compiled.interrupts_deferred`)
+    for the executor's lifetime, and the executor raises KeyboardInterrupt itself at its safe
+    points (between rows); one held to the end is delivered on leaving the block. A
+    KeyboardInterrupt raised by Python's own handler can land inside a callback (an import
+    lock's, a weak reference's), where Python prints "Exception ignored" and drops it, and the
+    sweep would run on to its end and exit 0.
     """
 
     STOP_GRACE_S = 10.0
@@ -362,11 +363,8 @@ class _Executor:
         self.client = None
         self.pool = None
         self.stop = None
-        self.sigints = []
-        self.previous_handler = None
-
-    def _note_sigint(self, signum, frame) -> None:
-        self.sigints.append(signum)
+        self.sigints: list[int] = []
+        self.deferral = contextlib.ExitStack()
 
     def _raise_if_interrupted(self) -> None:
         if self.sigints:
@@ -386,8 +384,7 @@ class _Executor:
                 raise ParameterError(f"--scheduler {self.scheduler!r} cannot be reached: "
                                      f"{exc}") from None
         elif self.workers > 1:
-            if threading.current_thread() is threading.main_thread():
-                self.previous_handler = signal.signal(signal.SIGINT, self._note_sigint)
+            self.sigints = self.deferral.enter_context(interrupts_deferred())
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
             context = multiprocessing.get_context("spawn")
@@ -406,11 +403,7 @@ class _Executor:
             if self.client is not None:
                 self.client.close()
         finally:
-            if self.previous_handler is not None:
-                signal.signal(signal.SIGINT, self.previous_handler)
-                self.previous_handler = None
-        if exc_type is None:
-            self._raise_if_interrupted()
+            self.deferral.close()  # the handler before it again, and a held SIGINT delivered
 
     def _stop_workers(self) -> None:
         self.stop.set()
