@@ -302,10 +302,12 @@ def implicit_ceiling(window_s: float = 0.1) -> dict:
     """What an implicit step could gain at the adaptive solver's tolerances: scipy's Radau (fully
     implicit, 5th order, the Jacobian by differences) against our Dormand-Prince steps over
     ``window_s`` of a bouncing phase (velocity 40 N from 0.3 s) and of the uncontrolled rolling
-    whirl (from 1.0 s), from the same RK4 state, with the same tolerances and the same
-    right-hand side (stick treatment on). Radau locates no contact event (a kink crossed
-    costs it rejected steps instead), so its count estimates what an implicit step of its
-    order needs there, not a bound for every method."""
+    whirl (from 1.0 s), with the same tolerances and the same right-hand side (stick treatment
+    on). Radau starts from the RK4 run's state at the window's start; our count is the steps
+    of an adaptive run from t = 0 that fall in the window (the difference of two runs' counts:
+    the same phase of motion, not the same trajectory, which chaos would not keep). Radau
+    locates no contact event (a kink crossed costs it rejected steps instead), so its count
+    estimates what an implicit step of its order needs there, not a bound for every method."""
     import numpy as np
     from scipy.integrate import solve_ivp
 
