@@ -177,6 +177,30 @@ def test_mcnemar_against_hand_computed_values():
     assert paired_p(0, 0) == 1.0
 
 
+def test_the_paired_test_sees_a_lean_that_the_unpaired_one_cannot():
+    """100 samples of one cell: the first study whirls at samples 0-59, the second at 0-51
+    (as CSV rows, strings). Unpaired, 60 against 52 of 100 is well within chance (Fisher's
+    p > 0.3); paired, all 8 samples that part go one way: McNemar's p = 2 / 2^8. A second cell
+    where 4 part each way stays at p = 1."""
+    from rotordrop.studies.uncertainty import compare_paired, two_proportion_p
+
+    def rows(whirls, force):
+        return [{"control": "whirl", "force_N": str(force), "sample": str(j),
+                 "sustained_backward_whirl": str(j in whirls)} for j in range(100)]
+
+    first = rows(range(60), 10.0) + rows(range(0, 20), 12.0)
+    second = rows(range(52), 10.0) + rows(range(4, 24), 12.0)
+    assert two_proportion_p(60, 100, 52, 100) > 0.3
+    cells = {r["force_N"]: r for r in compare_paired(first, second)}
+    assert (cells[10.0]["first_only"], cells[10.0]["second_only"]) == (8, 0)
+    assert cells[10.0]["p_value"] == pytest.approx(2 / 256, rel=1e-12)
+    assert (cells[12.0]["first_only"], cells[12.0]["second_only"]) == (4, 4)
+    assert cells[12.0]["p_value"] == pytest.approx(1.0)
+    assert cells[10.0]["differ"] and not cells[12.0]["differ"]  # 2/256 <= 0.05 / 2
+    with pytest.raises(ValueError, match="sample 99"):
+        compare_paired(first, second[:99])
+
+
 def test_a_map_cell_on_a_boundary_has_a_neighbour_of_another_value():
     from rotordrop.checks.adaptive_checks import _on_a_boundary
     grid = [["a", "a", "b"],

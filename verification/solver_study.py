@@ -1,7 +1,9 @@
 """The 400-phase study behind the check ``solver_probability`` (issue 21): P(sustained backward
 whirl) over random drop phases at 8-14 N, velocity and whirl damping, on the adaptive solver at
-its defaults and ten times tighter, and on RK4 at 0.25 us; then Fisher's exact test a cell with
-Holm's correction (rotordrop.studies.uncertainty.compare_studies).
+its defaults and ten times tighter, and on RK4 at 0.25 us; then, a cell each and with Holm's
+correction over the cells, Fisher's exact test of the two counts
+(rotordrop.studies.uncertainty.compare_studies) and McNemar's exact test of the samples whose
+verdict differs (compare_paired: sample j is the same phase on every setting).
 
 Not part of ``nox -s verify``: RK4 at 0.25 us costs about 2 s a 2.5 s drop, 3200 drops about
 an hour on two cores (the adaptive settings a few minutes each). Resumable: each setting's
@@ -31,7 +33,7 @@ SETTINGS = {
 def main(argv=None) -> int:
     import rotordrop as rd
     from rotordrop.io import write_json_atomic
-    from rotordrop.studies.uncertainty import compare_studies
+    from rotordrop.studies.uncertainty import compare_paired, compare_studies
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("runs/solver-study"))
     parser.add_argument("--samples", type=int, default=400)
@@ -62,9 +64,17 @@ def main(argv=None) -> int:
     for other in (name for name in names if name != "adaptive"):
         summary[other] = compare_studies(tables["adaptive"]["probability"],
                                          tables[other]["probability"])
+        summary[f"{other}_paired"] = compare_paired(tables["adaptive"]["rows"],
+                                                    tables[other]["rows"])
+        by_cell = {(c["control"], c["force_N"]): c for c in summary[f"{other}_paired"]}
         for cell in summary[other]:
+            paired = by_cell[(cell["control"], float(cell["force_N"]))]
             print(f"adaptive against {other}: {cell['control']} {cell['force_N']:g} N "
-                  f"p = {cell['p_value']:.3f}" + ("  DIFFER (Holm)" if cell["differ"] else ""))
+                  f"Fisher p = {cell['p_value']:.3f}"
+                  + ("  DIFFER (Holm)" if cell["differ"] else "")
+                  + f"; {paired['first_only']} whirl on adaptive only, "
+                  f"{paired['second_only']} on {other} only, McNemar p = "
+                  f"{paired['p_value']:.3f}" + ("  DIFFER (Holm)" if paired["differ"] else ""))
     summary["design_force"] = {name: t["design_force"] for name, t in tables.items()}
     write_json_atomic(args.out / "comparison.json", summary)
     return 0

@@ -386,11 +386,13 @@ def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
     """The probability of sustained backward whirl over random drop phases, adaptive solver
     against RK4 at 0.25 us (which does not chatter while the journal rolls), at the forces
     where it is neither 0 nor 1: a chaotic run cannot agree run by run, but the two solvers'
-    whirl counts must agree in distribution. Fisher's exact test in each cell, Holm's
-    correction over the cells at a family-wise 5 %; and the design forces (the smallest grid
-    force whose 95 % upper bound is below 5 %), where the sample count resolves them."""
+    whirl counts must agree in distribution. In each cell Fisher's exact test of the two
+    counts and McNemar's exact test of the samples whose verdict differs (sample j is the same
+    phase on both solvers), each with Holm's correction over the cells at a family-wise 5 %;
+    and the design forces (the smallest grid force whose 95 % upper bound is below 5 %), where
+    the sample count resolves them."""
     from ..studies.sweeps import sweep
-    from ..studies.uncertainty import compare_studies
+    from ..studies.uncertainty import compare_paired, compare_studies
     studies = {}
     with tempfile.TemporaryDirectory() as folder:
         for label, options in (("adaptive", dict(solver="adaptive", dt=1e-6, record_every=1000)),
@@ -403,6 +405,7 @@ def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
                                    out=Path(folder) / label, **options)
     cells = compare_studies(studies["adaptive"]["probability"],
                             studies["rk4_0.25us"]["probability"])
+    paired = compare_paired(studies["adaptive"]["rows"], studies["rk4_0.25us"]["rows"])
     design = {}
     for control in ("velocity", "whirl"):
         a = studies["adaptive"]["design_force"][control]
@@ -411,15 +414,17 @@ def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
                            "rk4_0.25us": r["force_N_p_high_below_5pct"]}
     resolvable = 1.96 ** 2 / (samples + 1.96 ** 2) < 0.05
     design_agree = all(d["adaptive"] == d["rk4_0.25us"] for d in design.values())
-    differ = [c for c in cells if c["differ"]]
+    differ = [c for c in cells + paired if c["differ"]]
     smallest = min(c["p_value"] for c in cells)
+    smallest_paired = min(c["p_value"] for c in paired)
     return Check("solver_probability", f"P(backward whirl) over {samples} random phases at "
                  f"{', '.join(f'{f:g}' for f in forces)} N, velocity and whirl damping: "
                  "adaptive against RK4 at 0.25 us", smallest, "smallest Fisher p-value of the "
-                 f"{len(cells)} cells", "no cell differs under Holm's correction at a "
-                 "family-wise 5 %; the design forces agree where the samples resolve them",
+                 f"{len(cells)} cells (McNemar's: {smallest_paired:.3g})", "no cell differs "
+                 "under either test with Holm's correction at a family-wise 5 %; the design "
+                 "forces agree where the samples resolve them",
                  not differ and (design_agree or not resolvable),
-                 {"cells": cells, "design_force_N": design,
+                 {"cells": cells, "paired_cells": paired, "design_force_N": design,
                   "design_forces_resolvable": resolvable,
                   "kernel_wall_s": {label: sum(r["wall_s"] for r in s["rows"])
                                     for label, s in studies.items()}})

@@ -273,3 +273,35 @@ def compare_studies(first: list[dict], second: list[dict], alpha: float = 0.05) 
     for row, rejected in zip(rows, holm([row["p_value"] for row in rows], alpha)):
         row["differ"] = rejected
     return rows
+
+
+def compare_paired(first: list[dict], second: list[dict], alpha: float = 0.05) -> list[dict]:
+    """Cell by cell (``control``, ``force_N``) of two studies' rows (``results.csv``) drawn
+    with one seed, so that sample j is the same draw in both: the samples whose verdict
+    (sustained backward whirl) is in the first only and in the second only, McNemar's exact
+    p-value (:func:`paired_p`) and whether Holm's correction over every cell rejects one
+    distribution. The pairing removes what the draws themselves vary (a chaotic drop's verdict
+    depends strongly on its phase), so it resolves a smaller difference than
+    :func:`compare_studies` from the same runs."""
+    def key(row):
+        return row["control"], float(row["force_N"])
+
+    def whirled(row):
+        return str(row["sustained_backward_whirl"]) == "True"
+
+    other = {(key(r), int(r["sample"])): r for r in second}
+    cells: dict = {}
+    for r in first:
+        s = other.get((key(r), int(r["sample"])))
+        if s is None:
+            raise ValueError(f"sample {r['sample']} of {key(r)} is in the first study only")
+        counts = cells.setdefault(key(r), [0, 0, 0])
+        counts[0] += whirled(r) and not whirled(s)
+        counts[1] += whirled(s) and not whirled(r)
+        counts[2] += 1
+    rows = [{"control": control, "force_N": force, "samples": n,
+             "first_only": a, "second_only": b, "p_value": paired_p(a, b)}
+            for (control, force), (a, b, n) in cells.items()]
+    for row, rejected in zip(rows, holm([row["p_value"] for row in rows], alpha)):
+        row["differ"] = rejected
+    return rows
