@@ -1,8 +1,10 @@
 """nox sessions of rotordrop: `nox -s tests` (the default), `nox -s verify`, `nox -s docs`,
 `nox -s ross`, `nox -s bench`.
 
-Each session installs the package into its own virtual environment and compiles the Numba
-kernels into a fresh cache directory inside it (Numba's cache does not notice every edit).
+Each session installs the package into its own virtual environment and first runs
+`rotordrop compile`: the kernels live in the machine's one cache, keyed by the content of their
+sources (rotordrop/kernel_cache.py), so the first session on a machine compiles them and every
+later session, test worker and process loads them (NUMBA_CACHE_DIR, where set, is that cache).
 """
 
 import os
@@ -20,20 +22,18 @@ VERIFY_DEPS = nox.project.dependency_groups(PYPROJECT, "verify")
 DOCS_DEPS = nox.project.dependency_groups(PYPROJECT, "docs")
 
 
-def _fresh_numba_cache(session) -> dict:
-    # absolute: the tests run the command in temporary folders, which must share this cache
-    cache = Path(session.create_tmp()).resolve() / "numba-cache"
-    if cache.exists():
-        for item in sorted(cache.rglob("*"), reverse=True):
-            item.unlink() if item.is_file() else item.rmdir()
-    return {"NUMBA_CACHE_DIR": str(cache)}
+def _compile(session) -> dict:
+    """Compile every kernel into the machine's cache, or load them where they are there (each
+    kernel's time is printed); returns the environment of the session's commands."""
+    session.run("rotordrop", "compile")
+    return {}
 
 
 @nox.session
 def tests(session):
     """Run the test suite."""
     session.install(".[dask]", *TEST_DEPS)
-    env = _fresh_numba_cache(session)
+    env = _compile(session)
     if os.environ.get("CI"):
         env["HYPOTHESIS_PROFILE"] = "ci"
     # on every core; tests/conftest.py keeps each file (and the structure engine's) on one
@@ -54,7 +54,7 @@ def verify(session):
     recording in the viewer that rerun-sdk serves."""
     # ROSS (the extra rotordrop[ross]) for the checks that compare a converted rotor with it
     session.install(".[ross]", *VERIFY_DEPS)
-    env = _fresh_numba_cache(session)
+    env = _compile(session)
     # a failed check still gets its report; check_report.py fails the session afterwards
     session.run("python", "verification/run.py", env=env, success_codes=[0, 1])
     session.run("rotordrop", "report", "--out", "reports/site", "--verification",
@@ -70,7 +70,7 @@ def docs(session):
     API reference) into reports/site/docs with warnings as errors, then check it in headless
     Chromium. After `nox -s verify` the docs sit under the report, as they are published."""
     session.install(".[dask]", *DOCS_DEPS)
-    env = _fresh_numba_cache(session)
+    env = _compile(session)
     env["ROTORDROP_DOCS_SCRATCH"] = str(Path(session.create_tmp()).resolve() / "docs-scratch")
     # built in docs/_build (MyST-NB keeps its executed notebooks beside the output folder),
     # then published under the report
@@ -88,7 +88,7 @@ def ross(session):
     ROSS itself: modes, Campbell diagram, static deflection, unbalance response, the full and
     the stiffened model, the shipped ross-example and the command line."""
     session.install(".[ross]", *TEST_DEPS)
-    env = _fresh_numba_cache(session)
+    env = _compile(session)
     env["ROTORDROP_ROSS_TESTS"] = "1"
     if os.environ.get("CI"):
         env["HYPOTHESIS_PROFILE"] = "ci"
@@ -102,4 +102,4 @@ def bench(session):
     kernel, and the sweep on every core."""
     session.install(".")
     session.run("python", "verification/bench.py", *session.posargs,
-                env=_fresh_numba_cache(session))
+                env=_compile(session))

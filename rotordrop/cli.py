@@ -160,7 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
                                 metavar="{simulate,sweep,recontrol,discrepancy,report,params,"
-                                        "rotors,rotor,modes}")
+                                        "rotors,rotor,modes,compile}")
     sim = sub.add_parser("simulate", help="simulate one drop")
     _add_run_flags(sim)
     sim.add_argument("--json", metavar="PATH", help="write the metrics as JSON")
@@ -293,6 +293,8 @@ def build_parser() -> argparse.ArgumentParser:
     md.add_argument("--out", default="runs/modes", metavar="DIR",
                     help="folder of campbell.csv and campbell.svg (default: runs/modes)")
     _add_rotor_flags(md)
+    sub.add_parser("compile", help="compile every kernel for this machine ahead of any run "
+                   "(images, CI, clusters) and print each kernel's time")
     return parser
 
 
@@ -617,6 +619,22 @@ def cmd_modes(args) -> int:
     return EXIT_OK
 
 
+def cmd_compile(args) -> int:
+    from .compiled import compile_all
+    from .kernel_cache import cache_dir
+    from numba.core.registry import cpu_target
+    cpu = cpu_target.target_context.codegen().magic_tuple()[1]
+    print(f"rotordrop compile: kernels for this machine (CPU {cpu}) in {cache_dir()}")
+    rows = compile_all()
+    for r in rows:
+        print(f"  {r['path']:<20} {r['kernel']:<30} {r['seconds']:7.2f} s  "
+              f"{'compiled' if r['compiled'] else 'loaded from the cache'}")
+    compiled = sum(r["seconds"] for r in rows if r["compiled"])
+    loaded = sum(r["seconds"] for r in rows if not r["compiled"])
+    print(f"  {len(rows)} kernels: {compiled:.1f} s compiling, {loaded:.1f} s loading")
+    return EXIT_OK
+
+
 def cmd_params(args) -> int:
     for row in describe():
         choices = f" one of {', '.join(row['choices'])}" if row["choices"] else ""
@@ -645,6 +663,8 @@ def main(argv=None) -> int:
             return cmd_rotor(args)
         if args.command == "modes":
             return cmd_modes(args)
+        if args.command == "compile":
+            return cmd_compile(args)
         return cmd_params(args)
     except ParameterError as exc:
         sys.stderr.write(f"rotordrop: error: {exc}\n")

@@ -1,23 +1,43 @@
-"""Compile the Numba kernels once per process, with Ctrl-C held off while LLVM runs.
+"""Compile the Numba kernels once per machine and load them once per process, with Ctrl-C held
+off while LLVM runs, and say so when a run has to compile.
 
 Numba compiles a kernel on its first call and calls back into Python from LLVM (to fill its
 cache). A KeyboardInterrupt raised inside such a callback cannot propagate: Python prints it
 as an "Exception ignored" traceback and the interrupt is lost. :func:`compile_kernels` therefore
 calls every kernel once on a one-step problem inside :func:`interrupts_deferred`, which holds a
 SIGINT until the compilation is over and then delivers it as usual.
+
+The kernels go into the machine's shared cache (:mod:`rotordrop.kernel_cache`). A run whose
+kernels are not there yet prints one line on stderr first ("compiling rotordrop's kernels for
+this machine, once: about N s") and, in a terminal, a progress bar; of several processes that
+start at once one compiles (under a file lock) and the others then load its kernels.
+``rotordrop compile`` (:func:`compile_all`) compiles every path ahead and times each kernel.
 """
 
 from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
+import time
 
 import numpy as np
 
 from . import kernels as K
+from .kernel_cache import compile_lock, compiled_marker, write_marker
 
 _done: set[str] = set()
+
+# every path in the order that a run needs them (a path's kernels call those of the paths
+# before it only through the cache, never by recompiling them)
+PATHS = ("simulate", "adaptive", "reference",
+         "structure-simulate", "structure-adaptive", "structure-reference")
+# each path's compile time in s with an empty cache on the 2-core development machine
+# (``rotordrop compile``, 2026-12-20): the announcement's estimate
+TYPICAL_COMPILE_S = {"simulate": 29.0, "adaptive": 50.0, "reference": 11.0,
+                     "structure-simulate": 60.0, "structure-adaptive": 81.0,
+                     "structure-reference": 4.0}
 
 
 @contextlib.contextmanager
@@ -44,65 +64,152 @@ def interrupts_deferred():
 
 def compile_kernels(reference: bool = False, adaptive: bool = False,
                     structure: bool = False) -> None:
-    """Compile (or load from Numba's cache) the kernels that :func:`rotordrop.simulate` calls,
-    with ``reference`` those of the scipy reference path, with ``adaptive`` those of the
-    adaptive solver, with ``structure`` the structure engine's (for every rotor but the
-    paper's own kernels); a no-op once done in a process."""
-    wanted = ({"simulate"} | ({"reference"} if reference else set())
-              | ({"adaptive"} if adaptive else set()))
-    if structure:
-        wanted = {f"structure-{w}" for w in wanted}
-    if wanted <= _done:
-        return
-    if structure:
-        with interrupts_deferred():
-            _compile_structure(wanted)
-        return
-    from .params import Params, initial_state, prepare
+    """Load (or, the first time on this machine, compile) the kernels that
+    :func:`rotordrop.simulate` calls, with ``reference`` those of the scipy reference path, with
+    ``adaptive`` those of the adaptive solver, with ``structure`` the structure engine's (for
+    every rotor but the paper's own kernels); a no-op once done in a process."""
+    prefix = "structure-" if structure else ""
+    wanted = [prefix + "simulate"] + ([prefix + "adaptive"] if adaptive else []) \
+        + ([prefix + "reference"] if reference else [])
+    todo = [path for path in wanted if path not in _done]
+    if todo:
+        _run_paths(todo)
+
+
+def compile_all(log=print) -> list[dict]:
+    """Compile (or load) every path's kernels, as ``rotordrop compile`` does: for images, CI and
+    clusters, so that no run and no Dask task compiles. Returns one row a kernel: ``path``,
+    ``kernel``, ``seconds`` and ``compiled`` (False where it came from the cache)."""
+    return _run_paths([path for path in PATHS], force=True, log=log)
+
+
+def _run_paths(paths: list[str], force: bool = False, log=None) -> list[dict]:
+    """Call every kernel of ``paths`` once on a one-step problem; where a path is not yet
+    compiled for this machine, announce it, compile under the cache's lock and mark it done."""
+    rows: list[dict] = []
     with interrupts_deferred():
-        q = prepare(Params(), "velocity", 40.0)
-        y = initial_state(Params())
-        if "simulate" not in _done:
-            rec = np.zeros((2, K.NREC))
-            m = K.initial_metrics()
-            windows = np.zeros((1, K.NWIN))
-            impacts = np.zeros((1, K.NIMP))
-            work = np.zeros((K.NWORK, K.NY))
-            K.integrate_chunk(y.copy(), q, 1e-6, 0, 1, 1, rec, m, windows, 1, impacts, work)
-            K.finish(y.copy(), q, 1e-6, 1, 1, rec, m, windows, impacts)
-            K.energy_terms(y, q, np.zeros(K.NEN))
-            K.energy_series(rec, q, np.zeros((2, K.NEN)))
-            _compile_heat()
-            _done.add("simulate")
-        if adaptive and "adaptive" not in _done:
-            rec = np.zeros((2, K.NREC))
-            m = K.initial_metrics()
-            windows = np.zeros((1, K.NWIN))
-            impacts = np.zeros((1, K.NIMP))
-            st = K.initial_solver_state(1e-6, 1e-10)
-            tol = np.full((2, K.NMOTION), 1e-6)
-            work = np.zeros((K.NWORK_DP, K.NY))
-            K.integrate_adaptive(y.copy(), q, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6, rec, m,
-                                 windows, 0.01, impacts, work, st)
-            K.finish_adaptive(y.copy(), q, 1e-6, 1e-6, 1e-6, rec, m, windows, impacts, st)
-            _done.add("adaptive")
-        if reference and "reference" not in _done:
-            K.rhs_ode(0.0, y, q, K.CONTROL_VELOCITY)
-            K.auxiliary(y, q, K.CONTROL_VELOCITY, np.zeros(K.NAUX))
-            K.auxiliary_series(np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])), q,
-                               np.inf, np.zeros((2, K.NAUX)))
-            _done.add("reference")
+        missing = [p for p in paths if not compiled_marker(p).exists()]
+        if not missing:
+            for path in paths:
+                rows += _timed(path, _steps(path), compiled=False)
+                _done.add(path)
+            return rows
+        estimate = sum(TYPICAL_COMPILE_S[p] for p in missing)
+        sys.stderr.write(f"compiling rotordrop's kernels for this machine, once: about "
+                         f"{estimate:.0f} s\n")
+        sys.stderr.flush()
+        with compile_lock():
+            # another process may have compiled them while this one waited for the lock
+            missing = [p for p in paths if not compiled_marker(p).exists()]
+            steps = [(path, name, thunk) for path in paths for name, thunk in _steps(path)]
+            with _progress(len(steps)) as advance:
+                for path in paths:
+                    path_rows = _timed(path, _steps(path), compiled=path in missing,
+                                       advance=advance)
+                    rows += path_rows
+                    if path in missing:
+                        write_marker(path, {r["kernel"]: r["seconds"] for r in path_rows})
+                    _done.add(path)
+    return rows
 
 
-def _compile_heat() -> None:
+def _timed(path, steps, compiled, advance=None) -> list[dict]:
+    rows = []
+    for name, thunk in steps:
+        start = time.perf_counter()
+        thunk()
+        rows.append({"path": path, "kernel": name, "seconds": time.perf_counter() - start,
+                     "compiled": compiled})
+        if advance is not None:
+            advance(f"{path}: {name}")
+    return rows
+
+
+@contextlib.contextmanager
+def _progress(total: int):
+    """In a terminal, a progress bar over the kernels, redrawn every half second (a kernel takes
+    up to a minute); elsewhere nothing. Yields ``advance(description)``."""
+    if not sys.stderr.isatty():
+        yield lambda description: None
+        return
+    from tqdm import tqdm
+    bar = tqdm(total=total, file=sys.stderr, unit="kernel", leave=False,
+               bar_format="  {desc} {n_fmt}/{total_fmt} kernels, {elapsed}")
+    stop = threading.Event()
+
+    def redraw():
+        while not stop.wait(0.5):
+            bar.refresh()
+
+    thread = threading.Thread(target=redraw, daemon=True)
+    thread.start()
+
+    def advance(description):
+        bar.set_description_str(description, refresh=False)
+        bar.update(1)
+
+    try:
+        yield advance
+    finally:
+        stop.set()
+        thread.join()
+        bar.close()
+
+
+def _steps(path: str) -> list[tuple[str, object]]:
+    """(kernel name, a call of it on a one-step problem) for every kernel of ``path``."""
+    if path.startswith("structure-"):
+        return _structure_steps(path)
+    from .params import Params, initial_state, prepare
+    q = prepare(Params(), "velocity", 40.0)
+    y = initial_state(Params())
+    rec = np.zeros((2, K.NREC))
+    windows = np.zeros((1, K.NWIN))
+    impacts = np.zeros((1, K.NIMP))
+    if path == "simulate":
+        work = np.zeros((K.NWORK, K.NY))
+        return [
+            ("integrate_chunk", lambda: K.integrate_chunk(
+                y.copy(), q, 1e-6, 0, 1, 1, rec, K.initial_metrics(), windows, 1, impacts,
+                work)),
+            ("finish", lambda: K.finish(y.copy(), q, 1e-6, 1, 1, rec, K.initial_metrics(),
+                                        windows, impacts)),
+            ("energy_terms", lambda: K.energy_terms(y, q, np.zeros(K.NEN))),
+            ("energy_series", lambda: K.energy_series(rec, q, np.zeros((2, K.NEN)))),
+        ] + _heat_steps()
+    if path == "adaptive":
+        tol = np.full((2, K.NMOTION), 1e-6)
+        work = np.zeros((K.NWORK_DP, K.NY))
+        return [
+            ("integrate_adaptive", lambda: K.integrate_adaptive(
+                y.copy(), q, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6, rec, K.initial_metrics(),
+                windows, 0.01, impacts, work, K.initial_solver_state(1e-6, 1e-10))),
+            ("finish_adaptive", lambda: K.finish_adaptive(
+                y.copy(), q, 1e-6, 1e-6, 1e-6, rec, K.initial_metrics(), windows, impacts,
+                K.initial_solver_state(1e-6, 1e-10))),
+        ]
+    return [
+        ("rhs_ode", lambda: K.rhs_ode(0.0, y, q, K.CONTROL_VELOCITY)),
+        ("auxiliary", lambda: K.auxiliary(y, q, K.CONTROL_VELOCITY, np.zeros(K.NAUX))),
+        ("auxiliary_series", lambda: K.auxiliary_series(
+            np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])), q, np.inf,
+            np.zeros((2, K.NAUX)))),
+    ]
+
+
+def _heat_steps() -> list[tuple[str, object]]:
     """The contact's heat row by row and the thermal network's recurrence, which every run's
     heat and life passes through."""
-    K.network_steps(np.eye(3), np.eye(3), np.zeros((1, 3)), np.ones(3), np.zeros((2, 3)))
-    K.station_rows(np.zeros((2, K.NHS)), np.arange(K.NHS), np.zeros((2, 4)), np.arange(4),
-                   np.ones(K.NHC), np.zeros((1, 3)), np.zeros((2, 2)))
+    return [
+        ("network_steps", lambda: K.network_steps(np.eye(3), np.eye(3), np.zeros((1, 3)),
+                                                  np.ones(3), np.zeros((2, 3)))),
+        ("station_rows", lambda: K.station_rows(
+            np.zeros((2, K.NHS)), np.arange(K.NHS), np.zeros((2, 4)), np.arange(4),
+            np.ones(K.NHC), np.zeros((1, 3)), np.zeros((2, 2)))),
+    ]
 
 
-def _compile_structure(wanted: set) -> None:
+def _structure_steps(path: str) -> list[tuple[str, object]]:
     """The structure engine's kernels, on the paper's rotor as a structure (every rotor has
     the same argument types)."""
     from .params import Params
@@ -113,38 +220,46 @@ def _compile_structure(wanted: set) -> None:
     y = initial_state(s)
     n_st = lay.nt + lay.na
     rec = np.zeros((2, 1 + lay.ny + n_st * K.NAUX))
-    mt = np.array([K.initial_metrics()])
-    ma = np.array([K.initial_metrics()])
     windows = np.zeros((1, 1, K.NWIN))
     impacts = np.zeros((1, 1, K.NIMP))
     aux = np.zeros((4, n_st, K.NAUX))
     scr = np.zeros(lay.nscratch)
     trig = np.zeros((2, lay.m, 2))
-    if "structure-simulate" not in _done:
-        mg = K.initial_metrics()
+
+    def metrics():
+        return np.array([K.initial_metrics()]), np.array([K.initial_metrics()])
+
+    if path == "structure-simulate":
         work = np.zeros((6, lay.ny))
-        K.integrate_structure_chunk(y.copy(), qf, qi, qs, 1e-6, 0, 1, 1, rec, mt, ma, mg,
-                                    windows, 1, impacts, work, aux[:2], scr, trig)
-        K.finish_structure(y.copy(), qf, qi, qs, 1e-6, 1, 1, rec, mt, ma, mg, windows, impacts,
-                           aux[:2], scr, trig)
-        K.structure_energy_terms(y, qf, qi, qs, np.zeros(K.NSE))
-        K.structure_energy_series(rec, qf, qi, qs, np.zeros((2, K.NSE)))
-        _compile_heat()
-        _done.add("structure-simulate")
-    if "structure-adaptive" in wanted and "structure-adaptive" not in _done:
-        mg = K.initial_metrics()
-        st = K.initial_solver_state(1e-6, 1e-10)
+        return [
+            ("integrate_structure_chunk", lambda: K.integrate_structure_chunk(
+                y.copy(), qf, qi, qs, 1e-6, 0, 1, 1, rec, *metrics(), K.initial_metrics(),
+                windows, 1, impacts, work, aux[:2], scr, trig)),
+            ("finish_structure", lambda: K.finish_structure(
+                y.copy(), qf, qi, qs, 1e-6, 1, 1, rec, *metrics(), K.initial_metrics(),
+                windows, impacts, aux[:2], scr, trig)),
+            ("structure_energy_terms", lambda: K.structure_energy_terms(
+                y, qf, qi, qs, np.zeros(K.NSE))),
+            ("structure_energy_series", lambda: K.structure_energy_series(
+                rec, qf, qi, qs, np.zeros((2, K.NSE)))),
+        ] + _heat_steps()
+    if path == "structure-adaptive":
         tol = np.full((2, lay.nmotion), 1e-6)
         work = np.zeros((11, lay.ny))
         ev = np.zeros((3, lay.nt))
-        K.integrate_structure_adaptive(y.copy(), qf, qi, qs, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6,
-                                       rec, mt, ma, mg, windows, 0.01, impacts, work, aux, scr,
-                                       trig, ev, st)
-        K.finish_structure_adaptive(y.copy(), qf, qi, qs, 1e-6, 1e-6, 1e-6, rec, mt, ma, mg,
-                                    windows, impacts, aux, scr, trig, st)
-        _done.add("structure-adaptive")
-    if "structure-reference" in wanted and "structure-reference" not in _done:
-        K.structure_rhs_ode(0.0, y, qf, qi, qs, K.CONTROL_VELOCITY)
-        K.structure_auxiliary_series(np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])),
-                                     qf, qi, qs, np.inf, np.zeros((2, n_st, K.NAUX)))
-        _done.add("structure-reference")
+        return [
+            ("integrate_structure_adaptive", lambda: K.integrate_structure_adaptive(
+                y.copy(), qf, qi, qs, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6, rec, *metrics(),
+                K.initial_metrics(), windows, 0.01, impacts, work, aux, scr, trig, ev,
+                K.initial_solver_state(1e-6, 1e-10))),
+            ("finish_structure_adaptive", lambda: K.finish_structure_adaptive(
+                y.copy(), qf, qi, qs, 1e-6, 1e-6, 1e-6, rec, *metrics(), K.initial_metrics(),
+                windows, impacts, aux, scr, trig, K.initial_solver_state(1e-6, 1e-10))),
+        ]
+    return [
+        ("structure_rhs_ode", lambda: K.structure_rhs_ode(0.0, y, qf, qi, qs,
+                                                          K.CONTROL_VELOCITY)),
+        ("structure_auxiliary_series", lambda: K.structure_auxiliary_series(
+            np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])), qf, qi, qs, np.inf,
+            np.zeros((2, n_st, K.NAUX)))),
+    ]

@@ -10,12 +10,16 @@ rotor structures), :mod:`~rotordrop.kernels.thermal` (the touch-down bearing's t
 Validation and preparation happen in Python (:mod:`rotordrop.params`,
 :mod:`rotordrop.simulation`).
 
-Numba's ``cache=True`` checks only the source file of the function it compiles, not those of the
-functions it inlines from the other modules: the nox sessions compile into a fresh cache
-(``noxfile.py``); after editing a kernel by hand, empty ``NUMBA_CACHE_DIR`` or ``__pycache__``.
+The compiled kernels are cached in one folder per machine keyed by the content of every source
+file here (:mod:`rotordrop.kernel_cache`, installed below before any kernel is decorated): an
+edit anywhere in this package compiles afresh, nothing else does.
 This package's namespace holds every layout constant and the kernels that callers use, so that
 ``from rotordrop import kernels as K`` gives ``K.XS``, ``K.integrate_chunk``, ...
 """
+
+from ..kernel_cache import install as _install_cache
+
+_install_cache()
 
 from .actuator import current_command, law_at, law_force, magnet_pair_force  # noqa: F401
 from .contact import friction_coefficient, friction_slope, normal_force  # noqa: F401
