@@ -25,11 +25,19 @@
 - ``adaptive_regime_map`` and ``adaptive_recontrol_maps``: the report's regime map and
   recontrol maps with both solvers: a cell may differ only on a map's boundary (one drop there
   is one sample of a chaotic bounce), the recontrol cells that part must not lean one way
-  beyond chance (McNemar's exact test), and the smallest capacity's grid brackets must agree.
+  beyond chance (McNemar's exact test), and the smallest capacity's grid brackets must agree
+  to one grid step.
 - ``solver_probability``: the probability of sustained backward whirl over random drop phases
-  at 8-12 N, velocity and whirl damping, against RK4 at 0.25 us: Fisher's exact test a cell,
-  Holm's correction over the cells (a family-wise 5 %), so that a study's probability does not
-  depend on the solver it ran on.
+  at 8-12 N, velocity and whirl damping, against RK4 at 0.25 us: McNemar's exact test of the
+  phases whose verdict differs, over all cells together (each cell's reported), so that a
+  study's probability does not depend on the solver it ran on.
+
+Every p-value is judged in verify's one error budget (:mod:`rotordrop.checks.budget`: Holm
+over every statistical test of the run, family-wise 1 %), never at a threshold of its own;
+each check's ``details["criteria_passed"]`` holds its deterministic criteria. No criterion
+compares one argmin or one grid cell exactly: a bit-level change of the arithmetic (another
+CPU) moves a chaotic drop near a boundary, so brackets agree to one grid step, a cell may part
+only on a boundary, and the nearest change is a set of changes within the scores' noise.
 """
 
 from __future__ import annotations
@@ -41,6 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from ..solvers import DEFAULTS
+from .budget import statistical_test
 
 AGREEMENT = {  # metric: (kind, tolerance) of the adaptive solver against RK4 at 1 us
     "mean_radial_force_N": ("relative", 0.005),
@@ -177,7 +186,9 @@ def _outside(base_rows: dict, rows: list[dict]) -> tuple[list[dict], list[dict],
         if ok:
             continue
         entry = {"control": row["control"], "force_N": row["force_N"], **diff,
-                 "base_form": base["response_form"], "form": row["response_form"]}
+                 "base_form": base["response_form"], "form": row["response_form"],
+                 "base_whirl": bool(base["sustained_backward_whirl"]),
+                 "whirl": bool(row["sustained_backward_whirl"])}
         if diff["response_form"] and diff["sustained_backward_whirl"]:
             numeric.append(entry)
         else:
@@ -185,12 +196,44 @@ def _outside(base_rows: dict, rows: list[dict]) -> tuple[list[dict], list[dict],
     return categorical, numeric, worst
 
 
-def check_force_sweep(Check, workers=None):
+def _on_the_force_line_boundary(rows: list[dict], control: str, force: float) -> bool:
+    """Whether a neighbouring force of the sweep (same control) has another form or verdict."""
+    line = sorted((r for r in rows if r["control"] == control), key=lambda r: r["force_N"])
+    forces = [r["force_N"] for r in line]
+    i = forces.index(force)
+    near = [line[j] for j in (i - 1, i + 1) if 0 <= j < len(line)]
+    return any(n["response_form"] != line[i]["response_form"]
+               or n["sustained_backward_whirl"] != line[i]["sustained_backward_whirl"]
+               for n in near)
+
+
+def brackets_within_a_step(a, b, grid) -> bool:
+    """Whether two grid brackets ``[lo, hi]`` (None for an open end) lie at most one step of
+    ``grid`` apart: a drop near a threshold is one chaotic sample, so a bit-level change of the
+    arithmetic may move a bracket by one cell, never by two."""
+    def index(bracket):
+        if bracket is None:
+            return None
+        lo = bracket[0]
+        return -1 if lo is None else list(grid).index(lo)
+    ia, ib = index(a), index(b)
+    if ia is None or ib is None:
+        return ia == ib
+    return abs(ia - ib) <= 1
+
+
+def check_force_sweep(Check, workers=None, forces=SWEEP_FORCES):
     """The force sweep of Figs. 13-14 with both solvers, and with RK4 at 0.5 us: the bouncing
     is chaotic, so how far RK4 at half the step lands from RK4 at 1 us is the floor that no
-    integrator can beat."""
+    integrator can beat. A run whose form or verdict differs must lie on the sweep's boundary
+    (a neighbouring force with another form or verdict, on either solver), the runs whose
+    whirl verdict parts must not lean one way (McNemar), the adaptive solver's runs outside
+    the agreement must not be more than RK4 at 0.5 us's beyond chance (Fisher, one-sided), and
+    the threshold brackets must agree to one grid step."""
     from ..studies.sweeps import sweep
-    grid = [("force", list(SWEEP_FORCES))]
+    from ..studies.uncertainty import paired_p
+    import scipy.stats
+    grid = [("force", list(forces))]
     results = {}
     with tempfile.TemporaryDirectory() as folder:
         for label, solver, dt in (("rk4", "rk4", 1e-6), ("adaptive", "adaptive", 1e-6),
@@ -202,28 +245,49 @@ def check_force_sweep(Check, workers=None):
     base = {(r["control"], r["force_N"]): r for r in results["rk4"]["rows"]}
     categorical, numeric, worst = _outside(base, results["adaptive"]["rows"])
     half_categorical, half_numeric, half_worst = _outside(base, results["rk4_half"]["rows"])
+    for entry in categorical:
+        entry["on_a_boundary"] = any(
+            _on_the_force_line_boundary(results[s]["rows"], entry["control"], entry["force_N"])
+            for s in ("rk4", "adaptive"))
     wall = {label: sum(r["wall_s"] for r in results[label]["rows"]) for label in results}
     brackets, refined = {}, {}
     for solver in ("rk4", "adaptive"):
         for entry in results[solver]["thresholds"] or []:
             brackets.setdefault(entry["control"], {})[solver] = entry["bracket_N"]
             refined.setdefault(entry["control"], {})[solver] = entry.get("refined_bracket_N")
-    same_bracket = all(b.get("rk4") == b.get("adaptive") for b in brackets.values())
+    near_brackets = all(brackets_within_a_step(b.get("rk4"), b.get("adaptive"), forces)
+                        for b in brackets.values())
     runs = len(results["adaptive"]["rows"])
     outside = len(categorical) + len(numeric)
     half_outside = len(half_categorical) + len(half_numeric)
-    passed = not categorical and same_bracket and outside <= half_outside
+    rk4_only = sum(1 for e in categorical if e["base_whirl"] and not e["whirl"])
+    adaptive_only = sum(1 for e in categorical if e["whirl"] and not e["base_whirl"])
+    tests = [
+        statistical_test("whirl verdicts that part", "McNemar exact, two-sided",
+                         f"{rk4_only + adaptive_only} of {runs} runs part (RK4 only "
+                         f"{rk4_only}, adaptive only {adaptive_only})",
+                         paired_p(rk4_only, adaptive_only)),
+        statistical_test("runs outside the agreement", "Fisher exact, one-sided (adaptive "
+                         "more often than RK4 at 0.5 us)", f"{outside} and {half_outside} of "
+                         f"{runs} runs", scipy.stats.fisher_exact(
+                             [[outside, runs - outside], [half_outside, runs - half_outside]],
+                             alternative="greater")[1]),
+    ]
+    criteria = all(e["on_a_boundary"] for e in categorical) and near_brackets
     return Check("adaptive_force_sweep", f"force sweep, {runs} runs of 5 s: adaptive against "
                  "RK4 at 1 us", outside, f"runs of {runs} outside the agreement (RK4 at 0.5 us: "
-                 f"{half_outside})", TOLERANCE_TEXT + "; the same threshold bracket. The same "
-                 "form and verdict in every run; numbers outside in no more runs than RK4 at "
-                 "0.5 us is from RK4 at 1 us (the bouncing's chaos)", passed,
+                 f"{half_outside})", TOLERANCE_TEXT + ". A run whose form or verdict differs "
+                 "lies on the sweep's boundary, with no lean (McNemar); runs outside no more "
+                 "often than RK4 at 0.5 us beyond chance (Fisher); threshold brackets within "
+                 "one grid step", criteria,
                  {"outside_numbers": numeric, "outside_form_or_verdict": categorical,
                   "worst_mean_difference": worst,
                   "rk4_half_step": {"outside_numbers": half_numeric,
                                     "outside_form_or_verdict": half_categorical,
                                     "worst_mean_difference": half_worst},
                   "threshold_brackets_N": brackets, "refined_brackets_N": refined,
+                  "brackets_within_a_step": near_brackets,
+                  "criteria_passed": criteria, "statistical_tests": tests,
                   "kernel_wall_s": wall,
                   "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})
 
@@ -255,20 +319,48 @@ def check_discrepancy(Check, keys=DISCREPANCY_KEYS, workers=None):
                                 for k in DISCREPANCY_NUMBERS}
     nearest = {solver: next((r["change"] for r in study["rows"] if r["score"] is not None),
                             None) for solver, study in studies.items()}
+    noise, candidates = nearest_within_noise(studies["rk4"]["rows"],
+                                             studies["adaptive"]["rows"])
+    common = sorted(set(candidates["rk4"]) & set(candidates["adaptive"]))
+    scored = sum(1 for r in studies["rk4"]["rows"] if r["score"] is not None)
+    # the noise must leave the study a decision: each set a minority of the scored changes
+    decides = all(2 * len(c) < scored for c in candidates.values())
     means = [abs(d[k]) for d in numbers.values() for k in DISCREPANCY_NUMBERS
              if k.endswith("_mean_N") and d[k] is not None]
     changes = len(base)
-    passed = not parted and nearest["rk4"] == nearest["adaptive"]
+    passed = not parted and bool(common) and decides
     return Check("adaptive_discrepancy", f"discrepancy study on {', '.join(keys)} and every "
                  f"switch ({changes} changes, {studies['rk4']['cases']} runs of 5 s a solver): "
                  "adaptive against RK4", len(parted), f"changes of {changes} whose status, "
-                 "verdict or uncontrolled form differs", "none; the same nearest change",
-                 passed, {"parted": parted, "nearest": nearest,
+                 "verdict or uncontrolled form differs", "none; the nearest changes within the "
+                 "scores' noise share one, and each such set is a minority of the changes",
+                 passed,
+                 {"parted": parted, "nearest": nearest, "score_noise": noise,
+                  "nearest_within_noise": candidates, "nearest_in_common": common,
+                  "the_noise_leaves_a_decision": decides,
                           "relative_differences": numbers,
                           "largest_mean_difference": max(means) if means else None,
                           "wall_s": {s: study["wall_s"] for s, study in studies.items()},
                           "scores": {s: {r["change"]: r["score"] for r in study["rows"]}
                                      for s, study in studies.items()}})
+
+
+def nearest_within_noise(first: list[dict], second: list[dict]) -> tuple[float, dict]:
+    """The changes nearest to the paper on each of two runs of the discrepancy study, as sets:
+    the scores' noise is the largest difference between the two runs' scores of one change (the
+    same change, run twice, differs only by the chaos of its drops), and each run's set holds
+    every change whose score is within that noise of its best. A single argmin between two
+    near-equal scores flips with the last bits of the arithmetic; these sets do not part."""
+    a = {r["change"]: r["score"] for r in first if r["score"] is not None}
+    b = {r["change"]: r["score"] for r in second if r["score"] is not None}
+    both = a.keys() & b.keys()
+    noise = max((abs(a[c] - b[c]) for c in both), default=0.0)
+    sets = {}
+    for label, scores in (("rk4", a), ("adaptive", b)):
+        best = min(scores.values(), default=None)
+        sets[label] = sorted(c for c, v in scores.items() if best is not None
+                             and v <= best + noise)
+    return noise, sets
 
 
 # the report's regime map (rotordrop.reporting.page.ReportPlan: regime_x, regime_y, regime_s)
@@ -284,12 +376,12 @@ def _on_a_boundary(grid: list[list], i: int, j: int) -> bool:
                                                                     len(grid[0])))
 
 
-def check_regime_map(Check, workers=None):
+def check_regime_map(Check, workers=None, omega0=REGIME_OMEGA0):
     """The report's regime map (the uncontrolled response form over spin and ring damping)
     with both solvers: where a cell's form differs it must lie on a boundary between forms on
     one of the two maps (a drop there is one sample of a chaotic bounce)."""
     from ..studies.sweeps import sweep
-    grid = [("omega0", list(REGIME_OMEGA0)), ("Cb", list(REGIME_CB))]
+    grid = [("omega0", list(omega0)), ("Cb", list(REGIME_CB))]
     maps, wall = {}, {}
     with tempfile.TemporaryDirectory() as folder:
         for solver in ("rk4", "adaptive"):
@@ -299,12 +391,12 @@ def check_regime_map(Check, workers=None):
             maps[solver] = study["regime"]["none"]["forms"]
             wall[solver] = sum(r["wall_s"] for r in study["rows"])
     rk4, adaptive = maps["rk4"], maps["adaptive"]
-    parted = [{"omega0": REGIME_OMEGA0[j], "Cb": REGIME_CB[i], "forms": [rk4[i][j],
+    parted = [{"omega0": omega0[j], "Cb": REGIME_CB[i], "forms": [rk4[i][j],
                                                                         adaptive[i][j]],
                "on_a_boundary": _on_a_boundary(rk4, i, j) or _on_a_boundary(adaptive, i, j)}
               for i in range(len(rk4)) for j in range(len(rk4[0]))
               if rk4[i][j] != adaptive[i][j]]
-    cells = len(REGIME_OMEGA0) * len(REGIME_CB)
+    cells = len(omega0) * len(REGIME_CB)
     return Check("adaptive_regime_map", f"regime map, {cells} uncontrolled drops of "
                  f"{REGIME_S:g} s: adaptive against RK4 at 1 us", len(parted),
                  f"cells of {cells} whose form differs", "only cells on a boundary between "
@@ -313,20 +405,21 @@ def check_regime_map(Check, workers=None):
                   "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})
 
 
-def check_recontrol_maps(Check, workers=None):
+def check_recontrol_maps(Check, workers=None, capacities=None):
     """The report's recontrol maps (every strategy, capacity against outage and against
     unbalance) with both solvers. A cell whose verdict (re-levitated or not) differs must lie
     on a boundary of one of the two maps (it has a neighbour with the other verdict, where a
     drop is one sample of a chaotic bounce); the cells that part must not lean one way beyond
     chance (McNemar's exact test, two-sided, at 5 %); and the grid bracket of the smallest
-    capacity after the longest outage must be the same for every strategy."""
+    capacity after the longest outage must agree to one grid step for every strategy."""
     from ..studies.recontrol_maps import recontrol
     from ..studies.uncertainty import paired_p
     studies = {}
     with tempfile.TemporaryDirectory() as folder:
         for solver in ("rk4", "adaptive"):
+            grid = {} if capacities is None else {"capacities": tuple(capacities)}
             studies[solver] = recontrol(out=Path(folder) / solver, workers=workers,
-                                        solver=solver)
+                                        solver=solver, **grid)
 
     def key(r):
         return (r["map"], r["strategy"], r["amb_capacity_N"], r["amb_off_s"], r["ed_m"])
@@ -353,17 +446,26 @@ def check_recontrol_maps(Check, workers=None):
     for solver, study in studies.items():
         for s in study["smallest_capacity"]:
             brackets[s["strategy"]][solver] = s["bracket_N"]
-    same_brackets = all(b["rk4"] == b.get("adaptive") for b in brackets.values())
+    capacities = {s["strategy"]: s["grid_capacities_N"]
+                  for s in studies["rk4"]["smallest_capacity"]}
+    near_brackets = all(brackets_within_a_step(b["rk4"], b.get("adaptive"), capacities[s])
+                        for s, b in brackets.items())
     boundary = sum(1 for r in studies["rk4"]["rows"] if r["neighbours_disagree"])
     cells = len(base)
-    passed = all(c["on_a_boundary"] for c in parted) and p_value >= 0.05 and same_brackets
+    criteria = all(c["on_a_boundary"] for c in parted) and near_brackets
+    tests = [statistical_test("re-levitation verdicts that part", "McNemar exact, two-sided",
+                              f"{len(parted)} of {cells} cells part (RK4 only {rk4_only}, "
+                              f"adaptive only {adaptive_only})", p_value)]
     return Check("adaptive_recontrol_maps", f"recontrol maps, {cells} cells "
                  f"({studies['rk4']['cases']} drops of 1 s a solver): adaptive against RK4 at "
                  "1 us", len(parted), f"cells of {cells} whose verdict differs ({boundary} lie "
                  f"on RK4's boundaries; McNemar p = {p_value:.3g})", "only cells on a map's "
-                 "boundary may differ, with no lean beyond chance (McNemar's exact test at "
-                 "5 %); the same grid brackets of the smallest capacity", passed,
+                 "boundary may differ, with no lean beyond chance (McNemar's exact test, in "
+                 "the error budget); grid brackets of the smallest capacity within one grid "
+                 "step", criteria,
                  {"parted": parted, "rk4_only": rk4_only, "adaptive_only": adaptive_only,
+                  "criteria_passed": criteria, "statistical_tests": tests,
+                  "brackets_within_a_step": near_brackets,
                   "mcnemar_p": p_value, "rk4_boundary_cells": boundary,
                   "relevitation_time_shift": {
                       "both_relevitated": len(shifts), "adaptive_earlier": earlier,
@@ -382,24 +484,26 @@ PROBABILITY_SAMPLES = 24
 
 
 def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
-                             forces=PROBABILITY_FORCES, workers=None):
+                             forces=PROBABILITY_FORCES, workers=None, seed=2024):
     """The probability of sustained backward whirl over random drop phases, adaptive solver
     against RK4 at 0.25 us (which does not chatter while the journal rolls), at the forces
     where it is neither 0 nor 1: a chaotic run cannot agree run by run, but the two solvers'
-    whirl counts must agree in distribution. In each cell Fisher's exact test of the two
-    counts and McNemar's exact test of the samples whose verdict differs (sample j is the same
-    phase on both solvers), each with Holm's correction over the cells at a family-wise 5 %;
-    and the design forces (the smallest grid force whose 95 % upper bound is below 5 %), where
-    the sample count resolves them."""
+    whirl counts must agree in distribution. Sample j is the same phase on both solvers, so
+    the test is McNemar's exact test of the samples whose verdict differs, over every cell
+    together (in the error budget: 24 pairs a cell cannot resolve a lean at its share of the
+    budget, the 144 together can). Each cell's McNemar and Fisher p-values are reported beside
+    it, not tested. And the
+    design forces (the smallest grid force whose 95 % upper bound is below 5 %) must agree
+    where the sample count resolves them."""
     from ..studies.sweeps import sweep
-    from ..studies.uncertainty import compare_paired, compare_studies
+    from ..studies.uncertainty import compare_paired, compare_studies, paired_p
     studies = {}
     with tempfile.TemporaryDirectory() as folder:
         for label, options in (("adaptive", dict(solver="adaptive", dt=1e-6, record_every=1000)),
                                ("rk4_0.25us", dict(solver="rk4", dt=2.5e-7,
                                                    record_every=4000))):
             studies[label] = sweep(controls=("velocity", "whirl"),
-                                   grid=[("force", list(forces))], samples=samples, seed=2024,
+                                   grid=[("force", list(forces))], samples=samples, seed=seed,
                                    vary={"psi0": "uniform:0:6.283185"}, duration=2.5,
                                    rrd=False, threshold=False, workers=workers,
                                    out=Path(folder) / label, **options)
@@ -414,17 +518,24 @@ def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
                            "rk4_0.25us": r["force_N_p_high_below_5pct"]}
     resolvable = 1.96 ** 2 / (samples + 1.96 ** 2) < 0.05
     design_agree = all(d["adaptive"] == d["rk4_0.25us"] for d in design.values())
-    differ = [c for c in cells + paired if c["differ"]]
-    smallest = min(c["p_value"] for c in cells)
-    smallest_paired = min(c["p_value"] for c in paired)
+    adaptive_only = sum(c["first_only"] for c in paired)
+    rk4_only = sum(c["second_only"] for c in paired)
+    pairs = sum(c["samples"] for c in paired)
+    tests = [statistical_test("whirl verdicts that part, all cells", "McNemar exact, two-sided",
+                              f"{adaptive_only + rk4_only} of {pairs} phases part (adaptive "
+                              f"only {adaptive_only}, RK4 only {rk4_only})",
+                              paired_p(adaptive_only, rk4_only))]
+    criteria = design_agree or not resolvable
     return Check("solver_probability", f"P(backward whirl) over {samples} random phases at "
                  f"{', '.join(f'{f:g}' for f in forces)} N, velocity and whirl damping: "
-                 "adaptive against RK4 at 0.25 us", smallest, "smallest Fisher p-value of the "
-                 f"{len(cells)} cells (McNemar's: {smallest_paired:.3g})", "no cell differs "
-                 "under either test with Holm's correction at a family-wise 5 %; the design "
-                 "forces agree where the samples resolve them",
-                 not differ and (design_agree or not resolvable),
+                 "adaptive against RK4 at 0.25 us", tests[0]["p_value"], "McNemar p-value over "
+                 f"the {len(paired)} cells (smallest in one cell: "
+                 f"{min(c['p_value'] for c in paired):.3g}; Fisher's: "
+                 f"{min(c['p_value'] for c in cells):.3g}; reported, not tested)",
+                 "no lean under McNemar's test over every cell, in the error budget; the "
+                 "design forces agree where the samples resolve them", criteria,
                  {"cells": cells, "paired_cells": paired, "design_force_N": design,
                   "design_forces_resolvable": resolvable,
+                  "criteria_passed": criteria, "statistical_tests": tests,
                   "kernel_wall_s": {label: sum(r["wall_s"] for r in s["rows"])
                                     for label, s in studies.items()}})

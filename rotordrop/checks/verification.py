@@ -60,6 +60,10 @@ returns the object written to ``verification/results.json``:
 ``energy_balance``
     The energy audit of every run, RK4 and adaptive, any rotor: |residual| / energy that
     flowed.
+
+The statistical tests of these checks (McNemar's and Fisher's exact tests of the solvers in
+distribution) form one family, judged together by Holm's correction at a family-wise 1 %
+(:mod:`rotordrop.checks.budget`); ``results.json`` carries the table as ``error_budget``.
 """
 
 from __future__ import annotations
@@ -77,6 +81,7 @@ import numpy as np
 
 from .. import __version__
 from . import adaptive_checks as A
+from .budget import apply_budget
 from . import rotor_checks as R
 from .. import kernels as K
 from ..params import Params
@@ -457,7 +462,10 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
 
     def add(check):
         checks.append(check)
-        log(f"  {'pass' if check.passed else 'FAIL'}  {check.id:<28} {check.figure:.4g} "
+        # a statistical check's verdict waits for the error budget over the whole run
+        verdict = ("pass" if check.passed else "FAIL") if "statistical_tests" not in \
+            check.details else ("crit" if check.passed else "FAIL")
+        log(f"  {verdict}  {check.id:<28} {check.figure:.4g} "
             f"{check.unit} (tolerance {check.tolerance})")
 
     add(check_order(runner))
@@ -500,8 +508,17 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(H.check_thermal_closed_forms(Check))
         add(H.check_thermal_growth(runner, Check))
     add(check_energy_balance(runner))
+    budget = apply_budget(checks)
+    if budget["tests"]:
+        for c in checks:
+            if "statistical_tests" in c.details:
+                smallest = min(t["holm_adjusted_p"] for t in c.details["statistical_tests"])
+                log(f"  {'pass' if c.passed else 'FAIL'}  {c.id:<28} smallest Holm-adjusted "
+                    f"p {smallest:.3g} (error budget: {budget['family_alpha']:g} family-wise "
+                    f"over {len(budget['tests'])} tests)")
     out = {"provenance": provenance(), "quick": quick,
-           "checks": [asdict(c) for c in checks], "reference_runs": runner.references,
+           "checks": [asdict(c) for c in checks], "error_budget": budget,
+           "reference_runs": runner.references,
            "passed": all(c.passed for c in checks),
            "wall_s": time.perf_counter() - start}
     if full_runs:

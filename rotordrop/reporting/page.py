@@ -55,7 +55,7 @@ class ReportPlan:
     record_every: int = 100
     recontrol: dict = field(default_factory=dict)  # recontrol()'s grids; empty: its defaults
     # the recontrol maps' integrator: RK4's verdicts but at cells on a map's boundary, and the
-    # same grid brackets of the smallest capacity (check adaptive_recontrol_maps)
+    # smallest capacity's grid brackets within one grid step (check adaptive_recontrol_maps)
     recontrol_solver: str = "adaptive"
     recontrol_example: dict = field(default_factory=lambda: dict(
         capacity=150.0, outage=0.5, duration=1.0))
@@ -73,13 +73,13 @@ class ReportPlan:
     horizon_samples: int = 30
     horizon_s: float = 5.0
     # the integrator of the uncertainty studies' 5000 drops: adaptive, 10-13 times faster than
-    # RK4 at a study's recording, with the same whirl verdicts and threshold brackets over the
-    # force sweep (check adaptive_force_sweep)
+    # RK4 at a study's recording, with RK4's whirl verdicts and threshold brackets (to one
+    # grid step) over the force sweep (check adaptive_force_sweep)
     uncertainty_solver: str = "adaptive"
     # the discrepancy study: discrepancy()'s arguments; empty: its defaults (every Table 1 key)
     discrepancy: dict = field(default_factory=dict)
-    # its integrator: on a subset of its keys the adaptive solver gives RK4's verdicts and
-    # nearest change (check adaptive_discrepancy)
+    # its integrator: on a subset of its keys the adaptive solver gives RK4's verdicts, and the
+    # changes nearest the paper within the scores' noise share one (check adaptive_discrepancy)
     discrepancy_solver: str = "adaptive"
     # the section "Two planes" (rotordrop.reporting.two_planes)
     two_planes: object = None
@@ -744,6 +744,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
                            f"rotor-{s['name']}" for s in yours]
     if checks.get("reference_runs"):
         expected_tables.append("references")
+    if (checks.get("error_budget") or {}).get("tests"):
+        expected_tables.append("error-budget")
     html = env.get_template("report.html.j2").render(
         summary=summary, sweep=force_sweep, sweep_example=sweep_example,
         regime=regime["regime"]["none"], regime_study=regime, checks=checks,

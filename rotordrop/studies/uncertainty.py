@@ -244,17 +244,25 @@ def paired_p(first_only: int, second_only: int) -> float:
     return 1.0 if n == 0 else float(scipy.stats.binomtest(first_only, n, 0.5).pvalue)
 
 
+def holm_adjusted(pvalues) -> list[float]:
+    """Holm's adjusted p-values: the k-th smallest of the m p-values times (m - k + 1), made
+    non-decreasing in that order and capped at 1. Holm's step-down correction rejects exactly
+    the hypotheses whose adjusted p-value is at most the family-wise error (Holm 1979)."""
+    m = len(pvalues)
+    order = sorted(range(m), key=lambda i: pvalues[i])
+    adjusted = [1.0] * m
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * pvalues[i]))
+        adjusted[i] = running
+    return adjusted
+
+
 def holm(pvalues, alpha: float = 0.05) -> list[bool]:
     """Holm's step-down correction for many comparisons: which hypotheses are rejected at
     family-wise error ``alpha`` (the smallest p-value against alpha / m, the next against
     alpha / (m - 1), ..., stopping at the first that is not rejected)."""
-    order = sorted(range(len(pvalues)), key=lambda i: pvalues[i])
-    rejected = [False] * len(pvalues)
-    for rank, i in enumerate(order):
-        if pvalues[i] > alpha / (len(pvalues) - rank):
-            break
-        rejected[i] = True
-    return rejected
+    return [p <= alpha for p in holm_adjusted(pvalues)]
 
 
 def compare_studies(first: list[dict], second: list[dict], alpha: float = 0.05) -> list[dict]:
