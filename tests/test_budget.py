@@ -74,6 +74,8 @@ def test_brackets_within_a_step_allow_one_cell_and_no_more():
     assert not brackets_within_a_step([None, 0.0], [2.0, 4.0], grid)
     assert brackets_within_a_step(None, None, grid)                   # never crossed on either
     assert not brackets_within_a_step(None, [2.0, 4.0], grid)
+    # a column whose verdicts are not monotonic decides no threshold: any brackets agree
+    assert brackets_within_a_step([8.0, None], [0.0, 2.0], grid, undecided=True)
 
 
 def test_the_nearest_change_is_a_set_within_the_scores_noise():
@@ -94,3 +96,16 @@ def test_the_nearest_change_is_a_set_within_the_scores_noise():
     noise, sets = nearest_within_noise(far, near)
     assert noise == pytest.approx(0.27)
     assert all(2 * len(members) >= len(far) for members in sets.values())
+
+
+def test_a_sweep_run_is_on_the_boundary_only_beside_a_force_where_the_verdict_changes():
+    from rotordrop.checks.adaptive_checks import _on_the_force_line_boundary
+
+    def row(force, whirl, form="whirl"):
+        return {"control": "velocity", "force_N": force, "sustained_backward_whirl": whirl,
+                "response_form": form}
+    line = [row(0.0, True), row(2.0, True), row(4.0, False, "jump"), row(6.0, False, "jump"),
+            row(8.0, False, "jump")]
+    beside = {f for f in (0.0, 2.0, 4.0, 6.0, 8.0)
+              if _on_the_force_line_boundary(line, "velocity", f)}
+    assert beside == {2.0, 4.0}

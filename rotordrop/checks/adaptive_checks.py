@@ -26,7 +26,7 @@
   recontrol maps with both solvers: a cell may differ only on a map's boundary (one drop there
   is one sample of a chaotic bounce), the recontrol cells that part must not lean one way
   beyond chance (McNemar's exact test), and the smallest capacity's grid brackets must agree
-  to one grid step.
+  to one grid step (unless a column's verdicts are not monotonic: then undecided).
 - ``solver_probability``: the probability of sustained backward whirl over random drop phases
   at 8-12 N, velocity and whirl damping, against RK4 at 0.25 us: McNemar's exact test of the
   phases whose verdict differs, over all cells together (each cell's reported), so that a
@@ -207,10 +207,16 @@ def _on_the_force_line_boundary(rows: list[dict], control: str, force: float) ->
                for n in near)
 
 
-def brackets_within_a_step(a, b, grid) -> bool:
+def brackets_within_a_step(a, b, grid, undecided: bool = False) -> bool:
     """Whether two grid brackets ``[lo, hi]`` (None for an open end) lie at most one step of
     ``grid`` apart: a drop near a threshold is one chaotic sample, so a bit-level change of the
-    arithmetic may move a bracket by one cell, never by two."""
+    arithmetic may move a bracket by one cell, never by two. ``undecided``: the grid's verdicts
+    are not monotonic on one of the two (a success above a failure), so the threshold is not
+    decided by the grid at all and any two brackets agree (its cells are held to the boundary
+    rule and the McNemar test instead)."""
+    if undecided:
+        return True
+
     def index(bracket):
         if bracket is None:
             return None
@@ -250,13 +256,16 @@ def check_force_sweep(Check, workers=None, forces=SWEEP_FORCES):
             _on_the_force_line_boundary(results[s]["rows"], entry["control"], entry["force_N"])
             for s in ("rk4", "adaptive"))
     wall = {label: sum(r["wall_s"] for r in results[label]["rows"]) for label in results}
-    brackets, refined = {}, {}
+    brackets, refined, undecided = {}, {}, {}
     for solver in ("rk4", "adaptive"):
         for entry in results[solver]["thresholds"] or []:
             brackets.setdefault(entry["control"], {})[solver] = entry["bracket_N"]
             refined.setdefault(entry["control"], {})[solver] = entry.get("refined_bracket_N")
-    near_brackets = all(brackets_within_a_step(b.get("rk4"), b.get("adaptive"), forces)
-                        for b in brackets.values())
+            undecided[entry["control"]] = (undecided.get(entry["control"], False)
+                                           or bool(entry.get("non_monotonic")))
+    near_brackets = all(brackets_within_a_step(b.get("rk4"), b.get("adaptive"), forces,
+                                               undecided[control])
+                        for control, b in brackets.items())
     runs = len(results["adaptive"]["rows"])
     outside = len(categorical) + len(numeric)
     half_outside = len(half_categorical) + len(half_numeric)
@@ -287,6 +296,7 @@ def check_force_sweep(Check, workers=None, forces=SWEEP_FORCES):
                                     "worst_mean_difference": half_worst},
                   "threshold_brackets_N": brackets, "refined_brackets_N": refined,
                   "brackets_within_a_step": near_brackets,
+                  "threshold_undecided_non_monotonic": undecided,
                   "criteria_passed": criteria, "statistical_tests": tests,
                   "kernel_wall_s": wall,
                   "wall_ratio": wall["rk4"] / wall["adaptive"] if wall["adaptive"] else None})
@@ -443,12 +453,15 @@ def check_recontrol_maps(Check, workers=None, capacities=None):
     adaptive_only = len(parted) - rk4_only
     p_value = paired_p(rk4_only, adaptive_only)
     brackets = {s["strategy"]: {} for s in studies["rk4"]["smallest_capacity"]}
+    undecided = {s: False for s in brackets}
     for solver, study in studies.items():
         for s in study["smallest_capacity"]:
             brackets[s["strategy"]][solver] = s["bracket_N"]
+            undecided[s["strategy"]] |= bool(s.get("non_monotonic"))
     capacities = {s["strategy"]: s["grid_capacities_N"]
                   for s in studies["rk4"]["smallest_capacity"]}
-    near_brackets = all(brackets_within_a_step(b["rk4"], b.get("adaptive"), capacities[s])
+    near_brackets = all(brackets_within_a_step(b["rk4"], b.get("adaptive"), capacities[s],
+                                               undecided[s])
                         for s, b in brackets.items())
     boundary = sum(1 for r in studies["rk4"]["rows"] if r["neighbours_disagree"])
     cells = len(base)
@@ -466,6 +479,7 @@ def check_recontrol_maps(Check, workers=None, capacities=None):
                  {"parted": parted, "rk4_only": rk4_only, "adaptive_only": adaptive_only,
                   "criteria_passed": criteria, "statistical_tests": tests,
                   "brackets_within_a_step": near_brackets,
+                  "smallest_capacity_undecided_non_monotonic": undecided,
                   "mcnemar_p": p_value, "rk4_boundary_cells": boundary,
                   "relevitation_time_shift": {
                       "both_relevitated": len(shifts), "adaptive_earlier": earlier,

@@ -232,8 +232,12 @@ def smallest_capacity(rows: list[dict], strategy: str, outage: float, run, plan)
                         "grid's first"}
     last = failing[-1]
     if last == len(ok) - 1:
+        non_monotonic = any(ok[:-1])
         return {**entry, "smallest_capacity_N": None, "bracket_N": [capacities[-1], None],
-                "note": "no grid capacity re-levitates the rotor"}
+                "non_monotonic": non_monotonic,
+                "note": "the largest grid capacity does not re-levitate the rotor" + (
+                    " (some smaller ones do: a chaotic boundary)" if non_monotonic
+                    else ", nor does any below it")}
     lo, hi = capacities[last], capacities[last + 1]
     history = []
     while hi - lo > plan.resolution:

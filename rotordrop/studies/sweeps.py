@@ -511,8 +511,12 @@ def _thresholds(sweep_plan, rows_by_key, cases_dir, executor, rrd_dir, rrd_inter
                          note="no grid point whirls: the threshold is at or below the "
                               "smallest force")
         elif last_whirl == len(forces) - 1:
+            non_monotonic = any(not w for w in whirl[:-1])
             entry.update(threshold_N=None, bracket_N=[forces[-1], None],
-                         note="every force up to the largest whirls")
+                         non_monotonic=non_monotonic,
+                         note="the largest force whirls" + (
+                             " (some smaller ones do not: a chaotic boundary)" if non_monotonic
+                             else ", and every one below it"))
         else:
             brackets[label] = [forces[last_whirl], forces[last_whirl + 1], cases[0]]
             entry.update(bracket_N=[forces[last_whirl], forces[last_whirl + 1]],
