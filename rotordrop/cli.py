@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -293,8 +294,10 @@ def build_parser() -> argparse.ArgumentParser:
     md.add_argument("--out", default="runs/modes", metavar="DIR",
                     help="folder of campbell.csv and campbell.svg (default: runs/modes)")
     _add_rotor_flags(md)
-    sub.add_parser("compile", help="compile every kernel for this machine ahead of any run "
-                   "(images, CI, clusters) and print each kernel's time")
+    cp = sub.add_parser("compile", help="compile every kernel for this machine ahead of any "
+                        "run (images, CI, clusters) and print each kernel's time")
+    cp.add_argument("--jobs", type=_whole("--jobs"), default=os.cpu_count() or 1, metavar="N",
+                    help="processes that compile side by side (default: every core)")
     return parser
 
 
@@ -625,7 +628,7 @@ def cmd_compile(args) -> int:
     from numba.core.registry import cpu_target
     cpu = cpu_target.target_context.codegen().magic_tuple()[1]
     print(f"rotordrop compile: kernels for this machine (CPU {cpu}) in {cache_dir()}")
-    rows = compile_all()
+    rows = compile_all(jobs=args.jobs)
     for r in rows:
         print(f"  {r['path']:<20} {r['kernel']:<30} {r['seconds']:7.2f} s  "
               f"{'compiled' if r['compiled'] else 'loaded from the cache'}")

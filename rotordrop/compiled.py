@@ -76,40 +76,82 @@ def compile_kernels(reference: bool = False, adaptive: bool = False,
         _run_paths(todo)
 
 
-def compile_all(log=print) -> list[dict]:
+def compile_all(jobs: int = 1) -> list[dict]:
     """Compile (or load) every path's kernels, as ``rotordrop compile`` does: for images, CI and
-    clusters, so that no run and no Dask task compiles. Returns one row a kernel: ``path``,
-    ``kernel``, ``seconds`` and ``compiled`` (False where it came from the cache)."""
-    return _run_paths([path for path in PATHS], force=True, log=log)
+    clusters, so that no run and no Dask task compiles. With ``jobs`` > 1 the paths still to
+    compile go to that many processes (longest first; each path has a lock of its own). Returns
+    one row a kernel: ``path``, ``kernel``, ``seconds`` and ``compiled`` (False where it came
+    from the cache)."""
+    missing = [p for p in PATHS if not compiled_marker(p).exists()]
+    if jobs <= 1 or len(missing) <= 1:
+        return _run_paths(list(PATHS))
+    import multiprocessing
+    order = sorted(missing, key=lambda p: -TYPICAL_COMPILE_S[p])
+    _announce(_makespan([TYPICAL_COMPILE_S[p] for p in order], jobs))
+    compiled: dict[str, list[dict]] = {}
+    pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(order)))
+    try:
+        with _progress(len(order), unit="path") as advance:
+            for path, rows in pool.imap_unordered(_compile_path_alone, order):
+                compiled[path] = rows
+                advance(path)
+        pool.close()
+    except BaseException:
+        pool.terminate()     # a Ctrl-C: the children hold theirs until LLVM is done
+        raise
+    finally:
+        pool.join()
+    rows = []
+    for path in PATHS:
+        rows += compiled[path] if path in compiled else _run_paths([path])
+    return rows
 
 
-def _run_paths(paths: list[str], force: bool = False, log=None) -> list[dict]:
+def _compile_path_alone(path: str) -> tuple[str, list[dict]]:
+    """One path in a process of :func:`compile_all`'s pool: no announcement, no progress bar."""
+    return path, _run_paths([path], announce=False)
+
+
+def _makespan(seconds: list[float], jobs: int) -> float:
+    """The wall time of tasks of ``seconds`` (longest first) handed to ``jobs`` processes, each
+    to the one that frees first."""
+    loads = [0.0] * jobs
+    for task in seconds:
+        loads[loads.index(min(loads))] += task
+    return max(loads)
+
+
+def _announce(seconds: float) -> None:
+    sys.stderr.write(f"compiling rotordrop's kernels for this machine, once: about "
+                     f"{seconds:.0f} s\n")
+    sys.stderr.flush()
+
+
+def _run_paths(paths: list[str], announce: bool = True) -> list[dict]:
     """Call every kernel of ``paths`` once on a one-step problem; where a path is not yet
-    compiled for this machine, announce it, compile under the cache's lock and mark it done."""
+    compiled for this machine, announce it (unless ``announce`` is False), compile under the
+    path's lock and mark it done."""
     rows: list[dict] = []
     with interrupts_deferred():
+        steps = {path: _steps(path) for path in paths}
         missing = [p for p in paths if not compiled_marker(p).exists()]
-        if not missing:
+        if missing and announce:
+            _announce(sum(TYPICAL_COMPILE_S[p] for p in missing))
+        total = sum(len(steps[p]) for p in missing) if announce else 0
+        with _progress(total) as advance:
             for path in paths:
-                rows += _timed(path, _steps(path), compiled=False)
-                _done.add(path)
-            return rows
-        estimate = sum(TYPICAL_COMPILE_S[p] for p in missing)
-        sys.stderr.write(f"compiling rotordrop's kernels for this machine, once: about "
-                         f"{estimate:.0f} s\n")
-        sys.stderr.flush()
-        with compile_lock():
-            # another process may have compiled them while this one waited for the lock
-            missing = [p for p in paths if not compiled_marker(p).exists()]
-            steps = [(path, name, thunk) for path in paths for name, thunk in _steps(path)]
-            with _progress(len(steps)) as advance:
-                for path in paths:
-                    path_rows = _timed(path, _steps(path), compiled=path in missing,
-                                       advance=advance)
-                    rows += path_rows
-                    if path in missing:
-                        write_marker(path, {r["kernel"]: r["seconds"] for r in path_rows})
+                if path not in missing:
+                    rows += _timed(path, steps[path], compiled=False)
                     _done.add(path)
+                    continue
+                with compile_lock(path):
+                    # another process may have compiled it while this one waited for the lock
+                    fresh = not compiled_marker(path).exists()
+                    path_rows = _timed(path, steps[path], compiled=fresh, advance=advance)
+                    if fresh:
+                        write_marker(path, {r["kernel"]: r["seconds"] for r in path_rows})
+                rows += path_rows
+                _done.add(path)
     return rows
 
 
@@ -126,15 +168,16 @@ def _timed(path, steps, compiled, advance=None) -> list[dict]:
 
 
 @contextlib.contextmanager
-def _progress(total: int):
-    """In a terminal, a progress bar over the kernels, redrawn every half second (a kernel takes
-    up to a minute); elsewhere nothing. Yields ``advance(description)``."""
-    if not sys.stderr.isatty():
+def _progress(total: int, unit: str = "kernel"):
+    """In a terminal, a progress bar over ``total`` kernels (or paths), redrawn every half
+    second (a kernel takes up to a minute); elsewhere, or for nothing to do, nothing. Yields
+    ``advance(description)``."""
+    if total == 0 or not sys.stderr.isatty():
         yield lambda description: None
         return
     from tqdm import tqdm
-    bar = tqdm(total=total, file=sys.stderr, unit="kernel", leave=False,
-               bar_format="  {desc} {n_fmt}/{total_fmt} kernels, {elapsed}")
+    bar = tqdm(total=total, file=sys.stderr, unit=unit, leave=False,
+               bar_format="  {desc} {n_fmt}/{total_fmt} " + unit + "s, {elapsed}")
     stop = threading.Event()
 
     def redraw():

@@ -94,15 +94,16 @@ def write_marker(path: str, timings: dict[str, float]) -> None:
 
 
 @contextlib.contextmanager
-def compile_lock():
-    """Hold an exclusive lock on the cache folder (``fcntl.flock``) while compiling, so that of
-    several processes starting at once (test workers, sweep workers) one compiles and the others
-    wait and then load its kernels. A no-op where locking is unavailable."""
+def compile_lock(path: str):
+    """Hold an exclusive lock (``fcntl.flock``) on compiling the kernels of ``path``, so that of
+    several processes starting at once (test workers, sweep workers) one compiles them and the
+    others wait and then load them; different paths compile side by side. A no-op where
+    locking is unavailable."""
     try:
         import fcntl
-        folder = cache_dir()
+        folder = cache_dir() / "compiled"
         folder.mkdir(parents=True, exist_ok=True)
-        handle = open(folder / "compile.lock", "a")
+        handle = open(folder / f"{path}.lock", "a")
     except (ImportError, OSError):
         yield
         return
