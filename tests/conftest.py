@@ -28,19 +28,15 @@ def pytest_ignore_collect(collection_path, config):
 
 
 # The suite runs on every core (``nox -s tests``: pytest-xdist, ``--dist loadgroup``). A file's
-# tests stay on one worker, so that its fixtures run once; the files that drive the structure
-# engine share one group, so that its kernels (about three minutes to compile into an empty
-# Numba cache) are compiled once. xdist hands out the groups by their number of tests, which
-# puts that group first, while the other worker takes the rest.
-STRUCTURE_ENGINE_FILES = ("test_rotors.py", "test_flexible.py", "test_heat.py")
+# tests stay on one worker, so that its fixtures run once. The kernels are compiled before the
+# suite starts (``rotordrop compile`` in the nox session, into the machine's cache) and every
+# worker loads them, so no file needs to share a worker with another for its compilation.
 
 
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
-            name = item.path.name
-            group = "structure_engine" if name in STRUCTURE_ENGINE_FILES else name
-            item.add_marker(pytest.mark.xdist_group(group))
+            item.add_marker(pytest.mark.xdist_group(item.path.name))
 
 
 # the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")

@@ -34,7 +34,11 @@ def start_copy(tmp_path: Path, mutate: bool):
     if mutate:
         kernels.write_text(source.replace(FRICTION_TORQUE, "+ f_mu * q[Q_RS]) * q[Q_IJS]"))
     out = tmp_path / "results.json"
-    env = dict(os.environ, PYTHONPATH=str(tmp_path), NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    # the machine's kernel cache (rotordrop/kernel_cache.py): the unmutated copy has the
+    # package's sources and loads its kernels; the mutant's sources have a key of their own, so
+    # it compiles the first time on a machine, never loads the unmutated kernels, and loads its
+    # own afterwards
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
     # its output to a file: a pipe that nobody reads while the other copy runs could fill
     with open(tmp_path / "log.txt", "w") as log:
         proc = subprocess.Popen([sys.executable, str(RUNNER), "--quick", "--no-rrd", "--out",
@@ -45,8 +49,8 @@ def start_copy(tmp_path: Path, mutate: bool):
 
 @pytest.fixture(scope="module")
 def copies(tmp_path_factory):
-    """The mutant and the unmutated copy, verified at once (each compiles its kernels afresh,
-    most of its minute: side by side they take one core each)."""
+    """The mutant and the unmutated copy, verified at once (side by side they take one core
+    each; the mutant's first run on a machine compiles its kernels, most of its minute)."""
     if not RUNNER.exists():
         pytest.skip("verification/run.py is not beside the tests")
     started = {label: start_copy(tmp_path_factory.mktemp(label), mutate=label == "mutant")
