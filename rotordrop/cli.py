@@ -17,6 +17,7 @@ import argparse
 import math
 import os
 import sys
+import time
 from pathlib import Path
 
 from . import __version__
@@ -628,13 +629,16 @@ def cmd_compile(args) -> int:
     from numba.core.registry import cpu_target
     cpu = cpu_target.target_context.codegen().magic_tuple()[1]
     print(f"rotordrop compile: kernels for this machine (CPU {cpu}) in {cache_dir()}")
+    start = time.perf_counter()
     rows = compile_all(jobs=args.jobs)
+    wall = time.perf_counter() - start
     for r in rows:
         print(f"  {r['path']:<20} {r['kernel']:<30} {r['seconds']:7.2f} s  "
               f"{'compiled' if r['compiled'] else 'loaded from the cache'}")
     compiled = sum(r["seconds"] for r in rows if r["compiled"])
     loaded = sum(r["seconds"] for r in rows if not r["compiled"])
-    print(f"  {len(rows)} kernels: {compiled:.1f} s compiling, {loaded:.1f} s loading")
+    print(f"  {len(rows)} kernels: {compiled:.1f} s compiling, {loaded:.1f} s loading; "
+          f"{wall:.1f} s wall")
     return EXIT_OK
 
 
