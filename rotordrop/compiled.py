@@ -92,9 +92,10 @@ def compile_all(jobs: int = 1) -> list[dict]:
     pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(order)))
     try:
         with _progress(len(order), unit="path") as advance:
+            advance(", ".join(order), False)
             for path, rows in pool.imap_unordered(_compile_path_alone, order):
                 compiled[path] = rows
-                advance(path)
+                advance(path, True)
         pool.close()
     except BaseException:
         pool.terminate()     # a Ctrl-C: the children hold theirs until LLVM is done
@@ -156,14 +157,18 @@ def _run_paths(paths: list[str], announce: bool = True) -> list[dict]:
 
 
 def _timed(path, steps, compiled, advance=None) -> list[dict]:
+    """Run each (name, thunk) of ``steps``, timed; ``advance(description, done)`` is told of
+    each kernel before (``done`` False) and after."""
     rows = []
     for name, thunk in steps:
+        if advance is not None:
+            advance(f"{path}: {name}", False)
         start = time.perf_counter()
         thunk()
         rows.append({"path": path, "kernel": name, "seconds": time.perf_counter() - start,
                      "compiled": compiled})
         if advance is not None:
-            advance(f"{path}: {name}")
+            advance(f"{path}: {name}", True)
     return rows
 
 
@@ -171,9 +176,9 @@ def _timed(path, steps, compiled, advance=None) -> list[dict]:
 def _progress(total: int, unit: str = "kernel"):
     """In a terminal, a progress bar over ``total`` kernels (or paths), redrawn every half
     second (a kernel takes up to a minute); elsewhere, or for nothing to do, nothing. Yields
-    ``advance(description)``."""
+    ``advance(description, done)``: the item now under way, and whether it is done."""
     if total == 0 or not sys.stderr.isatty():
-        yield lambda description: None
+        yield lambda description, done=True: None
         return
     from tqdm import tqdm
     bar = tqdm(total=total, file=sys.stderr, unit=unit, leave=False,
@@ -187,9 +192,11 @@ def _progress(total: int, unit: str = "kernel"):
     thread = threading.Thread(target=redraw, daemon=True)
     thread.start()
 
-    def advance(description):
-        bar.set_description_str(description, refresh=False)
-        bar.update(1)
+    def advance(description, done=True):
+        if done:
+            bar.update(1)
+        else:
+            bar.set_description_str(description)
 
     try:
         yield advance
