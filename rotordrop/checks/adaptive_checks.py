@@ -144,7 +144,10 @@ def check_contact_events(Check, runs: dict):
     events = sum(r["contact_events"] for r in rows.values())
     return Check("adaptive_contact_events", f"contact entries and exits landed ({events} in "
                  f"{len(rows)} runs)", worst, "m, largest |delta| at a landed step",
-                 f"<= {tol:g} m, no event unlanded", worst <= tol and unlanded == 0,
+                 f"<= {tol:g} m, no event unlanded",
+                 # the kernel lands a step where |delta - tol/2| <= tol/2 in floating point, so
+                 # |delta| may pass tol by rounding (seen: 1e-10 exactly on a generic-CPU build)
+                 worst <= tol * (1.0 + 1e-9) and unlanded == 0,
                  {"runs": rows, "unlanded": unlanded, "events": events})
 
 
