@@ -36,10 +36,9 @@ def tests(session):
     env = _compile(session)
     if os.environ.get("CI"):
         env["HYPOTHESIS_PROFILE"] = "ci"
-    # on every core; tests/conftest.py keeps each file (and the structure engine's) on one
-    # worker. The Ctrl-C and kill tests of test_reliability.py hunt races in the timing of a
-    # sweep's start-up: in the full run they run afterwards, alone, with the timing they were
-    # written for. Arguments (``nox -s tests -- -k sweep``) select from the whole suite.
+    # on every core; tests/conftest.py keeps each file on one worker. The Ctrl-C and kill
+    # tests of test_reliability.py hunt races in the timing of a sweep's start-up: in the full
+    # run they run afterwards, alone, with the timing they were written for. Arguments (``nox -s tests -- -k sweep``) select from the whole suite.
     parallel = ("pytest", "--numprocesses", "auto", "--dist", "loadgroup")
     if session.posargs:
         session.run(*parallel, *session.posargs, env=env)

@@ -29,8 +29,8 @@ from .kernel_cache import compile_lock, compiled_marker, write_marker
 
 _done: set[str] = set()
 
-# every path in the order that a run needs them (a path's kernels call those of the paths
-# before it only through the cache, never by recompiling them)
+# every path's kernels, a group of kernels that one kind of run needs (the paper's rotor or
+# any structure; RK4, the adaptive solver, the scipy reference); no path needs another's
 PATHS = ("simulate", "adaptive", "reference",
          "structure-simulate", "structure-adaptive", "structure-reference")
 # each path's compile time in s with an empty cache on the 2-core development machine
