@@ -38,7 +38,7 @@ def main(argv=None) -> int:
     grids = {}
     if args.jitter is not None:
         rng = np.random.default_rng(args.jitter)
-        grids["forces"] = tuple(float(round(f + rng.uniform(-0.5, 0.5), 3))
+        grids["forces"] = tuple(float(round(abs(f + rng.uniform(-0.5, 0.5)), 3))
                                 for f in A.SWEEP_FORCES)
         grids["omega0"] = tuple(float(round(w + rng.uniform(-50, 50), 1))
                                 for w in A.REGIME_OMEGA0)
