@@ -423,8 +423,10 @@ def check_recontrol_maps(Check, workers=None, capacities=None):
     unbalance) with both solvers. A cell whose verdict (re-levitated or not) differs must lie
     on a boundary of one of the two maps (it has a neighbour with the other verdict, where a
     drop is one sample of a chaotic bounce); the cells that part must not lean one way beyond
-    chance (McNemar's exact test, two-sided, at 5 %); and the grid bracket of the smallest
-    capacity after the longest outage must agree to one grid step for every strategy."""
+    chance (McNemar's exact test, two-sided, in the error budget); and the grid bracket of the
+    smallest capacity after the longest outage must agree to one grid step for every strategy
+    whose column is monotonic on both solvers (otherwise the grid decides no threshold).
+    ``capacities``: the maps' capacity grid (N; default the report's)."""
     from ..studies.recontrol_maps import recontrol
     from ..studies.uncertainty import paired_p
     studies = {}
@@ -461,9 +463,9 @@ def check_recontrol_maps(Check, workers=None, capacities=None):
         for s in study["smallest_capacity"]:
             brackets[s["strategy"]][solver] = s["bracket_N"]
             undecided[s["strategy"]] |= bool(s.get("non_monotonic"))
-    capacities = {s["strategy"]: s["grid_capacities_N"]
-                  for s in studies["rk4"]["smallest_capacity"]}
-    near_brackets = all(brackets_within_a_step(b["rk4"], b.get("adaptive"), capacities[s],
+    columns = {s["strategy"]: s["grid_capacities_N"]
+               for s in studies["rk4"]["smallest_capacity"]}
+    near_brackets = all(brackets_within_a_step(b["rk4"], b.get("adaptive"), columns[s],
                                                undecided[s])
                         for s, b in brackets.items())
     boundary = sum(1 for r in studies["rk4"]["rows"] if r["neighbours_disagree"])
@@ -509,9 +511,8 @@ def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
     the test is McNemar's exact test of the samples whose verdict differs, over every cell
     together (in the error budget: 24 pairs a cell cannot resolve a lean at its share of the
     budget, the 144 together can). Each cell's McNemar and Fisher p-values are reported beside
-    it, not tested. And the
-    design forces (the smallest grid force whose 95 % upper bound is below 5 %) must agree
-    where the sample count resolves them."""
+    it, not tested. And the design forces (the smallest grid force whose 95 % upper bound is
+    below 5 %) must agree where the sample count resolves them."""
     from ..studies.sweeps import sweep
     from ..studies.uncertainty import compare_paired, compare_studies, paired_p
     studies = {}
