@@ -54,8 +54,8 @@ class ReportPlan:
     regime_solver: str = "adaptive"
     record_every: int = 100
     recontrol: dict = field(default_factory=dict)  # recontrol()'s grids; empty: its defaults
-    # the recontrol maps' integrator: RK4's verdicts but at cells on a map's boundary, and the
-    # smallest capacity's grid brackets within one grid step (check adaptive_recontrol_maps)
+    # the recontrol maps' integrator: RK4's verdicts but at cells on a map's boundary, with no
+    # lean (check adaptive_recontrol_maps)
     recontrol_solver: str = "adaptive"
     recontrol_example: dict = field(default_factory=lambda: dict(
         capacity=150.0, outage=0.5, duration=1.0))
@@ -73,8 +73,8 @@ class ReportPlan:
     horizon_samples: int = 30
     horizon_s: float = 5.0
     # the integrator of the uncertainty studies' 5000 drops: adaptive, 10-13 times faster than
-    # RK4 at a study's recording, with RK4's whirl verdicts and threshold brackets (to one
-    # grid step) over the force sweep (check adaptive_force_sweep)
+    # RK4 at a study's recording, with RK4's whirl verdicts over the force sweep but beside the
+    # threshold, with no lean (check adaptive_force_sweep)
     uncertainty_solver: str = "adaptive"
     # the discrepancy study: discrepancy()'s arguments; empty: its defaults (every Table 1 key)
     discrepancy: dict = field(default_factory=dict)
