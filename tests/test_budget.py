@@ -74,8 +74,6 @@ def test_brackets_within_a_step_allow_one_cell_and_no_more():
     assert not brackets_within_a_step([None, 0.0], [2.0, 4.0], grid)
     assert brackets_within_a_step(None, None, grid)                   # never crossed on either
     assert not brackets_within_a_step(None, [2.0, 4.0], grid)
-    # a column whose verdicts are not monotonic decides no threshold: any brackets agree
-    assert brackets_within_a_step([8.0, None], [0.0, 2.0], grid, undecided=True)
 
 
 def test_the_nearest_change_is_a_set_within_the_scores_noise():

@@ -200,26 +200,17 @@ def _outside(base_rows: dict, rows: list[dict]) -> tuple[list[dict], list[dict],
 
 
 def _on_the_force_line_boundary(rows: list[dict], control: str, force: float) -> bool:
-    """Whether a neighbouring force of the sweep (same control) has another form or verdict."""
+    """Whether a neighbouring force of the sweep (same control) has another form or verdict:
+    :func:`_on_a_boundary` of the sweep's line as a map of one row."""
     line = sorted((r for r in rows if r["control"] == control), key=lambda r: r["force_N"])
-    forces = [r["force_N"] for r in line]
-    i = forces.index(force)
-    near = [line[j] for j in (i - 1, i + 1) if 0 <= j < len(line)]
-    return any(n["response_form"] != line[i]["response_form"]
-               or n["sustained_backward_whirl"] != line[i]["sustained_backward_whirl"]
-               for n in near)
+    cells = [[(r["response_form"], r["sustained_backward_whirl"]) for r in line]]
+    return _on_a_boundary(cells, 0, [r["force_N"] for r in line].index(force))
 
 
-def brackets_within_a_step(a, b, grid, undecided: bool = False) -> bool:
+def brackets_within_a_step(a, b, grid) -> bool:
     """Whether two grid brackets ``[lo, hi]`` (None for an open end) lie at most one step of
-    ``grid`` apart: a drop near a threshold is one chaotic sample, so a bit-level change of the
-    arithmetic may move a bracket by one cell, never by two. ``undecided``: the grid's verdicts
-    are not monotonic on one of the two (a success above a failure), so the threshold is not
-    decided by the grid at all and any two brackets agree (its cells are held to the boundary
-    rule and the McNemar test instead)."""
-    if undecided:
-        return True
-
+    ``grid`` apart (reported beside a threshold: a bracket follows from its column's verdicts,
+    so it differs only through cells that parted, which the checks judge)."""
     def index(bracket):
         if bracket is None:
             return None
@@ -267,9 +258,8 @@ def check_force_sweep(Check, workers=None, forces=SWEEP_FORCES):
             refined.setdefault(entry["control"], {})[solver] = entry.get("refined_bracket_N")
             undecided[entry["control"]] = (undecided.get(entry["control"], False)
                                            or bool(entry.get("non_monotonic")))
-    near_brackets = all(brackets_within_a_step(b.get("rk4"), b.get("adaptive"), forces,
-                                               undecided[control])
-                        for control, b in brackets.items())
+    near_brackets = all(brackets_within_a_step(b.get("rk4"), b.get("adaptive"), forces)
+                        for b in brackets.values())
     runs = len(results["adaptive"]["rows"])
     outside = len(categorical) + len(numeric)
     half_outside = len(half_categorical) + len(half_numeric)
@@ -471,8 +461,7 @@ def check_recontrol_maps(Check, workers=None, capacities=None):
             undecided[s["strategy"]] |= bool(s.get("non_monotonic"))
     columns = {s["strategy"]: s["grid_capacities_N"]
                for s in studies["rk4"]["smallest_capacity"]}
-    near_brackets = all(brackets_within_a_step(b["rk4"], b.get("adaptive"), columns[s],
-                                               undecided[s])
+    near_brackets = all(brackets_within_a_step(b["rk4"], b.get("adaptive"), columns[s])
                         for s, b in brackets.items())
     boundary = sum(1 for r in studies["rk4"]["rows"] if r["neighbours_disagree"])
     cells = len(base)
