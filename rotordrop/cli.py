@@ -371,6 +371,8 @@ def _summary(metrics: dict) -> str:
                else "; ")
             + (f"static safety C0 / max N = {metrics['static_safety']:.2f}"
                if metrics["static_safety"] else "no load")]
+        lines += [f"  depends on recording   {note}"
+                  for note in metrics.get("heat_recording_dependent", [])]
     if metrics.get("actuator") == "magnetic" or "pd" in (metrics["control"], metrics.get("then")):
         relev = metrics["relevitation_time_s"]
         switch = metrics.get("switch_time_s")

@@ -27,9 +27,10 @@ STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "X
                "E_shaft_damping", "E_disk_damping", "E_shaft_torsion_damping",
                "E_disk_torsion_damping", "E_ring_damping", "E_ring_rotation_damping",
                "E_housing_damping", "E_contact_damping", "E_sliding_friction",
-               "E_rolling_friction", "W_unbalance", "W_load_torque", "W_amb", "impulse_N")
+               "E_rolling_friction", "W_unbalance", "W_load_torque", "W_amb", "impulse_N",
+               "miner_rad")
 STATE_UNITS = (("m", "m", "rad") * 3 + ("m", "m") + ("m/s", "m/s", "rad/s") * 3
-               + ("m/s", "m/s") + ("A", "A") + ("J",) * 13 + ("N s",))
+               + ("m/s", "m/s") + ("A", "A") + ("J",) * 13 + ("N s", "rad"))
 AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot",
              "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
 AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s", "N", "N", "A", "A", "1", "1")
@@ -356,6 +357,14 @@ class PaperDriver:
     def amb_station_metrics(self) -> dict:
         return {"A": amb_metrics(self.m, self.m[K.M_SAMPLES])}
 
+    def heat_totals(self, y) -> dict:
+        """Each station's totals at state ``y``, integrated with the motion: Miner's sum (the
+        ring's revolutions times (P / C)^3, :func:`rotordrop.kernels.thermal.miner_rate`) and
+        the friction heat (J) by source."""
+        return {"A": {"miner": float(y[K.INT_MINER]) / (2.0 * math.pi),
+                      "sliding": float(y[K.E_SLIDING]), "rolling": float(y[K.E_ROLLING]),
+                      "ring_rotation": float(y[K.E_RING_ROTATION])}}
+
     def max_tilt(self):
         return None
 
@@ -503,6 +512,17 @@ class StructureDriver:
                 self.mt[i], self.windows[i], impulse, t_end, run.criteria,
                 run.steps_per_window * run.dt, st.params, S.slip_mobility(self.s, st), run.dt,
                 run.solver.adaptive)
+        return out
+
+    def heat_totals(self, y) -> dict:
+        """:meth:`PaperDriver.heat_totals`, by tdb station."""
+        out = {}
+        for i, st in enumerate(self.s.tdb):
+            e = self.lay.station_quad(i)
+            out[st.name] = {"miner": float(y[e + K.ST_INT_MINER]) / (2.0 * math.pi),
+                            "sliding": float(y[e + K.ST_E_SLIDING]),
+                            "rolling": float(y[e + K.ST_E_ROLLING]),
+                            "ring_rotation": float(y[e + K.ST_E_RING_ROTATION])}
         return out
 
     def amb_station_metrics(self) -> dict:

@@ -375,6 +375,14 @@ def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | No
         K.Q_AMB_OFF: p.amb_off_s,
         K.Q_THEN: float(CONTROLS.index(control if then is None else then)),
         K.Q_SWITCH_AUTO: 1.0 if switch_auto else 0.0, K.Q_SWITCH_HOLD: p.switch_hold_s,
+        # the heat and life that every step folds in (kernels.thermal.fold_heat; the
+        # constants of rotordrop.thermal.heat_constants in the row's own layout)
+        K.Q_HEAT_HERTZ: 4.0 * (p.Rs * p.Rb / (p.Rb - p.Rs)) / (
+            math.pi * p.bearing_width * p.E_contact / (2.0 * (1.0 - p.nu_contact ** 2))),
+        K.Q_HEAT_WIDTH: p.bearing_width, K.Q_HEAT_K: p.k_thermal,
+        K.Q_HEAT_KAPPA: p.k_thermal / (p.rho_steel * p.c_steel),
+        K.Q_HEAT_SHARE: p.journal_heat_share if p.heat_partition == "fixed" else -1.0,
+        K.Q_HEAT_INV_C: 1.0 / p.bearing_C,
     }
     for index, value in values.items():
         q[index] = value

@@ -699,8 +699,8 @@ class StructureRecording(RunRecording):
         mechanical = np.zeros((len(rows), K.NSE))
         K.structure_energy_series(np.ascontiguousarray(rows), d.qf, d.qi, d.qs, mechanical)
         flows = y[:, lay.quad:lay.ny]
-        flows = np.delete(flows, [lay.station_quad(i) - lay.quad + K.ST_INT_N
-                                  for i in range(lay.nt)], axis=1)
+        flows = np.delete(flows, [lay.station_quad(i) - lay.quad + k for i in range(lay.nt)
+                                  for k in (K.ST_INT_N, K.ST_INT_MINER)], axis=1)
         work = lay.works() - lay.quad
         dissipation = np.delete(flows, range(work, work + K.NSQ), axis=1).sum(axis=1)
         works = flows[:, work:work + K.NSQ].sum(axis=1)

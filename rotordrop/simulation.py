@@ -34,7 +34,7 @@ from .rotors.description import split_keys
 from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
 from .solvers import SolverOptions, solver_options, structure_tolerances, tolerances
-from .thermal import HEAT_KEYS, GrowthLoop, StationSeries, station_heat
+from .thermal import HEAT_KEYS, Folded, GrowthLoop, StationSeries, station_heat
 from .thermal import SERIES as THERMAL_SERIES
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
@@ -308,7 +308,10 @@ class Result:
             from types import SimpleNamespace
             run = SimpleNamespace(structure=None if self.is_paper else self.structure(),
                                   params=self.params)
-            _heat_and_life(self, run, self.metrics["stations"])
+            criteria = F.FormCriteria()
+            window_s = max(1, int(round(criteria.window_s / self.dt))) * self.dt
+            t_end = self.metrics.get("stopped_at_s") or self.duration
+            _heat_and_life(self, run, self.metrics["stations"], window_s, t_end)
         return self.heat_series
 
     def point(self, station: str, what: str = "X") -> np.ndarray:
@@ -707,17 +710,27 @@ def _station_series(result: Result, run: RunPlan, name: str, rows: slice) -> Sta
     return StationSeries(records, columns, motion, (0, 1, 2, 3))
 
 
-def _heat_and_life(result: Result, run: RunPlan, stations: dict) -> dict:
+def _heat_and_life(result: Result, run, stations: dict, window_s: float | None = None,
+                   t_end: float | None = None, totals: dict | None = None) -> dict:
     """Each touch-down bearing's heat and life over the run (:func:`rotordrop.thermal.
-    station_heat`) from the recorded rows; the temperatures, flash temperature, clearance and
-    preload series go to ``result.heat_series`` (for the recording and the report)."""
+    station_heat`): from what every step folded into the result's windows (``window_s`` s
+    long, up to ``t_end``; ``totals`` each station's Miner's sum and friction heat at the end,
+    :meth:`PaperDriver.heat_totals`), or from the recorded rows
+    where the result keeps no windows (the scipy reference path). The temperatures, flash
+    temperature, clearance and preload series at the rows go to ``result.heat_series`` (for
+    the recording and the report)."""
     out, series = {}, {}
     t = result.time
     if len(t) == 0:
         return {name: {key: None for key in HEAT_KEYS} for name in stations}
-    for name, p in _heat_stations(run).items():
+    windows = np.asarray(result.windows)
+    for i, (name, p) in enumerate(_heat_stations(run).items()):
         arrays = _station_series(result, run, name, slice(None))
-        heat = station_heat(p, t, arrays, stations[name]["max_radial_force_N"])
+        folded = None
+        if window_s is not None and windows.size:
+            rows = windows if windows.ndim == 2 else windows[i]
+            folded = Folded(rows, window_s, t_end, None if totals is None else totals[name])
+        heat = station_heat(p, t, arrays, stations[name]["max_radial_force_N"], folded)
         series[name] = heat.pop("series")
         out[name] = heat
     result.heat_series = series
@@ -815,9 +828,14 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
                   f"t = {t_end:.9g} s")
     elif status == "interrupted":
         reason = f"interrupted at t = {t_end:.9g} s"
-    heat = _heat_and_life(result, run, stations)
+    heat = _heat_and_life(result, run, stations, run.steps_per_window * run.dt, t_end,
+                          driver.heat_totals(y))
     for name, m in stations.items():
         m.update({key: heat[name][key] for key in HEAT_KEYS})
+    # the heat figures are folded at every step; what still depends on the recording
+    recording_dependent = ([] if p.thermal != "on" else [
+        "thermal = on: the growth is fed back block by block from the recorded rows, so the "
+        "trajectory and every heat figure depend on --record-every"])
     t_lev = driver.levitated_since()
     # to half a step: a run's end, steps times dt, is rounded (200000 x 1e-6 < 0.2)
     relevitated = bool(t_lev >= 0.0 and t_end - t_lev >= RELEVITATION_HOLD_S - 0.5 * run.dt)
@@ -839,6 +857,7 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
         **driver.spins(y),
         "energy": driver.energy(y),
         "invariants": top["invariants"],
+        "heat_recording_dependent": recording_dependent,
         "impacts": top["impacts"],
         "rotor": run.rotor.name,
         "engine": result.engine,

@@ -18,10 +18,14 @@ Each piece of physics is one function over plain floats or arrays:
 - :func:`l10_fraction`: Miner's sum of the inner ring's revolutions over the basic rating life
   L10 = (C / P)^3 10^6 revolutions (ISO 281, ball bearing).
 
-These are the physics as array functions, which the checks and tests use. A run's rows pass
-through their row-by-row form once (:func:`contact_heat`, compiled in
-:func:`rotordrop.kernels.thermal.station_rows`; a test holds it to the array functions), then
-through the network (:func:`station_heat`).
+These are the physics as array functions, which the checks and tests use. A run's figures do
+not come from its recorded rows: every integration step folds its flash rises, its heat by
+body and its share of Miner's sum into the station's accumulators
+(:func:`rotordrop.kernels.thermal.fold_heat`), and :func:`station_heat` runs the network over
+the per-window heat (:class:`Folded`). The rows pass through the row-by-row form
+(:func:`contact_heat`, compiled in :func:`rotordrop.kernels.thermal.station_rows`; a test
+holds it to the array functions) only for the series at the rows, for ``thermal = on``'s
+feedback, and for the scipy reference path, which keeps no per-step accumulators.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from . import kernels as K
 from .kernels.thermal import (HC_E_STAR, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
                               HC_WIDTH, NHC, network_steps, station_rows)
 
@@ -355,33 +360,112 @@ class GrowthLoop:
         return out
 
 
-def station_heat(p, t, series: StationSeries, max_force: float) -> dict:
-    """The heat and life of one touch-down bearing over a run, from its recorded ``series``
-    (:class:`StationSeries`) at times ``t``. ``max_force``: the run's largest N (every step).
-    Temperatures in K; the flash temperature and the growth over the recorded rows."""
+@dataclass(frozen=True)
+class Folded:
+    """What every integration step of a run folded into one touch-down bearing's accumulators
+    (:func:`rotordrop.kernels.thermal.fold_heat`): its per-window rows ``windows`` (shape
+    (n_windows, NWIN): the largest flash rises and their times, the heat by body), the windows'
+    length ``window_s`` (s), the run's end ``t_end`` (s) and the totals integrated with the
+    motion at the end (``miner``: the ring's revolutions times (P / C)^3; ``sliding``,
+    ``rolling``, ``ring_rotation``: the friction heat, J), None where they are not known (a
+    result loaded from a file)."""
+
+    windows: np.ndarray
+    window_s: float
+    t_end: float
+    totals: dict | None = None
+
+    def grid(self) -> np.ndarray:
+        """The windows' ends from 0 to ``t_end`` (s), the last window cut at the run's end."""
+        count = max(1, math.ceil(self.t_end / self.window_s - 1e-9))
+        return np.minimum(np.arange(count + 1) * self.window_s, self.t_end)
+
+    def heat(self) -> np.ndarray:
+        """The heat (J) into (journal, inner ring, outer ring) over each window of
+        :meth:`grid`: the sliding heat by the journal's share at each step, half the rolling
+        and ring-rotation heat to each ring."""
+        w = self.windows[:len(self.grid()) - 1]
+        journal = w[:, K.WIN_HEAT_JOURNAL]
+        between = w[:, K.WIN_HEAT_BETWEEN]
+        return np.column_stack([journal, w[:, K.WIN_HEAT_SLIDING] - journal + between,
+                                between])
+
+
+def _peak_flash(folded: Folded, grid, temperatures) -> tuple[float, float]:
+    """The largest flash temperature (K) and its time (s) over every step: in each window the
+    largest rise of the journal's and of the ring's surface over its bulk at that time (the
+    network's temperature interpolated between the windows' ends), or the hotter bulk."""
+    w = folded.windows[:len(grid) - 1]
+    best, at = -np.inf, 0.0
+    for body, (rise, when) in enumerate(((K.WIN_FLASH_J, K.WIN_TFLASH_J),
+                                         (K.WIN_FLASH_B, K.WIN_TFLASH_B))):
+        hot = w[:, rise] > 0
+        if hot.any():
+            flash = np.interp(w[hot, when], grid, temperatures[:, body]) + w[hot, rise]
+            k = int(np.argmax(flash))
+            if flash[k] > best:
+                best, at = float(flash[k]), float(w[hot, when][k])
+        k = int(np.argmax(temperatures[:, body]))
+        if temperatures[k, body] > best:
+            best, at = float(temperatures[k, body]), float(grid[k])
+    return best, at
+
+
+def station_heat(p, t, series: StationSeries, max_force: float,
+                 folded: Folded | None = None) -> dict:
+    """The heat and life of one touch-down bearing over a run. ``max_force``: the run's
+    largest N (every step). Temperatures in K.
+
+    With ``folded`` (:class:`Folded`, what every step folded in), the network takes each
+    window's heat and the flash temperature and Miner's sum are those of every step; the rows
+    (``series`` at times ``t``, :class:`StationSeries`) give only the series at the rows
+    (temperatures interpolated between the windows' ends, the flash at each row). Without
+    it (the scipy reference path keeps no windows), everything comes from the rows."""
     t = np.asarray(t, dtype=float)
     heat, flash_rise, fraction = contact_heat(p, series)
     net = network_of(p)
-    temperatures, lost = network_run(net, t, heat)
+    if folded is None:
+        temperatures, lost = network_run(net, t, heat)
+        grid_t, grid_temperatures, heat_in = t, temperatures, float(heat.sum())
+    else:
+        grid_t = folded.grid()
+        window_heat = folded.heat()
+        grid_temperatures, lost = network_run(net, grid_t, window_heat)
+        temperatures = np.column_stack([np.interp(t, grid_t, grid_temperatures[:, i])
+                                        for i in range(3)]) if len(t) else np.empty((0, 3))
+        heat_in = float(window_heat.sum())
+        if folded.totals is not None:
+            fraction = folded.totals["miner"] / 1e6
     rise = temperatures - p.T_ambient
+    grid_rise = grid_temperatures - p.T_ambient
     clearance, preload = grown_geometry(p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal, rise[:, 0],
                                         rise[:, 1], rise[:, 2], p.Rm)
+    grid_clearance, grid_preload = grown_geometry(
+        p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal, grid_rise[:, 0], grid_rise[:, 1],
+        grid_rise[:, 2], p.Rm)
     # off contact the flash rises are zero: the hotter bulk of journal and ring
     flash = np.maximum(temperatures[:, 0] + flash_rise[:, 0],
                        temperatures[:, 1] + flash_rise[:, 1])
-    k_flash = int(np.argmax(flash))
-    heat_in = float(heat.sum())
-    stored = float(np.asarray(net.capacities) @ rise[-1])
+    if folded is None:
+        k_flash = int(np.argmax(flash))
+        peak, peak_t = float(flash[k_flash]), float(t[k_flash])
+    else:
+        peak, peak_t = _peak_flash(folded, grid_t, grid_temperatures)
+    stored = float(np.asarray(net.capacities) @ grid_rise[-1])
+    if folded is not None and folded.totals is not None:
+        friction = {key: folded.totals[key] for key in ("sliding", "rolling", "ring_rotation")}
+    else:
+        friction = {"sliding": float(series.column("E_sliding_friction")[-1]),
+                    "rolling": float(series.column("E_rolling_friction")[-1]),
+                    "ring_rotation": float(series.column("E_ring_rotation_damping")[-1])}
     return {
-        "friction_heat_J": {"sliding": float(series.column("E_sliding_friction")[-1]),
-                            "rolling": float(series.column("E_rolling_friction")[-1]),
-                            "ring_rotation": float(series.column("E_ring_rotation_damping")[-1])},
-        "max_flash_temperature_K": float(flash[k_flash]),
-        "max_flash_temperature_time_s": float(t[k_flash]),
-        "max_journal_temperature_K": float(temperatures[:, 0].max()),
-        "max_ring_temperature_K": float(temperatures[:, 1].max()),
-        "min_clearance_m": float(np.min(clearance)),
-        "max_preload_N": float(np.max(preload)),
+        "friction_heat_J": friction,
+        "max_flash_temperature_K": peak,
+        "max_flash_temperature_time_s": peak_t,
+        "max_journal_temperature_K": float(grid_temperatures[:, 0].max()),
+        "max_ring_temperature_K": float(grid_temperatures[:, 1].max()),
+        "min_clearance_m": float(np.min(grid_clearance)),
+        "max_preload_N": float(np.max(grid_preload)),
         "l10_fraction": fraction,
         "drops_to_l10": (1.0 / fraction) if fraction > 0 else None,
         "static_safety": (p.bearing_C0 / max_force) if max_force > 0 else None,

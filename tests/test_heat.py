@@ -140,3 +140,61 @@ def test_bad_heat_input_is_one_line(tmp_path, args, words):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+# --- every step, not the rows (issue: the flash temperature and Miner's sum moved with
+# --record-every) ---------------------------------------------------------------------------
+HEAT_FIGURES = ("max_flash_temperature_K", "l10_fraction", "max_journal_temperature_K",
+                "max_ring_temperature_K")
+
+
+@pytest.mark.parametrize("solver", ["rk4", "adaptive"])
+def test_the_heat_and_life_do_not_move_with_the_recording(solver):
+    """The same drop recorded every 1, 10, 100 and 1000 steps: the flash temperature within
+    0.5 K, Miner's sum within 0.5 %, the bulk temperatures within 0.05 K, the heat identical
+    (the trajectory does not depend on the recording, and every figure is folded per step)."""
+    runs = [simulate(control="velocity", force=40.0, duration=0.1, dt=1e-6, record_every=k,
+                     rrd=False, solver=solver).metrics for k in (1, 10, 100, 1000)]
+    first = runs[0]
+    assert first["max_flash_temperature_K"] > first["max_journal_temperature_K"] + 50.0
+    for m in runs[1:]:
+        assert m["friction_heat_J"] == first["friction_heat_J"]
+        assert abs(m["max_flash_temperature_K"] - first["max_flash_temperature_K"]) <= 0.5
+        assert m["l10_fraction"] == pytest.approx(first["l10_fraction"], rel=5e-3)
+        for key in ("max_journal_temperature_K", "max_ring_temperature_K"):
+            assert abs(m[key] - first[key]) <= 0.05
+        assert m["heat_recording_dependent"] == []
+
+
+def test_a_two_station_rotor_s_heat_does_not_move_with_the_recording():
+    runs = [simulate(rotor="flywheel", control="velocity", force=40.0, duration=0.05,
+                     dt=1e-6, record_every=k, rrd=False).metrics for k in (1, 1000)]
+    for name in runs[0]["stations"]:
+        a, b = (m["stations"][name] for m in runs)
+        assert abs(a["max_flash_temperature_K"] - b["max_flash_temperature_K"]) <= 0.5
+        assert a["l10_fraction"] == pytest.approx(b["l10_fraction"], rel=5e-3)
+
+
+def test_the_step_wise_flash_rise_is_the_moving_source_s():
+    """The kernel's per-step flash rise (:func:`rotordrop.kernels.thermal.flash_rises`) of a
+    steady sliding contact, all the heat into the journal, is the array function's
+    :func:`rotordrop.thermal.flash_temperature` for the same half-width, flux and speed, and
+    within 5 % of the moving rectangular source integrated exactly."""
+    from rotordrop.checks.heat_checks import moving_rectangle_max
+    from rotordrop.kernels.thermal import flash_rises
+    from rotordrop.params import prepare
+    from rotordrop.thermal import flash_temperature, hertz_half_width
+    p = Params(heat_partition="fixed", journal_heat_share=1.0)
+    q = prepare(p)
+    load = 800.0
+    b = float(hertz_half_width(load, p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact))
+    kappa = p.k_thermal / (p.rho_steel * p.c_steel)
+    for speed in (0.05, 1.0, 20.0):                       # m/s at the journal's surface
+        f_mu, slip = 0.1 * load, 3.0                      # 240 W of sliding
+        flux = f_mu * slip / (2 * b * p.bearing_width)
+        rise_j, rise_b, share = flash_rises(load, f_mu, slip, speed / p.Rs, 0.0, 0.0, q)
+        assert share == 1.0 and rise_b == 0.0
+        expected = float(flash_temperature(flux, b, p.bearing_width, speed, p.k_thermal, kappa))
+        assert rise_j == pytest.approx(expected, rel=1e-12)
+        exact = moving_rectangle_max(flux, b, p.bearing_width, speed, p.k_thermal, kappa)
+        assert rise_j == pytest.approx(exact, rel=0.05)

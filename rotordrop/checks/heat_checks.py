@@ -9,6 +9,11 @@
   conductance to the ambient relaxes as exp(-t G / C); the flash temperature's stationary
   limit against the moving rectangular source integrated exactly (:func:`moving_rectangle_max`)
   and, between the limits, the blend against it (within 5 %).
+- ``heat_over_every_step``: the same drops recorded every 1, 10, 100 and 1000 steps on each
+  solver (the paper's rotor, velocity damping at 40 N, 0.5 s; the flywheel's two stations at 1
+  and 1000, 0.1 s): the flash temperature within 0.5 K, Miner's sum within 0.5 %, the bulk
+  temperatures within 0.05 K and the heat identical, since every figure is folded at every
+  step, not read from the rows.
 - ``thermal_growth``: ``thermal = on`` with no expansion is the run without feedback, row for
   row; with growth (40 times steel's expansion coefficient) the energy audit closes with the
   growth's work booked, and the clearance and the peak force change.
@@ -93,6 +98,34 @@ def check_heat_conservation(runner, Check):
                  "<= 1e-9", bool(worst <= 1e-9), {"stations": rows})
 
 
+RS_TEST = 0.02   # m: the journal radius of the steady contacts below (any would do)
+LOAD_TEST = 500.0  # N
+
+
+def _contact_row(b, w):
+    """A parameter row (kernels' q layout) whose contact has half-width ``b`` (m) at
+    LOAD_TEST, width ``w`` (m), steel, all the sliding heat into the journal."""
+    from .. import kernels as K
+    row = np.zeros(K.NQP)
+    row[K.Q_RS] = RS_TEST
+    row[K.Q_HEAT_HERTZ] = b * b / LOAD_TEST
+    row[K.Q_HEAT_WIDTH] = w
+    row[K.Q_HEAT_K] = STEEL_K
+    row[K.Q_HEAT_KAPPA] = STEEL_KAPPA
+    row[K.Q_HEAT_SHARE] = 1.0
+    return row
+
+
+def _step_flash(row, flux, b, w, v):
+    """The journal's flash rise (K) that the integrators fold at a step
+    (:func:`rotordrop.kernels.thermal.flash_rises`) for a steady contact of ``flux``
+    (W/m^2) over 2 b x w swept at ``v`` (m/s): the friction power is the flux times the area."""
+    from ..kernels.thermal import flash_rises
+    slip = 1.0
+    f_mu = flux * 2 * b * w / slip
+    return flash_rises(LOAD_TEST, f_mu, slip, v / RS_TEST, 0.0, 0.0, row)[0]
+
+
 def check_thermal_closed_forms(Check):
     """The network and the flash temperature against closed forms (module docstring)."""
     from ..thermal import ThermalNetwork, flash_temperature, stationary_rectangle
@@ -110,22 +143,77 @@ def check_thermal_closed_forms(Check):
     q, b, w = 2e7, 1e-3, 0.013
     stationary = abs(stationary_rectangle(q, b, w, STEEL_K)
                      / moving_rectangle_max(q, b, w, 0.0, STEEL_K, STEEL_KAPPA) - 1)
-    blend = {}
+    blend, step_wise = {}, {}
+    row = _contact_row(b, w)
     for peclet in (1e-4, 0.1, 1.0, 3.0, 30.0, 1000.0):
         v = peclet * 2 * STEEL_KAPPA / b
+        exact = moving_rectangle_max(q, b, w, v, STEEL_K, STEEL_KAPPA)
         blend[str(peclet)] = float(flash_temperature(q, b, w, v, STEEL_K, STEEL_KAPPA)
-                                   / moving_rectangle_max(q, b, w, v, STEEL_K, STEEL_KAPPA) - 1)
+                                   / exact - 1)
+        step_wise[str(peclet)] = float(_step_flash(row, q, b, w, v) / exact - 1)
     worst_exact = max(insulated, relaxation)
-    worst_blend = max(abs(e) for e in blend.values())
-    passed = worst_exact <= 1e-9 and stationary <= 1e-5 and worst_blend <= 0.05
+    worst_blend = max(abs(e) for e in (*blend.values(), *step_wise.values()))
+    same = max(abs(step_wise[k] - blend[k]) for k in blend)
+    passed = (worst_exact <= 1e-9 and stationary <= 1e-5 and worst_blend <= 0.05
+              and same <= 1e-9)
     return Check("thermal_closed_forms", "the thermal network and the flash temperature "
                  "against closed forms and the moving source integrated exactly", worst_exact,
                  "largest relative error of the network's closed forms",
-                 "network <= 1e-9; stationary flash rise <= 1e-5; the blend within 5 % of the "
-                 "moving source at Peclet numbers 1e-4 to 1000", bool(passed),
+                 "network <= 1e-9; stationary flash rise <= 1e-5; the blend, and the "
+                 "integrator's per-step flash rise, within 5 % of the moving source at Peclet "
+                 "numbers 1e-4 to 1000 (and within 1e-9 of each other)", bool(passed),
                  {"insulated_lump": insulated, "relaxation": relaxation,
                   "stationary_flash": stationary, "blend_error_by_peclet": blend,
+                  "step_wise_error_by_peclet": step_wise, "step_wise_against_blend": same,
                   "contact": "b = 1 mm, w = 13 mm, steel"})
+
+
+RECORDINGS = (1, 10, 100, 1000)
+
+
+def _spread(runs: list[dict]) -> dict:
+    """The largest differences between runs' heat figures, by station."""
+    out = {"flash_K": 0.0, "l10_relative": 0.0, "bulk_K": 0.0, "heat_identical": True}
+    first = runs[0]["stations"]
+    for m in runs[1:]:
+        for name, a in first.items():
+            b = m["stations"][name]
+            out["flash_K"] = max(out["flash_K"], abs(a["max_flash_temperature_K"]
+                                                     - b["max_flash_temperature_K"]))
+            out["l10_relative"] = max(out["l10_relative"], abs(
+                b["l10_fraction"] / a["l10_fraction"] - 1.0))
+            out["bulk_K"] = max(out["bulk_K"], *(abs(a[k] - b[k]) for k in (
+                "max_journal_temperature_K", "max_ring_temperature_K")))
+            out["heat_identical"] &= a["friction_heat_J"] == b["friction_heat_J"]
+    return out
+
+
+def check_heat_over_every_step(Check):
+    """The heat figures against the recording's interval (module docstring)."""
+    from ..simulation import simulate
+    cases = {}
+    for solver in ("rk4", "adaptive"):
+        cases[f"paper-{solver}"] = [
+            simulate(control="velocity", force=40.0, duration=0.5, dt=1e-6, record_every=k,
+                     rrd=False, solver=solver).metrics for k in RECORDINGS]
+    cases["flywheel-rk4"] = [simulate(rotor="flywheel", control="velocity", force=40.0,
+                                      duration=0.1, dt=1e-6, record_every=k, rrd=False).metrics
+                             for k in (1, 1000)]
+    spreads = {name: _spread(runs) for name, runs in cases.items()}
+    figures = {name: [{"record_every": m["record_every"], **{
+        f"{station}.{key}": s[key] for station, s in m["stations"].items() for key in (
+            "max_flash_temperature_K", "max_flash_temperature_time_s", "l10_fraction",
+            "max_journal_temperature_K", "max_ring_temperature_K")}} for m in runs]
+        for name, runs in cases.items()}
+    worst_flash = max(s["flash_K"] for s in spreads.values())
+    passed = all(s["flash_K"] <= 0.5 and s["l10_relative"] <= 5e-3 and s["bulk_K"] <= 0.05
+                 and s["heat_identical"] for s in spreads.values())
+    return Check("heat_over_every_step", "the heat and life folded at every step: the same "
+                 "drops recorded every 1, 10, 100 and 1000 steps, RK4 and adaptive (paper "
+                 "0.5 s, velocity 40 N; the flywheel's stations 0.1 s)", worst_flash,
+                 "largest spread of the flash temperature (K)", "flash <= 0.5 K, l10_fraction "
+                 "<= 0.5 %, bulk temperatures <= 0.05 K, heat identical", bool(passed),
+                 {"spreads": spreads, "figures": figures})
 
 
 def check_thermal_growth(runner, Check):

@@ -53,10 +53,11 @@ returns the object written to ``verification/results.json``:
     rotordrop[ross]): its modes, Campbell diagram, static deflection and unbalance response
     against ROSS's own, the reduced model against the unreduced one, and the stiffened shaft
     against the rigid rotor.
-``heat_conservation``, ``thermal_closed_forms``, ``thermal_growth``
+``heat_conservation``, ``thermal_closed_forms``, ``heat_over_every_step``, ``thermal_growth``
     The touch-down bearing's heat and life (:mod:`rotordrop.checks.heat_checks`): the heat into
     each thermal network against the friction the audit books, the network and the flash
-    temperature against closed forms, the growth's feedback against no feedback.
+    temperature against closed forms (the per-step flash rise too), the heat figures against
+    the recording's interval, the growth's feedback against no feedback.
 ``energy_balance``
     The energy audit of every run, RK4 and adaptive, any rotor: |residual| / energy that
     flowed.
@@ -506,6 +507,7 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         from . import heat_checks as H
         add(H.check_heat_conservation(runner, Check))
         add(H.check_thermal_closed_forms(Check))
+        add(H.check_heat_over_every_step(Check))
         add(H.check_thermal_growth(runner, Check))
     add(check_energy_balance(runner))
     budget = apply_budget(checks)

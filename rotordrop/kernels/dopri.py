@@ -13,7 +13,7 @@ from .layout import (A_DELTA, A_N, KERNEL, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_
                      M_TMAXDELTA, M_TMAXN, NAUX, NMOTION, NY, PD, Q_AMB_OFF, Q_CLEARANCE,
                      Q_SWITCH_AUTO, STATUS_OK, STATUS_STEP_UNDERFLOW, VXB, VXS, VYB, VYS, XB, XS,
                      YB, YS)
-from .metrics import _check, _record, _sample, _sample_amb
+from .metrics import _check, _record, _sample, _sample_amb, _sample_heat
 from .paper import recorded_auxiliary, rhs, rhs_called
 
 # --- the adaptive solver: Dormand-Prince 5(4) -----------------------------------------------------
@@ -447,6 +447,7 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
         n = int(st[S_STEPS])
         _sample(n, t, st[S_H_PREV], aux, qt, m, windows, window, impacts, True, wt)
         _sample_amb(t, h_try, y, aux, qt, m, True, wt)
+        _sample_heat(t, window, True, y, aux, qt, m, windows)
         if inside or delta1 > 0.0:
             _refine_peak(y, h_try, k, t, max(aux[A_N], aux_new[A_N]), qt, m)
         t_new = bound if cut else t + h_try
@@ -518,6 +519,7 @@ def finish_adaptive(y, q, t, dt_nominal, record_dt, rec, m, windows, impacts, st
     st[S_RHS] += 1.0
     _sample(int(st[S_STEPS]), t, st[S_H_PREV], aux, q, m, windows, 0, impacts, False, 1.0)
     _sample_amb(t, st[S_H_PREV], y, aux, q, m, False, 1.0)
+    _sample_heat(t, 0, False, y, aux, q, m, windows)
     row = int(st[S_NEXT_ROW])
     if row < rec.shape[0] and row * record_dt <= t * (1.0 + 1e-12):
         _record(rec, row, t, y, aux)

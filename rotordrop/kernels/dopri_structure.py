@@ -30,7 +30,8 @@ from .layout import (A_DELTA, A_N, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_
                      STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from .metrics import _sample
 from .structure import (_point, fold_tilt, header, structure_check, structure_record,
-                        structure_rhs, structure_rhs_called, structure_sample)
+                        structure_rhs, structure_rhs_called, structure_sample,
+                        structure_sample_heat)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -368,6 +369,7 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         for s in range(nt):
             _sample(n, t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
                     True, wt)
+        structure_sample_heat(t, window, True, y, aux0, qf, qi, hd, qs, mt, windows)
         structure_sample(t, h_try, y, aux0, qf, qi, hd, qs, mg, ma, True, wt)
         for s in range(nt):
             if delta0[s] > 0.0 or aux_new[s, A_DELTA] > 0.0:
@@ -447,6 +449,7 @@ def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, 
     for s in range(hd[SI_NT]):
         _sample(int(st[S_STEPS]), t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], 0,
                 impacts[s], False, 1.0)
+    structure_sample_heat(t, 0, False, y, aux0, qf, qi, hd, qs, mt, windows)
     structure_sample(t, st[S_H_PREV], y, aux0, qf, qi, hd, qs, mg, ma, False, 1.0)
     row = int(st[S_NEXT_ROW])
     if row < rec.shape[0] and row * record_dt <= t * (1.0 + 1e-12):

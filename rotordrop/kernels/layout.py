@@ -6,11 +6,11 @@ deterministic function of its inputs.
 
 Layouts of the paper's 11-degree-of-freedom model
 -------------------------------------------------
-State ``y`` (``NY`` = 38 floats): the 11 coordinates of the model (SI: m and rad), their 11
+State ``y`` (``NY`` = 39 floats): the 11 coordinates of the model (SI: m and rad), their 11
 velocities (m/s, rad/s), the two AMB control currents (A; they carry no mechanical energy), then
-``NQ`` = 14 quadrature states that RK4 integrates with the motion: the energy each dissipative
-element has taken out, the work each external source has put in (J), and the integral of the
-radial force (N s).
+``NQ`` = 15 quadrature states that RK4 integrates with the motion: the energy each dissipative
+element has taken out, the work each external source has put in (J), the integral of the
+radial force (N s) and Miner's integrand (rad).
 
 Prepared parameters ``q`` (``NQP`` floats): Table 1 values, derived constants (inverse masses,
 clearance), the model switches as numbers and the control law; built by
@@ -39,10 +39,12 @@ NDOF = 11
 VXD, VYD, WD, VXS, VYS, WS, VXB, VYB, WB, VXH, VYH = range(11, 22)
 IX, IY = 22, 23  # AMB control currents of the X and Y magnet pairs (A)
 NMOTION = 2 * NDOF + 2  # the states that the right-hand side reads
-# quadrature states: dissipated energies (>= 0), external works (signed), integral of N
+# quadrature states: dissipated energies (>= 0), external works (signed), integral of N, and
+# Miner's integrand int |psi_b'| (N / C)^3 dt (rad; kernels.thermal.miner_rate)
 (E_SHAFT, E_DISK, E_SHAFT_TORSION, E_DISK_TORSION, E_RING, E_RING_ROTATION, E_HOUSING,
- E_CONTACT, E_SLIDING, E_ROLLING, W_UNBALANCE, W_LOAD, W_AMB, INT_N) = range(NMOTION, NMOTION + 14)
-NY = NMOTION + 14
+ E_CONTACT, E_SLIDING, E_ROLLING, W_UNBALANCE, W_LOAD, W_AMB, INT_N,
+ INT_MINER) = range(NMOTION, NMOTION + 15)
+NY = NMOTION + 15
 NQ = NY - NMOTION
 FIRST_DISSIPATION = E_SHAFT
 LAST_DISSIPATION = E_ROLLING
@@ -63,8 +65,13 @@ LAST_WORK = W_AMB
  # switch is automatic, and how long the journal must stay in the lower half first (s)
  Q_PD_P, Q_PD_D, Q_WEIGHT, Q_AMB_OFF, Q_THEN, Q_SWITCH_AUTO, Q_SWITCH_HOLD,
  # the adaptive solver's stick relaxation time tau (s; 0: the friction law as it is)
- Q_STICK_TAU) = range(72)
-NQP = 72
+ Q_STICK_TAU,
+ # the heat folded at every step (kernels.thermal.fold_heat): the Hertz half-width's factor
+ # 4 R' / (pi w E*) (m/N, b = sqrt(factor N)), the bearing's width w (m), the conductivity
+ # (W/(m K)) and diffusivity (m^2/s), the journal's fixed heat share (negative: Blok's
+ # partition) and 1 / C, the inverse dynamic load rating (1/N)
+ Q_HEAT_HERTZ, Q_HEAT_WIDTH, Q_HEAT_K, Q_HEAT_KAPPA, Q_HEAT_SHARE, Q_HEAT_INV_C) = range(78)
+NQP = 78
 
 FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
 CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
@@ -92,8 +99,12 @@ NREC = 1 + NY + NAUX
  # since when the rotor is levitated (s; -1: it is not)
  M_MAX_AMB_F, M_MAX_I, M_CLIPPED_STEPS, M_SWITCH_T, M_LOWER_SINCE, M_LEVITATED_SINCE,
  # a rotor with tilt: the largest tilt |(a, b)|^2 (rad^2)
- M_MAX_TILT2) = range(34)
-NM = 34
+ M_MAX_TILT2,
+ # the heat folded at every step (kernels.thermal.fold_heat): the previous sample's window
+ # (-1: none yet), cumulative sliding heat (J), half its cumulative rolling and ring-rotation
+ # heat (J), the journal's heat share (-1: out of contact)
+ M_HEAT_WINDOW, M_HEAT_SLIDING, M_HEAT_BETWEEN, M_HEAT_SHARE) = range(38)
+NM = 38
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
@@ -101,9 +112,15 @@ RK4_STABILITY_RADIUS = 2.78
 SINCOS_RESYNC = 1024
 
 # --- per-window response statistics --------------------------------------------------------------
-# WIN_MINDELTA: the most negative penetration (largest gap, as -gap) of the window, 0 if none
-WIN_CONTACT_STEPS, WIN_ONSETS, WIN_ANGLE, WIN_NSUM, WIN_NMAX, WIN_STEPS, WIN_MINDELTA = range(7)
-NWIN = 7
+# WIN_MINDELTA: the most negative penetration (largest gap, as -gap) of the window, 0 if none.
+# The heat of the window's steps (kernels.thermal.fold_heat): the largest flash rise (K) of the
+# journal's and of the ring's surface above its bulk and when (s); the sliding heat (J), the
+# journal's share of it (J), and half the rolling friction's and the ring's rotational
+# damping's heat (J, what each ring takes)
+(WIN_CONTACT_STEPS, WIN_ONSETS, WIN_ANGLE, WIN_NSUM, WIN_NMAX, WIN_STEPS, WIN_MINDELTA,
+ WIN_FLASH_J, WIN_TFLASH_J, WIN_FLASH_B, WIN_TFLASH_B, WIN_HEAT_SLIDING, WIN_HEAT_JOURNAL,
+ WIN_HEAT_BETWEEN) = range(14)
+NWIN = 14
 
 # --- impact episodes: one row a contact episode ---------------------------------------------------
 IMP_T_ONSET, IMP_T_PEAK, IMP_PEAK, IMP_T_END = range(4)
@@ -143,6 +160,7 @@ def initial_metrics():
     m[M_SWITCH_T] = np.inf
     m[M_LOWER_SINCE] = -1.0
     m[M_LEVITATED_SINCE] = -1.0
+    m[M_HEAT_WINDOW] = -1.0
     return m
 
 
@@ -212,8 +230,8 @@ NSQ = 5
 LN_KXX, LN_KXY, LN_KYX, LN_KYY, LN_CXX, LN_CXY, LN_CYX, LN_CYY = range(8)
 NLIN = 8
 (ST_E_RING, ST_E_RING_ROTATION, ST_E_HOUSING, ST_E_CONTACT, ST_E_SLIDING, ST_E_ROLLING,
- ST_INT_N) = range(7)
-NSTQ = 7
+ ST_INT_N, ST_INT_MINER) = range(8)
+NSTQ = 8
 # the engine's mechanical energy by term
 (SE_KIN_ROTOR, SE_KIN_SPIN, SE_KIN_RING, SE_KIN_HOUSING, SE_STRAIN, SE_TORSION, SE_RING,
  SE_HOUSING, SE_CONTACT, SE_GRAVITY) = range(10)

@@ -21,6 +21,8 @@ from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DELTA, A_FMU, A_FX, A_FY, A
                      REC_AUX, REC_T, REC_Y, RK4_STABILITY_RADIUS, STATUS_NONFINITE, STATUS_OK,
                      STATUS_PENETRATION, TWO_PI, WIN_ANGLE, WIN_CONTACT_STEPS, WIN_MINDELTA,
                      WIN_NMAX, WIN_NSUM, WIN_ONSETS, WIN_STEPS, XS, YS)
+from .layout import E_RING_ROTATION, E_ROLLING, E_SLIDING, VXS, VYS, WB, WS
+from .thermal import fold_heat
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -81,6 +83,14 @@ def _sample_amb(t, dt, y, aux, q, m, counted, wt):
                 * q[Q_CLEARANCE], m)
     if counted:
         _auto_switch(t, dt, xs > 0.0, q, m)
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def _sample_heat(t, w, counted, y, aux, q, m, windows):
+    """The paper model's sample at time ``t`` of window ``w`` into its heat accumulators
+    (:func:`rotordrop.kernels.thermal.fold_heat`)."""
+    fold_heat(t, w, counted, aux[A_N], aux[A_FMU], aux[A_SLIP], y[WS], y[WB], y[XS], y[YS],
+              y[VXS], y[VYS], y[E_SLIDING], y[E_ROLLING], y[E_RING_ROTATION], q, m, windows)
 
 
 @njit(**KERNEL, _nrt=False, inline="always")

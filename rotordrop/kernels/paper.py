@@ -14,14 +14,15 @@ from .layout import (A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX, A_FY
                      A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EN_CONTACT, EN_GRAVITY, EN_HOUSING,
                      EN_KIN_DISK, EN_KIN_HOUSING, EN_KIN_JOURNAL, EN_KIN_RING, EN_RING, EN_SHAFT,
                      EN_TORSION, E_CONTACT, E_DISK, E_DISK_TORSION, E_HOUSING, E_RING,
-                     E_RING_ROTATION, E_ROLLING, E_SHAFT, E_SHAFT_TORSION, E_SLIDING, INT_N, IX,
-                     IY, KERNEL, NAUX, NDOF, NY, PD, PS, Q_CB, Q_CBPSI, Q_CD, Q_CDPSI, Q_CLEARANCE,
-                     Q_COUPLED, Q_CS, Q_CSPSI, Q_ED, Q_G, Q_IJB, Q_IJD, Q_IJS, Q_IMB, Q_IMD, Q_IMS,
-                     Q_JB, Q_JD, Q_JS, Q_KB, Q_KHX, Q_KHY, Q_KS, Q_KSPSI, Q_LOADCONST, Q_MB, Q_MD,
-                     Q_MGS, Q_MH, Q_MS, Q_MUPSI, Q_MUS, Q_N0, Q_RB, Q_RINGGRAVITY, Q_RM, Q_RS,
-                     Q_SLIP_MOBILITY, Q_STICK_TAU, Q_TD, Q_WEPS, REC_Y, VXB, VXD, VXH, VXS, VYB,
-                     VYD, VYH, VYS, WB, WD, WS, W_AMB, W_LOAD, W_UNBALANCE, XB, XD, XH, XS, YB, YD,
-                     YH, YS)
+                     E_RING_ROTATION, E_ROLLING, E_SHAFT, E_SHAFT_TORSION, E_SLIDING, INT_MINER,
+                     INT_N, IX, IY, KERNEL, NAUX, NDOF, NY, PD, PS, Q_CB, Q_CBPSI, Q_CD, Q_CDPSI,
+                     Q_CLEARANCE, Q_COUPLED, Q_CS, Q_CSPSI, Q_ED, Q_G, Q_IJB, Q_IJD, Q_IJS, Q_IMB,
+                     Q_IMD, Q_IMS, Q_JB, Q_JD, Q_JS, Q_KB, Q_KHX, Q_KHY, Q_KS, Q_KSPSI,
+                     Q_LOADCONST, Q_MB, Q_MD, Q_MGS, Q_MH, Q_MS, Q_MUPSI, Q_MUS, Q_N0, Q_RB,
+                     Q_RINGGRAVITY, Q_RM, Q_RS, Q_SLIP_MOBILITY, Q_STICK_TAU, Q_TD, Q_WEPS, REC_Y,
+                     VXB, VXD, VXH, VXS, VYB, VYD, VYH, VYS, WB, WD, WS, W_AMB, W_LOAD,
+                     W_UNBALANCE, XB, XD, XH, XS, YB, YD, YH, YS)
+from .thermal import miner_rate
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -217,6 +218,7 @@ def rhs(y, sin_pd, cos_pd, q, law, dy, aux):
     dy[W_LOAD] = -t_load * wd
     dy[W_AMB] = fx * vxs + fy * vys
     dy[INT_N] = n_force
+    dy[INT_MINER] = miner_rate(n_force, wb, q)
 
     _store_auxiliary(aux, n_force, f_mu, slip, delta, nx, ny, fx, fy, n_elastic, ddot, fcx, fcy,
                      icx, icy, clipped, law)

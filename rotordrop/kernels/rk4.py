@@ -13,10 +13,10 @@ from .contact import _rotate, as_tuple
 from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, PD, Q_CLEARANCE,
                      SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NY, STATUS_OK,
                      STRUCTURE_KERNEL)
-from .metrics import _check, _record, _sample, _sample_amb
+from .metrics import _check, _record, _sample, _sample_amb, _sample_heat
 from .paper import rhs
 from .structure import (header, structure_check, structure_record, structure_rhs,
-                        structure_rhs_called, structure_sample)
+                        structure_rhs_called, structure_sample, structure_sample_heat)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -71,6 +71,7 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
         rhs(y, s0, c0, qt, law, k1, aux)
         _sample(n, t, dt, aux, qt, m, windows, window, impacts, True, 1.0)
         _sample_amb(t, dt, y, aux, qt, m, True, 1.0)
+        _sample_heat(t, window, True, y, aux, qt, m, windows)
         if n == next_record:
             _record(rec, n // record_every, t, y, aux)
             next_record += record_every
@@ -109,6 +110,7 @@ def finish(y, q, dt, n_total, record_every, rec, m, windows, impacts):
     rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)
     _sample(n_total, t, dt, aux, q, m, windows, 0, impacts, False, 1.0)
     _sample_amb(t, dt, y, aux, q, m, False, 1.0)
+    _sample_heat(t, 0, False, y, aux, q, m, windows)
     if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
         _record(rec, n_total // record_every, t, y, aux)
     return _check(y, k, aux, q[Q_CLEARANCE])
@@ -198,6 +200,7 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
                 for s in range(nt):
                     _sample(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
                             True, 1.0)
+                structure_sample_heat(t, window, True, y, aux0, qf, qi, h, qs, mt, windows)
                 structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, True, 1.0)
                 if n == next_record:
                     structure_record(rec, n // record_every, t, y, aux0, qi, h)
@@ -225,6 +228,7 @@ def finish_structure(y, qf, qi, qs, dt, n_total, record_every, rec, mt, ma, mg, 
                          law_at(t, qs[h[SI_NT] + h[SI_NA]], mg[M_SWITCH_T]), k, aux0, scr)
     for s in range(h[SI_NT]):
         _sample(n_total, t, dt, aux0[s], qs[s], mt[s], windows[s], 0, impacts[s], False, 1.0)
+    structure_sample_heat(t, 0, False, y, aux0, qf, qi, h, qs, mt, windows)
     structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, False, 1.0)
     if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
         structure_record(rec, n_total // record_every, t, y, aux0, qi, h)

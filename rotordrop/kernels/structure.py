@@ -27,24 +27,25 @@ from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope
                       ring_accelerations, rolling_torque, station_dissipation)
 from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
                      A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
-                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, M_MAX_TILT2, NEXTRA, NLIN,
-                     NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
+                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, M_MAX_TILT2, NEXTRA,
+                     NLIN, NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
                      Q_CLEARANCE, Q_G, Q_JB, Q_KB, Q_KHX, Q_KHY, Q_LOADCONST, Q_MB, Q_MH, Q_MUS,
                      Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
                      RG_YB, RG_YH, SE_CONTACT, SE_GRAVITY, SE_HOUSING, SE_KIN_HOUSING, SE_KIN_RING,
                      SE_KIN_ROTOR, SE_KIN_SPIN, SE_RING, SE_STRAIN, SE_TORSION, SI_CUR,
                      SI_DMP_ELEM, SI_F_AGRAV, SI_F_DMP, SI_F_EXTRA, SI_F_FG, SI_F_GYE, SI_F_JC,
-                     SI_F_JINV, SI_F_JK, SI_F_LAT, SI_F_MASS, SI_F_PTS, SI_F_SDM, SI_F_SPIN_J,
-                     SI_F_LIN, SI_F_LSPD, SI_F_SPIN_K, SI_F_STIFF, SI_F_UNB, SI_GYRO, SI_LOAD, SI_M, SI_MAIN, SI_N,
-                     SI_NA, SI_NDMP, SI_NL, SI_NLS, SI_NE, SI_NES, SI_NMOTION, SI_NPOS, SI_NSCRATCH, SI_NSDM,
-                     SI_NT, SI_NU, SI_NY, SI_NZ, SI_QUAD, SI_RING, SI_SDM_ELEM, SI_SPINS,
-                     SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z, SI_TILT, SQ_W_AMB,
-                     SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE, STATUS_NONFINITE, STATUS_OK,
-                     STATUS_PENETRATION, STRUCTURE_KERNEL, ST_E_CONTACT, ST_E_HOUSING, ST_E_RING,
-                     ST_E_RING_ROTATION, ST_E_ROLLING, ST_E_SLIDING, ST_INT_N, UN_COS, UN_ME,
-                     UN_SIN)
+                     SI_F_JINV, SI_F_JK, SI_F_LAT, SI_F_LIN, SI_F_LSPD, SI_F_MASS, SI_F_PTS,
+                     SI_F_SDM, SI_F_SPIN_J, SI_F_SPIN_K, SI_F_STIFF, SI_F_UNB, SI_GYRO, SI_LOAD,
+                     SI_M, SI_MAIN, SI_N, SI_NA, SI_NDMP, SI_NE, SI_NES, SI_NL, SI_NLS, SI_NMOTION,
+                     SI_NPOS, SI_NSCRATCH, SI_NSDM, SI_NT, SI_NU, SI_NY, SI_NZ, SI_QUAD, SI_RING,
+                     SI_SDM_ELEM, SI_SPINS, SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z,
+                     SI_TILT, SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE,
+                     STATUS_NONFINITE, STATUS_OK, STATUS_PENETRATION, STRUCTURE_KERNEL,
+                     ST_E_CONTACT, ST_E_HOUSING, ST_E_RING, ST_E_RING_ROTATION, ST_E_ROLLING,
+                     ST_E_SLIDING, ST_INT_MINER, ST_INT_N, UN_COS, UN_ME, UN_SIN)
 from .linear import linear_station_force, speed_interval
 from .metrics import _amb_maxima, _auto_switch, _levitation
+from .thermal import fold_heat, miner_rate
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -226,6 +227,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             vxb, vyb, wb, vxh, vyh, n_force, aux[s, A_NEL], aux[s, A_DDOT], f_mu,
             aux[s, A_SLIP], t_roll, q)
         dy[e + ST_INT_N] = n_force
+        dy[e + ST_INT_MINER] = miner_rate(n_force, wb, q)
     # kinematics
     for i in range(npos):
         dy[i] = y[ov + i]
@@ -490,6 +492,26 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     _levitation(t, levitated, mg)
     if counted:
         _auto_switch(t, dt, lower, qs[nt + na], mg)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def structure_sample_heat(t, w, counted, y, aux, qf, qi, h, qs, mt, windows):
+    """Each tdb station's sample at time ``t`` of window ``w`` into its heat accumulators
+    (``mt[s]``, ``windows[s]``; :func:`rotordrop.kernels.thermal.fold_heat`)."""
+    n = h[SI_N]
+    npos = h[SI_NPOS]
+    ring = h[SI_RING]
+    spins = h[SI_SPINS]
+    st_q = h[SI_QUAD] + h[SI_NE] + h[SI_NES] + NSQ
+    for s in range(h[SI_NT]):
+        x, yy = _point(qf, h, s, y, 0)
+        vx, vy = _point(qf, h, s, y, npos)
+        b = ring + NRING * s
+        e = st_q + NSTQ * s
+        fold_heat(t, w, counted, aux[s, A_N], aux[s, A_FMU], aux[s, A_SLIP],
+                  y[npos + n + (qi[spins + s] & INDEX_MASK)], y[npos + b + RG_PB], x, yy,
+                  vx, vy, y[e + ST_E_SLIDING], y[e + ST_E_ROLLING],
+                  y[e + ST_E_RING_ROTATION], qs[s], mt[s], windows[s])
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")

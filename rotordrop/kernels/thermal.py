@@ -1,13 +1,19 @@
-"""The touch-down bearing's heat over a run's rows: the contact's heat and flash rises row by
-row (:func:`station_rows`), and the thermal network's exact recurrence under a heat input held
-constant over each step (:func:`network_steps`). :mod:`rotordrop.thermal` holds the same
-physics as array functions, prepares the constants and propagators, and reads the results."""
+"""The touch-down bearing's heat: what every integration step folds in (:func:`fold_heat`: the
+flash rises at the step and the heat of the step by body), the rate of Miner's sum that the
+right-hand sides integrate (:func:`miner_rate`), the same physics over a
+run's rows (:func:`station_rows`, for the recording's series and ``thermal = on``), and the
+thermal network's exact recurrence under a heat input held constant over each step
+(:func:`network_steps`). :mod:`rotordrop.thermal` holds the same physics as array functions,
+prepares the constants and propagators, and reads the results."""
 
 import math
 
 from numba import njit
 
-from .layout import KERNEL
+from .layout import (KERNEL, M_HEAT_BETWEEN, M_HEAT_SHARE, M_HEAT_SLIDING, M_HEAT_WINDOW,
+                     Q_HEAT_HERTZ, Q_HEAT_INV_C, Q_HEAT_K, Q_HEAT_KAPPA, Q_HEAT_SHARE,
+                     Q_HEAT_WIDTH, Q_RB, Q_RS, WIN_FLASH_B, WIN_FLASH_J, WIN_HEAT_BETWEEN,
+                     WIN_HEAT_JOURNAL, WIN_HEAT_SLIDING, WIN_TFLASH_B, WIN_TFLASH_J)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -142,3 +148,84 @@ def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
             miner += abs(records[i, jp] - records[i - 1, jp]) / (2.0 * math.pi) * (
                 mean_load * mean_load * mean_load)
     return miner / 1e6
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def flash_rises(n_force, f_mu, slip, w_journal, w_ring, whirl, q):
+    """The flash rises (K) of the journal's and of the ring's surface above its bulk at one
+    instant of a touch-down bearing's contact, and the journal's share of the sliding heat
+    (-1 out of contact): the Hertz half-width of the load ``n_force`` (N), each surface's
+    sweep speed Rs |W - whirl| and Rb |psi_b' - whirl| (m/s; ``w_journal``, ``w_ring`` and
+    ``whirl`` in rad/s), the flux |F_mu u| / (2 b w) (W/m^2) and Blok's partition (or the fixed
+    share), as :func:`station_rows` does row by row. ``q`` the station's parameter row."""
+    if not n_force > 0.0:
+        return 0.0, 0.0, -1.0
+    width = q[Q_HEAT_WIDTH]
+    conductivity = q[Q_HEAT_K]
+    diffusivity = q[Q_HEAT_KAPPA]
+    b = math.sqrt(q[Q_HEAT_HERTZ] * n_force)
+    at_rest = stationary_unit_rise(b, width, conductivity)
+    rise_j = unit_flash_rise(at_rest, b, q[Q_RS] * abs(w_journal - whirl), conductivity,
+                             diffusivity)
+    rise_b = unit_flash_rise(at_rest, b, q[Q_RB] * abs(w_ring - whirl), conductivity,
+                             diffusivity)
+    share = q[Q_HEAT_SHARE]
+    if share < 0.0:
+        total = rise_j + rise_b
+        share = rise_b / total if total > 0.0 and total < math.inf else 0.5
+    flux = abs(f_mu * slip) / (2.0 * b * width)
+    return share * flux * rise_j, (1.0 - share) * flux * rise_b, share
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def fold_heat(t, w, counted, n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy, sliding,
+              rolling, ring_rotation, q, m, windows):
+    """Fold one touch-down bearing's sample at time ``t`` (s), the start of a step of window
+    ``w``, into its heat accumulators: the flash rises (:func:`flash_rises`) into the window's
+    largest (``WIN_FLASH_*``, with their times), and the step that ended here into its own
+    window: its sliding heat (the change of the cumulative ``sliding``, J, since the previous
+    sample) with the journal's share at the step's start (at its end where the step began out
+    of contact) and half its rolling and ring-rotation heat (the changes of ``rolling`` and
+    ``ring_rotation``). Miner's sum is a quadrature of the right-hand side
+    (:func:`miner_rate`), not a fold.
+
+    ``counted`` is False for the closing sample at the run's end: it closes the last step and
+    starts none. The journal's point (x, y) (m) and velocity (vx, vy) (m/s) give the whirl rate
+    (x vy - y vx) / (x^2 + y^2). ``m`` is the station's metric accumulator (NM), ``windows``
+    its per-window array (n_windows, NWIN)."""
+    rho2 = x * x + y * y
+    whirl = (x * vy - y * vx) / rho2 if rho2 > 0.0 else 0.0
+    rise_j, rise_b, share = flash_rises(n_force, f_mu, slip, w_journal, w_ring, whirl, q)
+    between = 0.5 * (rolling + ring_rotation)
+    previous = int(m[M_HEAT_WINDOW])
+    if previous >= 0:
+        heat = sliding - m[M_HEAT_SLIDING]
+        held = m[M_HEAT_SHARE]
+        if held < 0.0:
+            held = share if share >= 0.0 else 0.5
+        windows[previous, WIN_HEAT_SLIDING] += heat
+        windows[previous, WIN_HEAT_JOURNAL] += held * heat
+        windows[previous, WIN_HEAT_BETWEEN] += between - m[M_HEAT_BETWEEN]
+    if not counted:
+        m[M_HEAT_WINDOW] = -1.0
+        return
+    if rise_j > windows[w, WIN_FLASH_J]:
+        windows[w, WIN_FLASH_J] = rise_j
+        windows[w, WIN_TFLASH_J] = t
+    if rise_b > windows[w, WIN_FLASH_B]:
+        windows[w, WIN_FLASH_B] = rise_b
+        windows[w, WIN_TFLASH_B] = t
+    m[M_HEAT_WINDOW] = w
+    m[M_HEAT_SLIDING] = sliding
+    m[M_HEAT_BETWEEN] = between
+    m[M_HEAT_SHARE] = share
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def miner_rate(n_force, w_ring, q):
+    """The rate (rad/s) of Miner's integrand int |psi_b'| (P / C)^3 dt at one instant: the
+    inner ring's spin times the radial load over the dynamic rating C, cubed (ISO 281, ball
+    bearing; L10 = 10^6 revolutions at P = C). Divided by 2 pi 10^6 it is the share of L10
+    used."""
+    load = max(n_force, 0.0) * q[Q_HEAT_INV_C]
+    return abs(w_ring) * (load * load * load)

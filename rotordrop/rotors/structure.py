@@ -371,7 +371,7 @@ def build(rotor: Rotor, params: Params) -> Structure:
 def state_names(s: Structure) -> tuple[list, list]:
     """Names and units of the engine's state for ``s``: coordinates, spins, each tdb station's
     ring (``tdb.A.Xb`` ...), their rates (``..._dot``), the AMB currents (``amb.A.i_x``) and the
-    quadratures (``E_...``, ``W_...``, ``tdb.A.impulse_N``)."""
+    quadratures (``E_...``, ``W_...``, ``tdb.A.impulse_N``, ``tdb.A.miner_rad``)."""
     coordinate_units = ["m" if c in ("X", "Y", "Xd", "Yd", "Xs", "Ys") else
                         ("rad" if c in ("a", "b") else "1") for c in s.coordinates]
     names = list(s.coordinates) + list(s.spins)
@@ -395,8 +395,9 @@ def state_names(s: Structure) -> tuple[list, list]:
     for st in s.tdb:
         names += [f"tdb.{st.name}.{k}" for k in (
             "E_ring_damping", "E_ring_rotation_damping", "E_housing_damping",
-            "E_contact_damping", "E_sliding_friction", "E_rolling_friction", "impulse_N")]
-        units += ["J"] * 6 + ["N s"]
+            "E_contact_damping", "E_sliding_friction", "E_rolling_friction", "impulse_N",
+            "miner_rad")]
+        units += ["J"] * 6 + ["N s", "rad"]
     return names, units
 
 
