@@ -192,7 +192,8 @@ def test_the_step_wise_flash_rise_is_the_moving_source_s():
     for speed in (0.05, 1.0, 20.0):                       # m/s at the journal's surface
         f_mu, slip = 0.1 * load, 3.0                      # 240 W of sliding
         flux = f_mu * slip / (2 * b * p.bearing_width)
-        rise_j, rise_b, share = flash_rises(load, f_mu, slip, speed / p.Rs, 0.0, 0.0, q)
+        rise_j, rise_b, share = flash_rises(load, f_mu, slip, speed / p.Rs, 0.0, 0.0, 0.0, 0.0,
+                                            0.0, q)
         assert share == 1.0 and rise_b == 0.0
         expected = float(flash_temperature(flux, b, p.bearing_width, speed, p.k_thermal, kappa))
         assert rise_j == pytest.approx(expected, rel=1e-12)

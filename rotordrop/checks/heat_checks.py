@@ -123,7 +123,7 @@ def _step_flash(row, flux, b, w, v):
     from ..kernels.thermal import flash_rises
     slip = 1.0
     f_mu = flux * 2 * b * w / slip
-    return flash_rises(LOAD_TEST, f_mu, slip, v / RS_TEST, 0.0, 0.0, row)[0]
+    return flash_rises(LOAD_TEST, f_mu, slip, v / RS_TEST, 0.0, 0.0, 0.0, 0.0, 0.0, row)[0]
 
 
 def check_thermal_closed_forms(Check):

@@ -29,7 +29,7 @@ from .layout import (A_DELTA, A_N, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_
                      RG_YB, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING,
                      STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from .metrics import _sample
-from .structure import (_point, fold_tilt, header, structure_check, structure_record,
+from .structure import (_point, _points, fold_tilt, header, structure_check, structure_record,
                         structure_rhs, structure_rhs_called, structure_sample,
                         structure_sample_heat)
 
@@ -369,7 +369,9 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         for s in range(nt):
             _sample(n, t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
                     True, wt)
-        structure_sample_heat(t, window, True, y, aux0, qf, qi, hd, qs, mt, windows)
+        # the points of y: the right-hand sides since its own have overwritten them
+        _points(y, qf, qi, hd, scr, 0, nt)
+        structure_sample_heat(t, window, True, y, aux0, qi, hd, qs, mt, windows, scr)
         structure_sample(t, h_try, y, aux0, qf, qi, hd, qs, mg, ma, True, wt)
         for s in range(nt):
             if delta0[s] > 0.0 or aux_new[s, A_DELTA] > 0.0:
@@ -449,7 +451,7 @@ def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, 
     for s in range(hd[SI_NT]):
         _sample(int(st[S_STEPS]), t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], 0,
                 impacts[s], False, 1.0)
-    structure_sample_heat(t, 0, False, y, aux0, qf, qi, hd, qs, mt, windows)
+    structure_sample_heat(t, 0, False, y, aux0, qi, hd, qs, mt, windows, scr)
     structure_sample(t, st[S_H_PREV], y, aux0, qf, qi, hd, qs, mg, ma, False, 1.0)
     row = int(st[S_NEXT_ROW])
     if row < rec.shape[0] and row * record_dt <= t * (1.0 + 1e-12):

@@ -495,22 +495,23 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def structure_sample_heat(t, w, counted, y, aux, qf, qi, h, qs, mt, windows):
+def structure_sample_heat(t, w, counted, y, aux, qi, h, qs, mt, windows, scr):
     """Each tdb station's sample at time ``t`` of window ``w`` into its heat accumulators
-    (``mt[s]``, ``windows[s]``; :func:`rotordrop.kernels.thermal.fold_heat`)."""
+    (``mt[s]``, ``windows[s]``; :func:`rotordrop.kernels.thermal.fold_heat`). The stations'
+    points are read from ``scr``, where the right-hand side at ``y`` (or :func:`_points`) put
+    them."""
     n = h[SI_N]
     npos = h[SI_NPOS]
     ring = h[SI_RING]
     spins = h[SI_SPINS]
     st_q = h[SI_QUAD] + h[SI_NE] + h[SI_NES] + NSQ
     for s in range(h[SI_NT]):
-        x, yy = _point(qf, h, s, y, 0)
-        vx, vy = _point(qf, h, s, y, npos)
         b = ring + NRING * s
         e = st_q + NSTQ * s
         fold_heat(t, w, counted, aux[s, A_N], aux[s, A_FMU], aux[s, A_SLIP],
-                  y[npos + n + (qi[spins + s] & INDEX_MASK)], y[npos + b + RG_PB], x, yy,
-                  vx, vy, y[e + ST_E_SLIDING], y[e + ST_E_ROLLING],
+                  y[npos + n + (qi[spins + s] & INDEX_MASK)], y[npos + b + RG_PB],
+                  scr[s * NPT + PT_X], scr[s * NPT + PT_Y], scr[s * NPT + PT_VX],
+                  scr[s * NPT + PT_VY], y[e + ST_E_SLIDING], y[e + ST_E_ROLLING],
                   y[e + ST_E_RING_ROTATION], qs[s], mt[s], windows[s])
 
 

@@ -67,11 +67,12 @@ def unit_flash_rise(stationary, half_width, speed, conductivity, diffusivity):
     scalar form of :func:`rotordrop.thermal.flash_temperature` of flux 1)."""
     if stationary <= 0.0:
         return 0.0
-    peclet = abs(speed) * half_width / (2.0 * diffusivity)
-    if peclet <= 0.0:
-        return stationary
-    moving = 2.0 * half_width / (conductivity * math.sqrt(math.pi * peclet))
-    return 1.0 / math.sqrt(1.0 / (stationary * stationary) + 1.0 / (moving * moving))
+    # the band source's rise theta_inf = 2 b / (k sqrt(pi Pe)), Pe = V b / (2 kappa), enters
+    # only as 1 / theta_inf^2 = k^2 pi V / (8 kappa b): one root for the blend (every step
+    # of a contact evaluates this)
+    inverse_moving2 = (conductivity * conductivity * math.pi * abs(speed)
+                       / (8.0 * diffusivity * half_width))
+    return 1.0 / math.sqrt(1.0 / (stationary * stationary) + inverse_moving2)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -151,15 +152,18 @@ def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
-def flash_rises(n_force, f_mu, slip, w_journal, w_ring, whirl, q):
+def flash_rises(n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy, q):
     """The flash rises (K) of the journal's and of the ring's surface above its bulk at one
     instant of a touch-down bearing's contact, and the journal's share of the sliding heat
     (-1 out of contact): the Hertz half-width of the load ``n_force`` (N), each surface's
-    sweep speed Rs |W - whirl| and Rb |psi_b' - whirl| (m/s; ``w_journal``, ``w_ring`` and
-    ``whirl`` in rad/s), the flux |F_mu u| / (2 b w) (W/m^2) and Blok's partition (or the fixed
-    share), as :func:`station_rows` does row by row. ``q`` the station's parameter row."""
+    sweep speed Rs |W - whirl| and Rb |psi_b' - whirl| (m/s; ``w_journal``, ``w_ring`` in
+    rad/s; the whirl rate (x vy - y vx) / (x^2 + y^2) from the journal's point (x, y) (m) and
+    velocity (vx, vy) (m/s)), the flux |F_mu u| / (2 b w) (W/m^2) and Blok's partition (or the
+    fixed share), as :func:`station_rows` does row by row. ``q`` the station's parameter row."""
     if not n_force > 0.0:
         return 0.0, 0.0, -1.0
+    rho2 = x * x + y * y
+    whirl = (x * vy - y * vx) / rho2 if rho2 > 0.0 else 0.0
     width = q[Q_HEAT_WIDTH]
     conductivity = q[Q_HEAT_K]
     diffusivity = q[Q_HEAT_KAPPA]
@@ -190,12 +194,11 @@ def fold_heat(t, w, counted, n_force, f_mu, slip, w_journal, w_ring, x, y, vx, v
     (:func:`miner_rate`), not a fold.
 
     ``counted`` is False for the closing sample at the run's end: it closes the last step and
-    starts none. The journal's point (x, y) (m) and velocity (vx, vy) (m/s) give the whirl rate
-    (x vy - y vx) / (x^2 + y^2). ``m`` is the station's metric accumulator (NM), ``windows``
-    its per-window array (n_windows, NWIN)."""
-    rho2 = x * x + y * y
-    whirl = (x * vy - y * vx) / rho2 if rho2 > 0.0 else 0.0
-    rise_j, rise_b, share = flash_rises(n_force, f_mu, slip, w_journal, w_ring, whirl, q)
+    starts none. The journal's point (x, y) (m) and velocity (vx, vy) (m/s) give the whirl
+    rate. ``m`` is the station's metric accumulator (NM), ``windows`` its per-window array
+    (n_windows, NWIN)."""
+    rise_j, rise_b, share = flash_rises(n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy,
+                                        q)
     between = 0.5 * (rolling + ring_rotation)
     previous = int(m[M_HEAT_WINDOW])
     if previous >= 0:
