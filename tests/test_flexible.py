@@ -332,3 +332,25 @@ def test_the_levitated_bending_stress_at_the_disks_is_the_simply_supported_beam_
     stress = bending_stress(s, s.extras["initial_shape"][None, :])[0]
     assert list(s.extras["stress_nodes"]) == [2, 4]
     assert stress == pytest.approx([sigma, sigma], rel=1e-2)
+
+
+def test_the_matrices_digest_is_of_the_arrays_not_of_an_archive(tmp_path):
+    """The SHA-256 that a rotor file records is of the arrays' names, dtypes, shapes and bytes,
+    so it is the same on every Python release (a zip archive written in memory was not: Python
+    3.11.2 and 3.11.7 wrote different bytes, and a fresh clone on 3.11.2 refused the shipped
+    ross-example); a file recording the older archive digest still loads."""
+    from rotordrop.rotors.modal import ModalMatrices, content_digest
+    rotor = Rotor.load("ross-example")
+    arrays = dict(rotor.matrices.arrays)
+    # the same values in another memory order and byte order: the same digest
+    again = {k: (np.asfortranarray(v).astype(v.dtype.newbyteorder(">")) if v.ndim else v)
+             for k, v in arrays.items()}
+    assert content_digest(again) == rotor.matrices.sha256
+    changed = dict(arrays)
+    changed["M"] = arrays["M"] * (1 + 1e-15)
+    assert content_digest(changed) != rotor.matrices.sha256
+    path = rotor.save(tmp_path / "mine.toml")
+    legacy = ModalMatrices.load(tmp_path / "mine.npz").archive_digest()
+    assert legacy != rotor.matrices.sha256
+    path.write_text(path.read_text().replace(rotor.matrices.sha256, legacy))
+    assert Rotor.load(path).matrices.sha256 == rotor.matrices.sha256

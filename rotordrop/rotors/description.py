@@ -222,7 +222,7 @@ def _load_matrices(name: str, source: str, sha256: str | None):
                                                  _MATRICES[key].sha256 == sha256):
         return _MATRICES[key]
     matrices = ModalMatrices.load(path)
-    if sha256 and matrices.sha256 != sha256:
+    if sha256 and sha256 not in (matrices.sha256, matrices.archive_digest()):
         raise ParameterError(f"matrices={str(path)!r} is not allowed: its arrays are not the "
                              f"ones the rotor was made with (SHA-256 {matrices.sha256[:12]}..., "
                              f"expected {sha256[:12]}...); convert the rotor again")

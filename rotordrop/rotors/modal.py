@@ -47,6 +47,19 @@ ARRAYS = {
 }
 
 
+def content_digest(arrays: dict) -> str:
+    """The SHA-256 of the arrays themselves: each one's name, dtype, shape and little-endian
+    C-ordered bytes, by name. The same on every Python and NumPy release, which the bytes of an
+    ``.npz`` written in memory are not."""
+    digest = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        a = a.astype(a.dtype.newbyteorder("<"), copy=False)
+        digest.update(f"{name}\0{a.dtype.str}\0{a.shape!r}\0".encode())
+        digest.update(a.tobytes())
+    return digest.hexdigest()
+
+
 @dataclass(frozen=True, eq=False)
 class ModalMatrices:
     """The arrays of a modal rotor (:data:`ARRAYS`), read-only, with their SHA-256."""
@@ -83,13 +96,20 @@ class ModalMatrices:
         out["stress_nodes"] = np.asarray(arrays.get("stress_nodes", np.zeros(0)), dtype=np.int64)
         if "stress_rows" not in arrays:
             out["stress_rows"] = np.zeros((0, 2, out["M"].shape[0]))
-        buffer = io.BytesIO()
-        np.savez(buffer, **{k: out[k] for k in sorted(out)})
-        matrices = cls(out, hashlib.sha256(buffer.getvalue()).hexdigest(), path)
+        matrices = cls(out, content_digest(out), path)
         matrices.check(path or "the modal arrays")
         for value in out.values():
             value.setflags(write=False)
         return matrices
+
+    def archive_digest(self) -> str:
+        """The SHA-256 that rotor files made before 2026-12-20 record: of the arrays saved
+        into an ``.npz`` in memory. A zip archive's bytes depend on the Python release that
+        writes it (3.11.2 and 3.11.7 differ), so this is accepted beside
+        :func:`content_digest`, never written."""
+        buffer = io.BytesIO()
+        np.savez(buffer, **{k: self.arrays[k] for k in sorted(self.arrays)})
+        return hashlib.sha256(buffer.getvalue()).hexdigest()
 
     @classmethod
     def load(cls, path) -> "ModalMatrices":
