@@ -167,12 +167,22 @@ def test_interrupted_run_closes_its_recording(tmp_path):
     assert properties(str(path), "metrics")["status"] == "interrupted"
 
 
+def _as_from_a_terminal():
+    """In the child before it runs: SIGINT at its default disposition and unblocked, as a
+    shell in a terminal starts a command. A child inherits an ignored or blocked SIGINT (a test
+    worker whose earlier tests left it so gave the command no Ctrl-C at all: it ran to its end
+    and exited 0), and Python then installs no KeyboardInterrupt handler."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def test_sigint_to_the_command_keeps_json_and_rrd(tmp_path):
     rrd, out = tmp_path / "sig.rrd", tmp_path / "sig.json"
     proc = subprocess.Popen([sys.executable, "-m", "rotordrop", "simulate", "--control", "none",
                              "--duration", "60", "--record-every", "100", "--rrd", str(rrd),
                              "--json", str(out)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+                            preexec_fn=_as_from_a_terminal)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and (not rrd.exists() or rrd.stat().st_size < 200_000):
         time.sleep(0.2)
