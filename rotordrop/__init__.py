@@ -1,7 +1,8 @@
 """rotordrop: a magnetic-bearing rotor falling onto its touch-down bearings (Zhang & Xu 2024).
 
 The public API, with the names of the command's subcommands: :func:`simulate` one drop,
-:func:`sweep` a grid of drops, :func:`recontrol` the recontrol maps, :func:`discrepancy` the
+:func:`sweep` a grid of drops, :func:`sensitivity` which varied parameter decides
+the outcome (SALib), :func:`recontrol` the recontrol maps, :func:`discrepancy` the
 search for a slip in Table 1, :func:`modes` the levitated rotor's closed-loop modes,
 :func:`report` the HTML report; :class:`Params` (Table 1 and the actuator, ``docs/model.md``),
 :class:`Rotor` (a rotor file or a shipped rotor) and :class:`Result`.
@@ -15,7 +16,7 @@ __version__ = "0.1.0"
 _LAZY = {"ParameterError": "errors", "Params": "params", "load_toml": "params",
          "Result": "simulation", "simulate": "simulation", "sweep": "studies.sweeps",
          "recontrol": "studies.recontrol_maps", "discrepancy": "studies.fidelity",
-         "Rotor": "rotors", "modes": "closed_loop"}
+         "Rotor": "rotors", "modes": "closed_loop", "sensitivity": "studies.sensitivity"}
 
 
 def __getattr__(name):
@@ -41,4 +42,4 @@ def report(out="reports/site", verification="verification/results.json", quick=F
 
 
 __all__ = ["ParameterError", "Params", "Result", "Rotor", "discrepancy", "load_toml", "modes",
-           "recontrol", "report", "simulate", "sweep", "__version__"]
+           "recontrol", "report", "sensitivity", "simulate", "sweep", "__version__"]

@@ -1,5 +1,6 @@
 """The ``rotordrop`` command: ``rotordrop simulate`` runs one drop, ``rotordrop sweep`` a grid of
-drops, ``rotordrop recontrol`` the recontrol maps, ``rotordrop discrepancy`` the search for a
+drops, ``rotordrop sensitivity`` a global sensitivity study (SALib), ``rotordrop recontrol`` the
+recontrol maps, ``rotordrop discrepancy`` the search for a
 slip in Table 1, ``rotordrop report`` renders the HTML report,
 ``rotordrop params`` lists the parameter keys.
 
@@ -161,7 +162,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "touch-down bearings (Zhang & Xu 2024), verified and reported.")
     parser.add_argument("--version", action="version", version=f"rotordrop {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True,
-                                metavar="{simulate,sweep,recontrol,discrepancy,report,params,"
+                                metavar="{simulate,sweep,sensitivity,recontrol,discrepancy,report,"
+                                        "params,"
                                         "rotors,rotor,modes,compile}")
     sim = sub.add_parser("simulate", help="simulate one drop")
     _add_run_flags(sim)
@@ -198,6 +200,38 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--vary", action="append", default=[], metavar="KEY=DIST",
                     help="a parameter drawn from uniform:LOW:HIGH, normal:MEAN:SD or "
                          "lognormal:MEDIAN:SIGMA (repeatable; needs --samples)")
+    se = sub.add_parser("sensitivity", help="which varied parameter decides whirl, the forces "
+                        "and the heat: Sobol' or Morris indices (SALib) over drops")
+    se.add_argument("--control", default="velocity", choices=CONTROLS,
+                    help="AMB control strategy (default: velocity)")
+    se.add_argument("--force", type=_float("--force"), default=40.0, metavar="N",
+                    help="AMB force magnitude fm in N unless fm is a factor (default: 40)")
+    se.add_argument("--vary", action="append", default=[], metavar="KEY=DIST",
+                    help="a factor: a parameter (or fm, the AMB force) from uniform:LOW:HIGH, "
+                         "normal:MEAN:SD or lognormal:MEDIAN:SIGMA (two or more)")
+    se.add_argument("--samples", type=_whole("--samples"), required=True, metavar="N",
+                    help="sobol: N, a power of 2 (N (2D + 2) drops); morris: trajectories "
+                         "(N (D + 1) drops)")
+    se.add_argument("--method", default="sobol", choices=("sobol", "morris"),
+                    help="sobol (Saltelli's sampling, second order included; default) or "
+                         "morris (screening)")
+    se.add_argument("--seed", type=_whole("--seed", 0), default=0, metavar="S",
+                    help="seed of the samples and the bootstrap (default: 0)")
+    se.add_argument("--duration", type=_float("--duration"), default=5.0, metavar="S",
+                    help="simulated time of each drop in s (default: 5)")
+    se.add_argument("--dt", type=_float("--dt"), default=1e-6, metavar="S",
+                    help="RK4 step in s (default: 1e-6)")
+    se.add_argument("--record-every", type=_whole("--record-every"), default=10, metavar="K",
+                    help="record every K steps (default: 10)")
+    _add_solver_flags(se)
+    _add_rotor_flags(se)
+    se.add_argument("--out", default="runs/sensitivity", metavar="DIR",
+                    help="output folder; an existing one is resumed (default: "
+                         "runs/sensitivity)")
+    se.add_argument("--workers", type=_whole("--workers"), metavar="N",
+                    help="local worker processes (default: every core)")
+    se.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
     rc = sub.add_parser("recontrol", help="recontrol maps: re-levitation over AMB capacity, "
                         "outage and unbalance")
     rc.add_argument("--out", default="runs/recontrol", metavar="DIR",
@@ -496,6 +530,29 @@ def cmd_sweep(args) -> int:
     return EXIT_OK
 
 
+def cmd_sensitivity(args) -> int:
+    from .studies.sensitivity import sensitivity
+    params, rotor = params_from_args(args)
+    result = sensitivity(control=args.control, force=args.force, vary=args.vary,
+                         samples=args.samples, method=args.method, seed=args.seed,
+                         params=params, duration=args.duration, dt=args.dt,
+                         record_every=args.record_every, rotor=rotor, out=args.out,
+                         workers=args.workers, scheduler=args.scheduler,
+                         progress=sys.stderr.isatty(), **solver_from_args(args))
+    print(f"rotordrop sensitivity: {result['runs']} samples, {result['drops']} distinct drops "
+          f"({result['drops_run']} run now) in "
+          f"{result['wall_s']:.1f} s; {args.method} indices in {result['out']}/indices.csv")
+    first = "ST" if args.method == "sobol" else "mu_star"
+    names = [text.split("=", 1)[0] for text in result["factors"]]
+    for output, indices in result["indices"].items():
+        ranked = sorted(zip(indices[first], indices[first + "_conf"], names), reverse=True)
+        text = ", ".join(f"{name} {value:.3g} +- {conf:.2g}" for value, conf, name in ranked[:3])
+        print(f"  {output}: {first} {text}")
+    for output, reason in result["skipped"].items():
+        print(f"  {output}: no indices, {reason}")
+    return EXIT_OK
+
+
 def _bracket(entry: dict) -> str:
     """``[lo, hi]`` of a search: the bisection's bracket where there was one, else the grid's."""
     lo, hi = entry.get("refined_bracket_N", entry["bracket_N"])
@@ -660,6 +717,8 @@ def main(argv=None) -> int:
             return cmd_simulate(args)
         if args.command == "sweep":
             return cmd_sweep(args)
+        if args.command == "sensitivity":
+            return cmd_sensitivity(args)
         if args.command == "report":
             return cmd_report(args)
         if args.command == "recontrol":

@@ -678,6 +678,22 @@ def make_case(control="none", force=40.0, params: dict | None = None, duration=5
     return case
 
 
+def overrides_of(params) -> dict:
+    """The parameters shared by a study's cases as overrides of Table 1: a Params' changed
+    keys, or a dict as it is."""
+    if isinstance(params, Params):
+        defaults = Params().to_dict()
+        return {k: v for k, v in params.to_dict().items() if v != defaults[k]}
+    return dict(params or {})
+
+
+def check_workers(workers) -> None:
+    """``workers``: None (every core) or a whole number >= 1."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ParameterError(f"workers={workers!r} is not allowed: give a whole number >= 1")
+
+
 def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | None = None,
           duration=5.0, dt=1e-6, record_every=10, out="runs/sweep", rrd=True, name="sweep",
           rrd_interval_s=1e-3, workers=None, scheduler=None, threshold=True,
@@ -737,14 +753,8 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
         ``thresholds``, ``regime``, ``probability`` and ``design_force`` (with sampling),
         ``cases_run`` (how many were missing), ``wall_s``, ``out``.
     """
-    if isinstance(params, Params):
-        defaults = Params().to_dict()
-        base = {k: v for k, v in params.to_dict().items() if v != defaults[k]}
-    else:
-        base = dict(params or {})
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
-        raise ParameterError(f"workers={workers!r} is not allowed: give a whole number >= 1")
+    base = overrides_of(params)
+    check_workers(workers)
     if not (isinstance(threshold_resolution, (int, float)) and threshold_resolution > 0):
         raise ParameterError(f"threshold_resolution={threshold_resolution!r} is not allowed: "
                              "give a force > 0 in N")

@@ -53,19 +53,22 @@ class Distribution:
         return f"{self.key}={self.kind}:{self.a:g}:{self.b:g}"
 
 
-def parse_distribution(text: str, rotor=None) -> Distribution:
+def parse_distribution(text: str, rotor=None, also=()) -> Distribution:
     """``KEY=DIST`` (from ``--vary``) into a Distribution; ParameterError on anything else."""
     if "=" not in text:
         raise ParameterError(f"--vary {text!r} is not allowed: write KEY=uniform:LOW:HIGH, "
                              "KEY=normal:MEAN:SD or KEY=lognormal:MEDIAN:SIGMA")
     key, spec = (part.strip() for part in text.split("=", 1))
-    return make_distribution(key, spec, rotor)
+    return make_distribution(key, spec, rotor, also)
 
 
-def make_distribution(key: str, spec: str, rotor=None) -> Distribution:
+def make_distribution(key: str, spec: str, rotor=None, also=()) -> Distribution:
     """The Distribution of parameter ``key`` given as ``DIST`` text, checked; with a rotor,
-    ``key`` may be one of its dotted keys (``rotor.psi0``, ``tdb.A.mu_d``)."""
-    if "." in key or rotor is not None:
+    ``key`` may be one of its dotted keys (``rotor.psi0``, ``tdb.A.mu_d``); a key in ``also``
+    (the sensitivity study's ``fm``) is taken as it is."""
+    if key in also:
+        pass
+    elif "." in key or rotor is not None:
         from ..rotors import Rotor
         from ..rotors.description import key_kind
         try:
@@ -104,17 +107,18 @@ def make_distribution(key: str, spec: str, rotor=None) -> Distribution:
     return Distribution(key, kind, a, b)
 
 
-def distributions(vary, rotor=None) -> tuple[Distribution, ...]:
+def distributions(vary, rotor=None, also=()) -> tuple[Distribution, ...]:
     """``vary`` as a dict {key: "DIST"} or a sequence of "KEY=DIST" texts, checked (against
-    ``rotor``'s keys when given)."""
+    ``rotor``'s keys when given; a key in ``also`` is taken as it is)."""
     if vary is None:
         return ()
     if isinstance(vary, dict):
-        items = [make_distribution(k, v, rotor) for k, v in vary.items()]
+        items = [make_distribution(k, v, rotor, also) for k, v in vary.items()]
     elif isinstance(vary, (str, bytes)):
-        items = [parse_distribution(vary, rotor)]
+        items = [parse_distribution(vary, rotor, also)]
     else:
-        items = [v if isinstance(v, Distribution) else parse_distribution(v, rotor) for v in vary]
+        items = [v if isinstance(v, Distribution) else parse_distribution(v, rotor, also)
+                 for v in vary]
     keys = [d.key for d in items]
     if len(set(keys)) != len(keys):
         raise ParameterError(f"--vary keys {keys} are not allowed: each key once")
