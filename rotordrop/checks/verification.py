@@ -58,6 +58,10 @@ returns the object written to ``verification/results.json``:
     each thermal network against the friction the audit books, the network and the flash
     temperature against closed forms (the per-step flash rise too), the heat figures against
     the recording's interval, the growth's feedback against no feedback.
+``sensitivity_ishigami``
+    The global sensitivity pipeline (:mod:`rotordrop.checks.sensitivity_checks`): the Ishigami
+    function's analytic Sobol' indices within the estimates' intervals, a dummy factor's
+    exactly zero, the same seed giving the same file.
 ``energy_balance``
     The energy audit of every run, RK4 and adaptive, any rotor: |residual| / energy that
     flowed.
@@ -509,6 +513,8 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(H.check_thermal_closed_forms(Check))
         add(H.check_heat_over_every_step(Check))
         add(H.check_thermal_growth(runner, Check))
+        from .sensitivity_checks import check_sensitivity_ishigami
+        add(check_sensitivity_ishigami(Check))
     add(check_energy_balance(runner))
     budget = apply_budget(checks)
     if budget["tests"]:
