@@ -28,6 +28,7 @@ from ..simulation import Result, simulate
 from ..studies.sweeps import sweep
 from .flexible import FlexiblePlan, flexible
 from .heat import HeatPlan, heat_and_life
+from .sensitivity import WhirlSensitivityPlan, what_decides_whirl
 from .two_planes import TwoPlanesPlan, own_rotors, two_planes
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
@@ -87,6 +88,8 @@ class ReportPlan:
     flexible: object = None
     # the section "Heat and life" (rotordrop.reporting.heat)
     heat: object = None
+    # the section "What decides whirl" (rotordrop.reporting.sensitivity)
+    whirl_sensitivity: object = None
 
     @classmethod
     def quick(cls):
@@ -104,7 +107,7 @@ class ReportPlan:
                    discrepancy=dict(keys=("Jb", "Kb"), factors=(10.0,), duration=0.02,
                                     refine=1, iterations=2),
                    two_planes=TwoPlanesPlan.quick(), flexible=FlexiblePlan.quick(),
-                   heat=HeatPlan.quick())
+                   heat=HeatPlan.quick(), whirl_sensitivity=WhirlSensitivityPlan.quick())
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -417,15 +420,17 @@ def _work(out: Path, study: str) -> Path:
 
 def _publish(out: Path) -> None:
     """Copy each study's tables and figures (CSV, JSON, JSONL, SVG) from the work folder into
-    the site, under the same names: not their caches, nor the uncertainty studies' JSONL."""
+    the site, under the same names: not their caches, nor the uncertainty and sensitivity
+    studies' JSONL (every drop's full metrics, tens of MB: their CSV is there)."""
     import shutil
     work = work_folder(out)
     for path in work.rglob("*"):
         parts = path.relative_to(work).parts
-        # the uncertainty studies' full rows (JSONL, several MB) stay out: their CSV is there
+        # the full rows of the sampled studies (JSONL, several MB) stay out: their CSV is there
         if path.is_file() and path.suffix in (".csv", ".json", ".jsonl", ".svg") \
                 and "cases" not in parts and parts[0] != "runs" \
-                and not (parts[0] == "uncertainty" and path.suffix == ".jsonl"):
+                and not (parts[0] in ("uncertainty", "what-decides-whirl")
+                         and path.suffix == ".jsonl"):
             target = out / path.relative_to(work)
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(path, target)
@@ -684,6 +689,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
     flex = flexible(out, plan.flexible or FlexiblePlan())
     log("report: heat and life (coast-downs, thermal growth)")
     heat = heat_and_life(out, plan.heat or HeatPlan())
+    log("report: what decides whirl (Sobol' indices over the unknowns)")
+    decides = what_decides_whirl(out, plan.whirl_sensitivity or WhirlSensitivityPlan(), workers)
     yours = own_rotors(out, rotors, two_planes_plan)
     verification = Path(verification)
     if verification.exists():
@@ -733,14 +740,15 @@ def build_report(out="reports/site", verification="verification/results.json", q
                         + [f"recontrol-{s}" for s in recontrol["maps"]]
                         + [f"recontrol-example-{k}" for k in recontrol["example_figures"]]
                         + list(planes["figures"]) + list(flex["figures"])
-                        + list(heat["figures"])
+                        + list(heat["figures"]) + ["whirl-indices"]
                         + [key for section in yours for key in section["figures"]])
     expected_tables = ["summary", "thresholds", "recontrol-answers", "recontrol-smallest",
                        "design-force", "checks", "decisions", "sensitivity", "refinement",
                        "parameters", "provenance", "two-planes-comparison",
                        "two-planes-stations", "two-planes-thresholds", "two-planes-misaligned",
                        "two-planes-modes", "flexible-stations", "flexible-modes",
-                       "flexible-stress", "heat-coast-down", "heat-growth"] + [
+                       "flexible-stress", "heat-coast-down", "heat-growth", "whirl-indices",
+                       "whirl-mean-force-indices"] + [
                            f"rotor-{s['name']}" for s in yours]
     if checks.get("reference_runs"):
         expected_tables.append("references")
@@ -750,8 +758,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
         summary=summary, sweep=force_sweep, sweep_example=sweep_example,
         regime=regime["regime"]["none"], regime_study=regime, checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
-        fidelity=fidelity, site=site, planes=planes, flex=flex, heat=heat, yours=yours,
-        decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
+        fidelity=fidelity, site=site, planes=planes, flex=flex, heat=heat, decides=decides,
+        yours=yours, decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)
     path = out / "index.html"
