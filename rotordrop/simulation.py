@@ -144,6 +144,12 @@ def resolve(params=None, rotor=None) -> tuple[Params, Rotor]:
     return params, rotor
 
 
+def window_steps(window_s: float, dt: float) -> int:
+    """The steps of one metrics window (``window_s`` s; the forms', the heat's) at the step
+    ``dt`` (s): at least one."""
+    return max(1, int(round(window_s / dt)))
+
+
 def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
          criteria: F.FormCriteria | None = None, then=None, switch_at=None,
          solver: SolverOptions | None = None, rotor=None, engine: str = "auto",
@@ -207,7 +213,7 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
                              f"{have / 2**30:.2f} GiB are available; raise record_every to "
                              f"at least {math.ceil(steps * width * 8 / (0.8 * have))}")
     criteria = F.FormCriteria() if criteria is None else criteria
-    steps_per_window = max(1, int(round(criteria.window_s / dt)))
+    steps_per_window = window_steps(criteria.window_s, dt)
     if not isinstance(until_stop, bool):
         raise ParameterError(f"until_stop={until_stop!r} is not allowed: give True or False")
     if until_stop:
@@ -308,8 +314,7 @@ class Result:
             from types import SimpleNamespace
             run = SimpleNamespace(structure=None if self.is_paper else self.structure(),
                                   params=self.params)
-            criteria = F.FormCriteria()
-            window_s = max(1, int(round(criteria.window_s / self.dt))) * self.dt
+            window_s = window_steps(F.FormCriteria().window_s, self.dt) * self.dt
             t_end = self.metrics.get("stopped_at_s") or self.duration
             _heat_and_life(self, run, self.metrics["stations"], window_s, t_end)
         return self.heat_series

@@ -19,9 +19,10 @@ Each piece of physics is one function over plain floats or arrays:
   L10 = (C / P)^3 10^6 revolutions (ISO 281, ball bearing).
 
 These are the physics as array functions, which the checks and tests use. A run's figures do
-not come from its recorded rows: every integration step folds its flash rises, its heat by
-body and its share of Miner's sum into the station's accumulators
-(:func:`rotordrop.kernels.thermal.fold_heat`), and :func:`station_heat` runs the network over
+not come from its recorded rows: every integration step folds its flash rises and its heat by
+body into the station's accumulators (:func:`rotordrop.kernels.thermal.fold_heat`), the
+right-hand side carries the rate of Miner's sum, which the solver integrates with the motion
+(:func:`rotordrop.kernels.thermal.miner_rate`), and :func:`station_heat` runs the network over
 the per-window heat (:class:`Folded`). The rows pass through the row-by-row form
 (:func:`contact_heat`, compiled in :func:`rotordrop.kernels.thermal.station_rows`; a test
 holds it to the array functions) only for the series at the rows, for ``thermal = on``'s

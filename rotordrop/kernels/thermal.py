@@ -75,6 +75,38 @@ def unit_flash_rise(stationary, half_width, speed, conductivity, diffusivity):
     return 1.0 / math.sqrt(1.0 / (stationary * stationary) + inverse_moving2)
 
 
+@njit(**KERNEL, _nrt=False, inline="always")
+def whirl_rate(x, y, vx, vy):
+    """The whirl rate (x vy - y vx) / (x^2 + y^2) (rad/s) of the journal's point (x, y) (m)
+    moving at (vx, vy) (m/s), 0 at the centre."""
+    rho2 = x * x + y * y
+    return (x * vy - y * vx) / rho2 if rho2 > 0.0 else 0.0
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def surface_rises(load, f_mu, slip, w_journal, w_ring, whirl, rs, rb, hertz, width,
+                  conductivity, diffusivity, fixed):
+    """The flash rises (K) of the journal's and of the ring's surface above its bulk, and the
+    journal's share of the sliding heat, at one instant: the Hertz half-width b =
+    sqrt(``hertz`` N) of the load ``load`` (N, >= 0), each surface's sweep speed Rs |W - whirl|
+    and Rb |psi_b' - whirl| (m/s; ``w_journal``, ``w_ring``, ``whirl`` in rad/s), the flux
+    |F_mu u| / (2 b w) (W/m^2) and Blok's partition where ``fixed`` < 0 (else the fixed share;
+    0.5 where neither surface rises). The one form of :func:`flash_rises` (every step) and
+    :func:`station_rows` (every row)."""
+    b = math.sqrt(hertz * load)
+    at_rest = stationary_unit_rise(b, width, conductivity)
+    rise_j = unit_flash_rise(at_rest, b, rs * abs(w_journal - whirl), conductivity,
+                             diffusivity)
+    rise_b = unit_flash_rise(at_rest, b, rb * abs(w_ring - whirl), conductivity, diffusivity)
+    if fixed >= 0.0:
+        share = fixed
+    else:
+        total = rise_j + rise_b
+        share = rise_b / total if total > 0.0 and total < math.inf else 0.5
+    flux = abs(f_mu * slip) / (2.0 * b * width) if b > 0.0 else 0.0
+    return share * flux * rise_j, (1.0 - share) * flux * rise_b, share
+
+
 @njit(**KERNEL, _nrt=False, nogil=True)
 def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
     """One touch-down bearing's heat over a run's rows, in one pass (the row-by-row form of
@@ -120,24 +152,11 @@ def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
     mx, my, mvx, mvy = motion_columns[0], motion_columns[1], motion_columns[2], motion_columns[3]
     miner = 0.0
     for i in range(records.shape[0]):
-        x, y = motion[i, mx], motion[i, my]
-        rho2 = x * x + y * y
-        whirl = (x * motion[i, mvy] - y * motion[i, mvx]) / rho2 if rho2 > 0.0 else 0.0
+        whirl = whirl_rate(motion[i, mx], motion[i, my], motion[i, mvx], motion[i, mvy])
         load = max(records[i, jn], 0.0)
-        b = math.sqrt(hertz * load)
-        at_rest = stationary_unit_rise(b, width, conductivity)
-        rise_j = unit_flash_rise(at_rest, b, rs * abs(records[i, jw] - whirl), conductivity,
-                                 diffusivity)
-        rise_b = unit_flash_rise(at_rest, b, rb * abs(records[i, jpd] - whirl), conductivity,
-                                 diffusivity)
-        if fixed >= 0.0:
-            share = fixed
-        else:
-            total = rise_j + rise_b
-            share = rise_b / total if total > 0.0 and total < math.inf else 0.5
-        flux = abs(records[i, jf] * records[i, js]) / (2.0 * b * width) if b > 0.0 else 0.0
-        flash_rise[i, 0] = share * flux * rise_j
-        flash_rise[i, 1] = (1.0 - share) * flux * rise_b
+        flash_rise[i, 0], flash_rise[i, 1], share = surface_rises(
+            load, records[i, jf], records[i, js], records[i, jw], records[i, jpd], whirl, rs, rb,
+            hertz, width, conductivity, diffusivity, fixed)
         if i > 0:
             slide = records[i, jsl] - records[i - 1, jsl]
             between = 0.5 * ((records[i, jro] - records[i - 1, jro])
@@ -159,26 +178,13 @@ def flash_rises(n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy, q):
     sweep speed Rs |W - whirl| and Rb |psi_b' - whirl| (m/s; ``w_journal``, ``w_ring`` in
     rad/s; the whirl rate (x vy - y vx) / (x^2 + y^2) from the journal's point (x, y) (m) and
     velocity (vx, vy) (m/s)), the flux |F_mu u| / (2 b w) (W/m^2) and Blok's partition (or the
-    fixed share), as :func:`station_rows` does row by row. ``q`` the station's parameter row."""
+    fixed share; :func:`surface_rises`), as :func:`station_rows` does row by row. ``q`` the
+    station's parameter row."""
     if not n_force > 0.0:
         return 0.0, 0.0, -1.0
-    rho2 = x * x + y * y
-    whirl = (x * vy - y * vx) / rho2 if rho2 > 0.0 else 0.0
-    width = q[Q_HEAT_WIDTH]
-    conductivity = q[Q_HEAT_K]
-    diffusivity = q[Q_HEAT_KAPPA]
-    b = math.sqrt(q[Q_HEAT_HERTZ] * n_force)
-    at_rest = stationary_unit_rise(b, width, conductivity)
-    rise_j = unit_flash_rise(at_rest, b, q[Q_RS] * abs(w_journal - whirl), conductivity,
-                             diffusivity)
-    rise_b = unit_flash_rise(at_rest, b, q[Q_RB] * abs(w_ring - whirl), conductivity,
-                             diffusivity)
-    share = q[Q_HEAT_SHARE]
-    if share < 0.0:
-        total = rise_j + rise_b
-        share = rise_b / total if total > 0.0 and total < math.inf else 0.5
-    flux = abs(f_mu * slip) / (2.0 * b * width)
-    return share * flux * rise_j, (1.0 - share) * flux * rise_b, share
+    return surface_rises(n_force, f_mu, slip, w_journal, w_ring, whirl_rate(x, y, vx, vy),
+                         q[Q_RS], q[Q_RB], q[Q_HEAT_HERTZ], q[Q_HEAT_WIDTH], q[Q_HEAT_K],
+                         q[Q_HEAT_KAPPA], q[Q_HEAT_SHARE])
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
