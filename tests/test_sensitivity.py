@@ -142,6 +142,16 @@ def test_a_resumed_study_writes_the_same_indices(drops):
         assert (other / name).read_bytes() == (out / "one" / name).read_bytes(), name
 
 
+def test_dask_writes_the_local_indices(drops, tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    out, _ = drops
+    remote = {k: v for k, v in DROPS.items() if k != "workers"}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster:
+        rd.sensitivity(**remote, out=tmp_path, scheduler=cluster.scheduler_address)
+    assert (tmp_path / "indices.csv").read_bytes() == (out / "one" / "indices.csv").read_bytes()
+
+
 def test_two_stations_give_each_station_its_outputs(tmp_path):
     summary = rd.sensitivity(rotor="flywheel", control="velocity", force=40.0, samples=2,
                              duration=0.01, solver="adaptive", record_every=1000, workers=1,
@@ -158,20 +168,31 @@ def test_two_stations_give_each_station_its_outputs(tmp_path):
     ([f"psi0=uniform:0:{TWO_PI}", "mu_d=uniform:0.2:0.3"], ["--samples", "6"],
      "power of 2"),
     ([f"psi0=uniform:0:{TWO_PI}", "mu_q=uniform:0.2:0.3"], [], "unknown parameter 'mu_q'"),
-    ([f"psi0=normal:3:1", "mu_d=uniform:0.2:0.3"], ["--method", "morris"],
+    ([f"psi0=normal:3:1", "mu_d=uniform:0.2:0.7"], ["--method", "morris"],
      "uniform factors"),
     ([f"psi0=uniform:0:{TWO_PI}", "mu_d=uniform:0.2:0.7"], [], "mu_s"),
 ])
-def test_bad_input_is_one_line_and_exit_2_before_any_drop(tmp_path, vary, extra, message):
+def test_bad_input_is_one_line_and_exit_2_before_any_drop(tmp_path, capsys, vary, extra,
+                                                          message):
+    from rotordrop.cli import main
     out = tmp_path / "out"
-    argv = [sys.executable, "-m", "rotordrop", "sensitivity", "--duration", "0.01",
-            "--out", str(out), "--samples", "4"] + extra
+    argv = ["sensitivity", "--duration", "0.01", "--out", str(out), "--samples", "4"] + extra
     for text in vary:
         argv += ["--vary", text]
-    done = subprocess.run(argv, capture_output=True, text=True)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+    assert not out.exists()
+
+
+def test_the_command_refuses_with_one_line_and_no_traceback(tmp_path):
+    out = tmp_path / "out"
+    done = subprocess.run([sys.executable, "-m", "rotordrop", "sensitivity", "--samples", "3",
+                           "--vary", f"psi0=uniform:0:{TWO_PI}", "--vary", "Kc=uniform:4e8:6e8",
+                           "--out", str(out)], capture_output=True, text=True)
     assert done.returncode == 2
-    assert done.stderr.count("\n") == 1 and message in done.stderr, done.stderr
-    assert "Traceback" not in done.stderr
+    assert done.stderr == ("rotordrop: error: --samples 3 is not allowed with --method sobol: "
+                           "Saltelli's scheme needs a power of 2 >= 2 (2, 4, 8, ...)\n")
     assert not out.exists()
 
 

@@ -420,17 +420,18 @@ def _work(out: Path, study: str) -> Path:
 
 def _publish(out: Path) -> None:
     """Copy each study's tables and figures (CSV, JSON, JSONL, SVG) from the work folder into
-    the site, under the same names: not their caches, nor the uncertainty and sensitivity
-    studies' JSONL (every drop's full metrics, tens of MB: their CSV is there)."""
+    the site, under the same names: not their caches, nor the uncertainty studies' JSONL
+    (every drop's full metrics, several MB: their CSV is there), nor the sensitivity study's
+    tables of every drop's metrics (``results.*``, 6 MB: its samples and outputs are there)."""
     import shutil
     work = work_folder(out)
     for path in work.rglob("*"):
         parts = path.relative_to(work).parts
-        # the full rows of the sampled studies (JSONL, several MB) stay out: their CSV is there
+        # the sampled studies' full rows (several MB) stay out
         if path.is_file() and path.suffix in (".csv", ".json", ".jsonl", ".svg") \
                 and "cases" not in parts and parts[0] != "runs" \
-                and not (parts[0] in ("uncertainty", "what-decides-whirl")
-                         and path.suffix == ".jsonl"):
+                and not (parts[0] == "uncertainty" and path.suffix == ".jsonl") \
+                and not (parts[0] == "what-decides-whirl" and path.stem == "results"):
             target = out / path.relative_to(work)
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(path, target)

@@ -38,7 +38,7 @@ SHOWN = ("sustained_backward_whirl", "backward_whirl_s", "mean_radial_force_N",
 class WhirlSensitivityPlan:
     """The study's size (``quick`` shrinks it for tests)."""
 
-    samples: int = 256          # Saltelli's N: N (2 D + 2) = 5120 drops for the 9 factors
+    samples: int = 128          # Saltelli's N: N (2 D + 2) = 2560 drops for the 9 factors
     duration_s: float = 2.5     # as the uncertainty studies: long enough to decide the whirl
     solver: str = "adaptive"
     seed: int = 0
