@@ -124,6 +124,24 @@ def _add_rotor_flags(parser: argparse.ArgumentParser) -> None:
                              "rotor.Jt; repeatable)")
 
 
+def _add_step_flags(parser: argparse.ArgumentParser) -> None:
+    """--duration, --dt and --record-every: each drop's time, RK4 step and recording."""
+    parser.add_argument("--duration", type=_float("--duration"), default=5.0,
+                        metavar="S", help="simulated time in s (default: 5)")
+    parser.add_argument("--dt", type=_float("--dt"), default=1e-6, metavar="S",
+                        help="RK4 step in s (default: 1e-6)")
+    parser.add_argument("--record-every", type=_whole("--record-every"), default=10,
+                        metavar="K", help="record every K steps (default: 10)")
+
+
+def _add_cluster_flags(parser: argparse.ArgumentParser) -> None:
+    """--workers and --scheduler: where a study's drops run."""
+    parser.add_argument("--workers", type=_whole("--workers"), metavar="N",
+                        help="local worker processes (default: every core)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
+
+
 def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False) -> None:
     if controls_list:
         parser.add_argument("--control", default="velocity", metavar="C1,C2",
@@ -139,12 +157,7 @@ def _add_run_flags(parser: argparse.ArgumentParser, controls_list: bool = False)
     parser.add_argument("--switch-at", metavar="S|auto", help="time of the switch to --then "
                         "in s, or auto: once the journal has stayed in the lower half of the "
                         "bearing for switch_hold_s (default 0.05 s) with the AMB on")
-    parser.add_argument("--duration", type=_float("--duration"), default=5.0,
-                        metavar="S", help="simulated time in s (default: 5)")
-    parser.add_argument("--dt", type=_float("--dt"), default=1e-6, metavar="S",
-                        help="RK4 step in s (default: 1e-6)")
-    parser.add_argument("--record-every", type=_whole("--record-every"), default=10,
-                        metavar="K", help="record every K steps (default: 10)")
+    _add_step_flags(parser)
     _add_solver_flags(parser)
     _add_rotor_flags(parser)
     if controls_list:
@@ -182,10 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "=START:STOP:logN or =V1,V2,... (repeatable)")
     sw.add_argument("--out", default="runs/sweep", metavar="DIR",
                     help="output folder; an existing one is resumed (default: runs/sweep)")
-    sw.add_argument("--workers", type=_whole("--workers"), metavar="N",
-                    help="local worker processes (default: every core)")
-    sw.add_argument("--scheduler", metavar="ADDRESS",
-                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
+    _add_cluster_flags(sw)
     sw.add_argument("--rrd-interval", type=_float("--rrd-interval"), default=1e-3,
                     metavar="S", help="simulated time between recorded rows (default: 1e-3)")
     sw.add_argument("--threshold-resolution", type=_float("--threshold-resolution"),
@@ -217,21 +227,13 @@ def build_parser() -> argparse.ArgumentParser:
                          "morris (screening)")
     se.add_argument("--seed", type=_whole("--seed", 0), default=0, metavar="S",
                     help="seed of the samples and the bootstrap (default: 0)")
-    se.add_argument("--duration", type=_float("--duration"), default=5.0, metavar="S",
-                    help="simulated time of each drop in s (default: 5)")
-    se.add_argument("--dt", type=_float("--dt"), default=1e-6, metavar="S",
-                    help="RK4 step in s (default: 1e-6)")
-    se.add_argument("--record-every", type=_whole("--record-every"), default=10, metavar="K",
-                    help="record every K steps (default: 10)")
+    _add_step_flags(se)
     _add_solver_flags(se)
     _add_rotor_flags(se)
     se.add_argument("--out", default="runs/sensitivity", metavar="DIR",
                     help="output folder; an existing one is resumed (default: "
                          "runs/sensitivity)")
-    se.add_argument("--workers", type=_whole("--workers"), metavar="N",
-                    help="local worker processes (default: every core)")
-    se.add_argument("--scheduler", metavar="ADDRESS",
-                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
+    _add_cluster_flags(se)
     rc = sub.add_parser("recontrol", help="recontrol maps: re-levitation over AMB capacity, "
                         "outage and unbalance")
     rc.add_argument("--out", default="runs/recontrol", metavar="DIR",
@@ -256,10 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="bisection resolution of the smallest capacity (default: 2)")
     _add_solver_flags(rc)
     _add_rotor_flags(rc)
-    rc.add_argument("--workers", type=_whole("--workers"), metavar="N",
-                    help="local worker processes (default: every core)")
-    rc.add_argument("--scheduler", metavar="ADDRESS",
-                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
+    _add_cluster_flags(rc)
     dc = sub.add_parser("discrepancy", help="which single change of Table 1 gives the paper's "
                         "six numbers")
     dc.add_argument("--out", default="runs/discrepancy", metavar="DIR",
@@ -271,10 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
     dc.add_argument("--refine", type=_whole("--refine", 0), default=3, metavar="N",
                     help="root search on the factor of the N best changes (default: 3)")
     _add_solver_flags(dc)
-    dc.add_argument("--workers", type=_whole("--workers"), metavar="N",
-                    help="local worker processes (default: every core)")
-    dc.add_argument("--scheduler", metavar="ADDRESS",
-                    help="run on an existing Dask cluster, e.g. tcp://HOST:8786")
+    _add_cluster_flags(dc)
     rep = sub.add_parser("report", help="run what is missing and render the HTML report")
     rep.add_argument("--out", default="reports/site", metavar="DIR",
                      help="output folder (default: reports/site)")
