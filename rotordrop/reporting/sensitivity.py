@@ -10,7 +10,6 @@ stated uncertainties of a real machine's values around Table 1's, not fitted to 
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -30,8 +29,6 @@ FACTORS = (
     ("fm", "uniform:9:11", "AMB force, 10 N +- 10 %"),
     ("psi0", f"uniform:0:{2 * math.pi!r}", "spin phase at the drop, uniform"),
 )
-SHOWN = ("sustained_backward_whirl", "backward_whirl_s", "mean_radial_force_N",
-         "max_radial_force_N", "friction_heat_J", "max_flash_temperature_K")
 
 
 @dataclass(frozen=True)
@@ -58,10 +55,22 @@ def _rows(summary: dict, output: str) -> list[dict]:
     return rows if s is None else sorted(rows, key=lambda r: -r["ST"])
 
 
+def _top_pair(entry: dict) -> dict | None:
+    """The pair of factors with the largest second-order index of an output's analysis (the
+    first in factor order among equals: a 0/1 output's indices often tie), or None where the
+    output has none (it did not vary)."""
+    if "S2" not in entry:
+        return None
+    pairs = [(entry["S2"][j][k], entry["S2_conf"][j][k], j, k)
+             for j in range(len(FACTORS)) for k in range(j + 1, len(FACTORS))]
+    s2, conf, j, k = max(pairs, key=lambda pair: pair[0])
+    return {"factors": (FACTORS[j][0], FACTORS[k][0]), "S2": s2, "S2_conf": conf}
+
+
 def what_decides_whirl(out, plan: WhirlSensitivityPlan, workers=None) -> dict:
     """Run (or read from the cache) the study; return its tables, figure and reading. Its cost
     (``cost.json`` in the study's folder) is the wall time of the last call that ran drops."""
-    from ..studies.sensitivity import factors_of, indices_figure, sensitivity
+    from ..studies.sensitivity import indices_figure, sensitivity
     from .page import _work, svg
     folder = _work(out, "what-decides-whirl")
     vary = [f"{k}={d}" for k, d, _ in FACTORS]
@@ -74,27 +83,20 @@ def what_decides_whirl(out, plan: WhirlSensitivityPlan, workers=None) -> dict:
                                       "drops_run": summary["drops_run"],
                                       "workers": workers or os.cpu_count()})
     cost = json.loads(cost_path.read_text()) if cost_path.exists() else None
-    analysis = {k: {"indices": v} for k, v in summary["indices"].items() if k in SHOWN}
-    figure = svg(indices_figure(factors_of(vary), "sobol", analysis,
+    figure = svg(indices_figure(summary["factor_list"], "sobol", summary["analysis"],
                                 f"paper rotor, {CONTROL} {FORCE:g} N, {plan.duration_s:g} s "
                                 f"drops: Sobol' indices over {summary['runs']} drops"))
-    with open(folder / "outputs.csv", newline="") as handle:
-        whirled = [float(r["sustained_backward_whirl"]) for r in csv.DictReader(handle)]
-    with open(folder / "second_order.csv", newline="") as handle:
-        pairs = [r for r in csv.DictReader(handle)
-                 if r["output"] == "sustained_backward_whirl" and r["S2"] != ""]
-    top_pair = max(pairs, key=lambda r: float(r["S2"]), default=None)
+    top_pair = _top_pair(summary["analysis"]["sustained_backward_whirl"])
     whirl = _rows(summary, "sustained_backward_whirl")
     others = [r for r in whirl if r["factor"] != "psi0" and r["ST"] is not None]
     return {"plan": plan, "factors": FACTORS, "control": CONTROL, "force": FORCE,
             "runs": summary["runs"], "drops": summary["drops"], "cost": cost,
-            "whirl_fraction": sum(whirled) / len(whirled), "whirl": whirl,
+            "whirl_fraction": float(summary["outputs"]["sustained_backward_whirl"].mean()),
+            "whirl": whirl,
             "mean_force": _rows(summary, "mean_radial_force_N"), "skipped": summary["skipped"],
             "figure": figure,
             "psi0": next((r for r in whirl if r["factor"] == "psi0" and r["ST"] is not None),
                          None),
             "leading_other": others[0] if others else None,
-            "top_pair": None if top_pair is None else {
-                "factors": (top_pair["parameter_1"], top_pair["parameter_2"]),
-                "S2": float(top_pair["S2"]), "S2_conf": float(top_pair["S2_conf"])},
+            "top_pair": top_pair,
             "sum_s1_whirl": sum(r["S1"] for r in whirl if r["S1"] is not None)}

@@ -377,8 +377,10 @@ def sensitivity(control="velocity", force=40.0, vary=None, samples=64, method="s
     -------
     dict
         The summary (``summary.json``: ``runs`` the samples) with ``drops`` (the distinct
-        cases among them), ``drops_run`` (those missing from ``out/cases``), ``wall_s`` and
-        ``out``.
+        cases among them), ``drops_run`` (those missing from ``out/cases``), ``wall_s``,
+        ``out``, and what the files hold as objects: ``factor_list`` (the Distributions),
+        ``outputs`` ({name: ndarray (runs,)}) and ``analysis`` (:func:`analyse`'s, second
+        order included).
     """
     from ..rotors import Rotor
     from ..solvers import solver_options
@@ -403,10 +405,12 @@ def sensitivity(control="velocity", force=40.0, vary=None, samples=64, method="s
     _write_tables(out, rows)
     outputs = outputs_of(rows)
     analysis = analyse(factors, x, outputs, method, int(seed))
-    extra = {"control": control, "force_N": float(force),
+    extra = {"control": control,
+             "force_N": None if any(d.key == FORCE_FACTOR for d in factors) else float(force),
              "rotor": rotor.name if rotor is not None else "paper", "duration_s": duration,
              "solver": options.to_dict() if options.adaptive else {"solver": "rk4", "dt_s": dt}}
     summary = write_study(out, factors, method, samples, int(seed), x,
                           [case_key(c) for c in cases], outputs, analysis, extra)
     return {**summary, "drops": len(distinct), "drops_run": missing,
-            "wall_s": time.perf_counter() - start, "out": str(out)}
+            "wall_s": time.perf_counter() - start, "out": str(out), "factor_list": factors,
+            "outputs": outputs, "analysis": analysis}
