@@ -398,9 +398,7 @@ def sensitivity(control="velocity", force=40.0, vary=None, samples=64, method="s
                        rotor)
     out = check_folder(out, "--out")
     start = time.perf_counter()
-    distinct = {case_key(c) for c in cases}  # Saltelli's rows repeat where D = 2
     with case_runner(out, workers, scheduler, progress=progress) as run:
-        missing = sum(1 for key in distinct if not (out / "cases" / f"{key}.json").exists())
         rows = run(cases)
     _write_tables(out, rows)
     outputs = outputs_of(rows)
@@ -411,6 +409,7 @@ def sensitivity(control="velocity", force=40.0, vary=None, samples=64, method="s
              "solver": options.to_dict() if options.adaptive else {"solver": "rk4", "dt_s": dt}}
     summary = write_study(out, factors, method, samples, int(seed), x,
                           [case_key(c) for c in cases], outputs, analysis, extra)
-    return {**summary, "drops": len(distinct), "drops_run": missing,
+    # Saltelli's rows repeat where D = 2: the distinct cases are the drops
+    return {**summary, "drops": len({row["case"] for row in rows}), "drops_run": run.ran,
             "wall_s": time.perf_counter() - start, "out": str(out), "factor_list": factors,
             "outputs": outputs, "analysis": analysis}

@@ -632,15 +632,18 @@ def case_runner(out, workers=None, scheduler=None, rrd_dir=None, rrd_interval_s=
     """The shared case engine of the studies: inside the block, ``run(cases)`` runs the cases
     (dicts as made by :func:`make_case`) that ``out/cases`` does not hold yet, on one set of
     local workers or a Dask cluster kept for the whole block, and returns every case's row in
-    the order given. Cases that appear twice run once."""
+    the order given. Cases that appear twice run once; ``run.ran`` counts the cases run so far
+    (those ``out/cases`` did not hold)."""
     cases_dir = check_folder(out, "--out") / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
     with folder_lock(out), _Executor(workers, scheduler) as executor:
         def run(cases):
             unique = list({case_key(c): c for c in cases}.values())
-            rows, _ = _run_missing(unique, cases_dir, executor, rrd_dir, rrd_interval_s,
-                                   progress)
+            rows, ran = _run_missing(unique, cases_dir, executor, rrd_dir, rrd_interval_s,
+                                     progress)
+            run.ran += ran
             return [rows[case_key(c)] for c in cases]
+        run.ran = 0
         yield run
 
 
