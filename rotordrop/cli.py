@@ -362,7 +362,10 @@ def params_from_args(args) -> tuple[Params, Rotor]:
         else:
             changes.update([parse_assignment(text)])
     params = params.replace(**changes) if changes else params
-    return resolve(params, rotor.replace(dotted) if dotted else rotor)
+    params, rotor = resolve(params, rotor.replace(dotted) if dotted else rotor)
+    for warning in rotor.warnings():
+        print(f"rotordrop: warning: {warning}", file=sys.stderr)
+    return params, rotor
 
 
 def _summary(metrics: dict) -> str:
@@ -450,6 +453,12 @@ def _summary(metrics: dict) -> str:
                            f"{st['backward_whirl_s']:5.2f} s  {st['response_form']}")
         if tilt is not None:
             lines.append(f"  max tilt               {tilt * 1e3:10.4f} mrad")
+    gaps = metrics.get("gaps") or {}
+    if gaps:
+        lines.append("  clearances watched     " + "; ".join(
+            f"{name} {g['min_clearance_m'] * 1e6:.1f} um least"
+            + (f" (passed at {g['first_rub_s']:.6g} s)" if g["first_rub_s"] is not None
+               else "") for name, g in gaps.items()))
     for warning in metrics.get("warnings", []):
         lines.append(f"  warning                {warning}")
     if metrics.get("rrd"):

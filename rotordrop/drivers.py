@@ -260,6 +260,14 @@ def contact_metrics(m: np.ndarray, windows: np.ndarray, impulse: float, t_end: f
     }
 
 
+def gap_metrics(m: np.ndarray, clearance: float) -> dict:
+    """A watched clearance's keys from its accumulator (``m``, NM layout): the smallest
+    clearance left (m; negative past it) and the first time it was passed (s; None: never)."""
+    first = float(m[K.M_GAP_FIRST_RUB])
+    return {"min_clearance_m": float(clearance - math.sqrt(max(m[K.M_GAP_MAX_R2], 0.0))),
+            "first_rub_s": first if first >= 0.0 else None}
+
+
 def amb_metrics(ma: np.ndarray, samples: float) -> dict:
     """The AMB keys of one station's accumulator (``ma``, NM layout)."""
     return {"max_amb_force_N": float(math.sqrt(max(ma[K.M_MAX_AMB_F], 0.0))),
@@ -374,6 +382,10 @@ class PaperDriver:
     def amb_station_metrics(self) -> dict:
         return {"A": amb_metrics(self.m, self.m[K.M_SAMPLES])}
 
+    def gap_metrics(self) -> dict:
+        """Each watched clearance by name (``amb.A``: the AMB's air gap at the journal)."""
+        return {"amb.A": gap_metrics(self.m, self.run.params.amb_gap)}
+
     def heat_totals(self, y) -> dict:
         """Each station's totals at state ``y``, integrated with the motion: Miner's sum (the
         ring's revolutions times (P / C)^3, :func:`rotordrop.kernels.thermal.miner_rate`) and
@@ -438,7 +450,9 @@ class StructureDriver:
         self.nrec = 1 + lay.ny + self.n_stations * K.NAUX
         self.records = record_array(run.records, self.nrec)
         self.mt = np.array([K.initial_metrics() for _ in range(lay.nt)])
-        self.ma = np.array([K.initial_metrics() for _ in range(lay.na)]).reshape(lay.na, K.NM)
+        # each AMB station's accumulator, then each watched gap's
+        rows = lay.na + len(s.gaps)
+        self.ma = np.array([K.initial_metrics() for _ in range(rows)]).reshape(rows, K.NM)
         self.mg = K.initial_metrics()
         self.mg[K.M_MAX_TILT2] = 0.0
         if run.then is not None and not run.switch_auto:
@@ -545,6 +559,16 @@ class StructureDriver:
     def amb_station_metrics(self) -> dict:
         samples = self.mt[0, K.M_SAMPLES] if len(self.mt) else 0.0
         return {st.name: amb_metrics(self.ma[a], samples) for a, st in enumerate(self.s.amb)}
+
+    def gap_metrics(self) -> dict:
+        """Each watched clearance by name: every AMB station's air gap (``amb.NAME``), then
+        every ``[[gap]]``."""
+        na = self.lay.na
+        out = {f"amb.{st.name}": gap_metrics(self.ma[a], st.params.amb_gap)
+               for a, st in enumerate(self.s.amb)}
+        out.update({g.name: gap_metrics(self.ma[na + i], g.clearance)
+                    for i, g in enumerate(self.s.gaps)})
+        return out
 
     def max_tilt(self):
         return float(math.sqrt(self.mg[K.M_MAX_TILT2])) if self.s.tilt is not None else None

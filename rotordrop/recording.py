@@ -25,6 +25,8 @@ Entities, all on the timeline ``sim_time`` (positions in micrometres, X down dra
 ``/amb/current``       control currents ix, iy and their commands (A; magnetic actuator only)
 ``/amb/law``           the control law in force (-1 off, 0 none, 1 velocity, 2 whirl, 3 pd)
 ``/forms/laws``        each change of the law in force (text entries)
+``/forms/gaps``        each clearance the rotor passed (an air gap, a ``[[gap]]``), at the
+                       step it first did (warnings)
 ``/force/impacts``     each contact episode's peak N at its step (markers)
 ``/contact/slip``      slip speed u (m/s)
 ``/contact/penetration``  penetration delta (um; negative is the gap)
@@ -405,6 +407,17 @@ class RunRecording:
                                   rr.TextLog.columns(text=[f"law in force: {law}"
                                                            for _, law in laws],
                                                      level=["INFO"] * len(laws)))
+        rubs = [(g["first_rub_s"], name, g["min_clearance_m"])
+                for name, g in (result.metrics.get("gaps") or {}).items()
+                if g["first_rub_s"] is not None]
+        if rubs:  # a clearance passed without contact: marked at the step it happened
+            rubs.sort()
+            self.rec.send_columns("/forms/gaps", _times(np.array([t for t, _, _ in rubs])),
+                                  rr.TextLog.columns(
+                                      text=[f"{name}: the rotor passed this clearance (by "
+                                            f"{-least * 1e6:.1f} um at most; no contact "
+                                            "modelled there)" for _, name, least in rubs],
+                                      level=["WARN"] * len(rubs)))
         forms = result.metrics.get("forms", []) if result.is_paper else []
         if forms:
             starts = np.array([s["start_s"] for s in forms])

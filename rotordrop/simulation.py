@@ -814,8 +814,15 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
     stations = driver.station_metrics(y, t_end)
     worst = worst_station(stations) if stations else None
     top = stations[worst] if worst else {}
-    warnings = [w if len(stations) == 1 else f"tdb.{name}: {w}"
-                for name, m in stations.items() for w in m["warnings"]]
+    warnings = run.rotor.warnings() + [w if len(stations) == 1 else f"tdb.{name}: {w}"
+                                       for name, m in stations.items() for w in m["warnings"]]
+    gaps = driver.gap_metrics()
+    for name, gap in gaps.items():
+        if gap["first_rub_s"] is not None:
+            warnings.append(f"{name}: the rotor passed this clearance at t = "
+                            f"{gap['first_rub_s']:.6g} s (by {-gap['min_clearance_m']:.3g} m at "
+                            "most); the model has no contact there, so what follows is not "
+                            "what the machine would do")
     ambs = driver.amb_station_metrics()
     if ambs:  # the AMB keys of the run: the largest over the planes
         amb = {key: max(a[key] for a in ambs.values()) for key in next(iter(ambs.values()))}
@@ -874,6 +881,7 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
             for name, m in stations.items()},
         "amb_stations": ambs,
         "max_tilt_rad": driver.max_tilt(),
+        "gaps": gaps,
         "relevitated": relevitated,
         "relevitation_time_s": float(t_lev) if relevitated else None,
         **amb,

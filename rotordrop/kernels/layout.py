@@ -109,8 +109,11 @@ NREC = 1 + NY + NAUX
  # the heat folded at every step (kernels.thermal.fold_heat): the previous sample's window
  # (-1: none yet), cumulative sliding heat (J), half its cumulative rolling and ring-rotation
  # heat (J), the journal's heat share (-1: out of contact)
- M_HEAT_WINDOW, M_HEAT_SLIDING, M_HEAT_BETWEEN, M_HEAT_SHARE) = range(38)
-NM = 38
+ M_HEAT_WINDOW, M_HEAT_SLIDING, M_HEAT_BETWEEN, M_HEAT_SHARE,
+ # a clearance watched without contact (an AMB's air gap, a seal's gap: kernels.metrics.fold_gap):
+ # the point's largest |r - centre|^2 (m^2), the first time it passed the clearance (s; -1: never)
+ M_GAP_MAX_R2, M_GAP_FIRST_RUB) = range(40)
+NM = 40
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
@@ -167,6 +170,7 @@ def initial_metrics():
     m[M_LOWER_SINCE] = -1.0
     m[M_LEVITATED_SINCE] = -1.0
     m[M_HEAT_WINDOW] = -1.0
+    m[M_GAP_FIRST_RUB] = -1.0
     return m
 
 
@@ -184,7 +188,7 @@ NEN = 10
 # torque, gravity, stick). n lateral coordinates, m spins, nt tdb and na AMB stations, nu
 # unbalances, nl linear stations (a bearing or seal of speed-dependent stiffness and damping).
 # The points whose (X, Y) the rows B give are, in order, the tdb stations, the AMB stations, the
-# unbalances, the linear stations and the tilt (a, b).
+# unbalances, the linear stations, the tilt (a, b) (a rotor with tilt rows only) and the gaps.
 (SI_N, SI_M, SI_NT, SI_NA, SI_NU, SI_MAIN, SI_LOAD, SI_GYRO, SI_NE, SI_NES, SI_NPOS, SI_RING,
  SI_CUR, SI_NMOTION, SI_QUAD, SI_NY, SI_TILT, SI_NSCRATCH,
  # where the spin index of each tdb station, then of each unbalance, starts in qi
@@ -209,8 +213,11 @@ NEN = 10
  # the linear stations: how many, how many tabulated speeds, where the speeds (rad/s, rising)
  # start in qf, and where their coefficients start (one NLIN record a station and a speed,
  # station-major)
- SI_NL, SI_NLS, SI_F_LSPD, SI_F_LIN) = range(49)
-SI_HEAD = 49
+ SI_NL, SI_NLS, SI_F_LSPD, SI_F_LIN,
+ # the gaps watched without contact (``[[gap]]``: a seal, an impeller): how many, and where their
+ # records (GP_*) start in qf; their points follow the tilt's
+ SI_NG, SI_F_GAPS) = range(51)
+SI_HEAD = 51
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then
 # knows them non-negative and drops the negative-index wraparound from every array access
 INDEX_MASK = 0x7FFFFFFFFFFFFFFF
@@ -218,6 +225,10 @@ INDEX_MASK = 0x7FFFFFFFFFFFFFFF
 # B M^-1 B^T (1/kg: xx, xy, yy) and the mobility of its spin (J^-1)_ss (1/(kg m^2))
 EX_OFFX, EX_OFFY, EX_Z, EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY = range(7)
 NEXTRA = 7
+# a gap watched without contact: its centre (m, X and Y: the levitated rotor's point there) and
+# its radial clearance (m)
+GP_OFFX, GP_OFFY, GP_CLEARANCE = range(3)
+NGP = 3
 # an unbalance: me (kg m), cos and sin of its phase
 UN_ME, UN_COS, UN_SIN = range(3)
 NUNB = 3

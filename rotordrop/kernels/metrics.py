@@ -1,6 +1,7 @@
 """The metrics that every integrator folds in at every step: the radial force's maximum and its
 impacts, first contact, the contact angle's travel (whirl revolutions), the per-window statistics
-that the response forms read, the AMB's maxima, the automatic switch and the levitation; and the
+that the response forms read, the AMB's maxima, the clearances watched without contact (the air
+gaps, the seals), the automatic switch and the levitation; and the
 recording of a row and the state check.
 """
 
@@ -12,11 +13,13 @@ from numba import njit
 from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DELTA, A_FMU, A_FX, A_FY, A_N, A_NX, A_NY,
                      A_SLIP, IMP_PEAK, IMP_T_END, IMP_T_ONSET, IMP_T_PEAK, IX, IY, KERNEL,
                      M_BACK_REVS, M_CHATTER_STEPS, M_CLIPPED_STEPS, M_CONTACT_STEPS, M_DELTA_PREV,
-                     M_EP_PEAK, M_EP_T0, M_EP_TPEAK, M_FRICTION_EXCESS, M_FWD_REVS, M_IMPACTS,
+                     M_EP_PEAK, M_EP_T0, M_EP_TPEAK, M_FRICTION_EXCESS, M_FWD_REVS, M_GAP_FIRST_RUB,
+                     M_GAP_MAX_R2, M_IMPACTS,
                      M_LEVITATED_SINCE, M_LOWER_SINCE, M_MAXDELTA, M_MAXN, M_MAXN_FREE,
                      M_MAX_AMB_F, M_MAX_I, M_MINN, M_MIN_FRICTION_POWER, M_NX_PREV, M_NY_PREV,
                      M_ONSETS, M_PREV_CONTACT, M_SAMPLES, M_SWITCH_T, M_TFIRST, M_THETA,
-                     M_THETA_REF, M_TMAXDELTA, M_TMAXN, NAUX, NMOTION, NY, Q_ACTUATOR, Q_AMB_OFF,
+                     M_THETA_REF, M_TMAXDELTA, M_TMAXN, NAUX, NMOTION, NY, Q_ACTUATOR, Q_AMB_GAP,
+                     Q_AMB_OFF,
                      Q_CLEARANCE, Q_MUS, Q_SLIP_MOBILITY, Q_SWITCH_AUTO, Q_SWITCH_HOLD, Q_VEPS,
                      REC_AUX, REC_T, REC_Y, RK4_STABILITY_RADIUS, STATUS_NONFINITE, STATUS_OK,
                      STATUS_PENETRATION, TWO_PI, WIN_ANGLE, WIN_CONTACT_STEPS, WIN_MINDELTA,
@@ -40,6 +43,19 @@ def _amb_maxima(fx, fy, ix, iy, magnetic, clipped, m, counted, wt):
             m[M_MAX_I] = i
     if counted:
         m[M_CLIPPED_STEPS] += wt * clipped
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def fold_gap(t, dx, dy, clearance, m):
+    """Fold a watched clearance's sample at time ``t`` (s) into ``m``: the point's displacement
+    (dx, dy) (m) from the gap's centre, its largest square (``M_GAP_MAX_R2``, m^2) and the first
+    time it passed ``clearance`` (m; ``M_GAP_FIRST_RUB``, s, -1 until it does). Nothing pushes
+    back there: the model has no contact at a gap, it only says that the rotor rubbed."""
+    r2 = dx * dx + dy * dy
+    if r2 > m[M_GAP_MAX_R2]:
+        m[M_GAP_MAX_R2] = r2
+        if m[M_GAP_FIRST_RUB] < 0.0 and r2 > clearance * clearance:
+            m[M_GAP_FIRST_RUB] = t
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -72,13 +88,14 @@ def _auto_switch(t, dt, lower, q, m):
 @njit(**KERNEL, _nrt=False, inline="always")
 def _sample_amb(t, dt, y, aux, q, m, counted, wt):
     """Fold the AMB's part of the paper model's sample at time ``t`` into ``m``: the AMB's
-    maxima (:func:`_amb_maxima`), the levitation (N = 0 and the journal within half the
-    clearance of the centre, :func:`_levitation`) and the automatic switch
-    (:func:`_auto_switch`)."""
+    maxima (:func:`_amb_maxima`), its air gap at the journal (:func:`fold_gap`), the levitation
+    (N = 0 and the journal within half the clearance of the centre, :func:`_levitation`) and the
+    automatic switch (:func:`_auto_switch`)."""
     _amb_maxima(aux[A_FX], aux[A_FY], y[IX], y[IY], q[Q_ACTUATOR] == ACTUATOR_MAGNETIC,
                 aux[A_CLIPPED], m, counted, wt)
     xs = y[XS]
     ys = y[YS]
+    fold_gap(t, xs, ys, q[Q_AMB_GAP], m)
     _levitation(t, aux[A_N] == 0.0 and xs * xs + ys * ys <= 0.25 * q[Q_CLEARANCE]
                 * q[Q_CLEARANCE], m)
     if counted:

@@ -28,8 +28,10 @@ from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope
                       ring_accelerations, rolling_torque, station_dissipation)
 from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
                      A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
-                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, INDEX_MASK, M_MAX_TILT2, NEXTRA,
+                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, GP_CLEARANCE, GP_OFFX, GP_OFFY,
+                     INDEX_MASK, M_MAX_TILT2, NEXTRA, NGP,
                      NLIN, NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
+                     Q_AMB_GAP,
                      Q_BALLS, Q_CLEARANCE, Q_G, Q_IJB, Q_IMB, Q_IMH, Q_JB, Q_KB, Q_KHX,
                      Q_KHY, Q_LOADCONST, Q_MB, Q_MH, Q_MUS,
                      Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
@@ -39,14 +41,15 @@ from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY
                      SI_F_JINV, SI_F_JK, SI_F_LAT, SI_F_LIN, SI_F_LSPD, SI_F_MASS, SI_F_PTS,
                      SI_F_SDM, SI_F_SPIN_J, SI_F_SPIN_K, SI_F_STIFF, SI_F_UNB, SI_GYRO, SI_LOAD,
                      SI_M, SI_MAIN, SI_N, SI_NA, SI_NDMP, SI_NE, SI_NES, SI_NL, SI_NLS, SI_NMOTION,
-                     SI_NPOS, SI_NSCRATCH, SI_NSDM, SI_NT, SI_NU, SI_NY, SI_NZ, SI_QUAD, SI_RING,
+                     SI_NG, SI_F_GAPS, SI_NPOS, SI_NSCRATCH, SI_NSDM, SI_NT, SI_NU, SI_NY, SI_NZ,
+                     SI_QUAD, SI_RING,
                      SI_SDM_ELEM, SI_SPINS, SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z,
                      SI_TILT, SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE,
                      STATUS_NONFINITE, STATUS_OK, STATUS_PENETRATION, STRUCTURE_KERNEL,
                      ST_E_CONTACT, ST_E_HOUSING, ST_E_RING, ST_E_RING_ROTATION, ST_E_ROLLING,
                      ST_E_SLIDING, ST_INT_MINER, ST_INT_N, UN_COS, UN_ME, UN_SIN)
 from .linear import linear_station_force, speed_interval
-from .metrics import _amb_maxima, _auto_switch, _levitation
+from .metrics import _amb_maxima, _auto_switch, _levitation, fold_gap
 from .thermal import fold_heat, miner_rate
 
 
@@ -68,7 +71,8 @@ def header(qi):
             qi[36] & INDEX_MASK, qi[37] & INDEX_MASK, qi[38] & INDEX_MASK, qi[39] &
             INDEX_MASK, qi[40] & INDEX_MASK, qi[41] & INDEX_MASK, qi[42] & INDEX_MASK,
             qi[43] & INDEX_MASK, qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] &
-            INDEX_MASK, qi[47] & INDEX_MASK, qi[48] & INDEX_MASK)
+            INDEX_MASK, qi[47] & INDEX_MASK, qi[48] & INDEX_MASK, qi[49] & INDEX_MASK,
+            qi[50] & INDEX_MASK)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -472,10 +476,11 @@ def fold_tilt(y, qf, h, mg):
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
-    (``ma``, one NM row each), and into ``mg`` (NM layout) the largest tilt |(a, b)|^2 (rad^2,
-    M_MAX_TILT2), the levitation (every tdb station out of contact, with its point within half
-    its clearance of its seat's centre) and the automatic switch (every tdb station's point in
-    the lower half of its bearing)."""
+    and its air gap (``ma[a]``, one NM row each), each watched gap (``ma[na + g]``:
+    :func:`rotordrop.kernels.metrics.fold_gap`), and into ``mg`` (NM layout) the largest tilt
+    |(a, b)|^2 (rad^2, M_MAX_TILT2), the levitation (every tdb station out of contact, with its
+    point within half its clearance of its seat's centre) and the automatic switch (every tdb
+    station's point in the lower half of its bearing)."""
     nt = h[SI_NT]
     na = h[SI_NA]
     cur = h[SI_CUR]
@@ -484,6 +489,15 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
         _amb_maxima(aux[p, A_FX], aux[p, A_FY], y[cur + 2 * a], y[cur + 2 * a + 1],
                     qs[p, Q_ACTUATOR] == ACTUATOR_MAGNETIC, aux[p, A_CLIPPED], ma[a],
                     counted, wt)
+        x, yy = _point(qf, h, p, y, 0)
+        fold_gap(t, x, yy, qs[p, Q_AMB_GAP], ma[a])
+    first_gap = nt + na + h[SI_NU] + h[SI_NL] + 1
+    gaps = h[SI_F_GAPS]
+    for g in range(h[SI_NG]):
+        x, yy = _point(qf, h, first_gap + g, y, 0)
+        at = gaps + NGP * g
+        fold_gap(t, x - qf[at + GP_OFFX], yy - qf[at + GP_OFFY], qf[at + GP_CLEARANCE],
+                 ma[na + g])
     fold_tilt(y, qf, h, mg)
     levitated = True
     lower = True

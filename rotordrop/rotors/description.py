@@ -28,8 +28,12 @@ A rotor file::
     phase = 0.0
     [tdb.A]             # and [tdb.B]: z (m) and any Table 1 ring or contact key, offset_x, offset_y
     z = -0.08
-    [amb.A]             # and [amb.B]: z (m) and any actuator key (amb_capacity, pd_P, ...)
-    z = -0.06
+    [amb.A]             # and [amb.B]: z (m) and any actuator key (amb_capacity, pd_P, ...);
+    z = -0.06           # air_gap (m) is amb_gap, the air gap watched at the station's point
+    [[gap]]             # repeatable: a clearance watched without contact (a seal, an impeller)
+    name = "seal"
+    z = 0.12            # (node on a modal rotor)
+    clearance = 3e-4    # m
 
 A station's key that the file does not set takes the run's parameter value (Table 1, or what
 ``--params`` and ``--set KEY=VALUE`` give); ``--set tdb.B.offset_x=1e-4``, ``--set rotor.Jt=0.05``
@@ -119,7 +123,14 @@ UNBALANCE_KEYS = {
     "z": ("m", "position along the spin axis, from the centre of mass", "finite"),
     "phase": ("rad", "angle from the spin angle psi", "finite"),
 }
-TABLES = ("rotor", "unbalance", "tdb", "amb", "linear", "provenance")
+# a clearance watched without contact ([[gap]]: a seal, an impeller's eye)
+GAP_KEYS = {
+    "name": ("", "the gap's name (JSON gaps, the warnings)", "text"),
+    "clearance": ("m", "radial clearance from the levitated rotor's position there", "positive"),
+}
+# an AMB station's air gap by the name the rotor file may give it: the actuator's s0
+AIR_GAP = "air_gap"
+TABLES = ("rotor", "unbalance", "tdb", "amb", "linear", "gap", "provenance")
 # keys of the run's Params that only the paper's rotor reads: refused with another rotor
 NOT_FOR_RIGID = PAPER_ROTOR_KEYS
 STATION_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -274,6 +285,7 @@ class Rotor:
     provenance: dict = field(default_factory=dict)
     matrices: object = None      # a modal rotor's ModalMatrices
     matrices_file: str = ""      # ... and its .npz as the file names it
+    gaps: tuple = ()             # one dict a [[gap]]: name, z (or node), clearance
 
     # --- construction -----------------------------------------------------------------------
     @classmethod
@@ -338,7 +350,7 @@ class Rotor:
             if key not in TABLES:
                 raise ParameterError(f"{where}table [{key}] is not allowed: the tables are "
                                      f"[rotor], [[unbalance]], [tdb.NAME], [amb.NAME], "
-                                     f"[linear.NAME], [provenance]{_near(key, TABLES)}")
+                                     f"[linear.NAME], [[gap]], [provenance]{_near(key, TABLES)}")
         head = data.get("rotor")
         if not isinstance(head, dict):
             raise ParameterError(f"{where}the table [rotor] with kind = \"rigid\" is missing")
@@ -394,23 +406,9 @@ class Rotor:
                                  "twice its transverse one (Jp <= 2 Jt, a thin disk)")
         position = "node" if kind == "modal" else "z"
         nodes = matrices.nodes if matrices is not None else 0
-        unbalances = data.get("unbalance", [])
-        if isinstance(unbalances, dict):
-            unbalances = [unbalances]
-        if not isinstance(unbalances, list):
-            raise ParameterError(f"{where}[[unbalance]] is not allowed as {unbalances!r}: give "
-                                 f"tables of me, {position}, phase")
         parsed = []
-        for i, entry in enumerate(unbalances, 1):
-            at = f"{where}[[unbalance]] {i}: "
-            if not isinstance(entry, dict):
-                raise ParameterError(f"{at}give a table of me, {position}, phase")
-            allowed_keys = ("me", position, "phase")
-            for key in entry:
-                if key not in allowed_keys:
-                    raise ParameterError(f"{at}key {key!r} is not allowed: the keys are "
-                                         f"{', '.join(allowed_keys)}"
-                                         f"{_near(key, allowed_keys)}")
+        allowed_keys = ("me", position, "phase")
+        for at, entry in _tables(where, data.get("unbalance", []), "unbalance", allowed_keys):
             if "me" not in entry:
                 raise ParameterError(f"{at}me is missing: give it in kg m")
             item = {}
@@ -423,6 +421,7 @@ class Rotor:
                     item[key] = _number(at, key, entry.get(key, 0.0), UNBALANCE_KEYS[key][2],
                                         UNBALANCE_KEYS[key][0])
             parsed.append(item)
+        gaps = _gap_entries(where, data.get("gap", []), position, nodes)
         stations = {}
         for table, station_keys in (("tdb", TDB_KEYS), ("amb", AMB_KEYS),
                                     ("linear", LINEAR_KEYS)):
@@ -441,6 +440,14 @@ class Rotor:
                                          "station's keys")
                 geometry = _geometry(table, kind)
                 parsed_entry = {}
+                if table == "amb" and AIR_GAP in entry:
+                    entry = dict(entry)
+                    air_gap = entry.pop(AIR_GAP)
+                    if "amb_gap" in entry and entry["amb_gap"] != air_gap:
+                        raise ParameterError(f"{at}air_gap={air_gap!r} and amb_gap="
+                                             f"{entry['amb_gap']!r} are not allowed together: "
+                                             "they are one key (the air gap s0); give one")
+                    entry["amb_gap"] = air_gap
                 for key, value in entry.items():
                     if key == "node" and key in geometry:
                         parsed_entry[key] = _node(at, value, nodes)
@@ -452,7 +459,8 @@ class Rotor:
                     elif key in station_keys:
                         parsed_entry[key] = _param_value(at, key, value)
                     else:
-                        allowed = list(geometry) + list(station_keys)
+                        allowed = (list(geometry) + list(station_keys)
+                                   + ([AIR_GAP] if table == "amb" else []))
                         raise ParameterError(f"{at}key {key!r} is not allowed: give "
                                              f"{', '.join(allowed)}{_near(key, allowed)}")
                 if position not in parsed_entry:
@@ -474,7 +482,7 @@ class Rotor:
         rotor = cls(name=name, kind=kind, values=values, unbalances=tuple(parsed),
                     tdb=stations["tdb"], amb=stations["amb"], description=description,
                     source=source, linear=stations["linear"], provenance=dict(provenance),
-                    matrices=matrices, matrices_file=matrices_file)
+                    matrices=matrices, matrices_file=matrices_file, gaps=gaps)
         rotor.check(Params())
         return rotor
 
@@ -482,6 +490,17 @@ class Rotor:
     @property
     def is_paper(self) -> bool:
         return self.kind == "paper"
+
+    def warnings(self) -> list[str]:
+        """What the rotor's loading says without refusing it: a rigid rotor on a single
+        touch-down bearing has nothing that stops its tilt."""
+        if self.kind == "rigid" and len(self.tdb) == 1:
+            watched = [f"amb.{name}" for name in self.amb] + [g["name"] for g in self.gaps]
+            return [f"rotor {self.name!r} is rigid on one touch-down bearing: no contact stops "
+                    "its tilt, and only the gaps watch it ("
+                    + (", ".join(watched) if watched else "none: give a [[gap]]")
+                    + "; JSON gaps, max_tilt_rad)"]
+        return []
 
     def value(self, key: str, params: Params):
         """A ``[rotor]`` key of a rigid rotor: the file's value, or its default (the run's
@@ -538,7 +557,7 @@ class Rotor:
     # --- changes ----------------------------------------------------------------------------
     def replace(self, changes: dict | None = None, **more) -> "Rotor":
         """A copy with dotted keys changed and validated: ``rotor.KEY``, ``tdb.NAME.KEY``,
-        ``amb.NAME.KEY``, ``unbalance.I.KEY`` (I from 1)."""
+        ``amb.NAME.KEY``, ``unbalance.I.KEY`` (I from 1), ``gap.NAME.KEY``."""
         changes = {**(changes or {}), **more}
         if not changes:
             return self
@@ -560,7 +579,12 @@ class Rotor:
                     raise ParameterError(f"--set {key} is not allowed: rotor {self.name!r} has "
                                          f"no station [{parts[0]}.{parts[1]}] (its "
                                          f"{parts[0]} stations: {names})")
-                data[parts[0]][parts[1]][parts[2]] = value
+                field_name = ("amb_gap" if parts[0] == "amb" and parts[2] == AIR_GAP
+                              else parts[2])
+                data[parts[0]][parts[1]].pop(AIR_GAP, None)
+                data[parts[0]][parts[1]][field_name] = value
+            elif parts[0] == "gap" and len(parts) == 3:
+                next(g for g in data["gap"] if g["name"] == parts[1])[parts[2]] = value
             elif parts[0] == "unbalance" and len(parts) == 3:
                 try:
                     index = int(parts[1])
@@ -572,7 +596,8 @@ class Rotor:
                 data["unbalance"][index - 1][parts[2]] = value
             else:
                 raise ParameterError(f"--set {key} is not allowed: a rotor key is rotor.KEY, "
-                                     "tdb.NAME.KEY, amb.NAME.KEY or unbalance.I.KEY")
+                                     "tdb.NAME.KEY, amb.NAME.KEY, unbalance.I.KEY or "
+                                     "gap.NAME.KEY")
         return Rotor.from_dict(data, name=self.name, source=self.source)
 
     def to_dict(self) -> dict:
@@ -588,6 +613,8 @@ class Rotor:
                 "tdb": copy.deepcopy(self.tdb), "amb": copy.deepcopy(self.amb)}
         if self.linear:
             data["linear"] = copy.deepcopy(self.linear)
+        if self.gaps:
+            data["gap"] = [dict(g) for g in self.gaps]
         if self.provenance:
             data["provenance"] = dict(self.provenance)
         return data
@@ -608,6 +635,10 @@ class Rotor:
             lines += ["", "[[unbalance]]"] + [
                 f"{k} = {_toml_value(v)}  # {(GEOMETRY_KEYS if k == 'node' else UNBALANCE_KEYS)[k][0]}"
                 for k, v in u.items()]
+        for g in data.get("gap", []):
+            lines += ["", "[[gap]]"] + [
+                f"{k} = {_toml_value(v)}" + (f"  # {(GEOMETRY_KEYS.get(k) or GAP_KEYS[k])[0]}"
+                                             if k != "name" else "") for k, v in g.items()]
         for table in ("tdb", "amb", "linear"):
             for station, entry in data.get(table, {}).items():
                 lines += ["", f"[{table}.{station}]"]
@@ -639,6 +670,54 @@ class Rotor:
             raise OutputError(f"cannot write the rotor file {str(path)!r}: "
                               f"{exc.strerror}") from None
         return path
+
+
+def _tables(where: str, entries, table: str, allowed: tuple):
+    """Each table of a rotor file's ``[[table]]`` array as (where it is, its keys), each
+    table's keys among ``allowed``."""
+    if isinstance(entries, dict):
+        entries = [entries]
+    if not isinstance(entries, list):
+        raise ParameterError(f"{where}[[{table}]] is not allowed as {entries!r}: give tables of "
+                             + ", ".join(allowed))
+    for i, entry in enumerate(entries, 1):
+        at = f"{where}[[{table}]] {i}: "
+        if not isinstance(entry, dict):
+            raise ParameterError(f"{at}give a table of {', '.join(allowed)}")
+        for key in entry:
+            if key not in allowed:
+                raise ParameterError(f"{at}key {key!r} is not allowed: the keys are "
+                                     f"{', '.join(allowed)}{_near(key, allowed)}")
+        yield at, entry
+
+
+def _gap_entries(where: str, entries, position: str, nodes: int) -> tuple:
+    """The ``[[gap]]`` tables checked: each a name (unique, a station name's form), its
+    ``position`` (``z`` in m, or a modal rotor's ``node``) and a clearance > 0 (m)."""
+    out = []
+    allowed = ("name", position, "clearance")
+    for at, entry in _tables(where, entries, "gap", allowed):
+        for key in allowed:
+            if key not in entry:
+                what = {"name": "give the gap's name (a seal, an impeller)",
+                        "node": "give the node it sits at",
+                        "z": "give its position along the spin axis in m",
+                        "clearance": "give its radial clearance in m"}[key]
+                raise ParameterError(f"{at}{key} is missing: {what}")
+        name = entry["name"]
+        if not isinstance(name, str) or not STATION_NAME.match(name):
+            raise ParameterError(f"{at}name={name!r} is not allowed: a gap's name is a letter, "
+                                 "then letters, digits or _")
+        if any(g["name"] == name for g in out):
+            raise ParameterError(f"{at}name={name!r} is not allowed: another gap has it")
+        item = {"name": name}
+        if position == "node":
+            item["node"] = _node(at, entry["node"], nodes)
+        else:
+            item["z"] = _number(at, "z", entry["z"], "finite", "m")
+        item["clearance"] = _number(at, "clearance", entry["clearance"], "positive", "m")
+        out.append(item)
+    return tuple(out)
 
 
 def _toml_value(value) -> str:
@@ -709,6 +788,12 @@ def describe_rotor(rotor: Rotor, params: Params | None = None) -> list[str]:
                              f"{max(value):.4g} {'rad/s' if key == 'speeds' else LINEAR_COEFFICIENTS[key]}")
             else:
                 lines.append(_key_line(key, value, LINEAR_COEFFICIENTS[key], "linear station"))
+    for g in rotor.gaps:
+        lines.append(f"  [[gap]] {g['name']}  (watched without contact)")
+        for key, value in g.items():
+            if key != "name":
+                unit, meaning = (GEOMETRY_KEYS.get(key) or GAP_KEYS[key])[:2]
+                lines.append(_key_line(key, value, unit, meaning))
     for table, keys in (("tdb", TDB_KEYS), ("amb", AMB_KEYS)):
         for station, entry in (rotor.tdb if table == "tdb" else rotor.amb).items():
             lines.append(f"  [{table}.{station}]")
@@ -733,7 +818,8 @@ def key_kind(key: str, rotor: Rotor) -> str:
     """The kind of value a key takes with ``rotor`` (``positive``, ``nonnegative``,
     ``finite``, ``choice`` or ``bool``), or ParameterError naming the key when the rotor has no
     such key: a parameter key (not one that only the paper's rotor reads, with another
-    rotor), ``rotor.KEY``, ``tdb.NAME.KEY``, ``amb.NAME.KEY`` or ``unbalance.I.KEY``."""
+    rotor), ``rotor.KEY``, ``tdb.NAME.KEY``, ``amb.NAME.KEY``, ``unbalance.I.KEY`` or
+    ``gap.NAME.KEY``."""
     parts = key.split(".")
     if len(parts) == 1:
         if key not in FIELDS:
@@ -764,6 +850,8 @@ def key_kind(key: str, rotor: Rotor) -> str:
             return GEOMETRY_KEYS[parts[2]][2]
         if parts[0] == "linear" and parts[2] in keys:
             return "finite"
+        if parts[0] == "amb" and parts[2] == AIR_GAP:
+            return FIELDS["amb_gap"].metadata["kind"]
         if parts[2] in keys:
             return FIELDS[parts[2]].metadata["kind"]
         allowed = list(geometry) + list(keys)
@@ -780,5 +868,17 @@ def key_kind(key: str, rotor: Rotor) -> str:
             raise ParameterError(f"key {key!r} is not allowed: rotor {rotor.name!r} has "
                                  f"{len(rotor.unbalances)} unbalances, numbered from 1")
         return UNBALANCE_KEYS[parts[2]][2]
+    if parts[0] == "gap" and len(parts) == 3:
+        names = [g["name"] for g in rotor.gaps]
+        if parts[1] not in names:
+            raise ParameterError(f"key {key!r} is not allowed: rotor {rotor.name!r} has no gap "
+                                 f"{parts[1]!r} (its gaps: {', '.join(names) or 'none'})")
+        position = "node" if rotor.kind == "modal" else "z"
+        if parts[2] not in (position, "clearance"):
+            raise ParameterError(f"key {key!r} is not allowed: a gap's keys are {position}, "
+                                 "clearance")
+        return "node" if parts[2] == "node" else GEOMETRY_KEYS["z"][2] if parts[2] == "z" \
+            else GAP_KEYS["clearance"][2]
     raise ParameterError(f"key {key!r} is not allowed: give a parameter key, rotor.KEY, "
-                         "tdb.NAME.KEY, amb.NAME.KEY, linear.NAME.KEY or unbalance.I.KEY")
+                         "tdb.NAME.KEY, amb.NAME.KEY, linear.NAME.KEY, unbalance.I.KEY or "
+                         "gap.NAME.KEY")

@@ -69,6 +69,19 @@ class LinearStation:
 
 
 @dataclass(frozen=True)
+class Gap:
+    """A clearance of the rotor watched without contact (``[[gap]]``: a seal, an impeller's
+    eye): the point of ``rows`` (shape (2, n)) at axial position ``z`` (m), ``clearance`` (m)
+    radially from ``centre`` (m, X and Y: the levitated rotor's point there)."""
+
+    name: str
+    rows: np.ndarray
+    clearance: float
+    z: float = 0.0
+    centre: tuple = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
 class Unbalance:
     """An unbalance ``me`` (kg m) at phase ``phase`` (rad) on spin ``spin``, at the point of
     ``rows`` (shape (2, n)), at axial position ``z`` (m)."""
@@ -90,7 +103,8 @@ class Structure:
     ``load_spin`` (where T_load acts) index them. ``translation`` (2, n): the coordinates that
     move every point by (1, 0) and (0, 1) m (for initial offsets); ``tilt`` (2, n) or None: the
     rows of the axis's slopes (a, b). ``linear``: the :class:`LinearStation` s (bearings and
-    seals kept linear).
+    seals kept linear). ``gaps``: the :class:`Gap` s watched without contact (each AMB
+    station's air gap is watched at its own point beside them).
     """
 
     name: str
@@ -122,6 +136,7 @@ class Structure:
     # (the modes' kinds)
     extras: dict = field(default_factory=dict)
     linear: tuple = ()
+    gaps: tuple = ()
 
     @property
     def n(self) -> int:
@@ -238,6 +253,8 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
                                  u["phase"], u["z"]) for u in rotor.unbalances)
     tilt = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
     linear = linear_stations(rotor, lambda entry: (_rigid_rows(entry["z"]), entry["z"]))
+    gaps = tuple(Gap(g["name"], _rigid_rows(g["z"]), g["clearance"], g["z"])
+                 for g in rotor.gaps)
     return Structure(
         name=rotor.name, kind="rigid", coordinates=("X", "Y", "a", "b"), spins=("psi",),
         M=np.diag([v["M"], v["M"], v["Jt"], v["Jt"]]), K=np.zeros((4, 4)), G=G,
@@ -248,7 +265,7 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
         unbalances=unbalances,
         translation=np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]), tilt=tilt,
         params=params, omega0=v["omega0"], psi0=v["psi0"], extras={"rotation": tilt},
-        linear=linear)
+        linear=linear, gaps=gaps)
 
 
 def linear_stations(rotor: Rotor, placed) -> tuple:
@@ -299,6 +316,8 @@ def modal_structure(rotor: Rotor, params: Params) -> Structure:
     unbalances = tuple(Unbalance(np.array(placed(u)[0]), 0, u["me"] * v["unbalance_scale"],
                                  u["phase"], placed(u)[1]) for u in rotor.unbalances)
     linear = linear_stations(rotor, placed)
+    gaps = tuple(Gap(g["name"], np.array(placed(g)[0]), g["clearance"], placed(g)[1])
+                 for g in rotor.gaps)
     # the tilt: the rigid-body rotation's amplitude (the mass-weighted best line's slope)
     rotation = mm.rotation
     tilt = np.vstack([(M @ rotation[i]) / (rotation[i] @ M @ rotation[i]) for i in (0, 1)])
@@ -316,7 +335,7 @@ def modal_structure(rotor: Rotor, params: Params) -> Structure:
         spin_damping=(("spin", np.array([[v["Cd_psi"]]])),), main_spin=0, load_spin=0,
         Td=v["Td"], w_eps=v["w_eps"], tdb=tdb, amb=amb, unbalances=unbalances,
         translation=np.array(mm.translation), tilt=tilt, params=params, omega0=v["omega0"],
-        psi0=v["psi0"], linear=linear,
+        psi0=v["psi0"], linear=linear, gaps=gaps,
         extras={"rotation": np.array(rotation), "z_cm": z_cm,
                 "node_rows": np.array(mm.node_rows), "node_z": np.array(mm.node_z) - z_cm,
                 # the coordinates are modes (M = I, K diagonal): their energies are the modes'
@@ -356,7 +375,9 @@ def _with_initial_shape(s: Structure) -> Structure:
     tdb = tuple(dataclasses.replace(st, offset=(st.offset[0] + float(st.rows[0] @ shape),
                                                 st.offset[1] + float(st.rows[1] @ shape)))
                 for st in s.tdb)
-    return dataclasses.replace(s, tdb=tdb, extras={**s.extras, "initial_shape": shape})
+    gaps = tuple(dataclasses.replace(g, centre=(float(g.rows[0] @ shape),
+                                                float(g.rows[1] @ shape))) for g in s.gaps)
+    return dataclasses.replace(s, tdb=tdb, gaps=gaps, extras={**s.extras, "initial_shape": shape})
 
 
 def build(rotor: Rotor, params: Params) -> Structure:
@@ -530,6 +551,7 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
               + [u.rows for u in s.unbalances] + [st.rows for st in s.linear])
     forcing = np.vstack(points) if points else np.zeros((0, n))
     points.append(s.tilt if s.tilt is not None else np.zeros((2, n)))
+    points += [g.rows for g in s.gaps]
     rows = np.vstack(points)
     shares = s.weight_shares()
     stations = []
@@ -583,6 +605,7 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
         pack.ints[elements] = len(pack.ints)
         pack.ints.extend(e for e, _, _ in terms)
     pack.dense(K.SI_F_GYE, s.G)
+    pack.dense(K.SI_F_GAPS, [(g.centre[0], g.centre[1], g.clearance) for g in s.gaps])
     speeds = linear_speeds(s.linear)
     pack.dense(K.SI_F_LSPD, speeds)
     pack.dense(K.SI_F_LIN, [np.concatenate([np.ravel(k), np.ravel(c)])
@@ -592,7 +615,7 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
             K.SI_NE: lay.ne, K.SI_NES: lay.nes, K.SI_NPOS: lay.npos, K.SI_RING: lay.ring,
             K.SI_CUR: lay.current, K.SI_NMOTION: lay.nmotion, K.SI_QUAD: lay.quad,
             K.SI_NY: lay.ny, K.SI_TILT: int(s.tilt is not None), K.SI_NSCRATCH: lay.nscratch,
-            K.SI_NZ: lat.shape[1], K.SI_NL: lay.nl, K.SI_NLS: len(speeds),
+            K.SI_NZ: lat.shape[1], K.SI_NL: lay.nl, K.SI_NLS: len(speeds), K.SI_NG: len(s.gaps),
             K.SI_SPINS: len(pack.ints)}
     z = (lay.nt + lay.na + lay.nu + lay.nl + 1) * K.NPT
     torque = z + lat.shape[1]
