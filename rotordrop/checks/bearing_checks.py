@@ -20,6 +20,13 @@
   with the kink of <delta>^1.5 where a ball takes load, part the two more than the lumped
   ring's: 1.4e-3 c against the flywheel's 4e-5 c); and 0.2 s drops on both solvers whose audits close within 1e-6 (the check
   ``energy_balance`` reads them too).
+- ``gap_watch``: the clearances watched without contact (each AMB's air gap, each ``[[gap]]``).
+  The symmetric rigid rotor with a seal whose clearance it passes (z 0.25 m, 0.21 mm) and an
+  impeller's eye it stays within (z 0, 0.5 mm), dropped with no control: on RK4 with every
+  step recorded, the point's radius computed here from the recorded state (X + z a, Y + z b)
+  passes the seal's clearance first at exactly the step the run flags (``first_rub_s``), its
+  least clearance is the run's to 1e-12 m, and the eye and both air gaps are not flagged; the
+  adaptive solver flags the seal within 0.2 ms of RK4 and nothing else.
 """
 
 from __future__ import annotations
@@ -184,3 +191,59 @@ def check_ball_set_drop(runner, Check):
                  {"at_rest": rest, "first_30ms": {"position_over_clearance": position,
                                                   "peak_N": peak, "peak_relative": peak_error},
                   "audits": audits})
+
+
+GAP_ROTOR_GAPS = ({"name": "seal", "z": 0.25, "clearance": 2.1e-4},
+                  {"name": "impeller", "z": 0.0, "clearance": 5e-4})
+
+
+def gap_rotor():
+    """The symmetric rigid rotor with a seal it passes and an impeller's eye it does not
+    (``gap_watch``; the tests use it too)."""
+    from ..rotors.description import Rotor
+    data = Rotor.load("rigid-symmetric").to_dict()
+    data["gap"] = [dict(g) for g in GAP_ROTOR_GAPS]
+    return Rotor.from_dict(data, name="rigid-symmetric-gaps")
+
+
+def recorded_gap(r, z: float, clearance: float, centre=(0.0, 0.0)) -> dict:
+    """A rigid rotor's watched clearance at ``z`` computed from the recorded rows of run
+    ``r``: the least clearance (m) and the first recorded time the point passed it (s; None)."""
+    radius = np.hypot(r["X"] + z * r["a"] - centre[0], r["Y"] + z * r["b"] - centre[1])
+    past = np.flatnonzero(radius > clearance)
+    return {"min_clearance_m": float(clearance - radius.max()),
+            "first_rub_s": float(r.time[past[0]]) if len(past) else None}
+
+
+def check_gap_watch(runner, Check):
+    """The clearances watched without contact (module docstring)."""
+    rotor = gap_rotor()
+    r = runner.simulate("gaps-rk4", rotor=rotor, control="none", force=0.0, duration=0.03,
+                        record_every=1)
+    a = runner.simulate("gaps-adaptive", rotor=rotor, control="none", force=0.0,
+                        duration=0.03, record_every=10, solver="adaptive")
+    expected = {g["name"]: recorded_gap(r, g["z"], g["clearance"]) for g in GAP_ROTOR_GAPS}
+    for name, entry in rotor.amb.items():
+        expected[f"amb.{name}"] = recorded_gap(
+            r, entry["z"], rotor.station_params("amb", name, r.params).amb_gap)
+    got = r.metrics["gaps"]
+    worst = max(abs(got[name]["min_clearance_m"] - e["min_clearance_m"])
+                for name, e in expected.items())
+    same_flags = all(got[name]["first_rub_s"] == e["first_rub_s"]
+                     for name, e in expected.items())
+    flagged = {name for name, g in got.items() if g["first_rub_s"] is not None}
+    flagged_adaptive = {name for name, g in a.metrics["gaps"].items()
+                        if g["first_rub_s"] is not None}
+    seal_rk4 = got["seal"]["first_rub_s"]
+    seal_adaptive = a.metrics["gaps"]["seal"]["first_rub_s"]
+    warned = [w for w in r.metrics["warnings"] if w.startswith("seal:")]
+    passed = (same_flags and worst <= 1e-12 and flagged == {"seal"}
+              and flagged_adaptive == {"seal"} and len(warned) == 1
+              and abs(seal_adaptive - seal_rk4) <= 2e-4)
+    return Check("gap_watch", "the clearances watched without contact: a seal passed is "
+                 "flagged at its step, an impeller's eye and the air gaps within are not",
+                 worst, "m (largest difference of least clearance from the recorded state)",
+                 "<= 1e-12 m; the first passing at the recorded step; only the seal flagged, "
+                 "on both solvers (adaptive within 0.2 ms)", bool(passed),
+                 {"rk4": got, "from_recording": expected, "adaptive": a.metrics["gaps"],
+                  "warnings": r.metrics["warnings"]})

@@ -69,6 +69,9 @@ returns the object written to ``verification/results.json``:
 ``ball_set_drop``
     The paper's rotor on a ball set: at rest as the static solution says, RK4 against DOP853 on
     the engine's right-hand side, the audit.
+``gap_watch``
+    The clearances watched without contact (an AMB's air gap, a ``[[gap]]``): a seal passed
+    is flagged at exactly the step the recorded state passes it; those within are not.
 ``energy_balance``
     The energy audit of every run, RK4 and adaptive, any rotor: |residual| / energy that
     flowed.
@@ -522,9 +525,10 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(H.check_thermal_growth(runner, Check))
         from .sensitivity_checks import check_sensitivity_ishigami
         add(check_sensitivity_ishigami(Check))
-        from .bearing_checks import check_ball_set_drop, check_hertz_ball_set
+        from .bearing_checks import check_ball_set_drop, check_gap_watch, check_hertz_ball_set
         add(check_hertz_ball_set(Check))
         add(check_ball_set_drop(runner, Check))
+        add(check_gap_watch(runner, Check))
     add(check_energy_balance(runner))
     budget = apply_budget(checks)
     if budget["tests"]:
