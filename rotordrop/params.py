@@ -227,7 +227,7 @@ BALL_KEYS = ("Z", "Dw", "dm", "alpha0", "fi", "fo", "Pd")
 def bearing_values(name: str, rs: float) -> dict:
     """The keys of :data:`BEARING_KEYS` of the bearing ``name`` (a shipped one or a bearing
     file), checked against the journal of radius ``rs`` (m) that its bore must take."""
-    from .bearings.catalogue import journal_misfit, load_bearing
+    from .bearings.catalogue import bearing_keys, journal_misfit, load_bearing
     try:
         ballset, _ = load_bearing(name)
     except ParameterError as exc:
@@ -239,10 +239,7 @@ def bearing_values(name: str, rs: float) -> dict:
     if reason:
         raise ParameterError(f"parameter bearing={name!r} is not allowed: {reason} (give the "
                              "journal's Rs, or a bearing whose bore takes it)")
-    ring = ballset.inner_ring()
-    return {"Rb": ring["Rb"], "Rm": ring["Rm"], "Mb": ring["Mb"], "Jb": ring["Jb"],
-            "bearing_C": ballset.dynamic_rating(), "bearing_C0": ballset.static_rating(),
-            "bearing_width": ballset.B, **{k: float(getattr(ballset, k)) for k in BALL_KEYS}}
+    return bearing_keys(ballset)
 
 
 def ball_set(p: "Params"):

@@ -251,3 +251,37 @@ def test_a_rotor_files_stations_take_ball_sets():
     with pytest.raises(ParameterError, match="tdb.A: parameter bearing='6205'"):
         rd.simulate(rotor="flywheel", params={"tdb.A.bearing": "6205"}, duration=0.01,
                     rrd=False)
+
+
+# --- the bearing chosen for a journal (rotor from-ross) ------------------------------------------
+def test_a_journal_that_a_shipped_bore_takes_gets_that_bearing():
+    from rotordrop.bearings.catalogue import for_journal
+    keys, how = for_journal(0.0124, 2e-4)          # the 6205's 25 mm bore: 0.1 mm clearance
+    assert keys == {"bearing": "6205"} and "0.0001 m" in how
+    keys, _ = for_journal(0.0084, 2e-4)            # the 6203's 17 mm bore
+    assert keys == {"bearing": "6203"}
+
+
+def test_a_journal_no_shipped_bore_takes_gets_the_6205_made_similar():
+    # every length scaled by k: ISO 281's C by k^1.8 (balls under 25.4 mm, f_c a function of
+    # Dw / dm alone), ISO 76's C0 by k^2, the ring's mass by k^3 and its inertia by k^5
+    from rotordrop.bearings.catalogue import bearing_keys, for_journal
+    rs, clearance = 0.025, 2e-4
+    keys, how = for_journal(rs, clearance)
+    base = bearing_keys(load_bearing("6205")[0])
+    k = 2.0 * (rs + clearance) / 0.025
+    assert keys["Rb"] == pytest.approx(rs + clearance, rel=1e-12)
+    for key, power in (("Dw", 1), ("dm", 1), ("Pd", 1), ("bearing_width", 1), ("Rm", 1),
+                       ("bearing_C", 1.8), ("bearing_C0", 2), ("Mb", 3), ("Jb", 5)):
+        assert keys[key] == pytest.approx(base[key] * k ** power, rel=1e-9), key
+    assert keys["Z"] == 9 and keys["fi"] == 0.52 and "made geometrically similar" in how
+
+
+def test_the_shipped_ross_example_lands_on_the_bearing_chosen_for_its_journal():
+    from rotordrop.bearings.catalogue import for_journal
+    from rotordrop.rotors.description import Rotor
+    rotor = Rotor.load("ross-example")
+    for name, entry in rotor.tdb.items():
+        keys, how = for_journal(entry["Rs"], 2e-4)
+        assert {k: entry[k] for k in keys} == pytest.approx(keys, rel=1e-12), name
+        assert how in rotor.provenance["touch_down_bearings"]

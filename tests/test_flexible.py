@@ -251,8 +251,10 @@ def test_the_shipped_ross_example_reads_without_ross_and_hangs_sagged_on_its_amb
 
 @pytest.mark.parametrize("control", ["none", "velocity", "whirl"])
 def test_the_flexible_rotor_drops_and_its_energy_audit_closes(control):
+    # RK4 at 0.5 us: the chosen bearings' rings (0.26 kg) put the friction's stability limit
+    # at 0.87 us under the 88 kg rotor's contact forces
     r = rd.simulate(rotor="ross-example", control=control, force=315.0, duration=0.05,
-                    rrd=False)
+                    dt=5e-7, rrd=False)
     m = r.metrics
     assert m["status"] == "ok"
     assert abs(m["energy"]["relative_residual"]) < 1e-6
@@ -295,7 +297,7 @@ def test_a_recording_of_the_flexible_rotor_has_its_deflected_shaft_and_its_modes
     from rerun.chunk import RrdReader
     path = tmp_path / "flex.rrd"
     r = rd.simulate(rotor="ross-example", control="velocity", force=315.0, duration=0.02,
-                    rrd=path)
+                    dt=5e-7, rrd=path)
     assert r.status == "ok"
     chunks = list(RrdReader(str(path)).stream())
     entities = {c.entity_path for c in chunks}

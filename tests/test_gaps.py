@@ -59,7 +59,8 @@ def test_a_gap_centred_on_the_levitated_flexible_rotor():
     node = data["amb"][next(iter(data["amb"]))]["node"]
     data["gap"] = [{"name": "seal", "node": node, "clearance": 1e-4}]
     rotor = Rotor.from_dict(data, name="ross-gap", source="shipped")
-    r = simulate(rotor=rotor, control="pd", force=0.0, duration=0.005, record_every=100,
+    r = simulate(rotor=rotor, control="pd", force=0.0, duration=0.005, dt=5e-7,
+                 record_every=100,
                  params={"amb_off_s": 0.0, "rotor.unbalance_scale": 0.0})
     seal = r.metrics["gaps"]["seal"]
     assert seal["first_rub_s"] is None and seal["min_clearance_m"] > 0.9e-4

@@ -117,6 +117,49 @@ def similar(name: str, bore: float) -> dict:
             "fi": entry["fi"], "fo": entry["fo"]}
 
 
+# the lengths of an entry, which a geometrically similar bearing scales
+LENGTHS = ("d", "D", "B", "Dw", "dm", "Pd")
+# the bearing that for_journal scales where the catalogue has none for the journal
+SCALED_FROM = "6205"
+
+
+def bearing_keys(ballset) -> dict:
+    """A station's keys from a ball set with its bore and width: the ring's Rb, Rm, Mb, Jb
+    (its dimensions), the load ratings bearing_C (ISO 281) and bearing_C0 (ISO 76),
+    bearing_width, and the ball set's own keys."""
+    from ..params import BALL_KEYS
+    ring = ballset.inner_ring()
+    return {"Rb": ring["Rb"], "Rm": ring["Rm"], "Mb": ring["Mb"], "Jb": ring["Jb"],
+            "bearing_C": ballset.dynamic_rating(), "bearing_C0": ballset.static_rating(),
+            "bearing_width": ballset.B,
+            **{k: int(ballset.Z) if k == "Z" else float(getattr(ballset, k)) for k in BALL_KEYS}}
+
+
+def for_journal(rs: float, clearance: float) -> tuple[dict, str]:
+    """The touch-down bearing for a journal of radius ``rs`` (m) and a wanted radial
+    ``clearance`` (m), as a station's keys and a sentence saying which: the shipped bearing
+    whose bore leaves the least clearance d / 2 - rs in (0, 2 clearance] (``bearing = NAME``);
+    else the 6205 made geometrically similar at the bore 2 (rs + clearance), every length
+    (bore, outside diameter, width, balls, pitch, internal clearance) scaled alike, as its
+    numbers (:func:`bearing_keys`)."""
+    table = _catalogue()
+    fits = sorted((0.5 * entry["d"] - rs, name) for name, entry in table.items()
+                  if 0.0 < 0.5 * entry["d"] - rs <= 2.0 * clearance)
+    if fits:
+        gap, name = fits[0]
+        return {"bearing": name}, (f"{name} from rotordrop's catalogue (bore {table[name]['d']:g}"
+                                   f" m: radial clearance {gap:.4g} m)")
+    from .ballset import BallSet
+    entry = {k: v for k, v in table[SCALED_FROM].items() if k not in _LABELS}
+    scale = 2.0 * (rs + clearance) / entry["d"]
+    scaled = BallSet(**{k: v * scale if k in LENGTHS else v for k, v in entry.items()})
+    return bearing_keys(scaled), (
+        f"no shipped bearing takes the journal: the {SCALED_FROM} made geometrically similar "
+        f"at the bore {scaled.d:.4g} m (every length x {scale:.4g}: Dw {scaled.Dw:.4g} m, dm "
+        f"{scaled.dm:.4g} m, Pd {scaled.Pd:.3g} m; its ring's mass and inertia from those "
+        "dimensions, C and C0 by ISO 281 and ISO 76); give your bearing's own values")
+
+
 def journal_misfit(ballset, rs: float) -> str | None:
     """Why a journal of radius ``rs`` (m) does not fit the bore (0 < rs < d / 2 it must be), or
     None where it does."""

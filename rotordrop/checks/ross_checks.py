@@ -242,8 +242,13 @@ METRIC_KEYS = ("max_radial_force_N", "mean_radial_force_N", "backward_whirl_s",
                "response_form")
 
 
+# RK4's step on the converted rotor: its touch-down bearings' rings, from the chosen bearings'
+# dimensions (0.26 kg), put the friction's stability limit at 0.87 us under its contact forces
+RK4_DT = 5e-7
+
+
 def check_flexible_full(context: Context, runner, Check, duration: float = 1.0,
-                        dt: float = 1e-6):
+                        dt: float = RK4_DT):
     """Every mode kept (modal coordinates) against the unreduced finite-element coordinates
     (RK4 at ``dt``); then the 3 kHz cut-off against every mode over a 1 s drop, on the adaptive
     solver: RK4 at 1 us chatters in the friction there (its energy audit warns and misses by
@@ -305,13 +310,14 @@ def check_flexible_stiff(context: Context, runner, Check, scales=(1.0, 10.0, 100
                          duration: float = 0.03):
     rotor = context.rotor("drop")
     rigid = runner.simulate("flexible-stiff-rigid", rotor=rigid_version(rotor),
-                            control="velocity", force=200.0, duration=duration, record_every=1)
+                            control="velocity", force=200.0, duration=duration, dt=RK4_DT,
+                            record_every=2)
     clearance = rigid.structure().tdb[0].params.clearance
     rows = []
     for scale in scales:
         stiff = rotor.replace({"rotor.stiffness_scale": scale})
         r = runner.simulate(f"flexible-stiff-{scale:g}", rotor=stiff, control="velocity",
-                            force=200.0, duration=duration, record_every=1)
+                            force=200.0, duration=duration, dt=RK4_DT, record_every=2)
         # each journal from its seat (the flexible rotor's are aligned to its sag)
         worst = 0.0
         for i, st in enumerate(r.structure().tdb):

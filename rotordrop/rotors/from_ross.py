@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
+from ..bearings.catalogue import for_journal
 from ..errors import ParameterError
 from ..params import Params
 from .description import Rotor, remember_matrices
@@ -462,10 +463,12 @@ def from_ross(model, tdb_nodes, amb_nodes=(), max_frequency: float = DEFAULT_MAX
         The ROSS rotor, a file ``ross.Rotor.load`` reads, or ``ross:NAME`` (a ROSS example).
     tdb_nodes : sequence of int
         The nodes of the touch-down bearings (stations ``A``, ``B``, ... in order): journal
-        radius Rs from the shaft's outer diameter there, the bore Rb = Rs + Table 1's
-        clearance Rb - Rs, the ring's pitch radius Rm in Table 1's ratio Rm / Rb, its mass
-        and inertia Table 1's made geometrically similar (Mb x (Rb / Rb_1)^3, Jb in the ratio
-        Jb / (Mb Rb^2)).
+        radius Rs from the shaft's outer diameter there, and the bearing chosen from it
+        (:func:`rotordrop.bearings.catalogue.for_journal`: a shipped bearing whose bore leaves
+        a clearance up to twice Table 1's, else the 6205 made geometrically similar at the bore
+        2 (Rs + Table 1's clearance)): its ring's radii, mass and inertia from its dimensions,
+        its load ratings and its ball set (``bearing_model = balls`` drops the rotor on it;
+        the lumped ring stays the default). The file's provenance says which.
     amb_nodes : sequence of int
         The nodes of the AMBs (``A``, ``B``, ...): the ROSS bearings there are the failed AMBs,
         removed for the drop. Every other ROSS bearing or seal stays as a linear station. With
@@ -507,15 +510,14 @@ def from_ross(model, tdb_nodes, amb_nodes=(), max_frequency: float = DEFAULT_MAX
     matrices = remember_matrices(ModalMatrices.from_arrays(arrays))
     p = Params()
     clearance = p.Rb - p.Rs
-    tdb = {}
+    tdb, chosen = {}, []
     for letter, node in zip("ABCDEFGHIJKLMNOPQRSTUVWXYZ", tdb_nodes):
         rs = float(lateral.node_radius[node])
         if not rs > 0:
             raise ParameterError(f"--tdb node {node} has no shaft: no journal radius there")
-        rb = rs + clearance
-        mb = p.Mb * (rb / p.Rb) ** 3
-        tdb[letter] = {"node": node, "Rs": rs, "Rb": rb, "Rm": rb * p.Rm / p.Rb, "Mb": mb,
-                       "Jb": mb * rb ** 2 * p.Jb / (p.Mb * p.Rb ** 2)}
+        keys, how = for_journal(rs, clearance)
+        tdb[letter] = {"node": node, "Rs": rs, **keys}
+        chosen.append(f"{letter}: {how}")
     amb = {letter: {"node": node} for letter, node in zip("ABCDEFGHIJKLMNOPQRSTUVWXYZ",
                                                            amb_nodes)}
     taken: set = set()
@@ -552,11 +554,9 @@ def from_ross(model, tdb_nodes, amb_nodes=(), max_frequency: float = DEFAULT_MAX
         "static_corrections": plane.corrections,
         "bearings_removed_as_failed_ambs": ", ".join(removed) or "none",
         "bearings_kept_linear": ", ".join(b["tag"] for b in kept_bearings) or "none",
-        "journal_radius": "Rs from the shaft's outer diameter at each tdb node; Rb = Rs + the "
-                          f"clearance {clearance:g} m and Rm = Rb x {p.Rm / p.Rb:.4g} of Table 1",
-        "inner_ring": "Table 1's ring made geometrically similar at the bore Rb: Mb x (Rb / "
-                      f"{p.Rb:g} m)^3, Jb in Table 1's ratio Jb / (Mb Rb^2) = "
-                      f"{p.Jb / (p.Mb * p.Rb ** 2):.4g}; give your bearing's own values",
+        "journal_radius": "Rs from the shaft's outer diameter at each tdb node",
+        "touch_down_bearings": "chosen from the journal's diameter for a radial clearance "
+                               f"near Table 1's {clearance:g} m; " + "; ".join(chosen),
         "coordinates": "X = -y, Y = x, a = alpha, b = beta of ROSS; spin about +z",
     }
     data = {"rotor": {"kind": "modal", "description": f"flexible rotor from ROSS "
