@@ -806,6 +806,14 @@ class _Growth:
         return True
 
 
+def rub_warnings(gaps: dict) -> list[str]:
+    """The warnings of the watched clearances (JSON ``gaps``) that a run passed."""
+    return [f"{name}: the rotor passed this clearance at t = {gap['first_rub_s']:.6g} s (by "
+            f"{-gap['min_clearance_m']:.3g} m at most); the model has no contact there, so what "
+            "follows is not what the machine would do"
+            for name, gap in gaps.items() if gap["first_rub_s"] is not None]
+
+
 def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, status,
              wall) -> dict:
     p = run.params
@@ -817,12 +825,7 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
     warnings = run.rotor.warnings() + [w if len(stations) == 1 else f"tdb.{name}: {w}"
                                        for name, m in stations.items() for w in m["warnings"]]
     gaps = driver.gap_metrics()
-    for name, gap in gaps.items():
-        if gap["first_rub_s"] is not None:
-            warnings.append(f"{name}: the rotor passed this clearance at t = "
-                            f"{gap['first_rub_s']:.6g} s (by {-gap['min_clearance_m']:.3g} m at "
-                            "most); the model has no contact there, so what follows is not "
-                            "what the machine would do")
+    warnings += rub_warnings(gaps)
     ambs = driver.amb_station_metrics()
     if ambs:  # the AMB keys of the run: the largest over the planes
         amb = {key: max(a[key] for a in ambs.values()) for key in next(iter(ambs.values()))}

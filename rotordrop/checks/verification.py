@@ -69,6 +69,8 @@ returns the object written to ``verification/results.json``:
 ``ball_set_drop``
     The paper's rotor on a ball set: at rest as the static solution says, RK4 against DOP853 on
     the engine's right-hand side, the audit.
+``ball_pass_frequency``
+    Steady rolling on the ball set: the housing's spectrum peaks at the ball-pass frequency.
 ``gap_watch``
     The clearances watched without contact (an AMB's air gap, a ``[[gap]]``): a seal passed
     is flagged at exactly the step the recorded state passes it; those within are not.
@@ -127,6 +129,16 @@ def _slope(steps, errors) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
+def _integration_warned(result) -> bool:
+    """Whether a run warned of its integration (friction chatter, thermal blocks): not of a
+    clearance it passed or of its rotor's loading, which say nothing of its audit."""
+    from ..rotors.description import Rotor
+    from ..simulation import rub_warnings
+    rotor = Rotor.from_dict(result.rotor, name=result.metrics["rotor"], source="case")
+    said = set(rub_warnings(result.metrics["gaps"])) | set(rotor.warnings())
+    return any(w not in said for w in result.metrics["warnings"])
+
+
 class Runner:
     """Runs simulations for the checks, writes an .rrd for each, and keeps their audits."""
 
@@ -143,7 +155,7 @@ class Runner:
                             "dt_s": result.dt, "duration_s": result.duration,
                             "relative_residual": energy["relative_residual"],
                             "residual_J": energy["residual_J"], "flow_J": energy["flow_J"],
-                            "warned": bool(result.metrics["warnings"]),
+                            "warned": _integration_warned(result),
                             "rrd": result.rrd_path})
         return result
 
@@ -525,9 +537,11 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(H.check_thermal_growth(runner, Check))
         from .sensitivity_checks import check_sensitivity_ishigami
         add(check_sensitivity_ishigami(Check))
-        from .bearing_checks import check_ball_set_drop, check_gap_watch, check_hertz_ball_set
+        from .bearing_checks import (check_ball_pass_frequency, check_ball_set_drop,
+                                     check_gap_watch, check_hertz_ball_set)
         add(check_hertz_ball_set(Check))
         add(check_ball_set_drop(runner, Check))
+        add(check_ball_pass_frequency(runner, Check))
         add(check_gap_watch(runner, Check))
     add(check_energy_balance(runner))
     budget = apply_budget(checks)
