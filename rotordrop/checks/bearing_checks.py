@@ -20,6 +20,13 @@
   with the kink of <delta>^1.5 where a ball takes load, part the two more than the lumped
   ring's: 1.4e-3 c against the flywheel's 4e-5 c); and 0.2 s drops on both solvers whose audits close within 1e-6 (the check
   ``energy_balance`` reads them too).
+- ``ball_pass_frequency``: the paper's rotor in steady rolling on the ball set (Pd = 0, no
+  unbalance, no load torque, no drag on the ring, the shaft and the disk damped by 2000 N s/m
+  so that the drop's transients die within 0.2 s; velocity damping at 40 N; RK4 at 1 us, 1.2 s):
+  over the last 0.5 s the journal rolls (|slip| below v_eps) and the housing's displacement
+  along the load (X), Hann-windowed, peaks at the ball-pass frequency Z theta_c' / (2 pi) of
+  the mean ring speed, within one bin of the spectrum (2 Hz; the ring's speed, and with it that
+  frequency, drifts by 1.7 % about its mean over the window).
 - ``gap_watch``: the clearances watched without contact (each AMB's air gap, each ``[[gap]]``).
   The symmetric rigid rotor with a seal whose clearance it passes (z 0.25 m, 0.21 mm) and an
   impeller's eye it stays within (z 0, 0.5 mm), dropped with no control: on RK4 with every
@@ -191,6 +198,60 @@ def check_ball_set_drop(runner, Check):
                  {"at_rest": rest, "first_30ms": {"position_over_clearance": position,
                                                   "peak_N": peak, "peak_relative": peak_error},
                   "audits": audits})
+
+
+ROLLING_DAMPING = 2000.0   # N s/m, Cd and Cs: the drop's transients die within 0.2 s
+ROLLING_DURATION = 1.2     # s
+ROLLING_WINDOW = 0.5       # s, the last of the run: the spectrum's
+
+
+def rolling_params():
+    """The paper's rotor rolling steadily on the ball set (``ball_pass_frequency``): Pd = 0,
+    no unbalance, no load torque, no drag on the ring, the shaft and the disk damped."""
+    from ..bearings.catalogue import similar
+    from ..params import Params
+    return Params().replace(bearing_model="balls", **similar("6205", 2.0 * Params().Rb), Pd=0.0,
+                            ed=0.0, Td=0.0, Cb_psi=0.0, Cd=ROLLING_DAMPING, Cs=ROLLING_DAMPING)
+
+
+def housing_spectrum(r, window_s: float = ROLLING_WINDOW) -> dict:
+    """The housing's displacement along the load (X) over the last ``window_s`` of run ``r``
+    (Hann window, its mean removed): frequencies (Hz) and amplitude, its peak, and the
+    ball-pass frequency of the ring's mean speed there (and its least and largest)."""
+    from ..params import ball_set
+    t = r.time
+    keep = t >= t[-1] - window_s
+    x = r["tdb.A.Xh"][keep]
+    rate = np.abs(r["tdb.A.psi_b_dot"][keep])
+    step = float(t[1] - t[0])
+    amplitude = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(len(x))))
+    frequency = np.fft.rfftfreq(len(x), step)
+    peak = int(np.argmax(amplitude[1:])) + 1
+    balls = ball_set(r.params)
+    return {"frequency_hz": frequency, "amplitude": amplitude,
+            "peak_hz": float(frequency[peak]), "bin_hz": float(frequency[1]),
+            "ball_pass_hz": balls.ball_pass_frequency(float(rate.mean())),
+            "ball_pass_range_hz": [balls.ball_pass_frequency(float(rate.min())),
+                                   balls.ball_pass_frequency(float(rate.max()))],
+            "ring_rate_rad_s": float(rate.mean()), "Z": int(balls.Z),
+            "max_abs_slip_m_s": float(np.abs(r["tdb.A.slip"][keep]).max())}
+
+
+def check_ball_pass_frequency(runner, Check):
+    """The housing's spectrum in steady rolling on the ball set (module docstring)."""
+    p = rolling_params()
+    r = runner.simulate("balls-rolling", params=p, control="velocity", force=40.0,
+                        duration=ROLLING_DURATION, record_every=20)
+    s = housing_spectrum(r)
+    tolerance = s["bin_hz"]
+    error = abs(s["peak_hz"] - s["ball_pass_hz"])
+    rolling = s["max_abs_slip_m_s"] < p.v_eps
+    details = {k: v for k, v in s.items() if k not in ("frequency_hz", "amplitude")}
+    return Check("ball_pass_frequency", "steady rolling on the ball set: the housing's spectrum "
+                 "peaks at the ball-pass frequency Z theta_c' / (2 pi)", error,
+                 "Hz (peak against the ball-pass frequency)",
+                 f"<= {tolerance:.3g} Hz (one bin of the spectrum), rolling (|slip| < v_eps)", bool(error <= tolerance and rolling),
+                 {**details, "tolerance_hz": tolerance, "window_s": ROLLING_WINDOW})
 
 
 GAP_ROTOR_GAPS = ({"name": "seal", "z": 0.25, "clearance": 2.1e-4},

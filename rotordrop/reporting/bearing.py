@@ -1,5 +1,7 @@
 """The report's section "The bearing itself": the paper's drop and the flywheel's on Table 1's
-lumped ring and on a ball set (``bearing_model = balls``) of the same bore, side by side.
+lumped ring and on a ball set (``bearing_model = balls``) of the same bore, side by side: their
+drops, the threshold force of each strategy on each, and the ball-pass frequency in the
+housing's spectrum as the rotor rolls on the balls.
 
 The ball set is a 6205's (the CWRU data's, ``rotordrop bearing show 6205``) made geometrically
 similar at the 30 mm bore of Table 1's ring (the catalogue has no 30 mm ball set), with the
@@ -20,14 +22,18 @@ STATION_KEYS = ("max_radial_force_N", "mean_radial_force_N", "first_contact_s",
 
 @dataclass(frozen=True)
 class BearingPlan:
-    """The section's size (``quick`` shrinks it for tests)."""
+    """The section's size (``quick`` shrinks it for tests): the drops' length and solver, the
+    force sweeps' grid (N per plane) and drop length, the rolling run's length (s)."""
 
     duration_s: float = 1.0
     solver: str = "adaptive"
+    sweep_forces: tuple = tuple(float(f) for f in range(0, 61, 5))
+    sweep_s: float = 5.0
+    rolling_s: float = 1.2
 
     @classmethod
     def quick(cls):
-        return cls(duration_s=0.05)
+        return cls(duration_s=0.05, sweep_forces=(0.0, 40.0), sweep_s=0.05, rolling_s=0.3)
 
 
 def ball_set() -> dict:
@@ -49,7 +55,7 @@ def the_bearing_itself(out, plan: BearingPlan, workers=None) -> dict:
     """Run (or read) the drops; return the section's rows and the ball set's figures."""
     from ..params import Params, ball_set as params_ball_set
     from ..solvers import solver_options
-    from ..studies.sweeps import case_runner, make_case
+    from ..studies.sweeps import case_runner, make_case, sweep
     from .page import _work
     labels = [(rotor, control, force, model) for rotor, control, force in CASES
               for model in ("lumped", "balls")]
@@ -63,10 +69,43 @@ def the_bearing_itself(out, plan: BearingPlan, workers=None) -> dict:
              "audit": drop["energy"]["relative_residual"], **{k: s[k] for k in STATION_KEYS}}
             for (rotor, control, force, model), drop in zip(labels, drops)
             for name, s in drop["stations"].items()]
+    thresholds = {}
+    for model in ("lumped", "balls"):
+        swept = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
+                      params=_params("paper", model), duration=plan.sweep_s,
+                      out=_work(out, f"bearing-itself-sweep-{model}"), rrd=False,
+                      workers=workers, record_every=1000, solver=plan.solver,
+                      name=f"paper force sweep on the {model} bearing")
+        thresholds[model] = {t["control"]: t for t in swept["thresholds"]}
+    spectrum = _rolling_spectrum(plan.rolling_s)
     table1 = Params()
     on_balls = table1.replace(**ball_set())
     balls = params_ball_set(on_balls)
     weight = (table1.Md + table1.Ms) * table1.g  # the paper's rotor at rest
     return {"plan": plan, "rows": rows, "ball_set": ball_set(), "K_ball": balls.K_ball,
             "kb": table1.Kb, "at_weight": balls.under_load(weight), "weight_N": weight,
-            "C_N": balls.dynamic_rating(), "C0_N": balls.static_rating()}
+            "C_N": balls.dynamic_rating(), "C0_N": balls.static_rating(),
+            "thresholds": thresholds, "spectrum_figure": spectrum["figure"],
+            "rolling": spectrum["rolling"]}
+
+
+def _rolling_spectrum(duration: float) -> dict:
+    """The check ``ball_pass_frequency``'s rolling run, its housing's spectrum as a figure."""
+    from ..checks.bearing_checks import ROLLING_WINDOW, housing_spectrum, rolling_params
+    from ..simulation import simulate
+    from .page import _plt, svg
+    plt = _plt()
+    r = simulate(params=rolling_params(), control="velocity", force=40.0, duration=duration,
+                 record_every=20, rrd=False)
+    s = housing_spectrum(r, min(ROLLING_WINDOW, 0.5 * duration))
+    fig, ax = plt.subplots(figsize=(7, 3))
+    shown = s["frequency_hz"] <= 3.0 * s["ball_pass_hz"]
+    ax.semilogy(s["frequency_hz"][shown][1:], s["amplitude"][shown][1:], lw=0.8)
+    ax.axvline(s["ball_pass_hz"], color="r", ls=":", label=f"Z theta_c'/(2 pi) = "
+               f"{s['ball_pass_hz']:.1f} Hz")
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("|FFT of Xh| (m)")
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    rolling = {k: v for k, v in s.items() if k not in ("frequency_hz", "amplitude")}
+    return {"figure": svg(fig), "rolling": {**rolling, "duration_s": duration}}
