@@ -10,7 +10,8 @@ share of the weight on X). States: q, q' and, magnetic, (ix, iy) per plane.
 :func:`modes` (``rotordrop modes``) sweeps the speed and classifies each oscillating mode:
 ``frequency_hz`` = Im(lambda) / 2 pi (the damped natural frequency), ``damping_ratio`` =
 -Re(lambda) / |lambda|, ``whirl`` forward (the orbit turns with the spin, about +z) or
-backward, and ``kind`` by where the mode's kinetic energy lies: ``cylindrical`` (80 % or more
+backward (``none`` for the axial mode of a rotor with faces and a thrust AMB, whose ``kind`` is
+``axial``), and ``kind`` by where the mode's kinetic energy lies: ``cylindrical`` (80 % or more
 in the rotor's translation), ``conical`` (80 % or more in its tilt about the centre of mass),
 ``bending`` (half or more in deformation), ``mixed`` otherwise. Writes ``campbell.csv`` and
 ``campbell.svg``.
@@ -178,7 +179,25 @@ def modes_at(s: Structure, speed: float, actuator: str | None = None) -> list[Ro
             for j in group:
                 phi = vectors[:n, j]
                 out.append(RotorMode(speed, complex(values[j]), _whirl(s, phi), _kind(s, phi)))
+    out += _axial_modes(s, speed)
     return sorted(out, key=lambda mode: mode.frequency_hz)
+
+
+def _axial_modes(s: Structure, speed: float) -> list[RotorMode]:
+    """A rotor with faces and a thrust AMB: its axial mode, M Zc'' + (Cd_axial + D_z) Zc' +
+    P_z Zc = 0 (the thrust AMB's pd on the rigid rotor's mass; the spin does not enter), when
+    it oscillates; ``whirl`` none, ``kind`` axial."""
+    ax = s.axial
+    if not ax or not ax["P_z"] > 0:
+        return []
+    mass, damping, stiffness = ax["mass"], ax["Cd_axial"] + ax["D_z"], ax["P_z"]
+    root = complex(damping * damping - 4.0 * mass * stiffness) ** 0.5
+    value = (-damping + root) / (2.0 * mass)
+    if not value.imag > 1e-3 * abs(value):
+        value = (-damping - root) / (2.0 * mass)
+    if not value.imag > 1e-3 * abs(value):
+        return []
+    return [RotorMode(speed, complex(value), "none", "axial")]
 
 
 def parse_speeds(text: str) -> list[float]:

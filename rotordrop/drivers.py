@@ -122,6 +122,30 @@ def _ring_rates(p, mobility, load, where, k_contact, c_contact, pair, kb, kb_nam
     }
 
 
+def face_rates(s: S.Structure) -> dict:
+    """The fastest rates of each face station of a rotor with faces: the face contact's
+    stiffness and damping between the rotor and the inner ring, the ring's axial support, and
+    the face's friction (D3: mu_s N_a / v_eps on the slip's mobility R_face^2 (1/Jb + 1/J), at
+    the load of the rotor's weight along z and the axial load)."""
+    ax = s.axial
+    load = ax["mass"] * ax["g_z"] + abs(ax["axial_load"])
+    spin = float(np.linalg.inv(s.J)[s.main_spin, s.main_spin])
+    rates = {}
+    for f in ax["faces"]:
+        st = s.tdb[f["station"]]
+        p = st.params
+        pair = 1.0 / ax["mass"] + 1.0 / f["mb"]
+        where = f"tdb.{st.name} face "
+        rates[f"{where}contact stiffness (Kc_axial={f['kc']:g} N/m)"] = math.sqrt(f["kc"] * pair)
+        rates[f"{where}contact damping (Cc_axial={f['cc']:g} N s/m)"] = f["cc"] * pair
+        rates[f"{where}ring support (Kb_axial={f['kb']:g} N/m)"] = math.sqrt(f["kb"] / f["mb"])
+        rates[f"{where}ring support damping (Cb_axial={f['cb']:g} N s/m)"] = f["cb"] / f["mb"]
+        rates[f"{where}friction regularisation (mu_s*N_a/v_eps at N_a={load:.4g} N, "
+              f"v_eps={p.v_eps:g} m/s)"] = (p.mu_s * load / p.v_eps * f["radius"] ** 2
+                                            * (1.0 / p.Jb + spin))
+    return rates
+
+
 def amb_rates(p: Params, point_mobility: float, laws: tuple, where: str = "",
               on: str = "the journal") -> dict:
     """The fastest rates of one AMB station on a point of mobility ``point_mobility`` (1/kg):
@@ -186,6 +210,8 @@ def structure_stability_limit(s: S.Structure, force: float = 0.0,
     for st in s.amb:
         point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
         rates.update(amb_rates(st.params, point, laws, f"amb.{st.name} ", "its plane"))
+    if s.axial:
+        rates.update(face_rates(s))
     for st in s.linear:
         point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
         k_max = max(float(np.abs(np.linalg.eigvals(k)).max()) for k in st.K)
@@ -397,6 +423,10 @@ class PaperDriver:
     def max_tilt(self):
         return None
 
+    def axial_metrics(self, y, t_end: float) -> tuple[dict, dict]:
+        """The paper's rotor has no axial coordinate."""
+        return {}, {}
+
     def main_spin(self, y) -> float:
         """The disk's spin (rad/s): what ``until_stop`` watches."""
         return float(y[K.WD])
@@ -450,8 +480,8 @@ class StructureDriver:
         self.nrec = 1 + lay.ny + self.n_stations * K.NAUX
         self.records = record_array(run.records, self.nrec)
         self.mt = np.array([K.initial_metrics() for _ in range(lay.nt)])
-        # each AMB station's accumulator, then each watched gap's
-        rows = lay.na + len(s.gaps)
+        # each AMB station's accumulator, then each watched gap's, then each face station's
+        rows = lay.na + len(s.gaps) + lay.nf
         self.ma = np.array([K.initial_metrics() for _ in range(rows)]).reshape(rows, K.NM)
         self.mg = K.initial_metrics()
         self.mg[K.M_MAX_TILT2] = 0.0
@@ -545,6 +575,33 @@ class StructureDriver:
                 run.solver.adaptive)
         return out
 
+    def axial_metrics(self, y, t_end: float) -> tuple[dict, dict]:
+        """A rotor with faces: each tdb station's axial keys (``max_axial_force_N``,
+        ``mean_axial_force_N`` from the face force's impulse, ``first_axial_contact_s``,
+        ``axial_contact_fraction``, and the face's sliding heat, J) and the run's least and
+        largest Zc (m); ({}, {}) for a rotor without faces."""
+        if not self.lay.nf:
+            return {}, {}
+        lay = self.lay
+        first_face = lay.na + len(self.s.gaps)
+        samples = self.mt[0, K.M_SAMPLES]
+        out = {st.name: {"max_axial_force_N": 0.0, "mean_axial_force_N": 0.0,
+                         "first_axial_contact_s": None, "axial_contact_fraction": 0.0,
+                         "face_heat_J": 0.0} for st in self.s.tdb}
+        for k, face in enumerate(self.s.axial["faces"]):
+            m = self.ma[first_face + k]
+            e = lay.axial_quad() + K.NFQ * k
+            first = float(m[K.M_AX_TFIRST])
+            out[self.s.tdb[face["station"]].name] = {
+                "max_axial_force_N": float(max(m[K.M_AX_MAXN], 0.0)),
+                "mean_axial_force_N": float(y[e + K.FQ_INT_NA]) / t_end if t_end > 0 else 0.0,
+                "first_axial_contact_s": first if first >= 0.0 else None,
+                "axial_contact_fraction": float(m[K.M_AX_STEPS] / samples) if samples else 0.0,
+                "face_heat_J": float(y[e + K.FQ_E_SLIDING])}
+        run = {"min_axial_displacement_m": float(self.mg[K.M_AX_ZMIN]),
+               "max_axial_displacement_m": float(self.mg[K.M_AX_ZMAX])}
+        return out, run
+
     def heat_totals(self, y) -> dict:
         """:meth:`PaperDriver.heat_totals`, by tdb station."""
         out = {}
@@ -619,6 +676,18 @@ class StructureDriver:
                 "spin_rate_J": float(y[w + K.SQ_W_SPIN_RATE])}
         if self.s.linear:
             work["linear_stations_J"] = float(y[w + K.SQ_W_LINEAR])
+        if lay.nf:  # the faces' contact, friction and rings, the axial damping, the thrust
+            for k, face in enumerate(self.s.axial["faces"]):
+                e = lay.axial_quad() + K.NFQ * k
+                name = self.s.tdb[face["station"]].name
+                dissipated[f"tdb.{name}.face_contact_damping_J"] = float(y[e + K.FQ_E_CONTACT])
+                dissipated[f"tdb.{name}.face_sliding_friction_J"] = float(
+                    y[e + K.FQ_E_SLIDING])
+                dissipated[f"tdb.{name}.ring_axial_damping_J"] = float(y[e + K.FQ_E_RING])
+            e = lay.axial_quad() + K.NFQ * lay.nf
+            dissipated["axial_damping_J"] = float(y[e + K.AQ_E_DAMPING])
+            work["thrust_J"] = float(y[e + K.AQ_W_THRUST])
+            work["axial_load_J"] = float(y[e + K.AQ_W_LOAD])
         if self.run.params.thermal == "on":
             work["thermal_growth_J"] = self.growth_work
         return energy_audit(start, end, STRUCTURE_ENERGY_NAMES, dissipated, work)

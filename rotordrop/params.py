@@ -42,6 +42,8 @@ LAW_NAMES = {K.LAW_OFF: "off", **{i: c for i, c in enumerate(CONTROLS)}}
 ACTUATORS = ("ideal", "magnetic")
 THERMAL = ("off", "on")
 HEAT_PARTITIONS = ("blok", "fixed")
+# which way a touch-down bearing's faces stop the rotor (docs/model.md, "The axial direction")
+AXIAL_FACES = ("none", "down", "up", "both")
 BEARING_MODELS = ("lumped", "balls")
 
 
@@ -147,6 +149,18 @@ class Params:
     Pd: float = _p(0.0, "m", "diametral clearance of the ball set", "nonnegative")
     theta_c0: float = _p(0.0, "rad", "the cage's angle at the drop (a ball at theta_c0 from +X)",
                          "finite")
+    # a touch-down bearing's faces (docs/model.md, "The axial direction and vertical rotors";
+    # a rotor beyond the paper's, the structure engine; defaults chosen here, not from a source)
+    axial: str = _p("none", "", "which way the station's faces stop the rotor: none, down "
+                    "(motion toward -z), up (toward +z), both (a duplex pair)", "choice",
+                    AXIAL_FACES)
+    c_axial: float = _p(2.5e-4, "m", "axial clearance of each face")
+    Kc_axial: float = _p(1e9, "N/m", "the face contact's stiffness")
+    Cc_axial: float = _p(2000.0, "N s/m", "the face contact's damping", "nonnegative")
+    R_face: float = _p(0.0, "m", "the face's mean radius (0: (Rb + Rm) / 2)", "nonnegative")
+    Kb_axial: float = _p(5e7, "N/m", "the inner ring's axial support stiffness to the housing")
+    Cb_axial: float = _p(200.0, "N s/m", "the inner ring's axial support damping",
+                         "nonnegative")
     bearing_C: float = _p(13800.0, "N", "basic dynamic load rating C of the touch-down bearing "
                           "(ISO 281; 6006)")
     bearing_C0: float = _p(8300.0, "N", "basic static load rating C0 (ISO 76; 6006)")

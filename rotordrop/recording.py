@@ -507,6 +507,9 @@ def structure_blueprint(structure):
     if modal:
         series.insert(1, rrb.TimeSeriesView(origin="/modes/energy",
                                             name="Energy of each mode pair (J)"))
+    if structure.axial:
+        series.insert(1, rrb.TimeSeriesView(origin="/axial", name="Axial: Zc and the rings' "
+                                            "Zb (um)"))
     shaft = "Deflected shaft along its nodes" if modal else "Rotor axis"
     orbits = [rrb.Spatial2DView(origin=f"/orbit/{st.name}", name=f"TDB {st.name} orbit (um, X "
                                 f"down)", time_ranges=[trail]) for st in structure.tdb]
@@ -514,8 +517,10 @@ def structure_blueprint(structure):
         rrb.Horizontal(
             rrb.Vertical(
                 rrb.Horizontal(*orbits),
-                rrb.Spatial3DView(origin="/axis", name=f"{shaft} (lateral displacements "
-                                  f"x{mag:g}; z along the spin)"),
+                rrb.Spatial3DView(origin="/axis", name=f"{shaft} ("
+                                  + ("displacements" if structure.axial else
+                                     "lateral displacements")
+                                  + f" x{mag:g}; z along the spin)"),
                 rrb.TextLogView(origin="/forms", name="Response forms and laws"),
                 row_shares=[3, 3, 1]),
             rrb.Vertical(*series),
@@ -623,6 +628,14 @@ class StructureRecording(RunRecording):
         self.rec.log("/energy/flows", rr.SeriesLines(names=self._flow_names()), static=True)
         self.rec.log("/energy/residual", rr.SeriesLines(names=["residual"], colors=[(0, 0, 0)]),
                      static=True)
+        if self.lay.nf:
+            self.rec.log("/axial/position", rr.SeriesLines(names=["Zc (um)"] + [
+                f"{self.s.tdb[f['station']].name} ring Zb (um)"
+                for f in self.s.axial["faces"]]), static=True)
+            for face in self.s.axial["faces"]:
+                name = self.s.tdb[face["station"]].name
+                self.rec.log(f"/force/axial/{name}", rr.SeriesLines(
+                    names=[f"{name} face N_a"]), static=True)
         if self.modes:
             self.rec.log("/modes/energy", rr.SeriesLines(names=[
                 f"{m['kind']} {m['frequency_hz']:.4g} Hz" for m in self.modes]), static=True)
@@ -648,11 +661,32 @@ class StructureRecording(RunRecording):
             names += [f"{st.name} {k}" for k in ("ring damping", "ring rotation damping",
                                                   "housing damping", "contact damping",
                                                   "sliding friction", "rolling friction")]
+        if self.lay.nf:
+            for face in self.s.axial["faces"]:
+                name = self.s.tdb[face["station"]].name
+                names += [f"{name} face contact damping", f"{name} face sliding friction",
+                          f"{name} ring axial damping"]
+            names += ["axial damping", "work: thrust AMB", "work: axial load"]
         return names
 
-    def _axis_points(self, q: np.ndarray) -> np.ndarray:
+    def _flow_columns(self) -> tuple[list, np.ndarray]:
+        """The state's columns of the energy flows (every quadrature but the impulses and
+        Miner's sums) and which of them are works, in the order of :meth:`_flow_names`."""
+        lay = self.lay
+        skip = {lay.station_quad(i) + k for i in range(lay.nt)
+                for k in (K.ST_INT_N, K.ST_INT_MINER)}
+        works = set(range(lay.works(), lay.works() + K.NSQ))
+        if lay.nf:
+            skip |= {lay.axial_quad() + K.NFQ * k + K.FQ_INT_NA for k in range(lay.nf)}
+            last = lay.axial_quad() + K.NFQ * lay.nf
+            works |= {last + K.AQ_W_THRUST, last + K.AQ_W_LOAD}
+        columns = [c for c in range(lay.quad, lay.ny) if c not in skip]
+        return columns, np.array([c in works for c in columns], dtype=bool)
+
+    def _axis_points(self, q: np.ndarray, zc: np.ndarray | None = None) -> np.ndarray:
         """The axis's (view x = Y, view y = X down, z) at ``axis_z``, shape (rows, k, 3), the
-        displacements magnified: the rigid rotor's line X + z a, or the stations' points."""
+        displacements magnified: the rigid rotor's line X + z a, or the stations' points; a
+        rotor with faces moved along z by its Zc, magnified alike."""
         s = self.s
         if s.kind == "modal":
             rows = s.extras["node_rows"]
@@ -664,6 +698,8 @@ class StructureRecording(RunRecording):
             x = np.column_stack([q @ s.disk_point[0], q @ s.tdb[0].rows[0]])
             yy = np.column_stack([q @ s.disk_point[1], q @ s.tdb[0].rows[1]])
         z = np.broadcast_to(self.axis_z, x.shape)
+        if zc is not None:
+            z = z + zc[:, None] * self.mag
         return np.stack([yy * self.mag, -x * self.mag, z], axis=-1)
 
     def _send(self, result, rows: np.ndarray) -> None:
@@ -706,17 +742,24 @@ class StructureRecording(RunRecording):
         spins = y[:, lay.npos + lay.n:lay.npos + lay.n + lay.m]
         rings = [y[:, lay.npos + lay.ring + K.NRING * i + K.RG_PB] for i in range(lay.nt)]
         send("/spin/rates", times, rr.Scalars.columns(scalars=np.column_stack([spins, *rings])))
-        strips = self._axis_points(q)
+        if lay.nf:  # the axial direction: Zc and each face station's ring, its face's force
+            ax = lay.axial
+            send("/axial/position", times, rr.Scalars.columns(
+                scalars=y[:, ax:ax + 1 + lay.nf] * UM))
+            from .rotors.structure import face_forces
+            forces = face_forces(self.s, y)
+            for k, face in enumerate(self.s.axial["faces"]):
+                send(f"/force/axial/{self.s.tdb[face['station']].name}", times,
+                     rr.Scalars.columns(scalars=forces[:, k]))
+        strips = self._axis_points(q, y[:, lay.axial] if lay.nf else None)
         send("/axis/line", times, rr.LineStrips3D.columns(strips=list(strips)).partition(
             lengths=[1] * len(rows)))
         mechanical = np.zeros((len(rows), K.NSE))
         K.structure_energy_series(np.ascontiguousarray(rows), d.qf, d.qi, d.qs, mechanical)
-        flows = y[:, lay.quad:lay.ny]
-        flows = np.delete(flows, [lay.station_quad(i) - lay.quad + k for i in range(lay.nt)
-                                  for k in (K.ST_INT_N, K.ST_INT_MINER)], axis=1)
-        work = lay.works() - lay.quad
-        dissipation = np.delete(flows, range(work, work + K.NSQ), axis=1).sum(axis=1)
-        works = flows[:, work:work + K.NSQ].sum(axis=1)
+        columns, is_work = self._flow_columns()
+        flows = y[:, columns]
+        dissipation = flows[:, ~is_work].sum(axis=1)
+        works = flows[:, is_work].sum(axis=1)
         residual = mechanical.sum(axis=1) + dissipation - works - self._initial_energy(result)
         send("/energy/mechanical", times, rr.Scalars.columns(scalars=mechanical))
         send("/energy/flows", times, rr.Scalars.columns(scalars=flows))

@@ -679,6 +679,9 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
 
 
 # the keys of each station in the JSON's ``stations`` (the top-level keys are the worst's)
+# a rotor with faces: each station's axial keys (docs/model.md, "The axial direction")
+AXIAL_KEYS = ("max_axial_force_N", "mean_axial_force_N", "first_axial_contact_s",
+              "axial_contact_fraction")
 STATION_KEYS = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_force_N",
                 "max_penetration_m", "first_contact_s", "contact_fraction", "contact_onsets",
                 "backward_whirl_revolutions", "forward_whirl_revolutions", "response_form",
@@ -847,8 +850,13 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
         reason = f"interrupted at t = {t_end:.9g} s"
     heat = _heat_and_life(result, run, stations, run.steps_per_window * run.dt, t_end,
                           driver.heat_totals(y))
+    axial, axial_run = driver.axial_metrics(y, t_end)
     for name, m in stations.items():
         m.update({key: heat[name][key] for key in HEAT_KEYS})
+        if name in axial:  # a rotor with faces: the face's heat beside the radial contact's
+            face = dict(axial[name])
+            m["friction_heat_J"] = {**m["friction_heat_J"], "face": face.pop("face_heat_J")}
+            m.update(face)
     # the heat figures are folded at every step; what still depends on the recording
     recording_dependent = ([] if p.thermal != "on" else [
         "thermal = on: the growth is fed back block by block from the recorded rows, so the "
@@ -879,11 +887,13 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
         "rotor": run.rotor.name,
         "engine": result.engine,
         "worst_station": worst,
-        "stations": {name: {key: m[key] for key in STATION_KEYS} | (
+        "stations": {name: {key: m[key] for key in STATION_KEYS + tuple(AXIAL_KEYS if axial
+                                                                       else ())} | (
             {"amb": ambs[name]} if name in ambs and len(stations) > 1 else {})
             for name, m in stations.items()},
         "amb_stations": ambs,
         "max_tilt_rad": driver.max_tilt(),
+        **axial_run,
         "gaps": gaps,
         "relevitated": relevitated,
         "relevitation_time_s": float(t_lev) if relevitated else None,

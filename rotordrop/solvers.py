@@ -187,6 +187,12 @@ def structure_tolerances(s, options: SolverOptions) -> np.ndarray:
     for a, st in enumerate(s.amb):
         tol[K.TOL_ABS, lay.current + 2 * a:lay.current + 2 * a + 2] = (
             atol / st.params.amb_gap * st.params.amb_i0)
+    if lay.nf:  # Zc and each face station's Zb: atol metres, their rates at the faces' speed
+        omega_a = max(math.sqrt(f["kc"] * (1.0 / s.axial["mass"] + 1.0 / f["mb"]))
+                      for f in s.axial["faces"])
+        for i in range(lay.axial, lay.axial + 1 + lay.nf):
+            tol[K.TOL_ABS, i] = atol
+            tol[K.TOL_ABS, lay.npos + i] = atol * omega_a
     tol[K.TOL_REL, :] = options.rtol
     for j in range(lay.m):
         tol[K.TOL_REL, lay.n + j] = 0.0

@@ -137,7 +137,8 @@ def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
     listed = command("rotors")
     assert listed.returncode == 0
     assert [line.split()[0] for line in listed.stdout.splitlines()] == [
-        "paper", "rigid-symmetric", "flywheel", "ross-example", "ross-example-bearings"]
+        "paper", "rigid-symmetric", "flywheel", "vertical-flywheel", "ross-example",
+        "ross-example-bearings"]
     shown = command("rotor", "show", "flywheel", "--set", "tdb.B.offset_x=1e-4")
     assert shown.returncode == 0
     assert "kg m^2" in shown.stdout and "[tdb.B]" in shown.stdout

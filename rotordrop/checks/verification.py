@@ -71,6 +71,12 @@ returns the object written to ``verification/results.json``:
     the engine's right-hand side, the audit.
 ``ball_pass_frequency``
     Steady rolling on the ball set: the housing's spectrum peaks at the ball-pass frequency.
+``axial_landing``
+    The axial direction (:mod:`rotordrop.checks.axial_checks`): a vertical rotor's first axial
+    contact at sqrt(2 c_axial / g), its face carrying M g, a frictionless face leaving the spin
+    alone, a thrust load carried by a horizontal rotor's face.
+``axial_reference``
+    The vertical flywheel's landing, RK4 against DOP853 on the engine's right-hand side.
 ``gap_watch``
     The clearances watched without contact (an AMB's air gap, a ``[[gap]]``): a seal passed
     is flagged at exactly the step the recorded state passes it; those within are not.
@@ -543,6 +549,9 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(check_ball_set_drop(runner, Check))
         add(check_ball_pass_frequency(runner, Check))
         add(check_gap_watch(runner, Check))
+        from .axial_checks import check_axial_landing, check_axial_reference
+        add(check_axial_landing(runner, Check))
+        add(check_axial_reference(runner, Check))
     add(check_energy_balance(runner))
     budget = apply_budget(checks)
     if budget["tests"]:

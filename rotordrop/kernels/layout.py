@@ -112,8 +112,13 @@ NREC = 1 + NY + NAUX
  M_HEAT_WINDOW, M_HEAT_SLIDING, M_HEAT_BETWEEN, M_HEAT_SHARE,
  # a clearance watched without contact (an AMB's air gap, a seal's gap: kernels.metrics.fold_gap):
  # the point's largest |r - centre|^2 (m^2), the first time it passed the clearance (s; -1: never)
- M_GAP_MAX_R2, M_GAP_FIRST_RUB) = range(40)
-NM = 40
+ M_GAP_MAX_R2, M_GAP_FIRST_RUB,
+ # a tdb station's faces (the axial direction): the largest face force N_a (N) and when (s),
+ # the first axial contact (s; -1: none; interpolated within its step), the steps in axial
+ # contact, the previous sample's face penetration (m); the run's least and largest Zc (m)
+ M_AX_MAXN, M_AX_TMAXN, M_AX_TFIRST, M_AX_STEPS, M_AX_DELTA_PREV, M_AX_ZMIN, M_AX_ZMAX,
+ M_AX_T_PREV) = range(48)
+NM = 48
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
@@ -171,6 +176,10 @@ def initial_metrics():
     m[M_LEVITATED_SINCE] = -1.0
     m[M_HEAT_WINDOW] = -1.0
     m[M_GAP_FIRST_RUB] = -1.0
+    m[M_AX_TFIRST] = -1.0
+    m[M_AX_DELTA_PREV] = -np.inf
+    m[M_AX_ZMIN] = np.inf
+    m[M_AX_ZMAX] = -np.inf
     return m
 
 
@@ -216,8 +225,13 @@ NEN = 10
  SI_NL, SI_NLS, SI_F_LSPD, SI_F_LIN,
  # the gaps watched without contact (``[[gap]]``: a seal, an impeller): how many, and where their
  # records (GP_*) start in qf; their points follow the tilt's
- SI_NG, SI_F_GAPS) = range(51)
-SI_HEAD = 51
+ SI_NG, SI_F_GAPS,
+ # the axial direction (a rotor with faces only: SI_NF > 0): how many tdb stations have faces,
+ # where the run's axial record (AX_*) and the faces' records (FC_*, one a face station) start
+ # in qf, the index of Zc among the positions (each face station's ring Zb follows), the first
+ # axial quadrature (FQ_* a face station, then AQ_*) and the faces' scratch (FS_* each)
+ SI_NF, SI_F_AXIAL, SI_F_FACES, SI_AXIAL, SI_AXQ, SI_S_FACE) = range(57)
+SI_HEAD = 57
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then
 # knows them non-negative and drops the negative-index wraparound from every array access
 INDEX_MASK = 0x7FFFFFFFFFFFFFFF
@@ -225,6 +239,29 @@ INDEX_MASK = 0x7FFFFFFFFFFFFFFF
 # B M^-1 B^T (1/kg: xx, xy, yy) and the mobility of its spin (J^-1)_ss (1/(kg m^2))
 EX_OFFX, EX_OFFY, EX_Z, EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY = range(7)
 NEXTRA = 7
+# the rotor's axial direction (docs/model.md, "The axial direction"): gravity along -z (m/s^2;
+# 0 for a horizontal rotor), the constant axial load (N, along +z), the axial damping to ground
+# (N s/m), the rotor's mass M and 1 / M, the thrust AMB's gains P_z (N/m), D_z (N s/m) and its
+# capacity (N)
+AX_GZ, AX_LOAD, AX_CD, AX_MASS, AX_IMASS, AX_PZ, AX_DZ, AX_CAPZ = range(8)
+NAX = 8
+# a tdb station's faces: its index among the tdb stations, whether a face stops it downward
+# (toward -z) and upward (1.0 or 0.0), the face clearance each way (m), the face contact's
+# stiffness (N/m) and damping (N s/m), the face's mean radius (m), the inner ring's axial
+# support stiffness (N/m) and damping (N s/m) and 1 / Mb (1/kg)
+FC_STATION, FC_DOWN, FC_UP, FC_C, FC_KC, FC_CC, FC_R, FC_KB, FC_CB, FC_IMB = range(10)
+NFC = 10
+# per face station, its quadratures: the face contact's damping, the face's sliding friction,
+# the ring's axial damping (J), the face force's impulse (N s); then the run's: the axial
+# damping to ground (J), the thrust AMB's work and the axial load's (J)
+FQ_E_CONTACT, FQ_E_SLIDING, FQ_E_RING, FQ_INT_NA = range(4)
+NFQ = 4
+AQ_E_DAMPING, AQ_W_THRUST, AQ_W_LOAD = range(3)
+NAQ = 3
+# per face station, its scratch: the face force N_a (N), its sign on the rotor (+1: a down face
+# pushes the rotor up), the face's friction force (N) and slip (m/s), the penetration (m)
+FS_NA, FS_SIGMA, FS_FF, FS_VF, FS_DELTA = range(5)
+NFS = 5
 # a gap watched without contact: its centre (m, X and Y: the levitated rotor's point there) and
 # its radial clearance (m)
 GP_OFFX, GP_OFFY, GP_CLEARANCE = range(3)

@@ -23,10 +23,18 @@ import numpy as np
 from numba import njit
 
 from .actuator import amb_station, law_at
+from .axial import face_energy, face_force, face_friction, face_penetration, thrust_force
 from .ballset import ball_set_force
 from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope,
                       ring_accelerations, rolling_torque, station_dissipation)
-from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
+from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ, AX_GZ,
+                     AX_IMASS, AX_LOAD, AX_MASS, AX_PZ, FC_C, FC_CB, FC_CC, FC_DOWN, FC_IMB,
+                     FC_KB, FC_KC, FC_R, FC_STATION, FC_UP, FQ_E_CONTACT, FQ_E_RING,
+                     FQ_E_SLIDING, FQ_INT_NA, FS_DELTA, FS_FF, FS_NA, FS_SIGMA, FS_VF,
+                     M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST, M_AX_TMAXN,
+                     M_AX_T_PREV, M_AX_ZMAX, M_AX_ZMIN, NFC, NFQ, NFS, SI_AXIAL, SI_AXQ,
+                     SI_F_AXIAL, SI_F_FACES, SI_NF, SI_S_FACE,
+                     ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
                      A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
                      EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, GP_CLEARANCE, GP_OFFX, GP_OFFY,
                      INDEX_MASK, M_MAX_TILT2, NEXTRA, NGP,
@@ -72,7 +80,8 @@ def header(qi):
             INDEX_MASK, qi[40] & INDEX_MASK, qi[41] & INDEX_MASK, qi[42] & INDEX_MASK,
             qi[43] & INDEX_MASK, qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] &
             INDEX_MASK, qi[47] & INDEX_MASK, qi[48] & INDEX_MASK, qi[49] & INDEX_MASK,
-            qi[50] & INDEX_MASK)
+            qi[50] & INDEX_MASK, qi[51] & INDEX_MASK, qi[52] & INDEX_MASK, qi[53] & INDEX_MASK,
+            qi[54] & INDEX_MASK, qi[55] & INDEX_MASK, qi[56] & INDEX_MASK)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -113,6 +122,83 @@ def _points(y, qf, qi, h, scr, first, count):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _faces(y, qf, qi, h, qs, scr):
+    """Each face station's face force, its friction and slip into the scratch (FS_*, one record
+    a tdb station), and the friction's torque -F_f R_face on the station's spin."""
+    npos = h[SI_NPOS]
+    ow = npos + h[SI_N]
+    ring = h[SI_RING]
+    torque = h[SI_S_TORQUE]
+    spins = h[SI_SPINS]
+    face = h[SI_S_FACE]
+    for s in range(h[SI_NT]):  # a station without faces has no face force (the ring's drag)
+        scr[face + NFS * s + FS_NA] = 0.0
+    for k in range(h[SI_NF]):
+        f = h[SI_F_FACES] + NFC * k
+        s = int(qf[f + FC_STATION])
+        delta, _, sigma, n_axial = face_state(y, qf, h, k)
+        spin = qi[spins + s] & INDEX_MASK
+        radius = qf[f + FC_R]
+        v_face = radius * (y[ow + spin] - y[npos + ring + NRING * s + RG_PB])
+        f_face = face_friction(v_face, n_axial, qs[s])
+        at = face + NFS * s
+        scr[at + FS_NA] = n_axial
+        scr[at + FS_SIGMA] = sigma
+        scr[at + FS_FF] = f_face
+        scr[at + FS_VF] = v_face
+        scr[at + FS_DELTA] = delta
+        scr[torque + spin] -= f_face * radius
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr):
+    """The axial accelerations (the rotor's Zc, each face station's ring Zb), the face
+    friction's torque on each ring, and the axial quadratures (FQ_*, AQ_*), from the faces'
+    scratch (:func:`_faces`)."""
+    npos = h[SI_NPOS]
+    ax = h[SI_AXIAL]
+    ring = h[SI_RING]
+    face = h[SI_S_FACE]
+    axq = h[SI_AXQ]
+    nf = h[SI_NF]
+    r = h[SI_F_AXIAL]
+    zc = y[ax]
+    vzc = y[npos + ax]
+    total = 0.0
+    for k in range(nf):
+        f = h[SI_F_FACES] + NFC * k
+        s = int(qf[f + FC_STATION])
+        at = face + NFS * s
+        n_axial = scr[at + FS_NA]
+        sigma = scr[at + FS_SIGMA]
+        f_face = scr[at + FS_FF]
+        delta = scr[at + FS_DELTA]
+        zb = y[ax + 1 + k]
+        vzb = y[npos + ax + 1 + k]
+        dy[npos + ring + NRING * s + RG_PB] += f_face * qf[f + FC_R] * qs[s, Q_IJB]
+        dy[npos + ax + 1 + k] = (-qf[f + FC_KB] * zb - qf[f + FC_CB] * vzb
+                                 - sigma * n_axial) * qf[f + FC_IMB]
+        total += sigma * n_axial
+        e = axq + NFQ * k
+        ddot = -sigma * (vzc - vzb)
+        dy[e + FQ_E_CONTACT] = ((n_axial - qf[f + FC_KC] * delta) * ddot if delta > 0.0
+                                else 0.0)
+        dy[e + FQ_E_SLIDING] = f_face * scr[at + FS_VF]
+        dy[e + FQ_E_RING] = qf[f + FC_CB] * vzb * vzb
+        dy[e + FQ_INT_NA] = n_axial
+    law = int(aux[0, A_LAW])
+    thrust = thrust_force(law, zc, vzc, qf[r + AX_MASS] * qf[r + AX_GZ], qf[r + AX_LOAD],
+                          qf[r + AX_PZ], qf[r + AX_DZ], qf[r + AX_CAPZ])
+    damping = qf[r + AX_CD] * vzc
+    dy[npos + ax] = (total + thrust + qf[r + AX_LOAD] - damping) * qf[r + AX_IMASS] \
+        - qf[r + AX_GZ]
+    e = axq + NFQ * nf
+    dy[e + AQ_E_DAMPING] = damping * vzc
+    dy[e + AQ_W_THRUST] = thrust * vzc
+    dy[e + AQ_W_LOAD] = qf[r + AX_LOAD] * vzc
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     """The accelerations and power quadratures of the structure, the spins and the rings, given
     each station's forces: the tdb rows of ``aux`` (N, F_mu and the normal) and the AMB forces
@@ -144,6 +230,9 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
         scr[forces + 2 * s] = -n_force * nx + f_mu * ny
         scr[forces + 2 * s + 1] = -n_force * ny - f_mu * nx
         scr[torque + (qi[spins + s] & INDEX_MASK)] -= f_mu * qs[s, Q_RS]
+    nf = h[SI_NF]
+    if nf > 0:  # the faces' forces and friction, their torques on the spins
+        _faces(y, qf, qi, h, qs, scr)
     w_main = y[ow + h[SI_MAIN]]
     if run[Q_LOADCONST] != 0.0:
         t_load = run[Q_TD]
@@ -221,7 +310,9 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
         vxh, vyh = y[ov + b + RG_XH], y[ov + b + RG_YH]
         n_force = aux[s, A_N]
         f_mu = aux[s, A_FMU]
-        t_roll = rolling_torque(n_force, _spin_sign(wb, q[Q_WEPS]), q)
+        # the ring's drag takes the radial and the axial load together
+        n_drag = n_force + scr[h[SI_S_FACE] + NFS * s + FS_NA] if nf > 0 else n_force
+        t_roll = rolling_torque(n_drag, _spin_sign(wb, q[Q_WEPS]), q)
         (dy[ov + b + RG_XB], dy[ov + b + RG_YB], dy[ov + b + RG_PB], dy[ov + b + RG_XH],
          dy[ov + b + RG_YH]) = ring_accelerations(
             xb, yb, vxb, vyb, wb, xh, yh, vxh, vyh, scr[forces + 2 * s],
@@ -241,6 +332,8 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             aux[s, A_SLIP], t_roll, q)
         dy[e + ST_INT_N] = n_force
         dy[e + ST_INT_MINER] = miner_rate(n_force, wb, q)
+    if nf > 0:
+        _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr)
     # kinematics
     for i in range(npos):
         dy[i] = y[ov + i]
@@ -474,10 +567,55 @@ def fold_tilt(y, qf, h, mg):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def face_state(y, qf, h, k):
+    """Face station ``k``'s penetration (m), its rate (m/s), its sign on the rotor and its
+    force N_a (N) at state ``y``."""
+    npos = h[SI_NPOS]
+    ax = h[SI_AXIAL]
+    f = h[SI_F_FACES] + NFC * k
+    delta, ddot, sigma = face_penetration(y[ax] - y[ax + 1 + k],
+                                          y[npos + ax] - y[npos + ax + 1 + k],
+                                          qf[f + FC_DOWN], qf[f + FC_UP], qf[f + FC_C])
+    return delta, ddot, sigma, face_force(delta, ddot, qf[f + FC_KC], qf[f + FC_CC])
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _fold_faces(t, y, qf, h, mf, mg, counted, wt):
+    """Fold each face station's sample at time ``t`` into its row of ``mf`` (NM layout): the
+    largest face force and when, the first axial contact (interpolated linearly within the
+    step from the previous sample's penetration), the steps in contact (when ``counted``,
+    weighed by ``wt``); and the rotor's least and largest Zc into ``mg``."""
+    for k in range(h[SI_NF]):
+        m = mf[k]
+        delta, _, _, n_axial = face_state(y, qf, h, k)
+        if n_axial > m[M_AX_MAXN]:
+            m[M_AX_MAXN] = n_axial
+            m[M_AX_TMAXN] = t
+        if delta > 0.0:
+            if m[M_AX_TFIRST] < 0.0:
+                before = m[M_AX_DELTA_PREV]
+                if before < 0.0 and math.isfinite(before):
+                    m[M_AX_TFIRST] = m[M_AX_T_PREV] + (t - m[M_AX_T_PREV]) * (
+                        -before / (delta - before))
+                else:
+                    m[M_AX_TFIRST] = t
+            if counted:
+                m[M_AX_STEPS] += wt
+        m[M_AX_DELTA_PREV] = delta
+        m[M_AX_T_PREV] = t
+    zc = y[h[SI_AXIAL]]
+    if zc < mg[M_AX_ZMIN]:
+        mg[M_AX_ZMIN] = zc
+    if zc > mg[M_AX_ZMAX]:
+        mg[M_AX_ZMAX] = zc
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
     and its air gap (``ma[a]``, one NM row each), each watched gap (``ma[na + g]``:
-    :func:`rotordrop.kernels.metrics.fold_gap`), and into ``mg`` (NM layout) the largest tilt
+    :func:`rotordrop.kernels.metrics.fold_gap`), each face station's faces (``ma[na + ng +
+    k]``: :func:`_fold_faces`, with Zc's extremes in ``mg``), and into ``mg`` (NM layout) the largest tilt
     |(a, b)|^2 (rad^2, M_MAX_TILT2), the levitation (every tdb station out of contact, with its
     point within half its clearance of its seat's centre) and the automatic switch (every tdb
     station's point in the lower half of its bearing)."""
@@ -499,6 +637,8 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
         fold_gap(t, x - qf[at + GP_OFFX], yy - qf[at + GP_OFFY], qf[at + GP_CLEARANCE],
                  ma[na + g])
     fold_tilt(y, qf, h, mg)
+    if h[SI_NF] > 0:
+        _fold_faces(t, y, qf, h, ma[na + h[SI_NG]:], mg, counted, wt)
     levitated = True
     lower = True
     extra = h[SI_F_EXTRA]
@@ -625,6 +765,18 @@ def structure_energy_terms(y, qf, qi, qs, out):
         ey = py - yb
         out[SE_CONTACT] += contact_energy(math.sqrt(ex * ex + ey * ey) - q[Q_CLEARANCE], q)
         out[SE_GRAVITY] -= ring_g * (q[Q_MB] * xb + q[Q_MH] * xh)
+    if h[SI_NF] > 0:  # the axial direction: the rotor's and the rings' motion, the rings'
+        # axial springs, the faces' contacts, gravity along z
+        ax = h[SI_AXIAL]
+        r = h[SI_F_AXIAL]
+        out[SE_KIN_ROTOR] += 0.5 * qf[r + AX_MASS] * y[ov + ax] ** 2
+        out[SE_GRAVITY] += qf[r + AX_MASS] * qf[r + AX_GZ] * y[ax]
+        for k in range(h[SI_NF]):
+            f = h[SI_F_FACES] + NFC * k
+            delta, _, _, _ = face_state(y, qf, h, k)
+            out[SE_KIN_RING] += 0.5 * y[ov + ax + 1 + k] ** 2 / qf[f + FC_IMB]
+            out[SE_RING] += 0.5 * qf[f + FC_KB] * y[ax + 1 + k] ** 2
+            out[SE_CONTACT] += face_energy(delta, qf[f + FC_KC])
 
 
 @njit(**STRUCTURE_KERNEL)

@@ -58,7 +58,8 @@ from ..errors import ParameterError
 from ..params import FIELDS, Params
 
 KINDS = ("paper", "rigid", "modal")
-SHIPPED = ("paper", "rigid-symmetric", "flywheel", "ross-example", "ross-example-bearings")
+SHIPPED = ("paper", "rigid-symmetric", "flywheel", "vertical-flywheel", "ross-example",
+           "ross-example-bearings")
 
 # the keys that every rotor beyond the paper's has: unit, meaning, allowed kind, and the Params
 # key it defaults to (or a number)
@@ -72,6 +73,23 @@ COMMON_KEYS = {
              "psi0"),
     "unbalance_scale": ("1", "multiplies every unbalance's me (a sweep's or a map's axis)",
                         "nonnegative", 1.0),
+    # the state at the failure: a rigid shift of every lateral point (docs/model.md, "The axial
+    # direction and vertical rotors")
+    "X0": ("m", "lateral offset of the rotor at the drop, X", "finite", "x0"),
+    "Y0": ("m", "lateral offset of the rotor at the drop, Y", "finite", "y0"),
+    "VX0": ("m/s", "lateral velocity of the rotor at the drop, X", "finite", "vx0"),
+    "VY0": ("m/s", "lateral velocity of the rotor at the drop, Y", "finite", "vy0"),
+    # the axial direction (a rotor with faces)
+    "axial_load": ("N", "constant external force along +z (a thrust load)", "finite", 0.0),
+    "Cd_axial": ("N s/m", "the rotor's axial damping to ground", "nonnegative", 2.0),
+}
+# the rotor's words: which way it stands (vertical: z up, gravity along -z)
+ORIENTATIONS = ("horizontal", "vertical")
+# the thrust AMB ([thrust]): its pd gains and its capacity (docs/model.md, "The axial direction")
+THRUST_KEYS = {
+    "P_z": ("N/m", "the thrust AMB's proportional gain", "nonnegative"),
+    "D_z": ("N s/m", "the thrust AMB's derivative gain", "nonnegative"),
+    "capacity_z": ("N", "the largest force the thrust AMB gives", "positive"),
 }
 # the rigid rotor's own keys (None: the file must give it)
 RIGID_KEYS = {
@@ -109,7 +127,9 @@ TDB_KEYS = ("Rs", "Rb", "Rm", "Mb", "Jb", "Kb", "Cb", "Cb_psi", "Mh", "Khx", "Kh
             "G_housing", "heat_partition", "journal_heat_share",
             # the bearing by name and its ball set (docs/model.md, "The touch-down bearing as a
             # ball set")
-            "bearing", "bearing_model", "Z", "Dw", "dm", "alpha0", "fi", "fo", "Pd", "theta_c0")
+            "bearing", "bearing_model", "Z", "Dw", "dm", "alpha0", "fi", "fo", "Pd", "theta_c0",
+            # its faces (docs/model.md, "The axial direction and vertical rotors")
+            "axial", "c_axial", "Kc_axial", "Cc_axial", "R_face", "Kb_axial", "Cb_axial")
 AMB_KEYS = ("actuator", "amb_capacity", "amb_gap", "amb_i0", "amb_bandwidth_hz", "pd_P", "pd_D",
             "v_eps")
 GEOMETRY_KEYS = {
@@ -130,7 +150,7 @@ GAP_KEYS = {
 }
 # an AMB station's air gap by the name the rotor file may give it: the actuator's s0
 AIR_GAP = "air_gap"
-TABLES = ("rotor", "unbalance", "tdb", "amb", "linear", "gap", "provenance")
+TABLES = ("rotor", "unbalance", "tdb", "amb", "linear", "gap", "thrust", "provenance")
 # keys of the run's Params that only the paper's rotor reads: refused with another rotor
 NOT_FOR_RIGID = PAPER_ROTOR_KEYS
 STATION_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -286,6 +306,8 @@ class Rotor:
     matrices: object = None      # a modal rotor's ModalMatrices
     matrices_file: str = ""      # ... and its .npz as the file names it
     gaps: tuple = ()             # one dict a [[gap]]: name, z (or node), clearance
+    orientation: str = "horizontal"  # or vertical: z up, gravity along -z
+    thrust: dict = field(default_factory=dict)  # the thrust AMB: P_z, D_z, capacity_z
 
     # --- construction -----------------------------------------------------------------------
     @classmethod
@@ -389,6 +411,10 @@ class Rotor:
                 raise ParameterError(f"{where}[rotor] matrices={matrices_file!r} is not "
                                      "allowed: give the file name of the rotor's .npz")
             matrices = _load_matrices(matrices_file, source, sha256)
+        orientation = head.pop("orientation", "horizontal")
+        if orientation not in ORIENTATIONS:
+            raise ParameterError(f"{where}[rotor] orientation={orientation!r} is not allowed: "
+                                 "choose horizontal or vertical")
         values = {}
         for key, value in head.items():
             if key not in keys:
@@ -422,6 +448,7 @@ class Rotor:
                                         UNBALANCE_KEYS[key][0])
             parsed.append(item)
         gaps = _gap_entries(where, data.get("gap", []), position, nodes)
+        thrust = _thrust_entry(where, data.get("thrust"))
         stations = {}
         for table, station_keys in (("tdb", TDB_KEYS), ("amb", AMB_KEYS),
                                     ("linear", LINEAR_KEYS)):
@@ -482,7 +509,8 @@ class Rotor:
         rotor = cls(name=name, kind=kind, values=values, unbalances=tuple(parsed),
                     tdb=stations["tdb"], amb=stations["amb"], description=description,
                     source=source, linear=stations["linear"], provenance=dict(provenance),
-                    matrices=matrices, matrices_file=matrices_file, gaps=gaps)
+                    matrices=matrices, matrices_file=matrices_file, gaps=gaps,
+                    orientation=orientation, thrust=thrust)
         rotor.check(Params())
         return rotor
 
@@ -525,6 +553,11 @@ class Rotor:
         clearance Rb - Rs > 0, mu_s >= mu_d, the air gap beyond every clearance), and that no
         parameter that only the paper's rotor reads is set."""
         if self.is_paper:
+            p = params.replace(**self.values) if self.values else params
+            if p.axial != "none":
+                raise ParameterError(f"parameter axial={p.axial!r} is not allowed with "
+                                     "rotor 'paper': it has no axial coordinate (give a rotor "
+                                     "file, rigid or modal, with tdb.NAME.axial)")
             return
         defaults = Params()
         for key in NOT_FOR_RIGID:
@@ -547,12 +580,42 @@ class Rotor:
                                      f"{self.tdb[station].get('offset_y', 0.0)}) is not allowed: "
                                      f"the seat offset must lie inside the clearance "
                                      f"{p.clearance:g} m, or the rotor starts in contact")
+        self._check_axial(params)
         for station in self.amb:
             p = self.station_params("amb", station, params)
             if not p.amb_gap > max(clearances) * (1 + 1e-9):
                 raise ParameterError(f"amb.{station}: parameter amb_gap={p.amb_gap} is not "
                                      f"allowed: the air gap must exceed every touch-down "
                                      f"clearance (largest {max(clearances):g} m)")
+
+    def faces(self, params: Params) -> dict:
+        """Each tdb station's ``axial`` word with the run's parameters, by station."""
+        return {name: self.station_params("tdb", name, params).axial for name in self.tdb}
+
+    def _check_axial(self, params: Params) -> None:
+        """The axial direction's keys together: R_face > 0 where given, a vertical rotor with
+        a face that stops it downward, an axial load with a face in its direction."""
+        for name, entry in self.tdb.items():
+            if "R_face" in entry and not entry["R_face"] > 0:
+                raise ParameterError(f"tdb.{name}: parameter R_face={entry['R_face']} is not "
+                                     "allowed: the face's mean radius must be > 0 m (leave it "
+                                     "out for (Rb + Rm) / 2)")
+        faces = self.faces(params)
+        down = [n for n, a in faces.items() if a in ("down", "both")]
+        up = [n for n, a in faces.items() if a in ("up", "both")]
+        if self.orientation == "vertical" and not down:
+            raise ParameterError(f"rotor {self.name!r}: orientation='vertical' is not allowed "
+                                 "with no face that stops it downward: set tdb.NAME.axial = "
+                                 "down or both at a station")
+        load = self.value("axial_load", params)
+        if load > 0 and not up:
+            raise ParameterError(f"rotor {self.name!r}: rotor.axial_load={load:g} is not "
+                                 "allowed: it pushes toward +z and no face stops the rotor "
+                                 "upward (set tdb.NAME.axial = up or both)")
+        if load < 0 and not down:
+            raise ParameterError(f"rotor {self.name!r}: rotor.axial_load={load:g} is not "
+                                 "allowed: it pushes toward -z and no face stops the rotor "
+                                 "downward (set tdb.NAME.axial = down or both)")
 
     # --- changes ----------------------------------------------------------------------------
     def replace(self, changes: dict | None = None, **more) -> "Rotor":
@@ -571,8 +634,8 @@ class Rotor:
             except ParameterError as exc:
                 raise ParameterError(f"--set {key}={value!r}: {exc}") from None
             parts = key.split(".")
-            if parts[0] == "rotor" and len(parts) == 2:
-                data["rotor"][parts[1]] = value
+            if parts[0] in ("rotor", "thrust") and len(parts) == 2:
+                data.setdefault(parts[0], {})[parts[1]] = value
             elif parts[0] in ("tdb", "amb", "linear") and len(parts) == 3:
                 if parts[1] not in data[parts[0]]:
                     names = ", ".join(data[parts[0]]) or "none"
@@ -608,6 +671,8 @@ class Rotor:
         if self.kind == "modal":
             head["matrices"] = self.matrices.path or self.matrices_file
             head["matrices_sha256"] = self.matrices.sha256
+        if self.orientation != "horizontal":
+            head["orientation"] = self.orientation
         data = {"rotor": {**head, **copy.deepcopy(self.values)},
                 "unbalance": [dict(u) for u in self.unbalances],
                 "tdb": copy.deepcopy(self.tdb), "amb": copy.deepcopy(self.amb)}
@@ -615,6 +680,8 @@ class Rotor:
             data["linear"] = copy.deepcopy(self.linear)
         if self.gaps:
             data["gap"] = [dict(g) for g in self.gaps]
+        if self.thrust:
+            data["thrust"] = dict(self.thrust)
         if self.provenance:
             data["provenance"] = dict(self.provenance)
         return data
@@ -635,6 +702,9 @@ class Rotor:
             lines += ["", "[[unbalance]]"] + [
                 f"{k} = {_toml_value(v)}  # {(GEOMETRY_KEYS if k == 'node' else UNBALANCE_KEYS)[k][0]}"
                 for k, v in u.items()]
+        if data.get("thrust"):
+            lines += ["", "[thrust]"] + [f"{k} = {_toml_value(v)}  # {THRUST_KEYS[k][0]}"
+                                         for k, v in data["thrust"].items()]
         for g in data.get("gap", []):
             lines += ["", "[[gap]]"] + [
                 f"{k} = {_toml_value(v)}" + (f"  # {(GEOMETRY_KEYS.get(k) or GAP_KEYS[k])[0]}"
@@ -689,6 +759,25 @@ def _tables(where: str, entries, table: str, allowed: tuple):
                 raise ParameterError(f"{at}key {key!r} is not allowed: the keys are "
                                      f"{', '.join(allowed)}{_near(key, allowed)}")
         yield at, entry
+
+
+def _thrust_entry(where: str, entry) -> dict:
+    """The ``[thrust]`` table checked: P_z, D_z and capacity_z, all given ({} without it)."""
+    if entry is None:
+        return {}
+    if not isinstance(entry, dict):
+        raise ParameterError(f"{where}[thrust] is not allowed as {entry!r}: give a table of "
+                             + ", ".join(THRUST_KEYS))
+    for key in entry:
+        if key not in THRUST_KEYS:
+            raise ParameterError(f"{where}[thrust] key {key!r} is not allowed: the keys are "
+                                 f"{', '.join(THRUST_KEYS)}{_near(key, THRUST_KEYS)}")
+    out = {}
+    for key, (unit, meaning, allowed) in THRUST_KEYS.items():
+        if key not in entry:
+            raise ParameterError(f"{where}[thrust] {key} is missing: give {meaning} in {unit}")
+        out[key] = _number(f"{where}[thrust] ", key, entry[key], allowed, unit)
+    return out
 
 
 def _gap_entries(where: str, entries, position: str, nodes: int) -> tuple:
@@ -769,6 +858,8 @@ def describe_rotor(rotor: Rotor, params: Params | None = None) -> list[str]:
                      "pairs at " + ", ".join(f"{f:.4g}" for f in sorted(set(
                          np.round(flexible, 6)))) + " Hz (free-free)")
         lines.append(_key_line("J", float(mm.J), "kg m^2", "polar inertia of the spin"))
+    lines.append(f"    {'orientation':<16} {rotor.orientation:>12}  {'':<10} which way it "
+                 "stands (vertical: z up, gravity along -z)")
     for key, (unit, meaning, _, default) in ROTOR_KEYS[rotor.kind].items():
         source = ("" if key in rotor.values else "  (the run's value)" if isinstance(default, str)
                   else "  (default)")
@@ -788,6 +879,10 @@ def describe_rotor(rotor: Rotor, params: Params | None = None) -> list[str]:
                              f"{max(value):.4g} {'rad/s' if key == 'speeds' else LINEAR_COEFFICIENTS[key]}")
             else:
                 lines.append(_key_line(key, value, LINEAR_COEFFICIENTS[key], "linear station"))
+    if rotor.thrust:
+        lines.append("  [thrust]")
+        for key, value in rotor.thrust.items():
+            lines.append(_key_line(key, value, *THRUST_KEYS[key][:2]))
     for g in rotor.gaps:
         lines.append(f"  [[gap]] {g['name']}  (watched without contact)")
         for key, value in g.items():
@@ -832,6 +927,13 @@ def key_kind(key: str, rotor: Rotor) -> str:
     if rotor.is_paper:
         raise ParameterError(f"key {key!r} is not allowed with rotor 'paper': its keys are the "
                              "parameter keys")
+    if parts[0] == "rotor" and len(parts) == 2 and parts[1] == "orientation":
+        return "choice"
+    if parts[0] == "thrust" and len(parts) == 2:
+        if parts[1] not in THRUST_KEYS:
+            raise ParameterError(f"key {key!r} is not allowed: the thrust AMB's keys are "
+                                 f"{', '.join(THRUST_KEYS)}{_near(parts[1], THRUST_KEYS)}")
+        return THRUST_KEYS[parts[1]][2]
     if parts[0] == "rotor" and len(parts) == 2:
         keys = ROTOR_KEYS[rotor.kind]
         if parts[1] not in keys:

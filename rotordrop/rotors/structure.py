@@ -137,6 +137,8 @@ class Structure:
     extras: dict = field(default_factory=dict)
     linear: tuple = ()
     gaps: tuple = ()
+    # the axial direction (a rotor with faces; None: none): see :func:`axial_of`
+    axial: dict | None = None
 
     @property
     def n(self) -> int:
@@ -226,6 +228,41 @@ def paper_structure(params: Params) -> Structure:
         params=p, omega0=p.omega0, psi0=p.psi0, disk_point=disk_rows)
 
 
+def axial_of(rotor: Rotor, params: Params, tdb: tuple, mass: float) -> dict | None:
+    """The axial direction of a rotor with faces (None without): gravity along -z (``g_z``,
+    m/s^2: g when vertical), ``axial_load`` (N), ``Cd_axial`` (N s/m), the rotor's ``mass``
+    (kg), the thrust AMB (``P_z``, ``D_z``, ``capacity_z``; 0 without one) and each face
+    station's ``faces`` entry (its index, whether down and up faces stop it, and its keys)."""
+    faces = []
+    for i, st in enumerate(tdb):
+        p = st.params
+        if p.axial == "none":
+            continue
+        faces.append({"station": i, "down": p.axial in ("down", "both"),
+                      "up": p.axial in ("up", "both"), "c": p.c_axial, "kc": p.Kc_axial,
+                      "cc": p.Cc_axial, "radius": p.R_face or 0.5 * (p.Rb + p.Rm),
+                      "kb": p.Kb_axial, "cb": p.Cb_axial, "mb": p.Mb})
+    if not faces:
+        return None
+    thrust = rotor.thrust or {"P_z": 0.0, "D_z": 0.0, "capacity_z": 0.0}
+    return {"g_z": params.g if rotor.orientation == "vertical" else 0.0,
+            "axial_load": rotor.value("axial_load", params),
+            "Cd_axial": rotor.value("Cd_axial", params), "mass": mass, **thrust,
+            "faces": faces}
+
+
+def _lateral_gravity(rotor: Rotor, gravity: np.ndarray) -> np.ndarray:
+    """The lateral gravity vector: none for a vertical rotor (gravity along -z)."""
+    return np.zeros_like(gravity) if rotor.orientation == "vertical" else gravity
+
+
+def _initial_motion(rotor: Rotor, params: Params) -> Params:
+    """The run's parameters with the rotor's state at the failure (X0, Y0, VX0, VY0) as the
+    initial offset and velocity that :func:`initial_state` reads."""
+    return params.replace(x0=rotor.value("X0", params), y0=rotor.value("Y0", params),
+                          vx0=rotor.value("VX0", params), vy0=rotor.value("VY0", params))
+
+
 def _rigid_rows(z: float) -> np.ndarray:
     """The rows of the point at z of a rigid rotor, q = (X, Y, a, b): (X + z a, Y + z b)."""
     return np.array([[1.0, 0.0, z, 0.0], [0.0, 1.0, 0.0, z]])
@@ -255,17 +292,19 @@ def rigid_structure(rotor: Rotor, params: Params) -> Structure:
     linear = linear_stations(rotor, lambda entry: (_rigid_rows(entry["z"]), entry["z"]))
     gaps = tuple(Gap(g["name"], _rigid_rows(g["z"]), g["clearance"], g["z"])
                  for g in rotor.gaps)
+    axial = axial_of(rotor, params, tdb, v["M"])
     return Structure(
         name=rotor.name, kind="rigid", coordinates=("X", "Y", "a", "b"), spins=("psi",),
         M=np.diag([v["M"], v["M"], v["Jt"], v["Jt"]]), K=np.zeros((4, 4)), G=G,
         damping=(("lateral", np.diag([v["Cd"], v["Cd"], 0.0, 0.0])),),
-        gravity=np.array([v["M"] * params.g, 0.0, 0.0, 0.0]), J=np.array([[v["Jp"]]]),
+        gravity=_lateral_gravity(rotor, np.array([v["M"] * params.g, 0.0, 0.0, 0.0])),
+        J=np.array([[v["Jp"]]]),
         Kp=np.zeros((1, 1)), spin_damping=(("spin", np.array([[v["Cd_psi"]]])),),
         main_spin=0, load_spin=0, Td=v["Td"], w_eps=v["w_eps"], tdb=tdb, amb=amb,
         unbalances=unbalances,
         translation=np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]), tilt=tilt,
-        params=params, omega0=v["omega0"], psi0=v["psi0"], extras={"rotation": tilt},
-        linear=linear, gaps=gaps)
+        params=_initial_motion(rotor, params), omega0=v["omega0"], psi0=v["psi0"],
+        extras={"rotation": tilt}, linear=linear, gaps=gaps, axial=axial)
 
 
 def linear_stations(rotor: Rotor, placed) -> tuple:
@@ -318,6 +357,8 @@ def modal_structure(rotor: Rotor, params: Params) -> Structure:
     linear = linear_stations(rotor, placed)
     gaps = tuple(Gap(g["name"], np.array(placed(g)[0]), g["clearance"], placed(g)[1])
                  for g in rotor.gaps)
+    t = np.asarray(mm.translation[0])
+    axial = axial_of(rotor, params, tdb, float(t @ np.asarray(M) @ t))
     # the tilt: the rigid-body rotation's amplitude (the mass-weighted best line's slope)
     rotation = mm.rotation
     tilt = np.vstack([(M @ rotation[i]) / (rotation[i] @ M @ rotation[i]) for i in (0, 1)])
@@ -330,12 +371,14 @@ def modal_structure(rotor: Rotor, params: Params) -> Structure:
         name=rotor.name, kind="modal",
         coordinates=tuple(f"u{i + 1}" for i in range(r)) + tuple(f"v{i + 1}" for i in range(r)),
         spins=("psi",), M=np.array(M), K=stiffness, G=np.array(mm.G),
-        damping=tuple(damping), gravity=np.array(mm.gravity) * params.g,
+        damping=tuple(damping),
+        gravity=_lateral_gravity(rotor, np.array(mm.gravity) * params.g),
         J=np.array([[float(mm.J)]]), Kp=np.zeros((1, 1)),
         spin_damping=(("spin", np.array([[v["Cd_psi"]]])),), main_spin=0, load_spin=0,
         Td=v["Td"], w_eps=v["w_eps"], tdb=tdb, amb=amb, unbalances=unbalances,
-        translation=np.array(mm.translation), tilt=tilt, params=params, omega0=v["omega0"],
-        psi0=v["psi0"], linear=linear, gaps=gaps,
+        translation=np.array(mm.translation), tilt=tilt,
+        params=_initial_motion(rotor, params), omega0=v["omega0"], psi0=v["psi0"],
+        linear=linear, gaps=gaps, axial=axial,
         extras={"rotation": np.array(rotation), "z_cm": z_cm,
                 "node_rows": np.array(mm.node_rows), "node_z": np.array(mm.node_z) - z_cm,
                 # the coordinates are modes (M = I, K diagonal): their energies are the modes'
@@ -400,6 +443,9 @@ def state_names(s: Structure) -> tuple[list, list]:
     for st in s.tdb:
         names += [f"tdb.{st.name}.{k}" for k in ("Xb", "Yb", "psi_b", "Xh", "Yh")]
         units += ["m", "m", "rad", "m", "m"]
+    if s.axial:
+        names += ["Zc"] + [f"tdb.{s.tdb[f['station']].name}.Zb" for f in s.axial["faces"]]
+        units += ["m"] * (1 + len(s.axial["faces"]))
     names += [f"{n}_dot" for n in names[:len(names)]]
     units += [u + "/s" for u in units]
     for st in s.amb:
@@ -419,6 +465,14 @@ def state_names(s: Structure) -> tuple[list, list]:
             "E_contact_damping", "E_sliding_friction", "E_rolling_friction", "impulse_N",
             "miner_rad")]
         units += ["J"] * 6 + ["N s", "rad"]
+    if s.axial:
+        for f in s.axial["faces"]:
+            names += [f"tdb.{s.tdb[f['station']].name}.{k}" for k in (
+                "E_face_contact_damping", "E_face_sliding_friction", "E_ring_axial_damping",
+                "axial_impulse_N")]
+            units += ["J"] * 3 + ["N s"]
+        names += ["E_axial_damping", "W_thrust", "W_axial_load"]
+        units += ["J"] * 3
     return names, units
 
 
@@ -442,20 +496,35 @@ class Layout:
     nes: int
     nscratch: int
 
+    nf: int = 0      # tdb stations with faces (the axial direction)
+
     @classmethod
     def of(cls, s: Structure) -> "Layout":
         n, m, nt, na, nu = s.n, s.m, len(s.tdb), len(s.amb), len(s.unbalances)
         nl = len(s.linear)
-        npos = n + m + K.NRING * nt
+        nf = len(s.axial["faces"]) if s.axial else 0
+        # positions: the lateral coordinates, the spins, the rings, then (with faces) Zc and
+        # each face station's ring Zb
+        npos = n + m + K.NRING * nt + (1 + nf if nf else 0)
         current = 2 * npos
         nmotion = current + 2 * na
         ne, nes = len(s.damping), len(s.spin_damping)
-        ny = nmotion + ne + nes + K.NSQ + K.NSTQ * nt
+        ny = nmotion + ne + nes + K.NSQ + K.NSTQ * nt + (K.NFQ * nf + K.NAQ if nf else 0)
         gyro = bool(np.any(s.G != 0.0))
         nz = 2 * n + 2 * (nt + na + nu + nl) + (2 * n if gyro else 0)
-        nscratch = (nt + na + nu + nl + 1) * K.NPT + nz + 2 * m + nt
+        nscratch = (nt + na + nu + nl + 1) * K.NPT + nz + 2 * m + nt + (K.NFS * nt if nf
+                                                                         else 0)
         return cls(n, m, nt, na, nu, nl, npos, n + m, current, nmotion, nmotion, ny, ne, nes,
-                   nscratch)
+                   nscratch, nf)
+
+    @property
+    def axial(self) -> int:
+        """Index of Zc among the positions (each face station's Zb follows)."""
+        return self.n + self.m + K.NRING * self.nt
+
+    def axial_quad(self) -> int:
+        """Index of the first axial quadrature (the first face station's FQ_*)."""
+        return self.station_quad(self.nt)
 
     def works(self) -> int:
         """Index of the first work quadrature (W_unbalance)."""
@@ -464,6 +533,24 @@ class Layout:
     def station_quad(self, s: int) -> int:
         """Index of tdb station ``s``'s first quadrature."""
         return self.works() + K.NSQ + K.NSTQ * s
+
+
+def face_forces(s: Structure, y: np.ndarray) -> np.ndarray:
+    """Each face station's face force N_a (N) at each state row of ``y`` (shape (rows, ny)),
+    shape (rows, nf), from the state as docs/model.md writes it (in numpy: the recording's and
+    the checks' reading, beside the kernel's)."""
+    lay = Layout.of(s)
+    ax = lay.axial
+    out = np.zeros((len(y), lay.nf))
+    for k, f in enumerate(s.axial["faces"] if s.axial else []):
+        dz = y[:, ax] - y[:, ax + 1 + k]
+        dvz = y[:, lay.npos + ax] - y[:, lay.npos + ax + 1 + k]
+        down = f["down"] & ((not f["up"]) | (dz < 0.0))
+        delta = np.where(down, -dz, dz) - f["c"]
+        rate = np.where(down, -dvz, dvz)
+        out[:, k] = np.where(delta > 0.0, np.maximum(0.0, f["kc"] * delta + f["cc"] * rate),
+                             0.0)
+    return out
 
 
 def initial_state(s: Structure) -> np.ndarray:
@@ -482,7 +569,7 @@ def initial_state(s: Structure) -> np.ndarray:
         b = lay.ring + K.NRING * i
         y[b + K.RG_XB] = y[b + K.RG_XH] = st.offset[0]
         y[b + K.RG_YB] = y[b + K.RG_YH] = st.offset[1]
-    return y
+    return y  # Zc, Zc' and every ring's Zb start at 0
 
 
 def slip_mobility(s: Structure, station: Station) -> float:
@@ -544,6 +631,7 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     (float64) the coefficients, ``qi`` (int64) the layout and the sparse matrices' indices,
     ``qs`` (float64, shape (nt + na + 1, NQP)) one row a station and the run's row last."""
     lay = Layout.of(s)
+    ax = s.axial
     n, m = lay.n, lay.m
     minv = np.linalg.inv(s.M)
     jinv = np.linalg.inv(s.J)
@@ -570,6 +658,8 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
         stations.append(row)
         extra[lay.nt + a, K.EX_Z] = st.z
     run = prepare_row(s.params, control, force, then, switch_auto)
+    if ax and ax["g_z"] > 0.0:  # vertical: gravity along -z, none on the unbalances' spins
+        run[K.Q_G] = 0.0
     run[K.Q_TD] = s.Td
     run[K.Q_WEPS] = s.w_eps
     run[K.Q_STICK_TAU] = stick_tau
@@ -606,6 +696,12 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
         pack.ints.extend(e for e, _, _ in terms)
     pack.dense(K.SI_F_GYE, s.G)
     pack.dense(K.SI_F_GAPS, [(g.centre[0], g.centre[1], g.clearance) for g in s.gaps])
+    if ax:
+        pack.dense(K.SI_F_AXIAL, [(ax["g_z"], ax["axial_load"], ax["Cd_axial"], ax["mass"],
+                                   1.0 / ax["mass"], ax["P_z"], ax["D_z"], ax["capacity_z"])])
+        pack.dense(K.SI_F_FACES, [(f["station"], float(f["down"]), float(f["up"]), f["c"],
+                                   f["kc"], f["cc"], f["radius"], f["kb"], f["cb"],
+                                   1.0 / f["mb"]) for f in ax["faces"]])
     speeds = linear_speeds(s.linear)
     pack.dense(K.SI_F_LSPD, speeds)
     pack.dense(K.SI_F_LIN, [np.concatenate([np.ravel(k), np.ravel(c)])
@@ -622,6 +718,9 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     head.update({K.SI_S_Z: z, K.SI_S_FORCES: z + 2 * n, K.SI_S_TORQUE: torque,
                  K.SI_S_PDD: torque + m, K.SI_S_R: torque + 2 * m})
     pack.ints.extend([st.spin for st in s.tdb] + [u.spin for u in s.unbalances])
+    if ax:
+        head.update({K.SI_NF: lay.nf, K.SI_AXIAL: lay.axial, K.SI_AXQ: lay.axial_quad(),
+                     K.SI_S_FACE: torque + 2 * m + lay.nt})
     for index, value in head.items():
         pack.ints[index] = value
     qf = np.array(pack.floats + [0.0], dtype=np.float64)  # never empty
