@@ -30,6 +30,7 @@ from .flexible import FlexiblePlan, flexible
 from .heat import HeatPlan, heat_and_life
 from .sensitivity import WhirlSensitivityPlan, what_decides_whirl
 from .bearing import BearingPlan, the_bearing_itself
+from .vertical import VerticalPlan, vertical_flywheel
 from .two_planes import TwoPlanesPlan, own_rotors, two_planes
 
 PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
@@ -93,6 +94,8 @@ class ReportPlan:
     whirl_sensitivity: object = None
     # the section "The bearing itself" (rotordrop.reporting.bearing)
     bearing: object = None
+    # the section "A vertical flywheel" (rotordrop.reporting.vertical)
+    vertical: object = None
 
     @classmethod
     def quick(cls):
@@ -111,7 +114,7 @@ class ReportPlan:
                                     refine=1, iterations=2),
                    two_planes=TwoPlanesPlan.quick(), flexible=FlexiblePlan.quick(),
                    heat=HeatPlan.quick(), whirl_sensitivity=WhirlSensitivityPlan.quick(),
-                   bearing=BearingPlan.quick())
+                   bearing=BearingPlan.quick(), vertical=VerticalPlan.quick())
 
 
 # --- figures --------------------------------------------------------------------------------------
@@ -698,6 +701,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
     decides = what_decides_whirl(out, plan.whirl_sensitivity or WhirlSensitivityPlan(), workers)
     log("report: the bearing itself (the lumped ring and a ball set)")
     bearing = the_bearing_itself(out, plan.bearing or BearingPlan(), workers)
+    log("report: a vertical flywheel (its faces, the thrust AMB)")
+    vertical = vertical_flywheel(out, plan.vertical or VerticalPlan(), workers)
     yours = own_rotors(out, rotors, two_planes_plan)
     verification = Path(verification)
     if verification.exists():
@@ -766,7 +771,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
         regime=regime["regime"]["none"], regime_study=regime, checks=checks,
         recontrol=recontrol, uncertainty=uncertainty,
         fidelity=fidelity, site=site, planes=planes, flex=flex, heat=heat, decides=decides,
-        bearing=bearing,
+        bearing=bearing, vertical=vertical,
         yours=yours, decision_text=_decision_text(), parameters=_model_tables(), figures=figures,
         provenance=_provenance(time.perf_counter() - start), quick=quick, plan=plan,
         expected_figures=expected_figures, expected_tables=expected_tables)
