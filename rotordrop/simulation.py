@@ -857,6 +857,12 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
             face = dict(axial[name])
             m["friction_heat_J"] = {**m["friction_heat_J"], "face": face.pop("face_heat_J")}
             m.update(face)
+            # an angular-contact pair's static load, ISO 76: P0 = Fr + 0.52 Fa, from the
+            # largest radial and axial loads taken together (a bound: they need not coincide)
+            from .kernels.axial import PAIR_Y0
+            p0 = m["max_radial_force_N"] + PAIR_Y0 * m["max_axial_force_N"]
+            c0 = next(st.params.bearing_C0 for st in run.structure.tdb if st.name == name)
+            m["static_safety"] = c0 / p0 if p0 > 0 else None
     # the heat figures are folded at every step; what still depends on the recording
     recording_dependent = ([] if p.thermal != "on" else [
         "thermal = on: the growth is fed back block by block from the recorded rows, so the "

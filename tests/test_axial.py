@@ -189,3 +189,35 @@ def test_a_recording_of_the_vertical_flywheel_has_its_axial_motion(tmp_path):
     mag = structure_magnification(r.structure())
     z0 = sorted({-0.2, 0.2, -0.14, 0.14, -0.22, 0.22})[0]
     assert last[0][2] == pytest.approx(z0 + r["Zc"][-1] * mag, abs=1e-6)
+
+
+def test_the_face_s_heat_goes_into_the_bearing_s_thermal_network():
+    # the vertical flywheel landing on its face: every joule of friction at A, the face's
+    # among it, enters A's network (half the face's into the journal, half into the ring)
+    r = rd.simulate(rotor="vertical-flywheel", control="velocity", force=40.0, duration=0.1,
+                    record_every=100, rrd=False)
+    a = r.metrics["stations"]["A"]
+    heat = a["friction_heat_J"]
+    assert heat["face"] > 10.0
+    assert a["heat_balance"]["into_network_J"] == pytest.approx(sum(heat.values()), rel=1e-6)
+    b = r.metrics["stations"]["B"]
+    assert b["heat_balance"]["into_network_J"] == pytest.approx(
+        sum(b["friction_heat_J"].values()), rel=1e-6)
+
+
+def test_a_face_station_s_life_and_static_safety_take_the_axial_load():
+    # the symmetric rigid rotor pressed by 150 N onto B's up face, B out of radial contact
+    # at rest: Miner's sum grows as the pair's equivalent load 0.93 Fa (Fa > 1.14 Fr) cubed,
+    # and the static safety is C0 / (Fr + 0.52 Fa) at the largest loads
+    rotor = Rotor.load("rigid-symmetric").replace({"tdb.B.axial": "up",
+                                                   "rotor.axial_load": 150.0})
+    r = rd.simulate(rotor=rotor, control="velocity", force=40.0, duration=0.2,
+                    record_every=100, rrd=False, solver="adaptive")
+    b = r.metrics["stations"]["B"]
+    p = rd.Params()
+    assert b["static_safety"] == pytest.approx(
+        p.bearing_C0 / (b["max_radial_force_N"] + 0.52 * b["max_axial_force_N"]), rel=1e-12)
+    # Miner's rate against the radial load alone: the axial load adds to it
+    alone = rd.simulate(rotor=Rotor.load("rigid-symmetric"), control="velocity", force=40.0,
+                        duration=0.2, record_every=100, rrd=False, solver="adaptive")
+    assert b["l10_fraction"] > alone.metrics["stations"]["B"]["l10_fraction"]

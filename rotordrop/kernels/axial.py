@@ -59,3 +59,18 @@ def thrust_force(law, zc, vzc, weight_z, load, pz, dz, capacity):
         return 0.0
     f = weight_z - load - pz * zc - dz * vzc
     return min(capacity, max(-capacity, f))
+
+
+# ISO 281's factors for a pair of 40-degree angular-contact ball bearings, back to back (the
+# touch-down bearing of a rotor with faces, D22): P = Fr + 0.55 Fa up to Fa / Fr = e = 1.14,
+# else 0.57 Fr + 0.93 Fa; ISO 76's static P0 = Fr + 0.52 Fa
+PAIR_E, PAIR_Y1, PAIR_X2, PAIR_Y2, PAIR_Y0 = 1.14, 0.55, 0.57, 0.93, 0.52
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def pair_equivalent_load(radial, axial):
+    """The equivalent dynamic load (N) of a pair of 40-degree angular-contact ball bearings
+    under the radial load ``radial`` and the axial load ``axial`` (N; ISO 281)."""
+    if axial <= PAIR_E * radial:
+        return radial + PAIR_Y1 * axial
+    return PAIR_X2 * radial + PAIR_Y2 * axial

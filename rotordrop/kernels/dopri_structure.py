@@ -371,7 +371,7 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
                     True, wt)
         # the points of y: the right-hand sides since its own have overwritten them
         _points(y, qf, qi, hd, scr, 0, nt)
-        structure_sample_heat(t, window, True, y, aux0, qi, hd, qs, mt, windows, scr)
+        structure_sample_heat(t, window, True, y, aux0, qf, qi, hd, qs, mt, windows, scr)
         structure_sample(t, h_try, y, aux0, qf, qi, hd, qs, mg, ma, True, wt)
         for s in range(nt):
             if delta0[s] > 0.0 or aux_new[s, A_DELTA] > 0.0:
@@ -451,7 +451,7 @@ def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, 
     for s in range(hd[SI_NT]):
         _sample(int(st[S_STEPS]), t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], 0,
                 impacts[s], False, 1.0)
-    structure_sample_heat(t, 0, False, y, aux0, qi, hd, qs, mt, windows, scr)
+    structure_sample_heat(t, 0, False, y, aux0, qf, qi, hd, qs, mt, windows, scr)
     structure_sample(t, st[S_H_PREV], y, aux0, qf, qi, hd, qs, mg, ma, False, 1.0)
     row = int(st[S_NEXT_ROW])
     if row < rec.shape[0] and row * record_dt <= t * (1.0 + 1e-12):

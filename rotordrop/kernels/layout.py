@@ -117,8 +117,10 @@ NREC = 1 + NY + NAUX
  # the first axial contact (s; -1: none; interpolated within its step), the steps in axial
  # contact, the previous sample's face penetration (m); the run's least and largest Zc (m)
  M_AX_MAXN, M_AX_TMAXN, M_AX_TFIRST, M_AX_STEPS, M_AX_DELTA_PREV, M_AX_ZMIN, M_AX_ZMAX,
- M_AX_T_PREV) = range(48)
-NM = 48
+ M_AX_T_PREV,
+ # a face station's cumulative face heat at the previous sample (J; kernels.thermal)
+ M_HEAT_FACE) = range(49)
+NM = 49
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and

@@ -200,7 +200,7 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
                 for s in range(nt):
                     _sample(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
                             True, 1.0)
-                structure_sample_heat(t, window, True, y, aux0, qi, h, qs, mt, windows, scr)
+                structure_sample_heat(t, window, True, y, aux0, qf, qi, h, qs, mt, windows, scr)
                 structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, True, 1.0)
                 if n == next_record:
                     structure_record(rec, n // record_every, t, y, aux0, qi, h)
@@ -228,7 +228,7 @@ def finish_structure(y, qf, qi, qs, dt, n_total, record_every, rec, mt, ma, mg, 
                          law_at(t, qs[h[SI_NT] + h[SI_NA]], mg[M_SWITCH_T]), k, aux0, scr)
     for s in range(h[SI_NT]):
         _sample(n_total, t, dt, aux0[s], qs[s], mt[s], windows[s], 0, impacts[s], False, 1.0)
-    structure_sample_heat(t, 0, False, y, aux0, qi, h, qs, mt, windows, scr)
+    structure_sample_heat(t, 0, False, y, aux0, qf, qi, h, qs, mt, windows, scr)
     structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, False, 1.0)
     if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
         structure_record(rec, n_total // record_every, t, y, aux0, qi, h)

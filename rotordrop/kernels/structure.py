@@ -23,7 +23,8 @@ import numpy as np
 from numba import njit
 
 from .actuator import amb_station, law_at
-from .axial import face_energy, face_force, face_friction, face_penetration, thrust_force
+from .axial import (face_energy, face_force, face_friction, face_penetration,
+                    pair_equivalent_load, thrust_force)
 from .ballset import ball_set_force
 from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope,
                       ring_accelerations, rolling_torque, station_dissipation)
@@ -58,7 +59,7 @@ from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ
                      ST_E_SLIDING, ST_INT_MINER, ST_INT_N, UN_COS, UN_ME, UN_SIN)
 from .linear import linear_station_force, speed_interval
 from .metrics import _amb_maxima, _auto_switch, _levitation, fold_gap
-from .thermal import fold_heat, miner_rate
+from .thermal import fold_face_heat, fold_heat, miner_rate
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -331,7 +332,9 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             vxb, vyb, wb, vxh, vyh, n_force, aux[s, A_NEL], aux[s, A_DDOT], f_mu,
             aux[s, A_SLIP], t_roll, q)
         dy[e + ST_INT_N] = n_force
-        dy[e + ST_INT_MINER] = miner_rate(n_force, wb, q)
+        # a face station's life under the radial and the axial load together (D22)
+        dy[e + ST_INT_MINER] = miner_rate(pair_equivalent_load(
+            n_force, scr[h[SI_S_FACE] + NFS * s + FS_NA]) if nf > 0 else n_force, wb, q)
     if nf > 0:
         _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr)
     # kinematics
@@ -658,11 +661,15 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def structure_sample_heat(t, w, counted, y, aux, qi, h, qs, mt, windows, scr):
+def structure_sample_heat(t, w, counted, y, aux, qf, qi, h, qs, mt, windows, scr):
     """Each tdb station's sample at time ``t`` of window ``w`` into its heat accumulators
-    (``mt[s]``, ``windows[s]``; :func:`rotordrop.kernels.thermal.fold_heat`). The stations'
-    points are read from ``scr``, where the right-hand side at ``y`` (or :func:`_points`) put
-    them."""
+    (``mt[s]``, ``windows[s]``; :func:`rotordrop.kernels.thermal.fold_heat`), a face
+    station's face heat with it (:func:`rotordrop.kernels.thermal.fold_face_heat`). The
+    stations' points are read from ``scr``, where the right-hand side at ``y`` (or
+    :func:`_points`) put them."""
+    for k in range(h[SI_NF]):
+        s = int(qf[h[SI_F_FACES] + NFC * k + FC_STATION])
+        fold_face_heat(counted, y[h[SI_AXQ] + NFQ * k + FQ_E_SLIDING], mt[s], windows[s])
     n = h[SI_N]
     npos = h[SI_NPOS]
     ring = h[SI_RING]

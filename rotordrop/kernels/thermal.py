@@ -10,7 +10,8 @@ import math
 
 from numba import njit
 
-from .layout import (KERNEL, M_HEAT_BETWEEN, M_HEAT_SHARE, M_HEAT_SLIDING, M_HEAT_WINDOW,
+from .layout import (KERNEL, M_HEAT_BETWEEN, M_HEAT_FACE, M_HEAT_SHARE, M_HEAT_SLIDING,
+                     M_HEAT_WINDOW,
                      Q_HEAT_HERTZ, Q_HEAT_INV_C, Q_HEAT_K, Q_HEAT_KAPPA, Q_HEAT_SHARE,
                      Q_HEAT_WIDTH, Q_RB, Q_RS, WIN_FLASH_B, WIN_FLASH_J, WIN_HEAT_BETWEEN,
                      WIN_HEAT_JOURNAL, WIN_HEAT_SLIDING, WIN_TFLASH_B, WIN_TFLASH_J)
@@ -185,6 +186,21 @@ def flash_rises(n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy, q):
     return surface_rises(n_force, f_mu, slip, w_journal, w_ring, whirl_rate(x, y, vx, vy),
                          q[Q_RS], q[Q_RB], q[Q_HEAT_HERTZ], q[Q_HEAT_WIDTH], q[Q_HEAT_K],
                          q[Q_HEAT_KAPPA], q[Q_HEAT_SHARE])
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
+def fold_face_heat(counted, face, m, windows):
+    """Fold a face station's face heat into the window of the step that ended here, before
+    :func:`fold_heat` moves on: the change of the cumulative ``face`` (J, the face's sliding
+    friction) since the previous sample joins the window's sliding heat, half of it the
+    journal's (the rotor's face) and half the inner ring's (two like steel faces; D22)."""
+    previous = int(m[M_HEAT_WINDOW])
+    if previous >= 0:
+        heat = face - m[M_HEAT_FACE]
+        windows[previous, WIN_HEAT_SLIDING] += heat
+        windows[previous, WIN_HEAT_JOURNAL] += 0.5 * heat
+    if counted:
+        m[M_HEAT_FACE] = face
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
