@@ -31,7 +31,7 @@ def test_every_parameter_key_and_switch_value_is_documented():
 def test_every_decision_has_its_text_and_the_report_reads_it():
     text = MODEL.read_text(encoding="utf-8")
     codes = re.findall(r"^- \*\*(D\d+)\*\*", text, re.M)
-    assert codes == [f"D{i}" for i in range(1, 21)]
+    assert codes == [f"D{i}" for i in range(1, 23)]
     assert model_text() == text
     assert [d["code"] for d in _decision_text()] == codes
 
