@@ -3,12 +3,13 @@ the Rerun viewer copied into it draws a recording.
 
 Serves the site folder on loopback (as a published site is served), loads the page through
 Playwright for Python, takes a screenshot of the whole page (one viewport at a time, joined,
-each part checked to show something of its own), and checks that the page's own render check (every
-expected figure and table present) passed, that no script error was raised and that the page
-logged no console error; with ``--results`` it also checks that no verification check failed.
-Then it follows the page's link that opens the velocity case in the embedded viewer and checks
-its pixels as ``check_viewer.py`` does (screenshot ``viewer-embedded-paper-velocity.png``
-beside the page). Exits 0 when all is well, 1 with one line a problem.
+each part checked to show something of its own; kept at half scale), and checks that the
+page's own render check (every expected figure and table present) passed, that no script error
+was raised and that the page logged no console error; with ``--results`` it also checks that no
+verification check failed. Then it follows the page's link that opens the velocity case in the
+embedded viewer and checks its pixels as ``check_viewer.py`` does (screenshot
+``viewer-embedded-paper-velocity.png`` beside the page). Exits 0 when all is well, 1 with one
+line a problem.
 
 Without Chromium (a newcomer's machine) it checks the HTML text for every expected figure and
 table instead, says that the rendering was not checked, and passes; under CI (``CI`` set),
@@ -133,7 +134,11 @@ def paged_screenshot(tab, screenshot: Path) -> list[str]:
     whole = np.concatenate(parts, axis=0)
     if whole.shape[0] != height:
         problems.append(f"the screenshot is {whole.shape[0]} px tall, the page {height} px")
-    mpimg.imsave(screenshot, whole)
+    # kept at half the scale, each pixel the mean of four: the whole page at full scale (8.9
+    # MB) alone would take the published site past its 150 MB
+    rows, cols = whole.shape[0] // 2 * 2, whole.shape[1] // 2 * 2
+    half = whole[:rows, :cols].reshape(rows // 2, 2, cols // 2, 2, 3).mean(axis=(1, 3))
+    mpimg.imsave(screenshot, half)
     if not screenshot.exists() or screenshot.stat().st_size < 10_000:
         problems.append("no screenshot was taken")
     return problems
