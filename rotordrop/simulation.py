@@ -678,10 +678,10 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
         growth.report(result.metrics)
 
 
-# the keys of each station in the JSON's ``stations`` (the top-level keys are the worst's)
 # a rotor with faces: each station's axial keys (docs/model.md, "The axial direction")
 AXIAL_KEYS = ("max_axial_force_N", "mean_axial_force_N", "first_axial_contact_s",
               "axial_contact_fraction")
+# the keys of each station in the JSON's ``stations`` (the top-level keys are the worst's)
 STATION_KEYS = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_force_N",
                 "max_penetration_m", "first_contact_s", "contact_fraction", "contact_onsets",
                 "backward_whirl_revolutions", "forward_whirl_revolutions", "response_form",

@@ -35,6 +35,11 @@ A rotor file::
     z = 0.12            # (node on a modal rotor)
     clearance = 3e-4    # m
 
+A rotor may stand vertical (``orientation = "vertical"`` in ``[rotor]``, gravity along -z), a
+station have faces (``axial = "down"``, ``"up"``, ``"both"``) and the rotor a thrust AMB
+(``[thrust]``: ``P_z``, ``D_z``, ``capacity_z``): docs/model.md, "The axial direction and
+vertical rotors".
+
 A station's key that the file does not set takes the run's parameter value (Table 1, or what
 ``--params`` and ``--set KEY=VALUE`` give); ``--set tdb.B.offset_x=1e-4``, ``--set rotor.Jt=0.05``
 and ``--set unbalance.2.me=0`` change one key of the rotor. Every problem is a
