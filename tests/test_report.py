@@ -101,9 +101,10 @@ def test_python_api_has_the_command_names():
 
 
 def test_paged_screenshot_shows_the_whole_long_page(tmp_path):
-    """A 15000 px page of bands of known colours: the joined screenshot is as tall as the page
-    and shows each band's own colour where the band is (a full-page capture repeats its top from
-    about 8200 px down), and a page whose parts repeat is caught."""
+    """A 15000 px page of bands of known colours: the joined screenshot, kept at half scale, is
+    half as tall as the page and shows each band's own colour where the band is (a full-page
+    capture repeats its top from about 8200 px down), and a page whose parts repeat is
+    caught."""
     if check_report.chromium() is None:
         if os.environ.get("CI"):
             pytest.fail("chromium is missing under CI: .ci/run installs it")
@@ -120,9 +121,9 @@ def test_paged_screenshot_shows_the_whole_long_page(tmp_path):
         problems = check_report.paged_screenshot(tab, tmp_path / "shot.png")
         image = mpimg.imread(tmp_path / "shot.png")[:, :, :3]
         assert problems == []
-        assert image.shape[0] == 15000
+        assert image.shape[:2] == (7500, 200)
         for i, colour in enumerate(colours):
-            shown = (image[i * 1000 + 500, 200] * 255).round()
+            shown = (image[i * 500 + 250, 100] * 255).round()
             assert tuple(shown) == colour, (i, shown, colour)
         # two bands of one colour, two viewports tall each: the parts repeat
         same = '<div style="height:2000px;background:rgb(10,200,30)"></div>' * 2
