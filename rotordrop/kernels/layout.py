@@ -262,8 +262,8 @@ AQ_E_DAMPING, AQ_W_THRUST, AQ_W_LOAD = range(3)
 NAQ = 3
 # per face station, its scratch: the face force N_a (N), its sign on the rotor (+1: a down face
 # pushes the rotor up), the face's friction force (N) and slip (m/s), the penetration (m)
-FS_NA, FS_SIGMA, FS_FF, FS_VF, FS_DELTA = range(5)
-NFS = 5
+FS_NA, FS_SIGMA, FS_FF, FS_VF, FS_DELTA, FS_DDOT = range(6)
+NFS = 6
 # a gap watched without contact: its centre (m, X and Y: the levitated rotor's point there) and
 # its radial clearance (m)
 GP_OFFX, GP_OFFY, GP_CLEARANCE = range(3)

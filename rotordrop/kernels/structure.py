@@ -31,8 +31,8 @@ from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope
 from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ, AX_GZ,
                      AX_IMASS, AX_LOAD, AX_MASS, AX_PZ, FC_C, FC_CB, FC_CC, FC_DOWN, FC_IMB,
                      FC_KB, FC_KC, FC_R, FC_STATION, FC_UP, FQ_E_CONTACT, FQ_E_RING,
-                     FQ_E_SLIDING, FQ_INT_NA, FS_DELTA, FS_FF, FS_NA, FS_SIGMA, FS_VF,
-                     M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST, M_AX_TMAXN,
+                     FQ_E_SLIDING, FQ_INT_NA, FS_DDOT, FS_DELTA, FS_FF, FS_NA, FS_SIGMA,
+                     FS_VF, M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST, M_AX_TMAXN,
                      M_AX_T_PREV, M_AX_ZMAX, M_AX_ZMIN, NFC, NFQ, NFS, SI_AXIAL, SI_AXQ,
                      SI_F_AXIAL, SI_F_FACES, SI_NF, SI_S_FACE,
                      ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
@@ -137,7 +137,7 @@ def _faces(y, qf, qi, h, qs, scr):
     for k in range(h[SI_NF]):
         f = h[SI_F_FACES] + NFC * k
         s = int(qf[f + FC_STATION])
-        delta, _, sigma, n_axial = face_state(y, qf, h, k)
+        delta, ddot, sigma, n_axial = face_state(y, qf, h, k)
         spin = qi[spins + s] & INDEX_MASK
         radius = qf[f + FC_R]
         v_face = radius * (y[ow + spin] - y[npos + ring + NRING * s + RG_PB])
@@ -148,6 +148,7 @@ def _faces(y, qf, qi, h, qs, scr):
         scr[at + FS_FF] = f_face
         scr[at + FS_VF] = v_face
         scr[at + FS_DELTA] = delta
+        scr[at + FS_DDOT] = ddot
         scr[torque + spin] -= f_face * radius
 
 
@@ -181,8 +182,8 @@ def _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr):
                                  - sigma * n_axial) * qf[f + FC_IMB]
         total += sigma * n_axial
         e = axq + NFQ * k
-        ddot = -sigma * (vzc - vzb)
-        dy[e + FQ_E_CONTACT] = ((n_axial - qf[f + FC_KC] * delta) * ddot if delta > 0.0
+        dy[e + FQ_E_CONTACT] = ((n_axial - qf[f + FC_KC] * delta) * scr[at + FS_DDOT]
+                                if delta > 0.0
                                 else 0.0)
         dy[e + FQ_E_SLIDING] = f_face * scr[at + FS_VF]
         dy[e + FQ_E_RING] = qf[f + FC_CB] * vzb * vzb
