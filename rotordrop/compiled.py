@@ -292,6 +292,8 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
                 y, qf, qi, qs, np.zeros(K.NSE))),
             ("structure_energy_series", lambda: K.structure_energy_series(
                 rec, qf, qi, qs, np.zeros((2, K.NSE)))),
+            ("structure_face_series", lambda: K.structure_face_series(
+                rec, qf, qi, np.zeros((2, 0)))),
         ] + _heat_steps()
     if path == "structure-adaptive":
         tol = np.full((2, lay.nmotion), 1e-6)

@@ -746,8 +746,8 @@ class StructureRecording(RunRecording):
             ax = lay.axial
             send("/axial/position", times, rr.Scalars.columns(
                 scalars=y[:, ax:ax + 1 + lay.nf] * UM))
-            from .rotors.structure import face_forces
-            forces = face_forces(self.s, y)
+            forces = np.zeros((len(rows), lay.nf))
+            K.structure_face_series(np.ascontiguousarray(rows), d.qf, d.qi, forces)
             for k, face in enumerate(self.s.axial["faces"]):
                 send(f"/force/axial/{self.s.tdb[face['station']].name}", times,
                      rr.Scalars.columns(scalars=forces[:, k]))

@@ -183,6 +183,11 @@ def test_a_recording_of_the_vertical_flywheel_has_its_axial_motion(tmp_path):
                            for c in chunks if c.entity_path == "/force/axial/A"
                            and not c.is_static], axis=None)
     assert max(np.ravel(face)) > 22 * 9.81             # the landing at 7.14 ms
+    # the kernel's face force, recorded, is the face law of docs/model.md on the recorded states
+    from rotordrop.rotors.structure import face_forces
+    expected = face_forces(r.structure(), r.records[:, 1:])[:, 0]
+    stride = (len(expected) - 1) // (len(np.ravel(face)) - 1)   # the recording's decimation
+    assert np.ravel(face) == pytest.approx(expected[::stride], rel=1e-12, abs=1e-9)
     # the 3-D axis moves along z by Zc, magnified as the lateral displacements
     shaft = [c for c in chunks if c.entity_path == "/axis/line" and not c.is_static][-1]
     last = shaft.to_record_batch().column("LineStrips3D:strips").to_pylist()[-1][0]

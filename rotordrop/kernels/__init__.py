@@ -34,4 +34,5 @@ from .rk4 import (finish, finish_structure, integrate_chunk,  # noqa: F401
                   integrate_structure_chunk)
 from .thermal import NHC, NHS, network_steps, station_rows  # noqa: F401
 from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
-                        structure_energy_terms, structure_rhs_called, structure_rhs_ode)
+                        structure_energy_terms, structure_face_series, structure_rhs_called,
+                        structure_rhs_ode)

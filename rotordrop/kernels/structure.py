@@ -796,3 +796,16 @@ def structure_energy_series(rec, qf, qi, qs, out):
         for i in range(y.shape[0]):
             y[i] = rec[row, 1 + i]
         structure_energy_terms(y, qf, qi, qs, out[row])
+
+
+@njit(**STRUCTURE_KERNEL)
+def structure_face_series(rec, qf, qi, out):
+    """Each face station's face force N_a (N, :func:`face_state`) at every row of ``rec``
+    (shape (n_rows, NREC)) into ``out`` (shape (n_rows, nf)): the recording's reading."""
+    h = header(qi)
+    y = np.empty(h[SI_NY])
+    for row in range(rec.shape[0]):
+        for i in range(y.shape[0]):
+            y[i] = rec[row, 1 + i]
+        for k in range(h[SI_NF]):
+            out[row, k] = face_state(y, qf, h, k)[3]

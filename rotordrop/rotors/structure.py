@@ -538,7 +538,7 @@ class Layout:
 def face_forces(s: Structure, y: np.ndarray) -> np.ndarray:
     """Each face station's face force N_a (N) at each state row of ``y`` (shape (rows, ny)),
     shape (rows, nf), from the state as docs/model.md writes it (in numpy: the recording's and
-    the checks' reading, beside the kernel's)."""
+    the checks' reading, independent of the kernel's :func:`face_state`)."""
     lay = Layout.of(s)
     ax = lay.axial
     out = np.zeros((len(y), lay.nf))
