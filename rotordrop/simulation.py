@@ -34,7 +34,8 @@ from .rotors.description import split_keys
 from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
 from .solvers import SolverOptions, solver_options, structure_tolerances, tolerances
-from .thermal import HEAT_KEYS, Folded, GrowthLoop, StationSeries, station_heat
+from .thermal import (HEAT_KEYS, Folded, GrowthLoop, StationSeries, static_equivalent_load,
+                      station_heat)
 from .thermal import SERIES as THERMAL_SERIES
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2.828 i
@@ -721,12 +722,14 @@ def _station_series(result: Result, run: RunPlan, name: str, rows: slice) -> Sta
 
 
 def _heat_and_life(result: Result, run, stations: dict, window_s: float | None = None,
-                   t_end: float | None = None, totals: dict | None = None) -> dict:
+                   t_end: float | None = None, totals: dict | None = None,
+                   axial: dict | None = None) -> dict:
     """Each touch-down bearing's heat and life over the run (:func:`rotordrop.thermal.
     station_heat`): from what every step folded into the result's windows (``window_s`` s
     long, up to ``t_end``; ``totals`` each station's Miner's sum and friction heat at the end,
     :meth:`PaperDriver.heat_totals`), or from the recorded rows
-    where the result keeps no windows (the scipy reference path). The temperatures, flash
+    where the result keeps no windows (the scipy reference path); ``axial``: each face
+    station's axial metrics (its largest face force loads the static safety). The temperatures, flash
     temperature, clearance and preload series at the rows go to ``result.heat_series`` (for
     the recording and the report)."""
     out, series = {}, {}
@@ -740,7 +743,10 @@ def _heat_and_life(result: Result, run, stations: dict, window_s: float | None =
         if window_s is not None and windows.size:
             rows = windows if windows.ndim == 2 else windows[i]
             folded = Folded(rows, window_s, t_end, None if totals is None else totals[name])
-        heat = station_heat(p, t, arrays, stations[name]["max_radial_force_N"], folded)
+        face = (axial or {}).get(name)
+        load = static_equivalent_load(stations[name]["max_radial_force_N"],
+                                      face["max_axial_force_N"] if face else 0.0)
+        heat = station_heat(p, t, arrays, load, folded)
         series[name] = heat.pop("series")
         out[name] = heat
     result.heat_series = series
@@ -848,21 +854,15 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
                   f"t = {t_end:.9g} s")
     elif status == "interrupted":
         reason = f"interrupted at t = {t_end:.9g} s"
-    heat = _heat_and_life(result, run, stations, run.steps_per_window * run.dt, t_end,
-                          driver.heat_totals(y))
     axial, axial_run = driver.axial_metrics(y, t_end)
+    heat = _heat_and_life(result, run, stations, run.steps_per_window * run.dt, t_end,
+                          driver.heat_totals(y), axial)
     for name, m in stations.items():
         m.update({key: heat[name][key] for key in HEAT_KEYS})
         if name in axial:  # a rotor with faces: the face's heat beside the radial contact's
             face = dict(axial[name])
             m["friction_heat_J"] = {**m["friction_heat_J"], "face": face.pop("face_heat_J")}
             m.update(face)
-            # an angular-contact pair's static load, ISO 76: P0 = Fr + 0.52 Fa, from the
-            # largest radial and axial loads taken together (a bound: they need not coincide)
-            from .kernels.axial import PAIR_Y0
-            p0 = m["max_radial_force_N"] + PAIR_Y0 * m["max_axial_force_N"]
-            c0 = next(st.params.bearing_C0 for st in run.structure.tdb if st.name == name)
-            m["static_safety"] = c0 / p0 if p0 > 0 else None
     # the heat figures are folded at every step; what still depends on the recording
     recording_dependent = ([] if p.thermal != "on" else [
         "thermal = on: the growth is fed back block by block from the recorded rows, so the "

@@ -39,6 +39,7 @@ import numpy as np
 import scipy.linalg
 
 from . import kernels as K
+from .kernels.axial import PAIR_Y0
 from .kernels.thermal import (HC_E_STAR, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
                               HC_WIDTH, NHC, network_steps, station_rows)
 
@@ -412,10 +413,19 @@ def _peak_flash(folded: Folded, grid, temperatures) -> tuple[float, float]:
     return best, at
 
 
-def station_heat(p, t, series: StationSeries, max_force: float,
+def static_equivalent_load(radial: float, axial: float = 0.0) -> float:
+    """The static equivalent load P0 (N) of the run's largest radial load ``radial`` (N) and
+    largest face force ``axial`` (N): the radial load alone on a bearing without faces, and
+    ISO 76's Fr + 0.52 Fa for the angular-contact pair of a face station (docs/model.md,
+    D22), the two maxima taken together (a bound: they need not coincide)."""
+    return radial + PAIR_Y0 * axial if axial > 0.0 else radial
+
+
+def station_heat(p, t, series: StationSeries, static_load: float,
                  folded: Folded | None = None) -> dict:
-    """The heat and life of one touch-down bearing over a run. ``max_force``: the run's
-    largest N (every step). Temperatures in K.
+    """The heat and life of one touch-down bearing over a run. ``static_load``: the run's
+    largest static equivalent load P0 (N, :func:`static_equivalent_load`), for the static
+    safety C0 / P0. Temperatures in K.
 
     With ``folded`` (:class:`Folded`, what every step folded in), the network takes each
     window's heat and the flash temperature and Miner's sum are those of every step; the rows
@@ -469,7 +479,7 @@ def station_heat(p, t, series: StationSeries, max_force: float,
         "max_preload_N": float(np.max(grid_preload)),
         "l10_fraction": fraction,
         "drops_to_l10": (1.0 / fraction) if fraction > 0 else None,
-        "static_safety": (p.bearing_C0 / max_force) if max_force > 0 else None,
+        "static_safety": (p.bearing_C0 / static_load) if static_load > 0 else None,
         "heat_balance": {"into_network_J": heat_in, "stored_J": stored, "lost_J": lost,
                          "residual_J": heat_in - stored - lost},
         "series": {"temperatures_K": temperatures, "flash_K": flash, "clearance_m": clearance,
