@@ -779,7 +779,9 @@ class _Growth:
 
     def report(self, metrics: dict) -> None:
         """Add the blocks' warning, if any, and the shortest block to a run's ``metrics``."""
-        metrics["warnings"] += self.warnings()
+        blocks = self.warnings()
+        metrics["warnings"] += blocks
+        metrics["integration_warned"] = metrics["integration_warned"] or bool(blocks)
         metrics["shortest_growth_block_s"] = self.shortest_block_s
 
     def warnings(self) -> list[str]:
@@ -831,8 +833,11 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
     stations = driver.station_metrics(y, t_end)
     worst = worst_station(stations) if stations else None
     top = stations[worst] if worst else {}
-    warnings = run.rotor.warnings() + [w if len(stations) == 1 else f"tdb.{name}: {w}"
-                                       for name, m in stations.items() for w in m["warnings"]]
+    # the stations' warnings concern the integration (friction chatter); the rotor's loading
+    # and the clearances passed do not (they say nothing of the audit)
+    integration = [w if len(stations) == 1 else f"tdb.{name}: {w}"
+                   for name, m in stations.items() for w in m["warnings"]]
+    warnings = run.rotor.warnings() + integration
     gaps = driver.gap_metrics()
     warnings += rub_warnings(gaps)
     ambs = driver.amb_station_metrics()
@@ -878,6 +883,7 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
         "write_errors": [],
         "warnings": warnings,
         "friction_chatter_steps": sum(m["friction_chatter_steps"] for m in stations.values()),
+        "integration_warned": bool(integration),
         **{key: top[key] for key in (
             "max_radial_force_N", "max_radial_force_time_s", "mean_radial_force_N",
             "max_penetration_m", "max_penetration_time_s", "first_contact_s",

@@ -40,6 +40,8 @@ def test_the_paper_kernel_flags_its_air_gap_at_the_step_the_journal_passes_it():
     assert gap["first_rub_s"] == float(r.time[past[0]])
     assert gap["min_clearance_m"] == pytest.approx(p.amb_gap - radius.max(), abs=1e-15)
     assert any(w.startswith("amb.A: the rotor passed") for w in r.metrics["warnings"])
+    # a clearance passed says nothing of the integration: the audit is not loosened for it
+    assert not r.metrics["integration_warned"]
 
 
 def test_a_run_within_every_gap_is_not_flagged():

@@ -114,6 +114,7 @@ def test_energy_balance_closes_or_the_run_says_why(case):
         assert result.metrics["friction_chatter_steps"] > 0
         assert any("stability limit of the friction law" in w
                    for w in result.metrics["warnings"])
+        assert result.metrics["integration_warned"]
 
 
 @given(drop_conditions())

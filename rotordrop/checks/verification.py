@@ -135,16 +135,6 @@ def _slope(steps, errors) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def _integration_warned(result) -> bool:
-    """Whether a run warned of its integration (friction chatter, thermal blocks): not of a
-    clearance it passed or of its rotor's loading, which say nothing of its audit."""
-    from ..rotors.description import Rotor
-    from ..simulation import rub_warnings
-    rotor = Rotor.from_dict(result.rotor, name=result.metrics["rotor"], source="case")
-    said = set(rub_warnings(result.metrics["gaps"])) | set(rotor.warnings())
-    return any(w not in said for w in result.metrics["warnings"])
-
-
 class Runner:
     """Runs simulations for the checks, writes an .rrd for each, and keeps their audits."""
 
@@ -161,7 +151,9 @@ class Runner:
                             "dt_s": result.dt, "duration_s": result.duration,
                             "relative_residual": energy["relative_residual"],
                             "residual_J": energy["residual_J"], "flow_J": energy["flow_J"],
-                            "warned": _integration_warned(result),
+                            # a warning of the integration (friction chatter, thermal
+                            # blocks): not a clearance passed or the rotor's loading
+                            "warned": result.metrics["integration_warned"],
                             "rrd": result.rrd_path})
         return result
 
