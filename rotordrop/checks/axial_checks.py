@@ -69,7 +69,7 @@ def check_axial_landing(runner, Check):
     frictionless = _vertical(**still, **{"tdb.A.mu_d": 0.0, "tdb.A.mu_s": 0.0})
     f = runner.simulate("vertical-frictionless-face", rotor=frictionless, control="none",
                         force=0.0, duration=0.3, record_every=100)
-    jp, cd_psi, w0 = 0.14, frictionless.value("Cd_psi", p), frictionless.value("omega0", p)
+    jp, cd_psi, w0 = (frictionless.value(key, p) for key in ("Jp", "Cd_psi", "omega0"))
     spin_expected = w0 * math.exp(-cd_psi * f.time[-1] / jp)
     spin_error = abs(f.metrics["final_spin_rad_s"] / spin_expected - 1.0)
     ring_still = float(np.abs(f["tdb.A.psi_b_dot"]).max())
