@@ -530,7 +530,7 @@ class StructureDriver:
         run = self.run
         if not hasattr(self, "_work_dp"):
             self._work_dp = np.zeros((11, self.ny))
-            self._ev = np.zeros((3, max(1, self.lay.nt)))
+            self._ev = np.zeros((3, max(1, self.lay.nt + self.lay.nf)))
         return K.integrate_structure_adaptive(
             y, self.qf, self.qi, self.qs, t_stop, t_end, tol, run.solver.max_step, run.dt,
             run.record_every * run.dt, self.records, self.mt, self.ma, self.mg, self.windows,

@@ -77,6 +77,21 @@ def test_the_vertical_flywheel_lands_on_its_face_and_its_audit_closes():
     assert r["tdb.A.psi_b_dot"][-1] > r["tdb.B.psi_b_dot"][-1]
 
 
+def test_the_adaptive_solver_lands_a_step_on_the_face_s_contact():
+    # the face is an event as the radial contacts are: a step ends where the falling rotor
+    # meets it, so the first axial contact is free fall's sqrt(2 c / g) to the landing
+    # tolerance, not to the error control's step (2.3e-5 relative before the event); still:
+    # no lateral velocity, unbalance or axial damping, so that the fall is free
+    rotor = Rotor.load("vertical-flywheel").replace(
+        {"rotor.VX0": 0.0, "unbalance.1.me": 0.0, "rotor.Cd_axial": 0.0})
+    r = rd.simulate(rotor=rotor, control="none", force=0.0, duration=0.01, solver="adaptive",
+                    rrd=False)
+    a = r.metrics["stations"]["A"]
+    assert a["first_axial_contact_s"] == pytest.approx(np.sqrt(2 * 2.5e-4 / 9.81), rel=1e-9)
+    assert a["first_contact_s"] is None   # no radial contact: the only event is the face's
+    assert r.metrics["contact_events"] >= 1 and r.metrics["unlanded_events"] == 0
+
+
 def test_the_thrust_amb_lifts_the_rotor_back_under_pd():
     # pd after a 10 ms outage: the thrust AMB comes back with the radial ones and holds Zc = 0
     r = rd.simulate(rotor="vertical-flywheel", control="pd", force=0.0, duration=0.3,

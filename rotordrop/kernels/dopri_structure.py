@@ -1,12 +1,13 @@
 """The adaptive integrator for rotor structures: the Dormand-Prince 5(4) pair of
 :mod:`rotordrop.kernels.dopri` (the same tableau, controller and dense output) on the engine's
 right-hand side (:mod:`rotordrop.kernels.structure`), with a contact event per touch-down
-bearing.
+bearing and one per face station.
 
-A trial step in which one or more stations cross delta = 0 (or touch the ring inside the step
-while clear at its ends) is retaken, shortened to where the first of them crosses on the dense
-output, until that station's crossing lands within the landing tolerance; a station that ends
-the step already landed needs nothing more. Each station then keeps the paper's metrics of its
+An event is a penetration: event e < nt is tdb station e's radial delta, event nt + k face
+station k's face penetration. A trial step in which one or more events cross delta = 0 (or touch
+inside the step while clear at its ends) is retaken, shortened to where the first of them
+crosses on the dense output, until that crossing lands within the landing tolerance; an event
+that ends the step already landed needs nothing more. Each station then keeps the paper's metrics of its
 own, and the recording is the dense output on RK4's grid.
 """
 
@@ -24,7 +25,9 @@ from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, 
                     S_LANDING_TOL, S_MAX_EVENT_DELTA, S_MAX_H, S_MIN_H, S_NEXT_ROW, S_REJECTED,
                     S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW, TOL_ABS, TOL_REL, _dense_one,
                     _dense_weights)
-from .layout import (A_DELTA, A_N, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_SWITCH_T,
+from .axial import face_penetration
+from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, NFC, NFS,
+                     SI_AXIAL, SI_F_FACES, SI_NF, SI_S_FACE, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_SWITCH_T,
                      M_TMAXDELTA, M_TMAXN, NRING, Q_AMB_OFF, Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB,
                      RG_YB, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING,
                      STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
@@ -71,10 +74,24 @@ def _station_delta(state, s, qf, hd, qs):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _dense_station_delta(y, h, k, theta, s, yd, qf, hd, qs):
-    """Penetration (m) of station ``s`` on the dense output at ``theta``."""
+def _event_delta(state, e, qf, hd, qs):
+    """Penetration (m) of event ``e`` at ``state`` (positions only): tdb station e's radial
+    contact for e < nt, else face station e - nt's face."""
+    nt = hd[SI_NT]
+    if e < nt:
+        return _station_delta(state, e, qf, hd, qs)
+    k = e - nt
+    ax = hd[SI_AXIAL]
+    f = hd[SI_F_FACES] + NFC * k
+    return face_penetration(state[ax] - state[ax + 1 + k], 0.0, qf[f + FC_DOWN],
+                            qf[f + FC_UP], qf[f + FC_C])[0]
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _dense_event_delta(y, h, k, theta, e, yd, qf, hd, qs):
+    """Penetration (m) of event ``e`` on the dense output at ``theta``."""
     _dense(y, h, k, theta, yd, hd[SI_NPOS])
-    return _station_delta(yd, s, qf, hd, qs)
+    return _event_delta(yd, e, qf, hd, qs)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -98,18 +115,18 @@ def _dense_station_contact(y, h, k, theta, s, yd, qf, hd, qs):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _dense_station_root(y, h, k, lo, hi, target, s, yd, qf, hd, qs):
-    """theta in [lo, hi] where station ``s``'s dense delta equals ``target`` (m), by the Illinois
+def _dense_event_root(y, h, k, lo, hi, target, e, yd, qf, hd, qs):
+    """theta in [lo, hi] where event ``e``'s dense delta equals ``target`` (m), by the Illinois
     variant of regula falsi; delta - target must change sign between lo and hi."""
-    f_lo = _dense_station_delta(y, h, k, lo, s, yd, qf, hd, qs) - target
-    f_hi = _dense_station_delta(y, h, k, hi, s, yd, qf, hd, qs) - target
+    f_lo = _dense_event_delta(y, h, k, lo, e, yd, qf, hd, qs) - target
+    f_hi = _dense_event_delta(y, h, k, hi, e, yd, qf, hd, qs) - target
     side = 0
     x = hi
     for _ in range(60):
         if f_hi == f_lo:
             break
         x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-        f = _dense_station_delta(y, h, k, x, s, yd, qf, hd, qs) - target
+        f = _dense_event_delta(y, h, k, x, e, yd, qf, hd, qs) - target
         if f == 0.0 or hi - lo < 1e-14:
             break
         if (f > 0.0) == (f_hi > 0.0):
@@ -130,13 +147,13 @@ def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, au
                        aux_new, tol, scr, sdelta):
     """One Dormand-Prince trial step of ``h`` (s) from ``y`` with k[0] = f(y) given (as
     :func:`rotordrop.kernels.dopri._dp_step`). Writes k[1] .. k[6], ``y_new`` and its
-    auxiliary rows ``aux_new``, and each tdb station's largest penetration in the inner stages
-    into ``sdelta``. Returns the scaled RMS error of the motion states."""
+    auxiliary rows ``aux_new``, and each event's largest penetration in the inner stages into
+    ``sdelta`` (shape (nt + nf,)). Returns the scaled RMS error of the motion states."""
     nmotion = hd[SI_NMOTION]
     ny = hd[SI_NY]
     nt = hd[SI_NT]
-    for s in range(nt):
-        sdelta[s] = -np.inf
+    for e in range(nt + hd[SI_NF]):
+        sdelta[e] = -np.inf
     for i in range(1, 7):
         if i == 1:
             for j in range(nmotion):
@@ -166,6 +183,9 @@ def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, au
         if i < 6:
             for s in range(nt):
                 sdelta[s] = max(sdelta[s], out[s, A_DELTA])
+            for f in range(hd[SI_NF]):  # the stage's face penetration, from the faces' scratch
+                at = hd[SI_S_FACE] + NFS * int(qf[hd[SI_F_FACES] + NFC * f + FC_STATION])
+                sdelta[nt + f] = max(sdelta[nt + f], scr[at + FS_DELTA])
     total = 0.0
     for j in range(nmotion):
         e = h * (E1 * k[0, j] + E3 * k[2, j] + E4 * k[3, j] + E5 * k[4, j] + E6 * k[5, j]
@@ -228,12 +248,12 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
                                  aux, scr, trig, ev, st):
     """:func:`rotordrop.kernels.dopri.integrate_adaptive` for a rotor structure with its
     stations: advance ``y`` until t >= ``t_stop`` with error-controlled steps, each landing
-    every touch-down bearing's contact entry and exit (module docstring).
+    every touch-down bearing's contact entry and exit and every face's (module docstring).
 
     The accumulators are those of :func:`rotordrop.kernels.rk4.integrate_structure_chunk`;
     ``st`` the carried solver state; scratch owned by the caller: ``work`` (shape (11, NY): the
     seven stages, the stage state, the new state, the dense state, one spare), ``aux`` (shape
-    (4, nt + na, NAUX)), ``scr``, ``trig`` (shape (2, m, 2)) and ``ev`` (shape (3, nt)).
+    (4, nt + na, NAUX)), ``scr``, ``trig`` (shape (2, m, 2)) and ``ev`` (shape (3, nt + nf)).
 
     Returns
     -------
@@ -259,10 +279,14 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
     sdelta = ev[1]
     run = qs[nt + na]
     land = st[S_LANDING_TOL]
-    # a step whose ends and stages all keep this far from a ring cannot touch it in between
+    nev = nt + hd[SI_NF]  # the events: each tdb station's radial contact, then each face
+    # a step whose ends and stages all keep this far from a ring or a face cannot touch it in
+    # between
     clearance = np.inf
     for s in range(nt):
         clearance = min(clearance, qs[s, Q_CLEARANCE])
+    for f in range(hd[SI_NF]):
+        clearance = min(clearance, qf[hd[SI_F_FACES] + NFC * f + FC_C])
     far = DP_FAR * clearance
     t = st[S_T]
     h = st[S_H]
@@ -290,6 +314,8 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
             bound = min(bound, mg[M_SWITCH_T])
         for s in range(nt):
             delta0[s] = aux0[s, A_DELTA]
+        for e in range(nt, nev):
+            delta0[e] = _event_delta(y, e, qf, hd, qs)
         h_try = min(h, h_max)
         cut = False
         if t + h_try >= bound:
@@ -307,28 +333,28 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
             # entered and left inside the step; theta_next where to retake the step
             events = 0
             theta_next = 2.0
-            for s in range(nt):
-                inside = delta0[s] > 0.0
-                d1 = aux_new[s, A_DELTA]
+            for e in range(nev):
+                inside = delta0[e] > 0.0
+                d1 = aux_new[e, A_DELTA] if e < nt else _event_delta(y_new, e, qf, hd, qs)
                 target = -0.5 * land if inside else 0.5 * land
                 if (d1 > 0.0) != inside:
                     if abs(d1 - target) <= 0.5 * land:
                         continue  # landed on its crossing
                     events += 1
-                    theta = _dense_station_root(y, h_try, k, 0.0, 1.0, target, s, yd, qf, hd,
-                                                qs)
+                    theta = _dense_event_root(y, h_try, k, 0.0, 1.0, target, e, yd, qf, hd,
+                                              qs)
                     theta_next = min(theta_next, theta)
-                elif not inside and max(delta0[s], d1, sdelta[s]) > -far:
+                elif not inside and max(delta0[e], d1, sdelta[e]) > -far:
                     theta_b = 1.0
                     for j in range(1, 4):
-                        if _dense_station_delta(y, h_try, k, 0.25 * j, s, yd, qf, hd, qs) > 0.0:
+                        if _dense_event_delta(y, h_try, k, 0.25 * j, e, yd, qf, hd, qs) > 0.0:
                             theta_b = 0.25 * j
                             break
                     if theta_b < 1.0:
                         events += 1
-                        theta_next = min(theta_next, _dense_station_root(
-                            y, h_try, k, 0.0, theta_b, target, s, yd, qf, hd, qs))
-                    elif sdelta[s] > 0.0:  # the dense output misses it: halve
+                        theta_next = min(theta_next, _dense_event_root(
+                            y, h_try, k, 0.0, theta_b, target, e, yd, qf, hd, qs))
+                    elif sdelta[e] > 0.0:  # the dense output misses it: halve
                         events += 1
                         theta_next = min(theta_next, 0.5)
             if events > 0 and tries < DP_EVENT_TRIES:
@@ -358,9 +384,9 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         if status != STATUS_OK:
             break
         # accepted: each station's sample at the step's start, weighted by its length
-        for s in range(nt):
-            d1 = aux_new[s, A_DELTA]
-            if (d1 > 0.0) != (delta0[s] > 0.0):
+        for e in range(nev):
+            d1 = aux_new[e, A_DELTA] if e < nt else _event_delta(y_new, e, qf, hd, qs)
+            if (d1 > 0.0) != (delta0[e] > 0.0):
                 st[S_EVENTS] += 1.0
                 if abs(d1) > st[S_MAX_EVENT_DELTA]:
                     st[S_MAX_EVENT_DELTA] = abs(d1)
