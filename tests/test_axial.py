@@ -92,6 +92,28 @@ def test_the_adaptive_solver_lands_a_step_on_the_face_s_contact():
     assert r.metrics["contact_events"] >= 1 and r.metrics["unlanded_events"] == 0
 
 
+def test_a_sweep_s_grid_and_vary_take_the_axial_keys(tmp_path):
+    # a grid over c_axial and a drawn axial load (toward the down face): each case falls
+    # freely under g + |F| / M onto its face, at sqrt(2 c_axial / (g + |F| / M))
+    rotor = Rotor.load("vertical-flywheel").replace(
+        {"rotor.VX0": 0.0, "unbalance.1.me": 0.0, "rotor.Cd_axial": 0.0})
+    mass = rotor.values["M"]
+    path = rotor.save(tmp_path / "still.toml")
+    proc = run("sweep", "--rotor", str(path), "--control", "none", "--force", "0",
+               "--duration", "0.012", "--solver", "adaptive", "--grid",
+               "tdb.A.c_axial=1e-4,3e-4", "--samples", "2", "--vary",
+               "rotor.axial_load=uniform:-100:-50", "--no-rrd", "--no-threshold",
+               "--workers", "1", "--out", str(tmp_path / "sweep"), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    cases = [json.loads(line) for line in (tmp_path / "sweep" / "results.jsonl").open()]
+    assert len(cases) == 4 and {c["tdb.A.c_axial"] for c in cases} == {1e-4, 3e-4}
+    loads = {c["rotor.axial_load"] for c in cases}   # the same two draws at each grid point
+    assert len(loads) == 2 and all(-100 <= f <= -50 for f in loads)
+    for c in cases:
+        expected = math.sqrt(2 * c["tdb.A.c_axial"] / (9.81 - c["rotor.axial_load"] / mass))
+        assert c["stations"]["A"]["first_axial_contact_s"] == pytest.approx(expected, rel=1e-9)
+
+
 def test_the_thrust_amb_lifts_the_rotor_back_under_pd():
     # pd after a 10 ms outage: the thrust AMB comes back with the radial ones and holds Zc = 0
     r = rd.simulate(rotor="vertical-flywheel", control="pd", force=0.0, duration=0.3,
