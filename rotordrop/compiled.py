@@ -34,10 +34,10 @@ _done: set[str] = set()
 PATHS = ("simulate", "adaptive", "reference",
          "structure-simulate", "structure-adaptive", "structure-reference")
 # each path's compile time in s with an empty cache on the 2-core development machine
-# (``rotordrop compile``, 2026-12-20): the announcement's estimate
-TYPICAL_COMPILE_S = {"simulate": 29.0, "adaptive": 50.0, "reference": 11.0,
-                     "structure-simulate": 60.0, "structure-adaptive": 81.0,
-                     "structure-reference": 4.0}
+# (``rotordrop compile --jobs 1``, 2026-12-21): the announcement's estimate
+TYPICAL_COMPILE_S = {"simulate": 36.0, "adaptive": 54.0, "reference": 13.0,
+                     "structure-simulate": 105.0, "structure-adaptive": 127.0,
+                     "structure-reference": 5.0}
 
 
 @contextlib.contextmanager
