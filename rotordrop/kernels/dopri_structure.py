@@ -117,16 +117,28 @@ def _dense_station_contact(y, h, k, theta, s, yd, qf, hd, qs):
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dense_event_root(y, h, k, lo, hi, target, e, yd, qf, hd, qs):
     """theta in [lo, hi] where event ``e``'s dense delta equals ``target`` (m), by the Illinois
-    variant of regula falsi; delta - target must change sign between lo and hi."""
-    f_lo = _dense_event_delta(y, h, k, lo, e, yd, qf, hd, qs) - target
-    f_hi = _dense_event_delta(y, h, k, hi, e, yd, qf, hd, qs) - target
+    variant of regula falsi; delta - target must change sign between lo and hi. One evaluation
+    site in a loop: lo, hi, then up to 60 iterates."""
+    f_lo = f_hi = 0.0
     side = 0
     x = hi
-    for _ in range(60):
-        if f_hi == f_lo:
-            break
-        x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-        f = _dense_event_delta(y, h, k, x, e, yd, qf, hd, qs) - target
+    for it in range(62):
+        if it == 0:
+            theta = lo
+        elif it == 1:
+            theta = hi
+        else:
+            if f_hi == f_lo:
+                break
+            x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+            theta = x
+        f = _dense_event_delta(y, h, k, theta, e, yd, qf, hd, qs) - target
+        if it == 0:
+            f_lo = f
+            continue
+        if it == 1:
+            f_hi = f
+            continue
         if f == 0.0 or hi - lo < 1e-14:
             break
         if (f > 0.0) == (f_hi > 0.0):
@@ -198,48 +210,65 @@ def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, au
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _structure_refine_peak(y, h, k, t, s, n_ends, yd, qf, hd, qs, m):
     """Refine station ``s``'s largest radial force and penetration of an accepted contact step
-    on the dense output (as :func:`rotordrop.kernels.dopri._refine_peak`)."""
+    on the dense output (as :func:`rotordrop.kernels.dopri._refine_peak`): the quarter points,
+    then a golden-section search of 24 narrowings about the best, then its midpoint. One
+    evaluation site in a loop (each inlined copy of the dense contact costs compilation)."""
     best_theta = 0.0
     best_n = -1.0
-    for j in range(1, 4):
-        theta = 0.25 * j
-        delta, n_force = _dense_station_contact(y, h, k, theta, s, yd, qf, hd, qs)
-        if n_force > best_n:
-            best_n, best_theta = n_force, theta
-        if delta > m[M_MAXDELTA]:
-            m[M_MAXDELTA] = delta
-            m[M_TMAXDELTA] = t + theta * h
-    if best_n <= n_ends or (best_n <= m[M_EP_PEAK] and best_n <= m[M_MAXN]):
-        return
-    lo = best_theta - 0.25
-    hi = best_theta + 0.25
     g = 0.6180339887498949
-    x1 = hi - g * (hi - lo)
-    x2 = lo + g * (hi - lo)
-    f1 = _dense_station_contact(y, h, k, x1, s, yd, qf, hd, qs)[1]
-    f2 = _dense_station_contact(y, h, k, x2, s, yd, qf, hd, qs)[1]
-    for _ in range(24):
-        if f1 > f2:
-            hi, x2, f2 = x2, x1, f1
+    lo = hi = x1 = x2 = f1 = f2 = 0.0
+    left = False   # whether the search's last evaluation was at x1
+    theta = 0.25
+    for it in range(30):
+        delta, n_force = _dense_station_contact(y, h, k, theta, s, yd, qf, hd, qs)
+        if it < 3:  # the quarter points
+            if n_force > best_n:
+                best_n, best_theta = n_force, theta
+            if delta > m[M_MAXDELTA]:
+                m[M_MAXDELTA] = delta
+                m[M_TMAXDELTA] = t + theta * h
+            if it < 2:
+                theta = 0.25 * (it + 2)
+                continue
+            if best_n <= n_ends or (best_n <= m[M_EP_PEAK] and best_n <= m[M_MAXN]):
+                return
+            lo = best_theta - 0.25
+            hi = best_theta + 0.25
             x1 = hi - g * (hi - lo)
-            f1 = _dense_station_contact(y, h, k, x1, s, yd, qf, hd, qs)[1]
-        else:
-            lo, x1, f1 = x1, x2, f2
             x2 = lo + g * (hi - lo)
-            f2 = _dense_station_contact(y, h, k, x2, s, yd, qf, hd, qs)[1]
-    theta = 0.5 * (lo + hi)
-    delta, n_force = _dense_station_contact(y, h, k, theta, s, yd, qf, hd, qs)
-    if n_force < best_n:
-        n_force, theta = best_n, best_theta
-    if n_force > m[M_MAXN]:
-        m[M_MAXN] = n_force
-        m[M_TMAXN] = t + theta * h
-    if n_force > m[M_EP_PEAK]:
-        m[M_EP_PEAK] = n_force
-        m[M_EP_TPEAK] = t + theta * h
-    if delta > m[M_MAXDELTA]:
-        m[M_MAXDELTA] = delta
-        m[M_TMAXDELTA] = t + theta * h
+            theta = x1
+        elif it == 3:
+            f1 = n_force
+            theta = x2
+        elif it < 29:  # f2, then each narrowing's new point, and the next narrowing
+            if not left:
+                f2 = n_force
+            else:
+                f1 = n_force
+            if it == 28:
+                theta = 0.5 * (lo + hi)
+            elif f1 > f2:
+                hi, x2, f2 = x2, x1, f1
+                x1 = hi - g * (hi - lo)
+                theta = x1
+                left = True
+            else:
+                lo, x1, f1 = x1, x2, f2
+                x2 = lo + g * (hi - lo)
+                theta = x2
+                left = False
+        else:  # the midpoint
+            if n_force < best_n:
+                n_force, theta = best_n, best_theta
+            if n_force > m[M_MAXN]:
+                m[M_MAXN] = n_force
+                m[M_TMAXN] = t + theta * h
+            if n_force > m[M_EP_PEAK]:
+                m[M_EP_PEAK] = n_force
+                m[M_EP_TPEAK] = t + theta * h
+            if delta > m[M_MAXDELTA]:
+                m[M_MAXDELTA] = delta
+                m[M_TMAXDELTA] = t + theta * h
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
@@ -337,26 +366,23 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
                 inside = delta0[e] > 0.0
                 d1 = aux_new[e, A_DELTA] if e < nt else _event_delta(y_new, e, qf, hd, qs)
                 target = -0.5 * land if inside else 0.5 * land
+                theta_b = 2.0  # the end of the bracket of a crossing to find, if any
                 if (d1 > 0.0) != inside:
                     if abs(d1 - target) <= 0.5 * land:
                         continue  # landed on its crossing
-                    events += 1
-                    theta = _dense_event_root(y, h_try, k, 0.0, 1.0, target, e, yd, qf, hd,
-                                              qs)
-                    theta_next = min(theta_next, theta)
-                elif not inside and max(delta0[e], d1, sdelta[e]) > -far:
                     theta_b = 1.0
+                elif not inside and max(delta0[e], d1, sdelta[e]) > -far:
                     for j in range(1, 4):
                         if _dense_event_delta(y, h_try, k, 0.25 * j, e, yd, qf, hd, qs) > 0.0:
                             theta_b = 0.25 * j
                             break
-                    if theta_b < 1.0:
-                        events += 1
-                        theta_next = min(theta_next, _dense_event_root(
-                            y, h_try, k, 0.0, theta_b, target, e, yd, qf, hd, qs))
-                    elif sdelta[e] > 0.0:  # the dense output misses it: halve
+                    if theta_b > 1.0 and sdelta[e] > 0.0:  # the dense output misses it: halve
                         events += 1
                         theta_next = min(theta_next, 0.5)
+                if theta_b <= 1.0:  # one root site (each inlined copy costs compilation)
+                    events += 1
+                    theta_next = min(theta_next, _dense_event_root(
+                        y, h_try, k, 0.0, theta_b, target, e, yd, qf, hd, qs))
             if events > 0 and tries < DP_EVENT_TRIES:
                 tries += 1
                 st[S_EVENT_TRIES] += 1.0
