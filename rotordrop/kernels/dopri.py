@@ -221,6 +221,24 @@ def _dp_step(y, h, s0, c0, q, law, k, yt, y_new, aux_stage, aux_new, tol):
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
+def fold_refined_peak(m, n_force, delta, theta, best_n, best_theta, t, h):
+    """Fold a refined peak into a station's accumulators ``m`` (NM layout): the force
+    ``n_force`` and penetration ``delta`` found at ``theta`` of the step [t, t + h], or the
+    best quarter point's ``best_n`` at ``best_theta`` where the search found less."""
+    if n_force < best_n:
+        n_force, theta = best_n, best_theta
+    if n_force > m[M_MAXN]:
+        m[M_MAXN] = n_force
+        m[M_TMAXN] = t + theta * h
+    if n_force > m[M_EP_PEAK]:
+        m[M_EP_PEAK] = n_force
+        m[M_EP_TPEAK] = t + theta * h
+    if delta > m[M_MAXDELTA]:
+        m[M_MAXDELTA] = delta
+        m[M_TMAXDELTA] = t + theta * h
+
+
+@njit(**KERNEL, _nrt=False, inline="always")
 def _refine_peak(y, h, k, t, n_ends, q, m):
     """Refine the largest radial force and penetration of an accepted contact step between its
     ends on the dense output: N at theta = 1/4, 1/2, 3/4, then a golden-section search around
@@ -255,17 +273,7 @@ def _refine_peak(y, h, k, t, n_ends, q, m):
             f2 = _dense_contact(y, h, k, x2, q)[1]
     theta = 0.5 * (lo + hi)
     delta, n_force = _dense_contact(y, h, k, theta, q)
-    if n_force < best_n:
-        n_force, theta = best_n, best_theta
-    if n_force > m[M_MAXN]:
-        m[M_MAXN] = n_force
-        m[M_TMAXN] = t + theta * h
-    if n_force > m[M_EP_PEAK]:
-        m[M_EP_PEAK] = n_force
-        m[M_EP_TPEAK] = t + theta * h
-    if delta > m[M_MAXDELTA]:
-        m[M_MAXDELTA] = delta
-        m[M_TMAXDELTA] = t + theta * h
+    fold_refined_peak(m, n_force, delta, theta, best_n, best_theta, t, h)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)

@@ -7,8 +7,8 @@ An event is a penetration: event e < nt is tdb station e's radial delta, event n
 station k's face penetration. A trial step in which one or more events cross delta = 0 (or touch
 inside the step while clear at its ends) is retaken, shortened to where the first of them
 crosses on the dense output, until that crossing lands within the landing tolerance; an event
-that ends the step already landed needs nothing more. Each station then keeps the paper's metrics of its
-own, and the recording is the dense output on RK4's grid.
+that ends the step already landed needs nothing more. Each station then keeps the paper's
+metrics of its own, and the recording is the dense output on RK4's grid.
 """
 
 import math
@@ -24,12 +24,12 @@ from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, 
                     S_EVENTS, S_EVENT_MISSES, S_EVENT_TRIES, S_H, S_HAVE_K1, S_H_PREV,
                     S_LANDING_TOL, S_MAX_EVENT_DELTA, S_MAX_H, S_MIN_H, S_NEXT_ROW, S_REJECTED,
                     S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW, TOL_ABS, TOL_REL, _dense_one,
-                    _dense_weights)
+                    _dense_weights, fold_refined_peak)
 from .axial import face_penetration
-from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, NFC, NFS,
-                     SI_AXIAL, SI_F_FACES, SI_NF, SI_S_FACE, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_SWITCH_T,
-                     M_TMAXDELTA, M_TMAXN, NRING, Q_AMB_OFF, Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB,
-                     RG_YB, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING,
+from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, M_EP_PEAK,
+                     M_MAXDELTA, M_MAXN, M_SWITCH_T, M_TMAXDELTA, NFC, NFS, NRING, Q_AMB_OFF,
+                     Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB, RG_YB, SI_AXIAL, SI_F_FACES, SI_M, SI_N,
+                     SI_NA, SI_NF, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING, SI_S_FACE,
                      STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from .metrics import _sample
 from .structure import (_point, _points, fold_tilt, header, structure_check, structure_record,
@@ -258,17 +258,7 @@ def _structure_refine_peak(y, h, k, t, s, n_ends, yd, qf, hd, qs, m):
                 theta = x2
                 left = False
         else:  # the midpoint
-            if n_force < best_n:
-                n_force, theta = best_n, best_theta
-            if n_force > m[M_MAXN]:
-                m[M_MAXN] = n_force
-                m[M_TMAXN] = t + theta * h
-            if n_force > m[M_EP_PEAK]:
-                m[M_EP_PEAK] = n_force
-                m[M_EP_TPEAK] = t + theta * h
-            if delta > m[M_MAXDELTA]:
-                m[M_MAXDELTA] = delta
-                m[M_TMAXDELTA] = t + theta * h
+            fold_refined_peak(m, n_force, delta, theta, best_n, best_theta, t, h)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
