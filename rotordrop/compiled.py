@@ -34,9 +34,10 @@ _done: set[str] = set()
 PATHS = ("simulate", "adaptive", "reference",
          "structure-simulate", "structure-adaptive", "structure-reference")
 # each path's compile time in s with an empty cache on the 2-core development machine
-# (``rotordrop compile --jobs 1``, 2026-12-21): the announcement's estimate
+# (``rotordrop compile --jobs 1``, 2026-12-21; structure-simulate alone 2026-12-22): the
+# announcement's estimate
 TYPICAL_COMPILE_S = {"simulate": 36.0, "adaptive": 54.0, "reference": 13.0,
-                     "structure-simulate": 105.0, "structure-adaptive": 127.0,
+                     "structure-simulate": 73.0, "structure-adaptive": 127.0,
                      "structure-reference": 5.0}
 
 
@@ -284,10 +285,7 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
         return [
             ("integrate_structure_chunk", lambda: K.integrate_structure_chunk(
                 y.copy(), qf, qi, qs, 1e-6, 0, 1, 1, rec, *metrics(), K.initial_metrics(),
-                windows, 1, impacts, work, aux[:2], scr, trig)),
-            ("finish_structure", lambda: K.finish_structure(
-                y.copy(), qf, qi, qs, 1e-6, 1, 1, rec, *metrics(), K.initial_metrics(),
-                windows, impacts, aux[:2], scr, trig)),
+                windows, 1, impacts, work, aux[:2], scr, trig, False)),
             ("structure_energy_terms", lambda: K.structure_energy_terms(
                 y, qf, qi, qs, np.zeros(K.NSE))),
             ("structure_energy_series", lambda: K.structure_energy_series(

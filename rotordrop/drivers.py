@@ -510,6 +510,14 @@ class StructureDriver:
 
     # RK4
     def rk4(self, y, step0: int, n: int):
+        return self._chunk(y, step0, n, False)
+
+    def rk4_finish(self, y, n_total: int) -> int:
+        # the closing sample by the chunk kernel itself (no steps): its right-hand side is the
+        # loop's, compiled once
+        return self._chunk(y, n_total, 0, True)[0]
+
+    def _chunk(self, y, step0: int, n: int, closing: bool):
         run = self.run
         if not hasattr(self, "_work"):
             self._work = np.zeros((6, self.ny))
@@ -517,13 +525,7 @@ class StructureDriver:
                                            run.record_every, self.records, self.mt, self.ma,
                                            self.mg, self.windows, run.steps_per_window,
                                            self.impacts, self._work, self.aux[:2], self.scr,
-                                           self.trig)
-
-    def rk4_finish(self, y, n_total: int) -> int:
-        run = self.run
-        return K.finish_structure(y, self.qf, self.qi, self.qs, run.dt, n_total,
-                                  run.record_every, self.records, self.mt, self.ma, self.mg,
-                                  self.windows, self.impacts, self.aux[:2], self.scr, self.trig)
+                                           self.trig, closing)
 
     # adaptive
     def adaptive(self, y, t_stop: float, t_end: float, tol, st) -> int:

@@ -479,8 +479,9 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
 @njit(**STRUCTURE_KERNEL)
 def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, ma, mg, windows,
                               impacts, aux, scr, trig, st):
-    """The adaptive run's :func:`rotordrop.kernels.rk4.finish_structure`: fold the state at
-    time ``t`` (s) into the maxima, close the contact episodes still open, and record it if
+    """The adaptive run's closing sample, as RK4's is
+    :func:`rotordrop.kernels.rk4.integrate_structure_chunk`'s with ``closing``: fold the state
+    at time ``t`` (s) into the maxima, close the contact episodes still open, and record it if
     ``t`` is the next time on the recording grid. Returns the status of that state."""
     hd = header(qi)
     k = np.empty(hd[SI_NY])

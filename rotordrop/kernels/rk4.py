@@ -16,7 +16,7 @@ from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, 
 from .metrics import _check, _record, _sample, _sample_amb, _sample_heat
 from .paper import rhs
 from .structure import (header, structure_check, structure_record, structure_rhs,
-                        structure_rhs_called, structure_sample, structure_sample_heat)
+                        structure_sample, structure_sample_heat)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -128,7 +128,7 @@ def _stage_trig(trig0, dest, state, p0, h):
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
 def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma, mg,
-                              windows, steps_per_window, impacts, work, aux, scr, trig):
+                              windows, steps_per_window, impacts, work, aux, scr, trig, closing):
     """:func:`integrate_chunk` for a rotor structure with its stations (``qf``, ``qi``,
     ``qs``: :mod:`rotordrop.kernels.structure`).
 
@@ -139,7 +139,11 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
     by the caller: ``work`` (shape (6, NY): the four stages, the stage state, the spin angles at
     the step's start), ``aux`` (shape (2, nt + na, NAUX)), ``scr`` (SI_NSCRATCH) and ``trig``
     (shape (2, m, 2)), whose first row carries the sin and cos of the spins from step to step
-    and across chunks.
+    and across chunks. With ``closing`` (bool) the state after the ``n_steps`` steps (step
+    ``step0 + n_steps``, the run's last) is then folded into the maxima as their closing
+    sample, not counted, recorded if it falls on the grid, and its contact episodes still open
+    are closed: the run's finish, by the loop's own first stage, so that the right-hand side
+    is inlined once.
 
     Returns
     -------
@@ -170,16 +174,17 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
     next_record = -(-step0 // record_every) * record_every
     window = step0 // steps_per_window
     next_window = (window + 1) * steps_per_window
-    for i in range(n_steps):
+    for i in range(n_steps + 1 if closing else n_steps):
         n = step0 + i
         t = n * dt
+        last = i == n_steps  # the closing sample: the first stage alone, not counted
         for j in range(m):
             p0[j] = y[n_lat + j]
-        if n % SINCOS_RESYNC == 0:
+        if n % SINCOS_RESYNC == 0 and not last:
             for j in range(m):
                 trig0[j, 0] = math.sin(p0[j])
                 trig0[j, 1] = math.cos(p0[j])
-        if n == next_window:
+        if n == next_window and not last:
             window += 1
             next_window += steps_per_window
         law = law_at(t, run, mg[M_SWITCH_T])
@@ -197,39 +202,20 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
                 state, stage_trig, stage_aux = yt, trig1, aux1
             structure_rhs(state, stage_trig, qf, qi, h, qs, law, work[stage], stage_aux, scr)
             if stage == 0:
+                counted = not last
                 for s in range(nt):
                     _sample(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
-                            True, 1.0)
-                structure_sample_heat(t, window, True, y, aux0, qf, qi, h, qs, mt, windows, scr)
-                structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, True, 1.0)
-                if n == next_record:
+                            counted, 1.0)
+                structure_sample_heat(t, window, counted, y, aux0, qf, qi, h, qs, mt, windows,
+                                      scr)
+                structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, counted, 1.0)
+                if n == next_record and n // record_every < rec.shape[0]:
                     structure_record(rec, n // record_every, t, y, aux0, qi, h)
                     next_record += record_every
                 status = structure_check(y, k1, aux0, qi, h, qs)
-                if status != STATUS_OK:
+                if status != STATUS_OK or last:
                     return status, i
         for j in range(ny):
             y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
         _stage_trig(trig0, trig0, y, p0, h)
     return STATUS_OK, n_steps
-
-
-@njit(**STRUCTURE_KERNEL)
-def finish_structure(y, qf, qi, qs, dt, n_total, record_every, rec, mt, ma, mg, windows,
-                     impacts, aux, scr, trig):
-    """:func:`finish` for a rotor structure: fold the final state (step ``n_total``) into the
-    maxima, record it if it falls on the grid, close the contact episodes still open. Returns
-    the status of that state."""
-    k = np.empty(qi[SI_NY])
-    aux0 = aux[0]
-    t = n_total * dt
-    h = header(qi)
-    structure_rhs_called(y, trig[0], qf, qi, h, qs,
-                         law_at(t, qs[h[SI_NT] + h[SI_NA]], mg[M_SWITCH_T]), k, aux0, scr)
-    for s in range(h[SI_NT]):
-        _sample(n_total, t, dt, aux0[s], qs[s], mt[s], windows[s], 0, impacts[s], False, 1.0)
-    structure_sample_heat(t, 0, False, y, aux0, qf, qi, h, qs, mt, windows, scr)
-    structure_sample(t, dt, y, aux0, qf, qi, h, qs, mg, ma, False, 1.0)
-    if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
-        structure_record(rec, n_total // record_every, t, y, aux0, qi, h)
-    return structure_check(y, k, aux0, qi, h, qs)
