@@ -724,12 +724,12 @@ def _station_series(result: Result, run: RunPlan, name: str, rows: slice) -> Sta
 def _heat_and_life(result: Result, run, stations: dict, window_s: float | None = None,
                    t_end: float | None = None, totals: dict | None = None,
                    axial: dict | None = None) -> dict:
-    """Each touch-down bearing's heat and life over the run (:func:`rotordrop.thermal.
-    station_heat`): from what every step folded into the result's windows (``window_s`` s
-    long, up to ``t_end``; ``totals`` each station's Miner's sum and friction heat at the end,
-    :meth:`PaperDriver.heat_totals`), or from the recorded rows
-    where the result keeps no windows (the scipy reference path); ``axial``: each face
-    station's axial metrics (its largest face force loads the static safety). The temperatures, flash
+    """Each touch-down bearing's heat and life over the run
+    (:func:`rotordrop.thermal.station_heat`): from what every step folded into the result's
+    windows (``window_s`` s long, up to ``t_end``; ``totals`` each station's Miner's sum and
+    friction heat at the end, :meth:`PaperDriver.heat_totals`), or from the recorded rows where
+    the result keeps no windows (the scipy reference path); ``axial``: each face station's
+    axial metrics (its largest face force loads the static safety). The temperatures, flash
     temperature, clearance and preload series at the rows go to ``result.heat_series`` (for
     the recording and the report)."""
     out, series = {}, {}

@@ -418,7 +418,7 @@ def static_equivalent_load(radial: float, axial: float = 0.0) -> float:
     largest face force ``axial`` (N): the radial load alone on a bearing without faces, and
     ISO 76's Fr + 0.52 Fa for the angular-contact pair of a face station (docs/model.md,
     D22), the two maxima taken together (a bound: they need not coincide)."""
-    return radial + PAIR_Y0 * axial if axial > 0.0 else radial
+    return radial + PAIR_Y0 * axial
 
 
 def station_heat(p, t, series: StationSeries, static_load: float,

@@ -618,11 +618,11 @@ def _fold_faces(t, y, qf, h, mf, mg, counted, wt):
 def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
     and its air gap (``ma[a]``, one NM row each), each watched gap (``ma[na + g]``:
-    :func:`rotordrop.kernels.metrics.fold_gap`), each face station's faces (``ma[na + ng +
-    k]``: :func:`_fold_faces`, with Zc's extremes in ``mg``), and into ``mg`` (NM layout) the largest tilt
-    |(a, b)|^2 (rad^2, M_MAX_TILT2), the levitation (every tdb station out of contact, with its
-    point within half its clearance of its seat's centre) and the automatic switch (every tdb
-    station's point in the lower half of its bearing)."""
+    :func:`rotordrop.kernels.metrics.fold_gap`), each face station's faces
+    (``ma[na + ng + k]``: :func:`_fold_faces`, with Zc's extremes in ``mg``), and into ``mg``
+    (NM layout) the largest tilt |(a, b)|^2 (rad^2, M_MAX_TILT2), the levitation (every tdb
+    station out of contact, with its point within half its clearance of its seat's centre) and
+    the automatic switch (every tdb station's point in the lower half of its bearing)."""
     nt = h[SI_NT]
     na = h[SI_NA]
     cur = h[SI_CUR]
