@@ -26,7 +26,11 @@ def _compile(session) -> dict:
     """Compile every kernel into the machine's cache, or load them where they are there (each
     kernel's time is printed); returns the environment of the session's commands."""
     session.run("rotordrop", "compile")
-    return {}
+    # OpenBLAS (numpy's and scipy's each) spins threads on every core for a while after each
+    # call, on matrices far too small to share out, and so takes the cores from the test and
+    # sweep workers: the whole suite on two workers took 184 s with one BLAS thread against
+    # 210 s without (one run each, 2026-12-22)
+    return {"OPENBLAS_NUM_THREADS": "1"}
 
 
 @nox.session
