@@ -34,9 +34,9 @@ _done: set[str] = set()
 PATHS = ("simulate", "adaptive", "reference",
          "structure-simulate", "structure-adaptive", "structure-reference")
 # each path's compile time in s with an empty cache on the 2-core development machine
-# (``rotordrop compile --jobs 1``, 2026-12-21; structure-simulate alone 2026-12-22): the
-# announcement's estimate
-TYPICAL_COMPILE_S = {"simulate": 36.0, "adaptive": 54.0, "reference": 13.0,
+# (``rotordrop compile --jobs 1``, 2026-12-21; simulate and structure-simulate alone,
+# 2026-12-22): the announcement's estimate
+TYPICAL_COMPILE_S = {"simulate": 33.0, "adaptive": 54.0, "reference": 13.0,
                      "structure-simulate": 73.0, "structure-adaptive": 127.0,
                      "structure-reference": 5.0}
 
@@ -222,9 +222,7 @@ def _steps(path: str) -> list[tuple[str, object]]:
         return [
             ("integrate_chunk", lambda: K.integrate_chunk(
                 y.copy(), q, 1e-6, 0, 1, 1, rec, K.initial_metrics(), windows, 1, impacts,
-                work)),
-            ("finish", lambda: K.finish(y.copy(), q, 1e-6, 1, 1, rec, K.initial_metrics(),
-                                        windows, impacts)),
+                work, False)),
             ("energy_terms", lambda: K.energy_terms(y, q, np.zeros(K.NEN))),
             ("energy_series", lambda: K.energy_series(rec, q, np.zeros((2, K.NEN)))),
         ] + _heat_steps()

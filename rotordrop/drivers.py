@@ -360,17 +360,20 @@ class PaperDriver:
 
     # RK4
     def rk4(self, y, step0: int, n: int):
+        return self._chunk(y, step0, n, False)
+
+    def rk4_finish(self, y, n_total: int) -> int:
+        # the closing sample by the chunk kernel itself (no steps): its right-hand side is the
+        # loop's first stage, not inlined once more
+        return self._chunk(y, n_total, 0, True)[0]
+
+    def _chunk(self, y, step0: int, n: int, closing: bool):
         run = self.run
         if not hasattr(self, "_work"):
             self._work = np.zeros((K.NWORK, K.NY))
         return K.integrate_chunk(y, self.q, run.dt, step0, n, run.record_every, self.records,
                                  self.m, self.windows, run.steps_per_window, self.impacts,
-                                 self._work)
-
-    def rk4_finish(self, y, n_total: int) -> int:
-        run = self.run
-        return K.finish(y, self.q, run.dt, n_total, run.record_every, self.records, self.m,
-                        self.windows, self.impacts)
+                                 self._work, closing)
 
     # adaptive
     def adaptive(self, y, t_stop: float, t_end: float, tol, st) -> int:

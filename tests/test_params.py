@@ -121,7 +121,7 @@ def test_stability_limit_is_real():
         windows = np.zeros((steps // 1000 + 1, K.NWIN))
         impacts = np.zeros((10_000, K.NIMP))
         status, _ = K.integrate_chunk(y, q, dt, 0, steps, steps + 1, rec, K.initial_metrics(),
-                                      windows, 1000, impacts, np.zeros((K.NWORK, K.NY)))
+                                      windows, 1000, impacts, np.zeros((K.NWORK, K.NY)), False)
         return status
 
     assert run(0.5 * limit, int(0.05 / (0.5 * limit))) == K.STATUS_OK

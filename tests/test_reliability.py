@@ -129,7 +129,7 @@ def test_ctrl_c_while_numba_compiles_ends_the_run_cleanly(tmp_path):
     # index files are named like kernels.integrate_chunk-491.py311.nbi
     indexes = {p.name.split(".")[1].rsplit("-", 1)[0]
                for p in (tmp_path / "cache").rglob("*.nbi")}
-    assert {"integrate_chunk", "finish", "energy_terms", "energy_series"} <= indexes
+    assert {"integrate_chunk", "energy_terms", "energy_series"} <= indexes
 
 
 def test_sigint_inside_a_callback_from_c_is_held_and_delivered_after():

@@ -30,7 +30,7 @@ from .dopri_structure import (finish_structure_adaptive,  # noqa: F401
 from .layout import *  # noqa: F401,F403
 from .paper import (auxiliary, auxiliary_series, energy_series, energy_terms, rhs,  # noqa: F401
                     rhs_called, rhs_ode, stick_correction)
-from .rk4 import finish, integrate_chunk, integrate_structure_chunk  # noqa: F401
+from .rk4 import integrate_chunk, integrate_structure_chunk  # noqa: F401
 from .thermal import NHC, NHS, network_steps, station_rows  # noqa: F401
 from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
                         structure_energy_terms, structure_face_series, structure_rhs_called,

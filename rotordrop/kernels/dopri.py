@@ -518,9 +518,10 @@ def integrate_adaptive(y, q, t_stop, t_end, tol, h_max, dt_nominal, record_dt, r
 
 @njit(**KERNEL)
 def finish_adaptive(y, q, t, dt_nominal, record_dt, rec, m, windows, impacts, st):
-    """The adaptive run's :func:`finish`: fold the state at time ``t`` (s) into the maxima,
-    close a contact episode still open, and record it if ``t`` is the next time on the
-    recording grid. Returns the status of that state."""
+    """The adaptive run's closing sample, as RK4's is
+    :func:`rotordrop.kernels.rk4.integrate_chunk`'s with ``closing``: fold the state at time
+    ``t`` (s) into the maxima, close a contact episode still open, and record it if ``t`` is
+    the next time on the recording grid. Returns the status of that state."""
     k = np.empty(NY)
     aux = np.empty(NAUX)
     rhs_called(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)

@@ -5,7 +5,6 @@ for the paper's 11-DOF model (:func:`integrate_chunk`) and for any rotor structu
 
 import math
 
-import numpy as np
 from numba import njit
 
 from .actuator import law_at
@@ -21,7 +20,7 @@ from .structure import (header, structure_check, structure_record, structure_rhs
 
 @njit(**KERNEL, _nrt=False, nogil=True)
 def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, steps_per_window,
-                    impacts, work):
+                    impacts, work, closing):
     """Advance ``y`` by ``n_steps`` classical RK4 steps of ``dt`` from step index ``step0``.
 
     Every step's starting state is folded into the metric accumulators ``m`` (shape (NM,)),
@@ -31,7 +30,11 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
     caller. Each step runs under the control law in force at its start (:func:`law_at`, with
     the switch time ``m[M_SWITCH_T]``). Time is step index times ``dt``, so splitting a run into
     chunks gives bit-identical results. The GIL is released, so that a recording can be written
-    by another thread while the kernel runs.
+    by another thread while the kernel runs. With ``closing`` (bool) the state after the
+    ``n_steps`` steps (the run's last) is then folded into the maxima as their closing sample,
+    not counted, recorded if it falls on the grid, its contact episode still open closed: the
+    run's finish, by the loop's own first stage (with sin and cos of the disk angle afresh), so
+    that the right-hand side is not inlined once more for it.
 
     Returns
     -------
@@ -57,26 +60,33 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
     next_window = (window + 1) * steps_per_window
     s0 = m[M_SIN_PD]
     c0 = m[M_COS_PD]
-    for i in range(n_steps):
+    for i in range(n_steps + 1 if closing else n_steps):
         n = step0 + i
         t = n * dt
         p0 = y[PD]
-        if n % SINCOS_RESYNC == 0:
-            s0 = math.sin(p0)
-            c0 = math.cos(p0)
-        if n == next_window:
-            window += 1
-            next_window += steps_per_window
+        last = i == n_steps  # the closing sample: the first stage alone, not counted
+        if last:
+            s = math.sin(p0)
+            c = math.cos(p0)
+        else:
+            if n % SINCOS_RESYNC == 0:
+                s0 = math.sin(p0)
+                c0 = math.cos(p0)
+            s, c = s0, c0
+            if n == next_window:
+                window += 1
+                next_window += steps_per_window
+        counted = not last
         law = law_at(t, qt, m[M_SWITCH_T])
-        rhs(y, s0, c0, qt, law, k1, aux)
-        _sample(n, t, dt, aux, qt, m, windows, window, impacts, True, 1.0)
-        _sample_amb(t, dt, y, aux, qt, m, True, 1.0)
-        _sample_heat(t, window, True, y, aux, qt, m, windows)
-        if n == next_record:
+        rhs(y, s, c, qt, law, k1, aux)
+        _sample(n, t, dt, aux, qt, m, windows, window, impacts, counted, 1.0)
+        _sample_amb(t, dt, y, aux, qt, m, counted, 1.0)
+        _sample_heat(t, window, counted, y, aux, qt, m, windows)
+        if n == next_record and n // record_every < rec.shape[0]:
             _record(rec, n // record_every, t, y, aux)
             next_record += record_every
         status = _check(y, k1, aux, clearance)
-        if status != STATUS_OK:
+        if status != STATUS_OK or last:
             m[M_SIN_PD] = s0
             m[M_COS_PD] = c0
             return status, i
@@ -98,23 +108,6 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
     m[M_SIN_PD] = s0
     m[M_COS_PD] = c0
     return STATUS_OK, n_steps
-
-
-@njit(**KERNEL)
-def finish(y, q, dt, n_total, record_every, rec, m, windows, impacts):
-    """Fold the final state (step ``n_total``) into the maxima, record it if it falls on the
-    recording grid, and close a contact episode still open. Returns the status of that state."""
-    k = np.empty(NY)
-    aux = np.empty(NAUX)
-    t = n_total * dt
-    rhs(y, math.sin(y[PD]), math.cos(y[PD]), q, law_at(t, q, m[M_SWITCH_T]), k, aux)
-    _sample(n_total, t, dt, aux, q, m, windows, 0, impacts, False, 1.0)
-    _sample_amb(t, dt, y, aux, q, m, False, 1.0)
-    _sample_heat(t, 0, False, y, aux, q, m, windows)
-    if n_total % record_every == 0 and n_total // record_every < rec.shape[0]:
-        _record(rec, n_total // record_every, t, y, aux)
-    return _check(y, k, aux, q[Q_CLEARANCE])
-
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
