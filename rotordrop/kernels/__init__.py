@@ -3,7 +3,8 @@
 :mod:`~rotordrop.kernels.layout` (indices and flags), :mod:`~rotordrop.kernels.contact` (the
 journal-ring contact and friction), :mod:`~rotordrop.kernels.actuator` (control laws and the
 magnets), :mod:`~rotordrop.kernels.paper` (the paper's 11-DOF right-hand side and energy),
-:mod:`~rotordrop.kernels.structure` (any rotor: a linear structure joined to stations),
+:mod:`~rotordrop.kernels.structure` (any rotor: a linear structure joined to stations;
+:mod:`~rotordrop.kernels.pattern` its linear part in straight lines for the paper's rotor),
 :mod:`~rotordrop.kernels.metrics` (what every step folds in), :mod:`~rotordrop.kernels.rk4` and
 :mod:`~rotordrop.kernels.dopri` (the integrators; :mod:`~rotordrop.kernels.dopri_structure` for
 rotor structures), :mod:`~rotordrop.kernels.thermal` (the touch-down bearing's thermal network).

@@ -232,8 +232,12 @@ NEN = 10
  # where the run's axial record (AX_*) and the faces' records (FC_*, one a face station) start
  # in qf, the index of Zc among the positions (each face station's ring Zb follows), the first
  # axial quadrature (FQ_* a face station, then AQ_*) and the faces' scratch (FS_* each)
- SI_NF, SI_F_AXIAL, SI_F_FACES, SI_AXIAL, SI_AXQ, SI_S_FACE) = range(57)
-SI_HEAD = 57
+ SI_NF, SI_F_AXIAL, SI_F_FACES, SI_AXIAL, SI_AXQ, SI_S_FACE,
+ # the rotor's sparsity pattern when straight-line code is compiled for it (PATTERN_*), else 0
+ SI_PATTERN) = range(58)
+SI_HEAD = 58
+# the patterns of kernels/pattern.py (written by rotordrop.rotors.straight_line)
+PATTERN_GENERAL, PATTERN_PAPER = 0, 1
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then
 # knows them non-negative and drops the negative-index wraparound from every array access
 INDEX_MASK = 0x7FFFFFFFFFFFFFFF

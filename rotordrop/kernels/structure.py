@@ -15,6 +15,12 @@ forces and W' the lateral equations.
 The model arrives prepared (:func:`rotordrop.rotors.structure.prepare`) as three arrays: ``qf``
 the coefficients, ``qi`` the layout and the sparse matrices' indices (``SI_*``), ``qs`` one
 paper-layout row a station and the run's row last.
+
+The linear part (the stations' points, the spins' solve, the lateral rows, the damping powers,
+the unbalances' work) is dense loops over ``qf``; a rotor whose ``qi[SI_PATTERN]`` is set (the
+paper's) takes instead the straight-line code of :mod:`rotordrop.kernels.pattern`, the same sums
+over its non-zero coefficients in the same order: the same bits, the step in about two thirds
+of the time.
 """
 
 import math
@@ -53,12 +59,15 @@ from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ
                      SI_NG, SI_F_GAPS, SI_NPOS, SI_NSCRATCH, SI_NSDM, SI_NT, SI_NU, SI_NY, SI_NZ,
                      SI_QUAD, SI_RING,
                      SI_SDM_ELEM, SI_SPINS, SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z,
-                     SI_TILT, SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE,
+                     SI_PATTERN, SI_TILT, SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE,
+                     SQ_W_UNBALANCE,
                      STATUS_NONFINITE, STATUS_OK, STATUS_PENETRATION, STRUCTURE_KERNEL,
                      ST_E_CONTACT, ST_E_HOUSING, ST_E_RING, ST_E_RING_ROTATION, ST_E_ROLLING,
                      ST_E_SLIDING, ST_INT_MINER, ST_INT_N, UN_COS, UN_ME, UN_SIN)
 from .linear import linear_station_force, speed_interval
 from .metrics import _amb_maxima, _auto_switch, _levitation, fold_gap
+from .pattern import (pattern_damping, pattern_kinematics, pattern_lateral, pattern_points,
+                      pattern_spins, pattern_unbalance_work)
 from .thermal import fold_face_heat, fold_heat, miner_rate
 
 
@@ -82,7 +91,7 @@ def header(qi):
             qi[43] & INDEX_MASK, qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] &
             INDEX_MASK, qi[47] & INDEX_MASK, qi[48] & INDEX_MASK, qi[49] & INDEX_MASK,
             qi[50] & INDEX_MASK, qi[51] & INDEX_MASK, qi[52] & INDEX_MASK, qi[53] & INDEX_MASK,
-            qi[54] & INDEX_MASK, qi[55] & INDEX_MASK, qi[56] & INDEX_MASK)
+            qi[54] & INDEX_MASK, qi[55] & INDEX_MASK, qi[56] & INDEX_MASK, qi[57] & INDEX_MASK)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -250,13 +259,18 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     jinv = h[SI_F_JINV]
     jk = h[SI_F_JK]
     jc = h[SI_F_JC]
-    for i in range(m):
-        acc = 0.0
-        for j in range(m):
-            acc += (qf[jinv + m * i + j] * scr[torque + j] - qf[jc + m * i + j] * y[ow + j]
-                    - qf[jk + m * i + j] * y[n + j])
-        scr[pdd + i] = acc
-        dy[ow + i] = acc
+    # (the paper's rotor: the same sums over its non-zero coefficients, kernels/pattern.py)
+    pattern = h[SI_PATTERN] != 0  # one flag for every branch below
+    if pattern:
+        pattern_spins(y, qf, scr, dy)
+    else:
+        for i in range(m):
+            acc = 0.0
+            for j in range(m):
+                acc += (qf[jinv + m * i + j] * scr[torque + j] - qf[jc + m * i + j] * y[ow + j]
+                        - qf[jk + m * i + j] * y[n + j])
+            scr[pdd + i] = acc
+            dy[ow + i] = acc
     w_dot = scr[pdd + h[SI_MAIN]]
     # the unbalance forces: me (p'^2 cos + p'' sin, p'^2 sin - p'' cos) at their points
     for u in range(nu):
@@ -286,9 +300,10 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     # the lateral structure: M^-1 (f_g - K q - C q' - W G q' - W' G q + sum B^T f), one dense
     # row a coordinate on z = [q, q', f, W q', W' q]
     gyro = h[SI_GYRO] != 0
-    for j in range(n):
-        scr[z + j] = y[j]
-        scr[z + n + j] = y[ov + j]
+    if not pattern:
+        for j in range(n):
+            scr[z + j] = y[j]
+            scr[z + n + j] = y[ov + j]
     if gyro:
         wq = forces + 2 * (nt + na + nu + nl)
         for j in range(n):
@@ -297,8 +312,11 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     agrav = h[SI_F_AGRAV]
     lat = h[SI_F_LAT]
     nz = h[SI_NZ]
-    for i in range(n):
-        dy[ov + i] = qf[agrav + i] + _row(qf, lat + nz * i, nz, scr, z)
+    if pattern:
+        pattern_lateral(y, qf, scr, dy)
+    else:
+        for i in range(n):
+            dy[ov + i] = qf[agrav + i] + _row(qf, lat + nz * i, nz, scr, z)
     # the rings and housings
     extra = h[SI_F_EXTRA]
     ring_g = run[Q_RINGGRAVITY] * g
@@ -338,33 +356,37 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             n_force, scr[h[SI_S_FACE] + NFS * s + FS_NA]) if nf > 0 else n_force, wb, q)
     if nf > 0:
         _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr)
-    # kinematics
-    for i in range(npos):
-        dy[i] = y[ov + i]
-    # the power of each damping element and the works of the sources
+    # kinematics, the power of each damping element and the works of the sources
     quad = h[SI_QUAD]
     ne = h[SI_NE]
     nes = h[SI_NES]
-    for k in range(ne + nes):
-        dy[quad + k] = 0.0
-    at = h[SI_F_DMP]
-    for k in range(h[SI_NDMP]):
-        v = _row(qf, at + 1, n, y, ov)
-        dy[quad + (qi[h[SI_DMP_ELEM] + k] & INDEX_MASK)] += qf[at] * v * v
-        at += n + 1
-    at = h[SI_F_SDM]
-    for k in range(h[SI_NSDM]):
-        v = _row(qf, at + 1, m, y, ow)
-        dy[quad + ne + (qi[h[SI_SDM_ELEM] + k] & INDEX_MASK)] += qf[at] * v * v
-        at += m + 1
     works = quad + ne + nes
-    total = 0.0
-    for u in range(nu):
-        p = nt + na + u
-        f = forces + 2 * p
-        vx, vy = _point(qf, h, p, y, ov)
-        total += scr[f] * vx + scr[f + 1] * vy
-    dy[works + SQ_W_UNBALANCE] = total
+    if pattern:
+        pattern_kinematics(y, dy)
+        pattern_damping(y, qf, dy)
+        dy[works + SQ_W_UNBALANCE] = pattern_unbalance_work(y, qf, scr)
+    else:
+        for i in range(npos):
+            dy[i] = y[ov + i]
+        for k in range(ne + nes):
+            dy[quad + k] = 0.0
+        at = h[SI_F_DMP]
+        for k in range(h[SI_NDMP]):
+            v = _row(qf, at + 1, n, y, ov)
+            dy[quad + (qi[h[SI_DMP_ELEM] + k] & INDEX_MASK)] += qf[at] * v * v
+            at += n + 1
+        at = h[SI_F_SDM]
+        for k in range(h[SI_NSDM]):
+            v = _row(qf, at + 1, m, y, ow)
+            dy[quad + ne + (qi[h[SI_SDM_ELEM] + k] & INDEX_MASK)] += qf[at] * v * v
+            at += m + 1
+        total = 0.0
+        for u in range(nu):
+            p = nt + na + u
+            f = forces + 2 * p
+            vx, vy = _point(qf, h, p, y, ov)
+            total += scr[f] * vx + scr[f + 1] * vy
+        dy[works + SQ_W_UNBALANCE] = total
     dy[works + SQ_W_LOAD] = -t_load * y[ow + h[SI_LOAD]]
     total = 0.0
     for a in range(na):
@@ -468,7 +490,10 @@ def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
     spins = h[SI_SPINS]
     forces = h[SI_S_FORCES]
     r_at = h[SI_S_R]
-    _points(y, qf, qi, h, scr, 0, nt + na)
+    if h[SI_PATTERN] != 0:
+        pattern_points(y, qf, scr)
+    else:
+        _points(y, qf, qi, h, scr, 0, nt + na)
     for s in range(nt):
         b = ring + NRING * s
         ex = scr[s * NPT + PT_X] - y[b + RG_XB]

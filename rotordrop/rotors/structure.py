@@ -19,9 +19,11 @@ import numpy as np
 
 from .. import kernels as K
 from ..errors import ParameterError
+from ..kernels.pattern import PATTERN_KEY
 from ..params import Params, prepare as prepare_row
 from .description import LINEAR_COEFFICIENTS, MODAL_KEYS, Rotor
 from .modal import sagged_shape
+from .straight_line import pattern_key
 
 
 @dataclass(frozen=True)
@@ -725,4 +727,6 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
         pack.ints[index] = value
     qf = np.array(pack.floats + [0.0], dtype=np.float64)  # never empty
     qi = np.array(pack.ints, dtype=np.int64)
+    if pattern_key(qf, qi) == PATTERN_KEY:  # the straight-line code compiled for this pattern
+        qi[K.SI_PATTERN] = K.PATTERN_PAPER
     return qf, qi, qs

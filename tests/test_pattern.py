@@ -1,0 +1,60 @@
+"""The straight-line code for the paper rotor's pattern (kernels/pattern.py): current, taken by
+the paper's rotor and by no other, and the dense loops' answer to the bit."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import rotordrop as rd
+from rotordrop import kernels as K
+from rotordrop.rotors import Rotor
+from rotordrop.rotors.structure import Layout, build, initial_state, paper_structure, prepare
+from rotordrop.rotors.straight_line import MODULE, paper_pattern, pattern_source
+
+LAWS = {"none": K.CONTROL_NONE, "velocity": K.CONTROL_VELOCITY, "whirl": K.CONTROL_WHIRL}
+
+
+def test_the_module_is_what_the_generator_writes():
+    """An edit of the layout or the generator without writing the module again fails here
+    (``python -m rotordrop.rotors.straight_line`` writes it)."""
+    assert MODULE.read_text() == pattern_source(*paper_pattern())
+
+
+@pytest.mark.parametrize("control", sorted(LAWS))
+def test_the_paper_rotor_takes_the_straight_line_code(control):
+    _, qi, _ = prepare(paper_structure(rd.Params()), control, 40.0)
+    assert qi[K.SI_PATTERN] == K.PATTERN_PAPER
+
+
+def test_another_pattern_takes_the_dense_loops():
+    """Another rotor, and the paper's rotor with a coefficient the pattern holds non-zero made
+    zero (no shaft damping), run the dense loops."""
+    p = rd.Params()
+    _, qi, _ = prepare(build(Rotor.load("flywheel"), p), "velocity", 40.0)
+    assert qi[K.SI_PATTERN] == K.PATTERN_GENERAL
+    _, qi, _ = prepare(paper_structure(rd.Params(Cs=0.0)), "velocity", 40.0)
+    assert qi[K.SI_PATTERN] == K.PATTERN_GENERAL
+
+
+@given(st.integers(0, 2**32 - 1), st.sampled_from(sorted(LAWS)), st.booleans())
+@settings(max_examples=40, deadline=None)
+def test_the_same_bits_as_the_dense_loops(seed, control, touching):
+    """At any state, in contact or not: every derivative of the straight-line code equal to the
+    dense loops' (the same qf with SI_PATTERN cleared), bit for bit."""
+    p = rd.Params()
+    s = paper_structure(p)
+    qf, qi, qs = prepare(s, control, 40.0)
+    assert qi[K.SI_PATTERN] == K.PATTERN_PAPER
+    dense = qi.copy()
+    dense[K.SI_PATTERN] = K.PATTERN_GENERAL
+    lay = Layout.of(s)
+    rng = np.random.default_rng(seed)
+    y = initial_state(s)
+    c = p.clearance
+    y[:lay.npos] += rng.uniform(-1, 1, lay.npos) * c * (1.05 if touching else 0.5)
+    y[lay.npos:lay.npos + lay.npos] = rng.uniform(-0.05, 0.05, lay.npos)
+    y[lay.npos + lay.n:lay.npos + lay.n + lay.m] = rng.uniform(-2000, 2000, lay.m)
+    fast = K.structure_rhs_ode(0.0, y, qf, qi, qs, LAWS[control])
+    slow = K.structure_rhs_ode(0.0, y, qf, dense, qs, LAWS[control])
+    assert np.all(np.isfinite(fast))
+    assert fast.tobytes() == slow.tobytes()
