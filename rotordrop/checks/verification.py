@@ -484,14 +484,18 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
     runner = Runner(rrd_dir)
     checks: list[Check] = []
     full_runs = {}
+    last = [start]
 
     def add(check):
         checks.append(check)
         # a statistical check's verdict waits for the error budget over the whole run
         verdict = ("pass" if check.passed else "FAIL") if "statistical_tests" not in \
             check.details else ("crit" if check.passed else "FAIL")
+        # the wall time since the previous check: this check's, its runs and studies included
+        now = time.perf_counter()
         log(f"  {verdict}  {check.id:<28} {check.figure:.4g} "
-            f"{check.unit} (tolerance {check.tolerance})")
+            f"{check.unit} (tolerance {check.tolerance}) [{now - last[0]:.0f} s]")
+        last[0] = now
 
     add(check_order(runner))
     add(check_energy_order(runner))

@@ -659,17 +659,21 @@ def build_report(out="reports/site", verification="verification/results.json", q
     files or names) get a section of their own, "Your rotors"."""
     from jinja2 import Environment, PackageLoader, select_autoescape
     start = time.perf_counter()
+
+    def stage(text):  # a stage's start, at the seconds since the report began
+        log(f"report: {text} (at {time.perf_counter() - start:.0f} s)")
+
     plan = ReportPlan.quick() if quick else ReportPlan()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     from ..recording import save_blueprint
     save_blueprint(out / "runs" / "rotordrop.rbl")
-    log("report: the Rerun web viewer, copied beside the page")
+    stage("the Rerun web viewer, copied beside the page")
     from .webviewer import copy_viewer
     copy_viewer(out / "viewer")
-    log("report: the three paper cases")
+    stage("the three paper cases")
     cases = {c: _paper_case(out, c, plan) for c in ("none", "velocity", "whirl")}
-    log("report: the force sweep")
+    stage("the force sweep")
     force_sweep = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
                         duration=plan.sweep_s, out=_work(out, "sweep"), rrd=False,
                         workers=workers, solver=plan.sweep_solver,
@@ -678,30 +682,30 @@ def build_report(out="reports/site", verification="verification/results.json", q
             if e["control"] == "velocity" and e.get("refined_bracket_N")]
     sweep_example = recorded(out, "sweep-example", plan.sweep_s, 1000, interval_s=1e-3,
                              control="velocity", force=lows[0] if lows else 0.0)
-    log("report: the regime map")
+    stage("the regime map")
     regime = sweep(controls=("none",), grid=[("omega0", list(plan.regime_x)),
                                              ("Cb", list(plan.regime_y))],
                    duration=plan.regime_s, record_every=1000, out=_work(out, "regime"), rrd=False,
                    workers=workers, threshold=False, name="regime map",
                    solver=plan.regime_solver)
-    log("report: the discrepancy study (the decisions and what the peak is sensitive to)")
+    stage("the discrepancy study (the decisions and what the peak is sensitive to)")
     fidelity = _discrepancy(out, plan, workers)
-    log("report: the recontrol maps")
+    stage("the recontrol maps")
     recontrol = _recontrol(out, plan, workers)
-    log("report: the uncertainty studies")
+    stage("the uncertainty studies")
     uncertainty = _uncertainty(out, plan, workers)
-    log("report: two planes (the rigid rotors, the flywheel)")
+    stage("two planes (the rigid rotors, the flywheel)")
     two_planes_plan = plan.two_planes or TwoPlanesPlan()
     planes = two_planes(out, two_planes_plan, workers, cases)
-    log("report: a flexible rotor (ROSS's example, dropped)")
+    stage("a flexible rotor (ROSS's example, dropped)")
     flex = flexible(out, plan.flexible or FlexiblePlan())
-    log("report: heat and life (coast-downs, thermal growth)")
+    stage("heat and life (coast-downs, thermal growth)")
     heat = heat_and_life(out, plan.heat or HeatPlan())
-    log("report: what decides whirl (Sobol' indices over the unknowns)")
+    stage("what decides whirl (Sobol' indices over the unknowns)")
     decides = what_decides_whirl(out, plan.whirl_sensitivity or WhirlSensitivityPlan(), workers)
-    log("report: the bearing itself (the lumped ring and a ball set)")
+    stage("the bearing itself (the lumped ring and a ball set)")
     bearing = the_bearing_itself(out, plan.bearing or BearingPlan(), workers)
-    log("report: a vertical flywheel (its faces, the thrust AMB)")
+    stage("a vertical flywheel (its faces, the thrust AMB)")
     vertical = vertical_flywheel(out, plan.vertical or VerticalPlan(), workers)
     yours = own_rotors(out, rotors, two_planes_plan)
     verification = Path(verification)
