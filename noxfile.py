@@ -47,7 +47,8 @@ def tests(session):
     if session.posargs:
         session.run(*parallel, *session.posargs, env=env)
         return
-    session.run(*parallel, "--ignore", "tests/test_reliability.py", env=env)
+    # the slowest tests listed at the end (docs/develop.md, "The test suite", keeps them)
+    session.run(*parallel, "--durations", "15", "--ignore", "tests/test_reliability.py", env=env)
     session.run("pytest", "tests/test_reliability.py", env=env)
 
 

@@ -17,7 +17,8 @@ and the paper's force sweep on one worker against all workers.
    (verification/plain_transcription.py: written from docs/model.md without the kernel's
    factoring, metrics or energy quadratures), kernel time per step, best of five interleaved.
 7. The structure engine (any rotor): its RK4 step on the paper's rotor against the 11-DOF
-   kernel (goal: at most 1.5x), the rigid two-plane rotor's step, and the adaptive solver's
+   kernel and the plain transcription, and its adaptive solver's against the 11-DOF one (goal:
+   at most 1.25x, limit 1.5x), the rigid two-plane rotor's step, and the adaptive solver's
    speed-up on the flywheel (1 s drops, best of five interleaved).
 8. What holds the adaptive step: its mean step on the three paper cases at tolerances 1 to
    1000 times the defaults, the fastest modes of the equations linearised in flight, in
@@ -379,14 +380,22 @@ def step_bound() -> dict:
 
 def structure_engine(repeats: int = 5) -> dict:
     """Kernel time per RK4 step (ns) of 1 s drops, interleaved, best of ``repeats``: the
-    paper's rotor through its 11-DOF kernel and through the engine, the symmetric rigid rotor
-    and the flywheel; and the flywheel with the adaptive solver (kernel time of the 1 s drop,
-    evaluations, and the agreement with RK4)."""
+    paper's rotor through its 11-DOF kernel, through the engine and through the plain
+    transcription of the equations (verification/plain_transcription.py), the symmetric rigid
+    rotor and the flywheel; the paper's rotor with the adaptive solver on both engines (kernel
+    time of the 1 s drop); and the flywheel with the adaptive solver (kernel time of the 1 s
+    drop, evaluations, and the agreement with RK4)."""
     import rotordrop as rd
     from rotordrop.checks.adaptive_checks import agreement
+    sys.path.insert(0, str(HERE))
+    import plain_transcription as plain
+    plain.run("velocity", 40.0, 1e-3, 1e-6, 1000)  # compiled outside the timing
     runs = {
         "paper_11dof": dict(control="velocity", force=40.0),
         "paper_engine": dict(control="velocity", force=40.0, engine="structure"),
+        "paper_adaptive_11dof": dict(control="velocity", force=40.0, solver="adaptive"),
+        "paper_adaptive_engine": dict(control="velocity", force=40.0, solver="adaptive",
+                                      engine="structure"),
         "rigid_symmetric": dict(rotor="rigid-symmetric", control="velocity", force=40.0),
         "flywheel": dict(rotor="flywheel", control="velocity", force=40.0),
         "flywheel_adaptive": dict(rotor="flywheel", control="velocity", force=40.0,
@@ -395,16 +404,23 @@ def structure_engine(repeats: int = 5) -> dict:
     for kwargs in runs.values():
         rd.simulate(duration=1e-3, rrd=False, **kwargs)  # compiled outside the timing
     best = {name: None for name in runs}
+    plain_s = float("inf")
     for _ in range(repeats):
         for name, kwargs in runs.items():
             m = rd.simulate(duration=1.0, dt=1e-6, record_every=1000, rrd=False,
                             **kwargs).metrics
             if best[name] is None or m["wall_s"] < best[name]["wall_s"]:
                 best[name] = m
-    ns = {name: 1e9 * best[name]["wall_s"] / 1e6 for name in runs}
+        plain_s = min(plain_s, plain.run("velocity", 40.0, 1.0, 1e-6, 1000)[1])
+    ns = {name: 1e9 * best[name]["wall_s"] / 1e6 for name in runs if "adaptive" not in name}
+    ns["paper_plain"] = 1e9 * plain_s / 1e6
     ok, diff = agreement(best["flywheel"], best["flywheel_adaptive"])
-    return {"ns_per_rk4_step": {k: v for k, v in ns.items() if k != "flywheel_adaptive"},
+    adaptive = {k: best[k]["wall_s"] for k in ("paper_adaptive_11dof", "paper_adaptive_engine")}
+    return {"ns_per_rk4_step": ns,
             "engine_over_11dof": ns["paper_engine"] / ns["paper_11dof"],
+            "paper_adaptive_kernel_s": adaptive,
+            "adaptive_engine_over_11dof": adaptive["paper_adaptive_engine"]
+            / adaptive["paper_adaptive_11dof"],
             "flywheel_adaptive_kernel_s": best["flywheel_adaptive"]["wall_s"],
             "flywheel_rk4_kernel_s": best["flywheel"]["wall_s"],
             "flywheel_adaptive_speedup": best["flywheel"]["wall_s"]
@@ -507,10 +523,15 @@ def main(argv=None) -> int:
                   f"{'met' if r['agrees'] else 'NOT met'})")
     engine = structure_engine()
     ns_e = engine["ns_per_rk4_step"]
+    ad_e = engine["paper_adaptive_kernel_s"]
     print(f"structure engine, 1 s drops, kernel: the paper's rotor {ns_e['paper_11dof']:.0f} "
           f"ns/step through its 11-DOF kernel, {ns_e['paper_engine']:.0f} through the engine "
-          f"({engine['engine_over_11dof']:.2f}x; goal: at most 1.5x); the symmetric rigid rotor "
-          f"{ns_e['rigid_symmetric']:.0f}, the flywheel {ns_e['flywheel']:.0f} ns/step; the "
+          f"({engine['engine_over_11dof']:.2f}x; goal: at most 1.25x, limit 1.5x), "
+          f"{ns_e['paper_plain']:.0f} through the plain transcription; its adaptive solver "
+          f"{1e3 * ad_e['paper_adaptive_11dof']:.1f} ms through the 11-DOF kernel, "
+          f"{1e3 * ad_e['paper_adaptive_engine']:.1f} through the engine "
+          f"({engine['adaptive_engine_over_11dof']:.2f}x; the same goal); the symmetric rigid "
+          f"rotor {ns_e['rigid_symmetric']:.0f}, the flywheel {ns_e['flywheel']:.0f} ns/step; the "
           f"flywheel's adaptive solver {engine['flywheel_rk4_kernel_s']:.3f} s -> "
           f"{engine['flywheel_adaptive_kernel_s']:.3f} s "
           f"({engine['flywheel_adaptive_speedup']:.1f}x, "
