@@ -108,13 +108,21 @@ def watch(page, url: str, screenshot: Path, timeout: float, settle: bool = True)
     and the traces are drawn (and, with ``settle``, two screenshots in a row are the same: the
     recording has finished loading) or ``timeout`` s have passed; the last screenshot stays in
     ``screenshot``. Returns the pixel counts of :func:`drawn`."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
     page.goto(url)
     deadline = time.monotonic() + timeout
     previous, pixels = None, {}
     while True:
         time.sleep(3.0)
         screenshot.parent.mkdir(parents=True, exist_ok=True)
-        png = page.screenshot(path=str(screenshot))
+        # a renderer busy loading the recording can hold one screenshot past Playwright's
+        # default 30 s (seen in CI on two busy cores): it gets the time left before the
+        # deadline, and one that cannot be taken even then leaves what was drawn so far
+        left = max(deadline - time.monotonic(), 5.0)
+        try:
+            png = page.screenshot(path=str(screenshot), timeout=1e3 * left)
+        except PlaywrightTimeout:
+            return pixels
         pixels = drawn(screenshot)
         if (_enough(pixels) and (png == previous or not settle)) \
                 or time.monotonic() > deadline:
