@@ -451,12 +451,13 @@ def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
-def _stick_step(y, trig, qf, qi, h, qs, dy, aux, scr, tau):
-    """The stick treatment (:func:`_stick_corrections`) and, where it changed a friction force,
-    the accelerations again: a called function, not inlined, since RK4 never takes it (tau = 0)
-    and each inlined copy of the dynamics costs compilation."""
-    if _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
-        _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
+def _dynamics_again(y, trig, qf, qi, h, qs, dy, aux, scr):
+    """:func:`_dynamics` as a called function, for the stick treatment's second evaluation of
+    the accelerations where it changed a friction force: not inlined, since each inlined copy
+    of the dynamics costs compilation. The call itself costs about 60 ns (its arguments, the
+    header among them, are passed one by one), so the test of whether anything sticks is not
+    behind it."""
+    _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -531,9 +532,9 @@ def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
         aux[p, A_CLIPPED] = clipped
         aux[p, A_LAW] = law
     _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
-    tau = qs[nt + na, Q_STICK_TAU]
-    if tau > 0.0:
-        _stick_step(y, trig, qf, qi, h, qs, dy, aux, scr, tau)
+    tau = qs[nt + na, Q_STICK_TAU]  # the adaptive solver's stick treatment (RK4: tau = 0)
+    if tau > 0.0 and _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
+        _dynamics_again(y, trig, qf, qi, h, qs, dy, aux, scr)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
