@@ -45,8 +45,8 @@ def test_embedded_viewer_check_fails_without_the_viewer(report, tmp_path):
     page, _ = report
     site = tmp_path / "site"
     shutil.copytree(page.parent, site, ignore=shutil.ignore_patterns("re_viewer_bg.wasm"))
-    problems = check_report.check(site / page.name, tmp_path / "shot.png",
-                                  viewer_timeout=15)
+    # the page's screenshot (half a minute on two busy cores) is not what this test is about
+    problems = check_report.check(site / page.name, None, viewer_timeout=15)
     assert any(p.startswith("embedded viewer:") for p in problems), problems
 
 
@@ -78,7 +78,7 @@ def test_render_check_catches_a_missing_figure(report, tmp_path):
     start = html.index('<figure data-figure="sweep">')
     end = html.index("</figure>", start) + len("</figure>")
     broken.write_text(html[:start] + html[end:])
-    problems = check_report.check(broken, tmp_path / "shot.png", viewer_case=None)
+    problems = check_report.check(broken, None, viewer_case=None)
     assert any("missing figure sweep" in p for p in problems)
 
 

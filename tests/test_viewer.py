@@ -1,5 +1,5 @@
-"""A recording opened in the Rerun web viewer (headless Chromium) shows the orbit and the time
-series of its layout; an empty one does not (verification/check_viewer.py)."""
+"""verification/check_viewer.py, which opens a recording in the Rerun web viewer (headless
+Chromium): an empty recording fails it, and the viewer's server ends with it."""
 
 import os
 import sys
@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 import rerun as rr
 
-import rotordrop as rd
 from rotordrop.recording import save_blueprint
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
@@ -37,17 +36,9 @@ def needs_chromium():
         pytest.skip("chromium is not installed (apt-get install chromium)")
 
 
-def test_a_drop_opens_in_the_viewer_with_its_layout(tmp_path, needs_chromium):
-    rrd = tmp_path / "drop.rrd"
-    rd.simulate(control="velocity", duration=0.3, rrd=rrd)
-    shot = tmp_path / "viewer.png"
-    problems = check_viewer.check(rrd, tmp_path / "rotordrop.rbl", shot, timeout=90,
-                                  settle=False)
-    assert problems == []
-    assert shot.stat().st_size > 50_000
-    assert processes_mentioning(str(rrd)) == []  # the viewer's server (wrapper and binary) ended
-
-
+# That a drop opens in the viewer with its layout (the orbit's clearance circle, the traces) is
+# what nox -s verify's check_viewer.py shows on the report's velocity case, with the same code;
+# the test here shows that the check can fail, and that the viewer's server ends with it.
 def test_an_empty_recording_fails_the_check(tmp_path, needs_chromium):
     rrd = tmp_path / "empty.rrd"
     rec = rr.RecordingStream("rotordrop", recording_id=str(uuid.uuid4()))
@@ -59,3 +50,4 @@ def test_an_empty_recording_fails_the_check(tmp_path, needs_chromium):
                                   timeout=10, settle=False)
     assert any("clearance circle" in p for p in problems)
     assert any("no traces" in p for p in problems)
+    assert processes_mentioning(str(rrd)) == []  # the viewer's server (wrapper and binary) ended

@@ -56,10 +56,11 @@ def _results_problems(results: Path | None) -> list[str]:
     return [f"verification checks failed: {', '.join(failed)}"] if failed else []
 
 
-def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case="velocity",
-          viewer_timeout: float = 120.0) -> list[str]:
+def check(page: Path, screenshot: Path | None, results: Path | None = None,
+          viewer_case="velocity", viewer_timeout: float = 120.0) -> list[str]:
     """Problems found (empty when the report renders, its embedded viewer draws the
-    ``viewer_case`` recording, and every check passed; ``viewer_case=None`` skips the viewer)."""
+    ``viewer_case`` recording, and every check passed; ``viewer_case=None`` skips the viewer,
+    ``screenshot=None`` the page's screenshot and the checks of its parts)."""
     if not page.exists():
         return [f"{page} is missing"]
     if chromium() is None:
@@ -80,7 +81,8 @@ def check(page: Path, screenshot: Path, results: Path | None = None, viewer_case
             tab.wait_for_selector("body[data-render-check]", timeout=30_000)
         except Exception:  # Playwright's TimeoutError
             problems.append("the page's render check did not run (no data-render-check)")
-        problems += paged_screenshot(tab, screenshot)
+        if screenshot is not None:
+            problems += paged_screenshot(tab, screenshot)
         state = tab.get_attribute("body", "data-render-check")
         if state is not None and state != "ok":
             problems.append("render check failed: "
