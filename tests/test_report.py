@@ -155,3 +155,30 @@ def test_whirl_axis_shows_the_contact_phase_not_the_flight_spike():
     low, high = contact_whirl_limits(whirl, force)
     assert low < omega < high and high - low < 2.0    # the contact's range with a margin of 1
     assert contact_whirl_limits(whirl, np.zeros_like(force)) is None
+
+
+def test_runs_side_by_side_are_the_runs_alone(tmp_path, monkeypatch):
+    """The report's drops run side by side on two processes (``recorded_runs``) are, row for
+    row and metric for metric, what :func:`recorded` gives each alone in this process, their
+    recordings on the site where asked; a second build reads them all from the cache."""
+    import numpy as np
+    from rotordrop.reporting import page
+    runs = {"paper": dict(duration=0.02, record_every=100, control="velocity", force=40.0),
+            "flywheel": dict(duration=0.02, record_every=100, interval_s=1e-3, on_site=False,
+                             rotor="flywheel", control="none", force=0.0)}
+    together = page.recorded_runs(tmp_path / "two", runs, workers=2)
+    assert list(together) == ["paper", "flywheel"]
+    for name, keywords in runs.items():
+        alone = page.recorded(tmp_path / "one", name, **keywords)
+        assert np.array_equal(together[name].records, alone.records)
+        for key in ("max_radial_force_N", "mean_radial_force_N", "steps", "response_form",
+                    "rrd"):
+            assert together[name].metrics[key] == alone.metrics[key], (name, key)
+    assert (tmp_path / "two" / "runs" / "paper.rrd").stat().st_size > 0
+    assert not (tmp_path / "two" / "runs" / "flywheel.rrd").exists()
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("a cached run was run again")
+    monkeypatch.setattr(page, "simulate", no_run)
+    again = page.recorded_runs(tmp_path / "two", runs, workers=2)
+    assert np.array_equal(again["paper"].records, together["paper"].records)

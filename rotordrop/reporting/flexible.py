@@ -140,10 +140,11 @@ def _mode_table(results: dict, structure, pairs) -> list[dict]:
     return sorted(rows.values(), key=lambda r: r["frequency_hz"])
 
 
-def flexible(out, plan: FlexiblePlan) -> dict:
-    """Run (or read from the cache) what the section shows; return its tables and figures."""
+def flexible(out, plan: FlexiblePlan, workers=None) -> dict:
+    """Run (or read from the cache) what the section shows, its drops side by side on
+    ``workers`` processes; return its tables and figures."""
     from ..checks.ross_checks import rigid_version
-    from .page import recorded
+    from .page import recorded_runs
     from .two_planes import station_figures
     rotor = Rotor.load(ROTOR)
     rigid = rigid_version(rotor)
@@ -151,12 +152,16 @@ def flexible(out, plan: FlexiblePlan) -> dict:
     pairs = mode_pairs(structure)
     figures, stations, stress_rows = {}, [], []
     results = {}
+    drop = {"duration": plan.case_s, "record_every": 100, "interval_s": 1e-3,
+            "solver": plan.solver}
+    runs = recorded_runs(out, {
+        **{f"{ROTOR}-{c}": dict(drop, rotor=ROTOR, control=c, force=f) for c, f in STRATEGIES},
+        **{f"{ROTOR}-rigid-{c}": dict(drop, rotor=rigid, control=c, force=f)
+           for c, f in STRATEGIES}}, workers)
     for control, force in STRATEGIES:
         label = control + (f", {force:g} N per plane" if force else "")
-        flex = recorded(out, f"{ROTOR}-{control}", plan.case_s, 100, interval_s=1e-3,
-                        rotor=ROTOR, control=control, force=force, solver=plan.solver)
-        stiff = recorded(out, f"{ROTOR}-rigid-{control}", plan.case_s, 100, interval_s=1e-3,
-                         rotor=rigid, control=control, force=force, solver=plan.solver)
+        flex = runs[f"{ROTOR}-{control}"]
+        stiff = runs[f"{ROTOR}-rigid-{control}"]
         results[control] = flex
         stations += _station_rows(label, "flexible", flex) + _station_rows(label, "rigid",
                                                                             stiff)

@@ -144,12 +144,19 @@ def _station_rows(label: str, result) -> list[dict]:
 
 def two_planes(out, plan: TwoPlanesPlan, workers=None, paper_cases: dict | None = None) -> dict:
     """Run (or read from the cache) what the section shows; return its tables and figures."""
-    from .page import _work, recorded
-    rigid = {}
-    for control, force in STRATEGIES:
-        rigid[control] = recorded(out, f"rigid-symmetric-{control}", plan.case_s, 1000,
-                                  interval_s=1e-3, rotor="rigid-symmetric", control=control,
-                                  force=force)
+    from .page import _work, recorded_runs
+    clearance = Params().clearance
+    offset = -plan.misalignment * clearance
+    drop = {"duration": plan.case_s, "record_every": 1000, "interval_s": 1e-3}
+    runs = recorded_runs(out, {
+        **{f"rigid-symmetric-{c}": dict(drop, rotor="rigid-symmetric", control=c, force=f)
+           for c, f in STRATEGIES},
+        **{f"flywheel-{c}": dict(drop, rotor="flywheel", control=c, force=f)
+           for c, f in STRATEGIES},
+        "flywheel-misaligned": dict(drop, params={"tdb.B.offset_x": offset},
+                                    rotor="flywheel", control="velocity", force=40.0)},
+        workers)
+    rigid = {c: runs[f"rigid-symmetric-{c}"] for c, _ in STRATEGIES}
     comparison = []
     for control, force in STRATEGIES:
         paper = (paper_cases or {}).get(control)
@@ -168,18 +175,13 @@ def two_planes(out, plan: TwoPlanesPlan, workers=None, paper_cases: dict | None 
     station_rows = []
     figures = {}
     for control, force in STRATEGIES:
-        result = recorded(out, f"flywheel-{control}", plan.case_s, 1000, interval_s=1e-3,
-                          rotor="flywheel", control=control, force=force)
+        result = runs[f"flywheel-{control}"]
         flywheel[control] = result
         station_rows += _station_rows(f"{control}" + (f", {force:g} N per plane" if force
                                                       else ""), result)
         for key, fig in station_figures(result, f"flywheel, {control}").items():
             figures[f"flywheel-{control}-{key}"] = fig
-    clearance = Params().clearance
-    offset = -plan.misalignment * clearance
-    misaligned = recorded(out, "flywheel-misaligned", plan.case_s, 1000, interval_s=1e-3,
-                          params={"tdb.B.offset_x": offset}, rotor="flywheel",
-                          control="velocity", force=40.0)
+    misaligned = runs["flywheel-misaligned"]
     misaligned_rows = (_station_rows("aligned, velocity 40 N", flywheel["velocity"])
                        + _station_rows(f"TDB B raised by {plan.misalignment:g} c, velocity "
                                        "40 N", misaligned))

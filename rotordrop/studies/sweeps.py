@@ -416,10 +416,13 @@ class _Executor:
                 process.terminate()
                 process.join()
 
-    def map(self, cases, *args):
+    def map(self, cases, *args, fn=None):
+        """``fn(case, *args)`` (a module's function: :func:`run_case` when None) for each case,
+        its results as they finish."""
+        job = run_case if fn is None else fn
         if self.client is not None:
             from dask.distributed import as_completed
-            futures = [self.client.submit(run_case, case, *args, pure=False) for case in cases]
+            futures = [self.client.submit(job, case, *args, pure=False) for case in cases]
             try:
                 for future in as_completed(futures):
                     yield future.result()
@@ -430,7 +433,7 @@ class _Executor:
             # Blocked while workers start: the workers inherit the blocked mask (and ignore
             # SIGINT from their first instruction); a SIGINT here waits and is noted on release.
             with _sigint_blocked():
-                futures = [self.pool.submit(run_case, case, *args) for case in cases]
+                futures = [self.pool.submit(job, case, *args) for case in cases]
             pending = set(futures)
             while pending:
                 self._raise_if_interrupted()
@@ -441,7 +444,7 @@ class _Executor:
             self._raise_if_interrupted()
         else:
             for case in cases:
-                yield run_case(case, *args)
+                yield job(case, *args)
 
 
 def _run_missing(cases, cases_dir: Path, executor, rrd_dir, rrd_interval_s, progress):
