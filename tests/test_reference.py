@@ -2,6 +2,7 @@
 with RK4 on a smooth stretch, and its contact events agree with the kernel's first contact."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -61,3 +62,30 @@ def test_verification_records_every_run_it_makes(tmp_path):
         assert run["rrd"] == str(tmp_path / f"{run['run']}.rrd")
         assert RrdReader(run["rrd"]).store() is not None, run["run"]  # closed properly
     assert len({r["rrd"] for r in runs}) == len(runs)  # no run overwrote another's recording
+
+
+def test_checks_side_by_side_are_the_checks_one_after_the_other(tmp_path):
+    """Checks run at once on threads (``side_by_side``, as verify runs its single drops) give
+    what they give one after the other: the same figures and verdicts, the same runs audited
+    and solved, in the jobs' order whichever finished first, each run recorded."""
+    from functools import partial
+
+    from rotordrop.checks import rotor_checks as R
+    from rotordrop.checks.verification import Check, Runner, check_first_impacts, side_by_side
+    jobs = [partial(check_first_impacts, control="velocity", force=40.0, duration=0.01),
+            partial(R.check_rigid_symmetric, Check=Check, duration=0.05),
+            partial(check_first_impacts, control="none", force=0.0, duration=0.005)]
+    for folder in ("alone", "together"):
+        (tmp_path / folder).mkdir()
+    alone, together = Runner(tmp_path / "alone"), Runner(tmp_path / "together")
+    expected = [job(alone) for job in jobs]
+    outcomes = side_by_side(together, jobs)
+    assert len(outcomes) == len(jobs)
+    for want, (got, wall_s) in zip(expected, outcomes):
+        assert (got.id, got.figure, got.passed) == (want.id, want.figure, want.passed)
+        assert wall_s > 0.0
+    assert [(a["run"], a["relative_residual"]) for a in together.audits] == \
+        [(a["run"], a["relative_residual"]) for a in alone.audits]
+    assert [(r["run"], r["steps"]) for r in together.references] == \
+        [(r["run"], r["steps"]) for r in alone.references]
+    assert all(Path(a["rrd"]).parent == tmp_path / "together" for a in together.audits)

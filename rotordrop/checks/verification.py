@@ -96,7 +96,9 @@ import math
 import os
 import platform
 import subprocess
+import threading
 import time
+from functools import partial
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -135,6 +137,11 @@ def _slope(steps, errors) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
+# scipy's LSODA (ODEPACK) is not re-entrant: the references of checks run side by side
+# (:func:`side_by_side`) are solved one at a time
+_SCIPY_SOLVES = threading.Lock()
+
+
 class Runner:
     """Runs simulations for the checks, writes an .rrd for each, and keeps their audits."""
 
@@ -159,7 +166,8 @@ class Runner:
 
     def reference(self, name, *args, **kwargs):
         """:func:`solve_reference` with the same arguments, recorded to ``NAME.rrd`` too."""
-        ref = solve_reference(*args, **kwargs)
+        with _SCIPY_SOLVES:
+            ref = solve_reference(*args, **kwargs)
         rrd = None
         if self.rrd_dir is not None and ref.t.size > 1:
             from ..reference import record_reference
@@ -174,12 +182,34 @@ class Runner:
         """:func:`rotordrop.reference.solve_structure_reference`, listed with the references
         (not recorded: the recording of a reference run is the paper's)."""
         from ..reference import solve_structure_reference
-        ref = solve_structure_reference(rotor, **kwargs)
+        with _SCIPY_SOLVES:
+            ref = solve_structure_reference(rotor, **kwargs)
         self.references.append({"run": name, "method": ref.method, "rtol": ref.rtol,
                                 "atol": ref.atol, "steps": int(ref.t.size - 1),
                                 "nfev": ref.nfev, "wall_s": ref.wall_s,
                                 "status": ref.message, "rrd": None})
         return ref
+
+
+def side_by_side(runner: Runner, jobs: list) -> list[tuple]:
+    """Run the checks ``jobs`` (each a function of a :class:`Runner`) at once, on a thread a
+    core: the kernels release the GIL, so single drops share the cores that a sweep's
+    processes would. Each job gets a Runner of its own, whose audits and references then join
+    ``runner``'s in the order of ``jobs``, so that results.json does not depend on which
+    finished first. Returns each job's result and its wall time (s), in that order."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def timed(job, own):
+        start = time.perf_counter()
+        return job(own), time.perf_counter() - start
+    runners = [Runner(runner.rrd_dir) for _ in jobs]
+    with ThreadPoolExecutor(max(1, min(len(jobs), os.cpu_count() or 1))) as pool:
+        futures = [pool.submit(timed, job, own) for job, own in zip(jobs, runners)]
+        outcomes = [f.result() for f in futures]
+    for own in runners:
+        runner.audits += own.audits
+        runner.references += own.references
+    return outcomes
 
 
 def check_order(runner: Runner) -> Check:
@@ -486,15 +516,17 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
     full_runs = {}
     last = [start]
 
-    def add(check):
+    def add(check, wall_s=None):
         checks.append(check)
         # a statistical check's verdict waits for the error budget over the whole run
         verdict = ("pass" if check.passed else "FAIL") if "statistical_tests" not in \
             check.details else ("crit" if check.passed else "FAIL")
         # the wall time since the previous check: this check's, its runs and studies included
+        # (a check run side by side with others: its own)
         now = time.perf_counter()
         log(f"  {verdict}  {check.id:<28} {check.figure:.4g} "
-            f"{check.unit} (tolerance {check.tolerance}) [{now - last[0]:.0f} s]")
+            f"{check.unit} (tolerance {check.tolerance}) "
+            f"[{now - last[0] if wall_s is None else wall_s:.0f} s]")
         last[0] = now
 
     add(check_order(runner))
@@ -505,12 +537,17 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
     add(check_closed_loop(runner))
     if not quick:
         add(check_recontrol_reference(runner))
-        for control, force in CASES:
-            check, runs = check_full_run(runner, control, force)
-            add(check)
+        # single drops of 5 s (and LSODA), one core each
+        v_eps_cases = (("none", 0.0), ("velocity", 40.0))
+        outcomes = side_by_side(runner, [partial(check_full_run, control=c, force=f)
+                                         for c, f in CASES]
+                                + [partial(check_v_eps, control=c, force=f)
+                                   for c, f in v_eps_cases])
+        for (control, _), ((check, runs), wall_s) in zip(CASES, outcomes):
+            add(check, wall_s)
             full_runs[control] = {k: r.metrics for k, r in runs.items()}
-        for control, force in (("none", 0.0), ("velocity", 40.0)):
-            add(check_v_eps(runner, control, force))
+        for check, wall_s in outcomes[len(CASES):]:
+            add(check, wall_s)
     if not quick:  # the quick subset (the mutation test) keeps to RK4: fewer compilations
         add(A.check_adaptive_order(runner, Check))
         rk4 = {c: runs["base"] for c, runs in full_runs.items()}
@@ -524,12 +561,14 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(A.check_regime_map(Check))
         add(A.check_recontrol_maps(Check))
         add(A.check_solver_probability(Check))
-        add(R.check_structure_paper(runner, Check, rk4))
-        add(R.check_rigid_symmetric(runner, Check))
-        add(R.check_free_nutation(Check))
-        add(R.check_modes_closed_form(Check))
-        add(R.check_modes_identified(runner, Check))
-        add(R.check_structure_reference(runner, Check))
+        for check, wall_s in side_by_side(runner, [
+                partial(R.check_structure_paper, Check=Check, paper_runs=rk4),
+                partial(R.check_rigid_symmetric, Check=Check),
+                lambda _: R.check_free_nutation(Check),
+                lambda _: R.check_modes_closed_form(Check),
+                partial(R.check_modes_identified, Check=Check),
+                partial(R.check_structure_reference, Check=Check)]):
+            add(check, wall_s)
         from . import ross_checks
         ross_checks.run_ross_checks(runner, Check, add)
         from . import heat_checks as H
