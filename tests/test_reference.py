@@ -65,9 +65,10 @@ def test_verification_records_every_run_it_makes(tmp_path):
 
 
 def test_checks_side_by_side_are_the_checks_one_after_the_other(tmp_path):
-    """Checks run at once on threads (``side_by_side``, as verify runs its single drops) give
-    what they give one after the other: the same figures and verdicts, the same runs audited
-    and solved, in the jobs' order whichever finished first, each run recorded."""
+    """Checks run at once on two worker processes (``side_by_side``, as verify runs its single
+    drops) give what they give one after the other here: the same figures and verdicts, the
+    same runs audited and solved, in the jobs' order whichever finished first, each run
+    recorded."""
     from functools import partial
 
     from rotordrop.checks import rotor_checks as R
@@ -79,7 +80,7 @@ def test_checks_side_by_side_are_the_checks_one_after_the_other(tmp_path):
         (tmp_path / folder).mkdir()
     alone, together = Runner(tmp_path / "alone"), Runner(tmp_path / "together")
     expected = [job(alone) for job in jobs]
-    outcomes = side_by_side(together, jobs)
+    outcomes = side_by_side(together, jobs, workers=2)
     assert len(outcomes) == len(jobs)
     for want, (got, wall_s) in zip(expected, outcomes):
         assert (got.id, got.figure, got.passed) == (want.id, want.figure, want.passed)

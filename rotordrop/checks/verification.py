@@ -96,7 +96,6 @@ import math
 import os
 import platform
 import subprocess
-import threading
 import time
 from functools import partial
 from dataclasses import asdict, dataclass, field
@@ -137,11 +136,6 @@ def _slope(steps, errors) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-# scipy's LSODA (ODEPACK) is not re-entrant: the references of checks run side by side
-# (:func:`side_by_side`) are solved one at a time
-_SCIPY_SOLVES = threading.Lock()
-
-
 class Runner:
     """Runs simulations for the checks, writes an .rrd for each, and keeps their audits."""
 
@@ -166,8 +160,7 @@ class Runner:
 
     def reference(self, name, *args, **kwargs):
         """:func:`solve_reference` with the same arguments, recorded to ``NAME.rrd`` too."""
-        with _SCIPY_SOLVES:
-            ref = solve_reference(*args, **kwargs)
+        ref = solve_reference(*args, **kwargs)
         rrd = None
         if self.rrd_dir is not None and ref.t.size > 1:
             from ..reference import record_reference
@@ -182,8 +175,7 @@ class Runner:
         """:func:`rotordrop.reference.solve_structure_reference`, listed with the references
         (not recorded: the recording of a reference run is the paper's)."""
         from ..reference import solve_structure_reference
-        with _SCIPY_SOLVES:
-            ref = solve_structure_reference(rotor, **kwargs)
+        ref = solve_structure_reference(rotor, **kwargs)
         self.references.append({"run": name, "method": ref.method, "rtol": ref.rtol,
                                 "atol": ref.atol, "steps": int(ref.t.size - 1),
                                 "nfev": ref.nfev, "wall_s": ref.wall_s,
@@ -191,25 +183,42 @@ class Runner:
         return ref
 
 
-def side_by_side(runner: Runner, jobs: list) -> list[tuple]:
-    """Run the checks ``jobs`` (each a function of a :class:`Runner`) at once, on a thread a
-    core: the kernels release the GIL, so single drops share the cores that a sweep's
-    processes would. Each job gets a Runner of its own, whose audits and references then join
-    ``runner``'s in the order of ``jobs``, so that results.json does not depend on which
-    finished first. Returns each job's result and its wall time (s), in that order."""
-    from concurrent.futures import ThreadPoolExecutor
+def _job_in_worker(indexed: tuple, rrd_dir) -> tuple:
+    """One job of :func:`side_by_side` in a worker process, ``indexed`` = (its place, the
+    job), on a Runner of its own: its place, its result, its wall time (s), its audits and its
+    references."""
+    place, job = indexed
+    own = Runner(rrd_dir)
+    start = time.perf_counter()
+    result = job(own)
+    return place, result, time.perf_counter() - start, own.audits, own.references
 
-    def timed(job, own):
-        start = time.perf_counter()
-        return job(own), time.perf_counter() - start
-    runners = [Runner(runner.rrd_dir) for _ in jobs]
-    with ThreadPoolExecutor(max(1, min(len(jobs), os.cpu_count() or 1))) as pool:
-        futures = [pool.submit(timed, job, own) for job, own in zip(jobs, runners)]
-        outcomes = [f.result() for f in futures]
-    for own in runners:
-        runner.audits += own.audits
-        runner.references += own.references
-    return outcomes
+
+def side_by_side(runner: Runner, jobs: list, workers=None) -> list[tuple]:
+    """Run the checks ``jobs`` (each a module's function of a :class:`Runner`, with its other
+    arguments bound by :func:`functools.partial`; it must return what can be pickled, so
+    metrics rather than whole runs) at once on ``workers`` local processes (every core when
+    None; one after the other in this process with ``workers=1``), the sweeps' executor: a
+    check of single drops then shares the cores as a sweep does. Each job runs on a Runner of
+    its own, whose audits and references then join ``runner``'s in the order of ``jobs``, so
+    that results.json does not depend on which finished first. Returns each job's result and
+    its wall time (s), in that order."""
+    from ..studies.sweeps import _Executor
+    done = [None] * len(jobs)
+    with _Executor(max(1, min(len(jobs), workers or os.cpu_count() or 1))) as executor:
+        for place, *outcome in executor.map(list(enumerate(jobs)), runner.rrd_dir,
+                                             fn=_job_in_worker):
+            done[place] = outcome
+    for _, _, audits, references in done:
+        runner.audits += audits
+        runner.references += references
+    return [(result, wall_s) for result, wall_s, _, _ in done]
+
+
+def _full_run_metrics(runner: Runner, control: str, force: float) -> tuple:
+    """:func:`check_full_run` with the metrics of its two RK4 runs, not the runs themselves."""
+    check, runs = check_full_run(runner, control, force)
+    return check, {k: r.metrics for k, r in runs.items()}
 
 
 def check_order(runner: Runner) -> Check:
@@ -539,13 +548,13 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(check_recontrol_reference(runner))
         # single drops of 5 s (and LSODA), one core each
         v_eps_cases = (("none", 0.0), ("velocity", 40.0))
-        outcomes = side_by_side(runner, [partial(check_full_run, control=c, force=f)
+        outcomes = side_by_side(runner, [partial(_full_run_metrics, control=c, force=f)
                                          for c, f in CASES]
                                 + [partial(check_v_eps, control=c, force=f)
                                    for c, f in v_eps_cases])
-        for (control, _), ((check, runs), wall_s) in zip(CASES, outcomes):
+        for (control, _), ((check, metrics), wall_s) in zip(CASES, outcomes):
             add(check, wall_s)
-            full_runs[control] = {k: r.metrics for k, r in runs.items()}
+            full_runs[control] = metrics
         for check, wall_s in outcomes[len(CASES):]:
             add(check, wall_s)
     if not quick:  # the quick subset (the mutation test) keeps to RK4: fewer compilations
@@ -561,14 +570,17 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         add(A.check_regime_map(Check))
         add(A.check_recontrol_maps(Check))
         add(A.check_solver_probability(Check))
-        for check, wall_s in side_by_side(runner, [
-                partial(R.check_structure_paper, Check=Check, paper_runs=rk4),
-                partial(R.check_rigid_symmetric, Check=Check),
-                lambda _: R.check_free_nutation(Check),
-                lambda _: R.check_modes_closed_form(Check),
-                partial(R.check_modes_identified, Check=Check),
-                partial(R.check_structure_reference, Check=Check)]):
-            add(check, wall_s)
+        (paper, wall_paper), (rigid, wall_rigid), (modes, wall_modes), (ref, wall_ref) = \
+            side_by_side(runner, [partial(R.check_structure_paper, Check=Check, paper_runs=rk4),
+                                  partial(R.check_rigid_symmetric, Check=Check),
+                                  partial(R.check_modes_identified, Check=Check),
+                                  partial(R.check_structure_reference, Check=Check)])
+        add(paper, wall_paper)
+        add(rigid, wall_rigid)
+        add(R.check_free_nutation(Check))
+        add(R.check_modes_closed_form(Check))
+        add(modes, wall_modes)
+        add(ref, wall_ref)
         from . import ross_checks
         ross_checks.run_ross_checks(runner, Check, add)
         from . import heat_checks as H
