@@ -15,6 +15,10 @@ import nox
 
 nox.options.sessions = ["tests"]
 nox.options.reuse_existing_virtualenvs = False
+# uv, where it is installed beside nox (`pip install 'nox[uv]'`, as .ci/run does), builds each
+# session's environment from its cache: the ROSS extra's 71 packages in 4-10 s against pip's
+# 74 s (2026-12-24, the same versions); with only `pip install nox`, virtualenv and pip
+nox.options.default_venv_backend = "uv|virtualenv"
 
 PYPROJECT = nox.project.load_toml("pyproject.toml")
 TEST_DEPS = nox.project.dependency_groups(PYPROJECT, "test")
