@@ -201,7 +201,7 @@ def test_a_ctrl_c_inside_a_callback_still_stops_a_sweep():
     # ("Exception ignored in: _get_module_lock.<locals>.cb"), Python dropped the
     # KeyboardInterrupt there, and the sweep ran to its end and exited 0. A weak reference's
     # callback is such a place, on demand.
-    from rotordrop.studies.sweeps import _Executor
+    from rotordrop.studies.sweeps import CaseExecutor
 
     class Thing:
         pass
@@ -210,7 +210,7 @@ def test_a_ctrl_c_inside_a_callback_still_stops_a_sweep():
     ref = weakref.ref(thing, lambda r: signal.raise_signal(signal.SIGINT))
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt):
-        with _Executor(workers=2):
+        with CaseExecutor(workers=2):
             del thing  # the callback runs here and raises SIGINT inside it
     assert ref() is None
     assert signal.getsignal(signal.SIGINT) is before

@@ -203,9 +203,9 @@ def side_by_side(runner: Runner, jobs: list, workers=None) -> list[tuple]:
     its own, whose audits and references then join ``runner``'s in the order of ``jobs``, so
     that results.json does not depend on which finished first. Returns each job's result and
     its wall time (s), in that order."""
-    from ..studies.sweeps import _Executor
+    from ..studies.sweeps import CaseExecutor
     done = [None] * len(jobs)
-    with _Executor(max(1, min(len(jobs), workers or os.cpu_count() or 1))) as executor:
+    with CaseExecutor(max(1, min(len(jobs), workers or os.cpu_count() or 1))) as executor:
         for place, *outcome in executor.map(list(enumerate(jobs)), runner.rrd_dir,
                                              fn=_job_in_worker):
             done[place] = outcome

@@ -524,13 +524,13 @@ def recorded_runs(out: Path, runs: dict, workers=None) -> dict:
     their Ctrl-C). Returns name -> Result, in the order of ``runs``; each run is what
     :func:`recorded` alone gives."""
     import os
-    from ..studies.sweeps import _Executor
+    from ..studies.sweeps import CaseExecutor
     missing = [(out, name, keywords) for name, keywords in runs.items()
                if _cached_run(_recorded_files(out, name, **keywords),
                               keywords.get("on_site", True)) is None]
     workers = min(workers or os.cpu_count() or 1, len(missing))
     if workers > 1:
-        with _Executor(workers) as executor:
+        with CaseExecutor(workers) as executor:
             for _ in executor.map(missing, fn=_recorded_job):
                 pass
     return {name: recorded(out, name, **keywords) for name, keywords in runs.items()}

@@ -339,8 +339,11 @@ def _sigint_blocked():
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
-class _Executor:
-    """Runs cases on local processes or on a Dask cluster, yielding rows as they finish.
+class CaseExecutor:
+    """Runs cases on local processes or on a Dask cluster, yielding rows as they finish: the
+    one executor of the sweeps, the report's side-by-side drops
+    (:func:`rotordrop.reporting.page.recorded_runs`) and verify's side-by-side checks
+    (:func:`rotordrop.checks.verification.side_by_side`).
 
     On Ctrl-C (KeyboardInterrupt in the parent) the local workers finish their current chunk,
     close their recordings and drop their case; one still busy after ``STOP_GRACE_S`` (compiling
@@ -639,7 +642,7 @@ def case_runner(out, workers=None, scheduler=None, rrd_dir=None, rrd_interval_s=
     (those ``out/cases`` did not hold)."""
     cases_dir = check_folder(out, "--out") / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
-    with folder_lock(out), _Executor(workers, scheduler) as executor:
+    with folder_lock(out), CaseExecutor(workers, scheduler) as executor:
         def run(cases):
             unique = list({case_key(c): c for c in cases}.values())
             rows, ran = _run_missing(unique, cases_dir, executor, rrd_dir, rrd_interval_s,
@@ -774,7 +777,7 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
     if rrd is not False and rrd is not None:
         rrd_dir = str(check_folder(out / "rrd" if rrd is True else rrd, "--rrd"))
     start = time.perf_counter()
-    with folder_lock(out), _Executor(workers, scheduler) as executor:
+    with folder_lock(out), CaseExecutor(workers, scheduler) as executor:
         cases_dir.mkdir(parents=True, exist_ok=True)
         if rrd_dir is not None:
             from ..recording import save_blueprint
