@@ -35,10 +35,11 @@ PATHS = ("simulate", "adaptive", "reference",
          "structure-simulate", "structure-adaptive", "structure-reference")
 # each path's compile time in s with an empty cache on the 2-core development machine
 # (``rotordrop compile --jobs 1``, 2026-12-21; simulate and structure-simulate alone,
-# 2026-12-22): the announcement's estimate
+# 2026-12-22; the structure paths with the integrators' pattern entries, ``rotordrop compile``
+# on both cores, 2026-12-24): the announcement's estimate
 TYPICAL_COMPILE_S = {"simulate": 33.0, "adaptive": 54.0, "reference": 13.0,
-                     "structure-simulate": 73.0, "structure-adaptive": 127.0,
-                     "structure-reference": 5.0}
+                     "structure-simulate": 214.0, "structure-adaptive": 445.0,
+                     "structure-reference": 54.0}
 
 
 @contextlib.contextmanager
@@ -281,9 +282,12 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
     if path == "structure-simulate":
         work = np.zeros((6, lay.ny))
         return [
-            ("integrate_structure_chunk", lambda: K.integrate_structure_chunk(
+            (name, lambda chunk=chunk: chunk(
                 y.copy(), qf, qi, qs, 1e-6, 0, 1, 1, rec, *metrics(), K.initial_metrics(),
-                windows, 1, impacts, work, aux[:2], scr, trig, False)),
+                windows, 1, impacts, work, aux[:2], scr, trig, False))
+            for name, chunk in (("integrate_pattern_chunk", K.integrate_pattern_chunk),
+                                ("integrate_structure_chunk", K.integrate_structure_chunk))
+        ] + [
             ("structure_energy_terms", lambda: K.structure_energy_terms(
                 y, qf, qi, qs, np.zeros(K.NSE))),
             ("structure_energy_series", lambda: K.structure_energy_series(
@@ -296,10 +300,14 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
         work = np.zeros((11, lay.ny))
         ev = np.zeros((3, lay.nt))
         return [
-            ("integrate_structure_adaptive", lambda: K.integrate_structure_adaptive(
+            (name, lambda integrate=integrate: integrate(
                 y.copy(), qf, qi, qs, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6, rec, *metrics(),
                 K.initial_metrics(), windows, 0.01, impacts, work, aux, scr, trig, ev,
-                K.initial_solver_state(1e-6, 1e-10))),
+                K.initial_solver_state(1e-6, 1e-10)))
+            for name, integrate in (
+                ("integrate_pattern_adaptive", K.integrate_pattern_adaptive),
+                ("integrate_structure_adaptive", K.integrate_structure_adaptive))
+        ] + [
             ("finish_structure_adaptive", lambda: K.finish_structure_adaptive(
                 y.copy(), qf, qi, qs, 1e-6, 1e-6, 1e-6, rec, *metrics(), K.initial_metrics(),
                 windows, impacts, aux, scr, trig, K.initial_solver_state(1e-6, 1e-10))),

@@ -476,6 +476,8 @@ class StructureDriver:
             s, run.control, force, run.then, run.switch_auto,
             run.solver.stick_tau if run.solver.adaptive else 0.0)
         self.qs0 = self.qs.copy()   # thermal = on changes the stations' clearance and N0
+        # the straight-line code's rotor (the paper's) takes the integrators' pattern entries
+        self.pattern = bool(self.qi[K.SI_PATTERN])
         self.growth_work = 0.0
         self.y0 = S.initial_state(s)
         self.ny = lay.ny
@@ -524,11 +526,11 @@ class StructureDriver:
         run = self.run
         if not hasattr(self, "_work"):
             self._work = np.zeros((6, self.ny))
-        return K.integrate_structure_chunk(y, self.qf, self.qi, self.qs, run.dt, step0, n,
-                                           run.record_every, self.records, self.mt, self.ma,
-                                           self.mg, self.windows, run.steps_per_window,
-                                           self.impacts, self._work, self.aux[:2], self.scr,
-                                           self.trig, closing)
+        chunk = K.integrate_pattern_chunk if self.pattern else K.integrate_structure_chunk
+        return chunk(y, self.qf, self.qi, self.qs, run.dt, step0, n, run.record_every,
+                     self.records, self.mt, self.ma, self.mg, self.windows,
+                     run.steps_per_window, self.impacts, self._work, self.aux[:2], self.scr,
+                     self.trig, closing)
 
     # adaptive
     def adaptive(self, y, t_stop: float, t_end: float, tol, st) -> int:
@@ -536,7 +538,9 @@ class StructureDriver:
         if not hasattr(self, "_work_dp"):
             self._work_dp = np.zeros((11, self.ny))
             self._ev = np.zeros((3, max(1, self.lay.nt + self.lay.nf)))
-        return K.integrate_structure_adaptive(
+        integrate = (K.integrate_pattern_adaptive if self.pattern
+                     else K.integrate_structure_adaptive)
+        return integrate(
             y, self.qf, self.qi, self.qs, t_stop, t_end, tol, run.solver.max_step, run.dt,
             run.record_every * run.dt, self.records, self.mt, self.ma, self.mg, self.windows,
             run.steps_per_window * run.dt, self.impacts, self._work_dp, self.aux, self.scr,

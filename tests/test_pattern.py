@@ -1,5 +1,8 @@
 """The straight-line code for the paper rotor's pattern (kernels/pattern.py): current, taken by
-the paper's rotor and by no other, and the dense loops' answer to the bit."""
+the paper's rotor and by no other, the dense loops' answer to the bit, and its constant header
+(the integrators' pattern entries) the general entries' answer to the bit."""
+
+import json
 
 import numpy as np
 import pytest
@@ -58,3 +61,26 @@ def test_the_same_bits_as_the_dense_loops(seed, control, touching):
     slow = K.structure_rhs_ode(0.0, y, qf, dense, qs, LAWS[control])
     assert np.all(np.isfinite(fast))
     assert fast.tobytes() == slow.tobytes()
+
+
+@pytest.mark.parametrize("solver", ["rk4", "adaptive"])
+def test_the_pattern_entries_step_as_the_general_entries(solver, monkeypatch):
+    """The integrators' pattern entries (the header a compile-time constant) give a drop of the
+    paper's rotor through its impacts to the bit as the general entries (the header read from
+    ``qi``, the same straight-line code) do: the constant changes the speed alone."""
+    p = rd.Params()
+
+    def drop():
+        r = rd.simulate(p, control="velocity", force=40.0, duration=0.1, engine="structure",
+                        solver=solver, rrd=False)
+        metrics = {k: v for k, v in r.metrics.items() if k not in ("wall_s", "ns_per_step")}
+        return np.asarray(r.records), metrics
+
+    records, metrics = drop()
+    assert metrics["max_radial_force_N"] > 0.0  # through contact
+    monkeypatch.setattr(K, "integrate_pattern_chunk", K.integrate_structure_chunk)
+    monkeypatch.setattr(K, "integrate_pattern_adaptive", K.integrate_structure_adaptive)
+    general_records, general_metrics = drop()
+    assert records.tobytes() == general_records.tobytes()
+    # as text: a metric that is NaN (no such event) equals its NaN
+    assert json.dumps(metrics, sort_keys=True) == json.dumps(general_metrics, sort_keys=True)

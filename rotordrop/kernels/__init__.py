@@ -27,11 +27,11 @@ from .contact import friction_coefficient, friction_slope, normal_force  # noqa:
 from .dopri import *  # noqa: F401,F403
 from .dopri import finish_adaptive, initial_solver_state, integrate_adaptive  # noqa: F401
 from .dopri_structure import (finish_structure_adaptive,  # noqa: F401
-                              integrate_structure_adaptive)
+                              integrate_pattern_adaptive, integrate_structure_adaptive)
 from .layout import *  # noqa: F401,F403
 from .paper import (auxiliary, auxiliary_series, energy_series, energy_terms, rhs,  # noqa: F401
                     rhs_called, rhs_ode, stick_correction)
-from .rk4 import integrate_chunk, integrate_structure_chunk  # noqa: F401
+from .rk4 import integrate_chunk, integrate_pattern_chunk, integrate_structure_chunk  # noqa: F401
 from .thermal import NHC, NHS, network_steps, station_rows  # noqa: F401
 from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
                         structure_energy_terms, structure_face_series, structure_rhs_called,

@@ -32,6 +32,7 @@ from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, M
                      SI_NA, SI_NF, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING, SI_S_FACE,
                      STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from .metrics import _sample
+from .pattern import PATTERN_HEADER
 from .structure import (_point, _points, fold_tilt, header, structure_check, structure_record,
                         structure_rhs, structure_rhs_called, structure_sample,
                         structure_sample_heat)
@@ -266,8 +267,32 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
                                  record_dt, rec, mt, ma, mg, windows, window_s, impacts, work,
                                  aux, scr, trig, ev, st):
     """:func:`rotordrop.kernels.dopri.integrate_adaptive` for a rotor structure with its
-    stations: advance ``y`` until t >= ``t_stop`` with error-controlled steps, each landing
-    every touch-down bearing's contact entry and exit and every face's (module docstring).
+    stations (:func:`_structure_adaptive`), its layout header read from ``qi``."""
+    return _structure_adaptive(False, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
+                               record_dt, rec, mt, ma, mg, windows, window_s, impacts, work, aux,
+                               scr, trig, ev, st)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
+def integrate_pattern_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
+                               record_dt, rec, mt, ma, mg, windows, window_s, impacts, work,
+                               aux, scr, trig, ev, st):
+    """:func:`integrate_structure_adaptive` for a rotor that takes the straight-line code
+    (``qi[SI_PATTERN]`` set), with :mod:`rotordrop.kernels.pattern`'s header as a constant, as
+    :func:`rotordrop.kernels.rk4.integrate_pattern_chunk`."""
+    return _structure_adaptive(True, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
+                               record_dt, rec, mt, ma, mg, windows, window_s, impacts, work, aux,
+                               scr, trig, ev, st)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
+                        record_dt, rec, mt, ma, mg, windows, window_s, impacts, work, aux, scr,
+                        trig, ev, st):
+    """Advance ``y`` until t >= ``t_stop`` with error-controlled steps, each landing every
+    touch-down bearing's contact entry and exit and every face's (module docstring). With
+    ``pattern`` (a constant of each entry) the layout header is
+    :mod:`rotordrop.kernels.pattern`'s, else read from ``qi``.
 
     The accumulators are those of :func:`rotordrop.kernels.rk4.integrate_structure_chunk`;
     ``st`` the carried solver state; scratch owned by the caller: ``work`` (shape (11, NY): the
@@ -280,7 +305,7 @@ def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         STATUS_OK, or STATUS_NONFINITE / STATUS_PENETRATION at the state that failed, or
         STATUS_STEP_UNDERFLOW when the error test rejects steps shorter than DP_MIN_STEP.
     """
-    hd = header(qi)
+    hd = PATTERN_HEADER if pattern else header(qi)
     nt = hd[SI_NT]
     na = hd[SI_NA]
     ny = hd[SI_NY]

@@ -9,6 +9,16 @@ from .layout import STRUCTURE_KERNEL
 # rotordrop.rotors.straight_line.pattern_key of the rotor written for
 PATTERN_KEY = "2b819ab6fc841ef16c8c4cdddfb55ddc96c0a9c81846f12f947419e4a12dd50c"
 
+# its layout header, as rotordrop.kernels.structure.header reads it from qi (the key
+# covers the header: a rotor with this key has this header); the integrators' pattern
+# entries take it as a constant, so that every offset and size is known to the compiler
+PATTERN_HEADER = (
+    4, 2, 1, 1, 1, 0, 0, 0, 2, 2, 11, 6, 22, 24, 24, 41,
+    0, 35, 64, 0, 4, 8, 12, 16, 19, 33, 49, 65, 69, 73, 14, 77,
+    133, 191, 165, 4, 58, 185, 2, 62, 16, 24, 30, 32, 34, 0, 1, 207,
+    208, 0, 207, 0, 0, 0, 0, 0, 0, 1,
+)
+
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def pattern_points(y, qf, scr):

@@ -1,6 +1,7 @@
 """Classical fourth-order Runge-Kutta at a fixed step: the paper's integrator and the reference,
 for the paper's 11-DOF model (:func:`integrate_chunk`) and for any rotor structure
-(:func:`integrate_structure_chunk`).
+(:func:`integrate_structure_chunk`; :func:`integrate_pattern_chunk` for the rotor of
+:mod:`rotordrop.kernels.pattern`).
 """
 
 import math
@@ -14,6 +15,7 @@ from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, 
                      STRUCTURE_KERNEL)
 from .metrics import _check, _record, _sample, _sample_amb, _sample_heat
 from .paper import rhs
+from .pattern import PATTERN_HEADER
 from .structure import (header, structure_check, structure_record, structure_rhs,
                         structure_sample, structure_sample_heat)
 
@@ -123,7 +125,29 @@ def _stage_trig(trig0, dest, state, p0, h):
 def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma, mg,
                               windows, steps_per_window, impacts, work, aux, scr, trig, closing):
     """:func:`integrate_chunk` for a rotor structure with its stations (``qf``, ``qi``,
-    ``qs``: :mod:`rotordrop.kernels.structure`).
+    ``qs``: :mod:`rotordrop.kernels.structure`); its layout header read from ``qi``."""
+    return _structure_chunk(False, y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt,
+                            ma, mg, windows, steps_per_window, impacts, work, aux, scr, trig,
+                            closing)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
+def integrate_pattern_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma, mg,
+                            windows, steps_per_window, impacts, work, aux, scr, trig, closing):
+    """:func:`integrate_structure_chunk` for a rotor that takes the straight-line code
+    (``qi[SI_PATTERN]`` set, :mod:`rotordrop.kernels.pattern`): the header is that module's
+    constant, so that the compiler knows every offset and size (the paper's rotor: a step in
+    about 15 % less time, the same bits)."""
+    return _structure_chunk(True, y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt,
+                            ma, mg, windows, steps_per_window, impacts, work, aux, scr, trig,
+                            closing)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma,
+                     mg, windows, steps_per_window, impacts, work, aux, scr, trig, closing):
+    """The structure's RK4 chunk; with ``pattern`` (a constant of each entry) the layout
+    header is :mod:`rotordrop.kernels.pattern`'s, else read from ``qi``.
 
     Each tdb station s folds every step into its own ``mt[s]`` (shape (nt, NM)),
     ``windows[s]`` (shape (nt, n_windows, NWIN)) and ``impacts[s]`` (shape (nt, capacity,
@@ -155,7 +179,7 @@ def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, r
     aux1 = aux[1]
     trig0 = trig[0]
     trig1 = trig[1]
-    h = header(qi)
+    h = PATTERN_HEADER if pattern else header(qi)
     n_lat = h[SI_N]
     m = h[SI_M]
     nt = h[SI_NT]

@@ -78,6 +78,15 @@ class _Writer:
                 f"def {signature}:", f'    """{doc}"""', *body]
 
 
+def _header_literal(qi: np.ndarray) -> str:
+    """The header of a rotor that takes the straight-line code (``SI_PATTERN`` set), as the
+    text of a tuple of ints, one indented line a row of 16."""
+    head = [int(v) & K.INDEX_MASK for v in qi[:K.SI_HEAD]]
+    head[K.SI_PATTERN] = K.PATTERN_PAPER
+    rows = [", ".join(str(v) for v in head[i:i + 16]) for i in range(0, len(head), 16)]
+    return "(\n" + ",\n".join(f"    {row}" for row in rows) + ",\n)"
+
+
 def pattern_source(qf: np.ndarray, qi: np.ndarray) -> str:
     """The module's text for the pattern of the prepared rotor ``qf``, ``qi``."""
     h = [int(v) for v in qi[:K.SI_HEAD]]
@@ -92,7 +101,11 @@ def pattern_source(qf: np.ndarray, qi: np.ndarray) -> str:
            "rotordrop.rotors.straight_line, do not edit.",
            '"""', "", "from numba import njit", "", "from .layout import STRUCTURE_KERNEL", "",
            "# rotordrop.rotors.straight_line.pattern_key of the rotor written for",
-           f'PATTERN_KEY = "{pattern_key(qf, qi)}"']
+           f'PATTERN_KEY = "{pattern_key(qf, qi)}"', "",
+           "# its layout header, as rotordrop.kernels.structure.header reads it from qi (the key",
+           "# covers the header: a rotor with this key has this header); the integrators' pattern",
+           "# entries take it as a constant, so that every offset and size is known to the compiler",
+           f"PATTERN_HEADER = {_header_literal(qi)}"]
 
     def point(p, row, offset):
         at = pts + 2 * n * p + row * n
