@@ -29,17 +29,20 @@ from .kernel_cache import compile_lock, compiled_marker, write_marker
 
 _done: set[str] = set()
 
-# every path's kernels, a group of kernels that one kind of run needs (the paper's rotor or
-# any structure; RK4, the adaptive solver, the scipy reference); no path needs another's
+# every path's kernels, a group of kernels that one kind of run needs (the paper's 11-DOF
+# kernels; the structure engine's general entries, for any rotor; its pattern entries, for the
+# rotor whose layout header is compiled in, the paper's; RK4, the adaptive solver, the scipy
+# reference); no path needs another's (a kernel that two paths share compiles in the first and
+# loads in the second)
 PATHS = ("simulate", "adaptive", "reference",
-         "structure-simulate", "structure-adaptive", "structure-reference")
+         "structure-simulate", "structure-adaptive", "structure-reference",
+         "pattern-simulate", "pattern-adaptive")
 # each path's compile time in s with an empty cache on the 2-core development machine
-# (``rotordrop compile --jobs 1``, 2026-12-21; simulate and structure-simulate alone,
-# 2026-12-22; the structure paths with the integrators' pattern entries, ``rotordrop compile``
-# on both cores, 2026-12-24): the announcement's estimate
-TYPICAL_COMPILE_S = {"simulate": 33.0, "adaptive": 54.0, "reference": 13.0,
-                     "structure-simulate": 214.0, "structure-adaptive": 445.0,
-                     "structure-reference": 54.0}
+# (``rotordrop compile`` on both cores, 2026-12-24): the announcement's estimate
+TYPICAL_COMPILE_S = {"simulate": 33.0, "adaptive": 59.0, "reference": 13.0,
+                     "structure-simulate": 91.0, "structure-adaptive": 249.0,
+                     "structure-reference": 6.0,
+                     "pattern-simulate": 90.0, "pattern-adaptive": 248.0}
 
 
 @contextlib.contextmanager
@@ -65,13 +68,16 @@ def interrupts_deferred():
 
 
 def compile_kernels(reference: bool = False, adaptive: bool = False,
-                    structure: bool = False) -> None:
+                    structure: bool = False, pattern: bool = False) -> None:
     """Load (or, the first time on this machine, compile) the kernels that
     :func:`rotordrop.simulate` calls, with ``reference`` those of the scipy reference path, with
     ``adaptive`` those of the adaptive solver, with ``structure`` the structure engine's (for
-    every rotor but the paper's own kernels); a no-op once done in a process."""
+    every rotor but the paper's own kernels) and, with ``pattern`` too, its integrators'
+    pattern entries in place of the general ones (a rotor whose ``qi[SI_PATTERN]`` is set);
+    a no-op once done in a process."""
     prefix = "structure-" if structure else ""
-    wanted = [prefix + "simulate"] + ([prefix + "adaptive"] if adaptive else []) \
+    steps = "pattern-" if structure and pattern else prefix
+    wanted = [steps + "simulate"] + ([steps + "adaptive"] if adaptive else []) \
         + ([prefix + "reference"] if reference else [])
     todo = [path for path in wanted if path not in _done]
     if todo:
@@ -210,7 +216,7 @@ def _progress(total: int, unit: str = "kernel"):
 
 def _steps(path: str) -> list[tuple[str, object]]:
     """(kernel name, a call of it on a one-step problem) for every kernel of ``path``."""
-    if path.startswith("structure-"):
+    if path.startswith(("structure-", "pattern-")):
         return _structure_steps(path)
     from .params import Params, initial_state, prepare
     q = prepare(Params(), "velocity", 40.0)
@@ -261,7 +267,8 @@ def _heat_steps() -> list[tuple[str, object]]:
 
 def _structure_steps(path: str) -> list[tuple[str, object]]:
     """The structure engine's kernels, on the paper's rotor as a structure (every rotor has
-    the same argument types)."""
+    the same argument types); the ``pattern-`` paths call the integrators' pattern entries
+    where the ``structure-`` paths call the general ones, and both the kernels they share."""
     from .params import Params
     from .rotors.structure import Layout, initial_state, paper_structure, prepare
     s = paper_structure(Params())
@@ -279,15 +286,15 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
     def metrics():
         return np.array([K.initial_metrics()]), np.array([K.initial_metrics()])
 
-    if path == "structure-simulate":
+    pattern = path.startswith("pattern-")
+    if path.endswith("-simulate"):
         work = np.zeros((6, lay.ny))
+        name, chunk = (("integrate_pattern_chunk", K.integrate_pattern_chunk) if pattern
+                       else ("integrate_structure_chunk", K.integrate_structure_chunk))
         return [
-            (name, lambda chunk=chunk: chunk(
+            (name, lambda: chunk(
                 y.copy(), qf, qi, qs, 1e-6, 0, 1, 1, rec, *metrics(), K.initial_metrics(),
-                windows, 1, impacts, work, aux[:2], scr, trig, False))
-            for name, chunk in (("integrate_pattern_chunk", K.integrate_pattern_chunk),
-                                ("integrate_structure_chunk", K.integrate_structure_chunk))
-        ] + [
+                windows, 1, impacts, work, aux[:2], scr, trig, False)),
             ("structure_energy_terms", lambda: K.structure_energy_terms(
                 y, qf, qi, qs, np.zeros(K.NSE))),
             ("structure_energy_series", lambda: K.structure_energy_series(
@@ -295,19 +302,18 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
             ("structure_face_series", lambda: K.structure_face_series(
                 rec, qf, qi, np.zeros((2, 0)))),
         ] + _heat_steps()
-    if path == "structure-adaptive":
+    if path.endswith("-adaptive"):
         tol = np.full((2, lay.nmotion), 1e-6)
         work = np.zeros((11, lay.ny))
         ev = np.zeros((3, lay.nt))
+        name, integrate = (("integrate_pattern_adaptive", K.integrate_pattern_adaptive)
+                           if pattern else
+                           ("integrate_structure_adaptive", K.integrate_structure_adaptive))
         return [
-            (name, lambda integrate=integrate: integrate(
+            (name, lambda: integrate(
                 y.copy(), qf, qi, qs, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6, rec, *metrics(),
                 K.initial_metrics(), windows, 0.01, impacts, work, aux, scr, trig, ev,
-                K.initial_solver_state(1e-6, 1e-10)))
-            for name, integrate in (
-                ("integrate_pattern_adaptive", K.integrate_pattern_adaptive),
-                ("integrate_structure_adaptive", K.integrate_structure_adaptive))
-        ] + [
+                K.initial_solver_state(1e-6, 1e-10))),
             ("finish_structure_adaptive", lambda: K.finish_structure_adaptive(
                 y.copy(), qf, qi, qs, 1e-6, 1e-6, 1e-6, rec, *metrics(), K.initial_metrics(),
                 windows, impacts, aux, scr, trig, K.initial_solver_state(1e-6, 1e-10))),

@@ -484,14 +484,15 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         from .io import check_file
         rrd_path = check_file(Path(f"{_file_name(name)}.rrd") if rrd is True else Path(rrd),
                               "--rrd")
+    driver = (PaperDriver if run.structure is None else StructureDriver)(run, force,
+                                                                         impact_capacity)
     try:
         # before any file is opened: a Ctrl-C while LLVM runs is held
-        compile_kernels(adaptive=run.solver.adaptive, structure=run.structure is not None)
+        compile_kernels(adaptive=run.solver.adaptive, structure=run.structure is not None,
+                        pattern=getattr(driver, "pattern", False))
         interrupted = False
     except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
         interrupted = True
-    driver = (PaperDriver if run.structure is None else StructureDriver)(run, force,
-                                                                         impact_capacity)
     y = driver.y0.copy()
     result = Result(name=name, params=run.params, control=run.control,
                     force=force, duration=run.duration, dt=run.dt, record_every=run.record_every,

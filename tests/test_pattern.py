@@ -84,3 +84,28 @@ def test_the_pattern_entries_step_as_the_general_entries(solver, monkeypatch):
     assert records.tobytes() == general_records.tobytes()
     # as text: a metric that is NaN (no such event) equals its NaN
     assert json.dumps(metrics, sort_keys=True) == json.dumps(general_metrics, sort_keys=True)
+
+
+@pytest.mark.parametrize("rotor, takes, leaves", [
+    ("paper", "pattern", "structure"), ("flywheel", "structure", "pattern")])
+def test_a_drop_loads_only_the_entries_its_rotor_takes(rotor, takes, leaves):
+    """A first drop compiles only its own entries: after an RK4 and an adaptive drop of the
+    paper's rotor on the engine, a fresh process has loaded the pattern entries and not the
+    general ones; after the flywheel's, the general ones and not the pattern entries (their
+    paths, ``pattern-*`` and ``structure-*``, each hold one integrator)."""
+    import subprocess
+    import sys
+    script = (
+        "import json, rotordrop as rd; from rotordrop import kernels as K\n"
+        "for solver in ('rk4', 'adaptive'):\n"
+        f"    rd.simulate(rotor={rotor!r}, engine='structure', control='none',"
+        " duration=1e-4, solver=solver, rrd=False)\n"
+        "print(json.dumps({name: len(getattr(K, name).signatures) for name in ("
+        "'integrate_pattern_chunk', 'integrate_pattern_adaptive',"
+        " 'integrate_structure_chunk', 'integrate_structure_adaptive')}))\n")
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    loaded = json.loads(proc.stdout.splitlines()[-1])
+    assert loaded == {f"integrate_{takes}_chunk": 1, f"integrate_{takes}_adaptive": 1,
+                      f"integrate_{leaves}_chunk": 0, f"integrate_{leaves}_adaptive": 0}
