@@ -182,6 +182,30 @@ def test_the_engine_on_the_paper_rotor_with_the_adaptive_solver():
         "contact_events"]
 
 
+def test_the_adaptive_rows_hold_the_stations_of_their_own_state_without_the_stick_treatment():
+    """Each row the engine's adaptive solver records (but the closing one) holds the stations'
+    auxiliary values of its own interpolated state, to the bit, as the reference path's series
+    computes them with no stick treatment: the forces without the accelerations, as the 11-DOF
+    solver records its rows. The drop rolls in backward whirl, so rows in the stick zone, where
+    the treatment would change F_mu, are among them."""
+    p = rd.Params()
+    r = rd.simulate(p, control="none", duration=0.2, solver="adaptive", engine="structure",
+                    rrd=False)
+    s = r.structure()
+    lay = Layout.of(s)
+    qf, qi, qs = prepare(s, "none", 0.0)   # stick_tau = 0: no stick treatment
+    rows = r.records[:-1]
+    stations = lay.nt + lay.na
+    series = np.zeros((len(rows), stations, K.NAUX))
+    K.structure_auxiliary_series(np.ascontiguousarray(rows[:, 0]),
+                                 np.ascontiguousarray(rows[:, 1:1 + lay.ny].T), qf, qi, qs,
+                                 np.inf, series)
+    recorded = np.ascontiguousarray(rows[:, 1 + lay.ny:]).reshape(len(rows), stations, K.NAUX)
+    sticking = (recorded[:, 0, K.A_N] > 0.0) & (np.abs(recorded[:, 0, K.A_SLIP]) < p.v_eps)
+    assert sticking.sum() > 100, "the drop must roll"
+    assert recorded.tobytes() == series.tobytes()
+
+
 # --- physics of the rigid rotor ---------------------------------------------------------------------
 def test_the_symmetric_rigid_rotor_never_tilts_and_its_stations_agree():
     r = rd.simulate(rotor="rigid-symmetric", control="none", duration=0.2, record_every=100,

@@ -8,7 +8,10 @@ station k's face penetration. A trial step in which one or more events cross del
 inside the step while clear at its ends) is retaken, shortened to where the first of them
 crosses on the dense output, until that crossing lands within the landing tolerance; an event
 that ends the step already landed needs nothing more. Each station then keeps the paper's
-metrics of its own, and the recording is the dense output on RK4's grid.
+metrics of its own, and the recording is the dense output on RK4's grid, each row with its
+stations' auxiliary values (:func:`~rotordrop.kernels.structure.structure_recorded_auxiliary`:
+the forces without the accelerations, not counted in ``st[S_RHS]``), as the paper's 11-DOF solver
+records its rows.
 """
 
 import math
@@ -34,7 +37,8 @@ from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, M
 from .metrics import _sample
 from .pattern import PATTERN_HEADER
 from .structure import (_point, _points, fold_tilt, header, structure_check, structure_record,
-                        structure_rhs, structure_rhs_called, structure_sample,
+                        structure_recorded_auxiliary, structure_rhs, structure_rhs_called,
+                        structure_sample,
                         structure_sample_heat)
 
 
@@ -446,10 +450,9 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
                                        yd, qf, hd, qs, mt[s])
         t_new = bound if cut else t + h_try
         while row < n_rows and row * record_dt < t_new:
+            # the row's stations at the dense state; the stages recompute the points in scr
             _dense(y, h_try, k, (row * record_dt - t) / h_try, yd, ny)
-            _trig_from(trig0, trigs, yd, y, hd)
-            structure_rhs_called(yd, trigs, qf, qi, hd, qs, law, yt, aux_rec, scr)
-            st[S_RHS] += 1.0
+            structure_recorded_auxiliary(yd, qf, qi, qs, law, yt, aux_rec, scr)
             structure_record(rec, row, row * record_dt, yd, aux_rec, qi, hd)
             fold_tilt(yd, qf, hd, mg)  # the recorded rows between the steps count too
             row += 1

@@ -125,7 +125,8 @@ def _stage_trig(trig0, dest, state, p0, h):
 def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma, mg,
                               windows, steps_per_window, impacts, work, aux, scr, trig, closing):
     """:func:`integrate_chunk` for a rotor structure with its stations (``qf``, ``qi``,
-    ``qs``: :mod:`rotordrop.kernels.structure`); its layout header read from ``qi``."""
+    ``qs``: :mod:`rotordrop.kernels.structure`); its layout header read from ``qi``. The
+    arguments, the outputs and the status: :func:`_structure_chunk`."""
     return _structure_chunk(False, y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt,
                             ma, mg, windows, steps_per_window, impacts, work, aux, scr, trig,
                             closing)

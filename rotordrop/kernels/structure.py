@@ -482,6 +482,18 @@ def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
     scr : ndarray, shape (SI_NSCRATCH,)
         Scratch space.
     """
+    _station_forces(y, qf, qi, h, qs, law, dy, aux, scr)
+    _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
+    tau = qs[h[SI_NT] + h[SI_NA], Q_STICK_TAU]  # the adaptive solver's stick treatment (RK4: 0)
+    if tau > 0.0 and _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
+        _dynamics_again(y, trig, qf, qi, h, qs, dy, aux, scr)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _station_forces(y, qf, qi, h, qs, law, dy, aux, scr):
+    """The stations' part of :func:`structure_rhs`: the stations' points into ``scr``, each
+    tdb station's contact and each AMB station's force (its forces into ``scr``, its currents'
+    rates into ``dy``) and every station's auxiliary row into ``aux``; no accelerations."""
     n = h[SI_N]
     nt = h[SI_NT]
     na = h[SI_NA]
@@ -531,16 +543,25 @@ def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
         aux[p, A_ICY] = icy
         aux[p, A_CLIPPED] = clipped
         aux[p, A_LAW] = law
-    _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
-    tau = qs[nt + na, Q_STICK_TAU]  # the adaptive solver's stick treatment (RK4: tau = 0)
-    if tau > 0.0 and _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
-        _dynamics_again(y, trig, qf, qi, h, qs, dy, aux, scr)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
 def structure_rhs_called(y, trig, qf, qi, h, qs, law, dy, aux, scr):
     """:func:`structure_rhs` as a called function, for call sites that run seldom."""
     structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False)
+def structure_recorded_auxiliary(y, qf, qi, qs, law, dy, aux, scr):
+    """The stations' auxiliary rows of :func:`structure_rhs` at state ``y`` under law ``law``,
+    into ``aux`` (shape (nt + na, NAUX)), without the accelerations (and so without the
+    adaptive solver's stick treatment, which needs them): what a recorded row of the adaptive
+    solver holds beside its interpolated state, as the paper's 11-DOF solver records its rows.
+    The same arithmetic as :func:`structure_rhs`'s stations; ``dy`` (shape (NY,)) receives
+    the AMB currents' rates, ``scr`` the points. Called, not inlined (one compiled copy), with
+    the header read from ``qi`` here rather than passed (its 58 ints would be passed one by
+    one)."""
+    _station_forces(y, qf, qi, header(qi), qs, law, dy, aux, scr)
 
 
 @njit(**STRUCTURE_KERNEL)
