@@ -24,8 +24,9 @@ from . import __version__
 from . import forms as F
 from . import kernels as K
 from .compiled import compile_kernels
-from .drivers import (ARRAY_NAMES, ARRAY_UNITS, PaperDriver, StructureDriver,  # noqa: F401
-                      record_array, stability_limit, structure_stability_limit, worst_station)
+from .drivers import (AMB_AUX, ARRAY_NAMES, ARRAY_UNITS, AUX_NAMES, STATE_NAMES,  # noqa: F401
+                      PaperDriver, StructureDriver, record_array, stability_limit,
+                      structure_stability_limit, worst_station)
 from .forms import whirl_rate
 from .io import write_with
 from .params import CONTROLS, ParameterError, Params, validate
@@ -236,7 +237,8 @@ class Result:
     ``records`` has shape (n_records, width): time, the state and each station's auxiliary
     values every ``record_every`` steps; read them by name with ``result["Xs"]`` (the paper's
     rotor) or ``result["tdb.A.N"]`` (any rotor; ``result.names`` lists them, units in
-    ``result.units``). ``metrics`` holds the JSON keys of ``rotordrop simulate``; ``rotor`` the
+    ``result.units``; a rotor whose one tdb and one AMB station are both named A, the paper's
+    on the engine, also answers to the 11-DOF layout's bare names, ``result["N"]``). ``metrics`` holds the JSON keys of ``rotordrop simulate``; ``rotor`` the
     rotor's description (``Rotor.to_dict``), ``impacts`` every contact episode (all stations)
     and ``station_impacts`` each station's.
     """
@@ -283,6 +285,9 @@ class Result:
             if key == "amb_force":
                 return np.hypot(self["fx"], self["fy"])
         else:
+            alias = self._station_alias(key)
+            if alias is not None:
+                return self[alias]
             parts = key.split(".")
             if len(parts) == 3 and parts[0] in ("tdb", "amb"):
                 table, station, what = parts
@@ -307,6 +312,21 @@ class Result:
             ", contact_angle, whirl_rate, amb_force" if self.is_paper else
             ", tdb.NAME.X, .Y, .X_dot, .Y_dot, .contact_angle, .whirl_rate, amb.NAME.amb_force,"
             " tilt"))
+
+    def _station_alias(self, key: str) -> str | None:
+        """The engine's name of a station's array that ``key`` names bare, as the 11-DOF
+        layout does (``Xb``, ``N``, ``fx``, ``i_x``, ``contact_angle``, ``amb_force``), where
+        the rotor has one touch-down bearing and one AMB station and both are named A (the
+        paper's rotor on the engine); else None."""
+        if key in self.names or not (key in AUX_NAMES or key in STATE_NAMES
+                                     or key in ("contact_angle", "whirl_rate", "amb_force")):
+            return None
+        if {n.split(".")[1] for n in self.names if n.startswith(("tdb.", "amb."))} != {"A"}:
+            return None
+        amb = key in AMB_AUX or key in ("i_x", "i_y", "amb_force")
+        name = f"{'amb' if amb else 'tdb'}.A.{key}"
+        return name if name in self.names or key in ("contact_angle", "whirl_rate",
+                                                     "amb_force") else None
 
     def heat(self) -> dict:
         """Each touch-down bearing's heat series at the recorded rows, by station:

@@ -182,6 +182,23 @@ def test_the_engine_on_the_paper_rotor_with_the_adaptive_solver():
         "contact_events"]
 
 
+def test_the_paper_rotor_on_the_engine_answers_to_the_bare_names():
+    """The paper's rotor on the engine: its stations' arrays by the 11-DOF layout's names are
+    the engine's arrays of station A; a rotor of two stations has no bare names."""
+    r = rd.simulate(control="velocity", force=40.0, duration=0.01, rrd=False,
+                    engine="structure")
+    for bare, name in (("N", "tdb.A.N"), ("F_mu", "tdb.A.F_mu"), ("Xb", "tdb.A.Xb"),
+                       ("psi_b_dot", "tdb.A.psi_b_dot"), ("fx", "amb.A.fx"),
+                       ("i_y", "amb.A.i_y"), ("contact_angle", "tdb.A.contact_angle"),
+                       ("amb_force", "amb.A.amb_force")):
+        assert np.array_equal(r[bare], r[name]), bare
+    assert np.array_equal(r["Xs"], r["tdb.A.X"])
+    two = rd.simulate(rotor="flywheel", control="velocity", force=40.0, duration=1e-4,
+                      rrd=False)
+    with pytest.raises(KeyError, match="no array 'N'"):
+        two["N"]
+
+
 def test_the_adaptive_rows_hold_the_stations_of_their_own_state_without_the_stick_treatment():
     """Each row the engine's adaptive solver records (but the closing one) holds the stations'
     auxiliary values of its own interpolated state, to the bit, as the reference path's series
