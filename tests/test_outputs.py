@@ -159,6 +159,9 @@ def test_a_second_sweep_on_the_same_folder_is_refused(tmp_path):
         deadline = time.monotonic() + 60
         while not (lock.exists() and lock.read_text()) and time.monotonic() < deadline:
             time.sleep(0.05)
+        # held still, lock and all, while the second starts: its three drops take about a
+        # second, less than a second sweep's start on a fast machine
+        first.send_signal(signal.SIGSTOP)
         second = run(*args, cwd=tmp_path)
         assert second.returncode == 2
         line = one_line(second)
