@@ -223,6 +223,43 @@ def test_the_adaptive_rows_hold_the_stations_of_their_own_state_without_the_stic
     assert recorded.tobytes() == series.tobytes()
 
 
+@pytest.mark.parametrize("pattern", [K.PATTERN_PAPER, K.PATTERN_GENERAL])
+def test_the_torsion_spring_acts_on_the_twist_alone_at_any_spin_angle(pattern):
+    """The paper rotor's torsion spring Ks_psi between psi_d and psi_s, far along a drop (both
+    angles near 4096 rad) as at the start: its energy 1/2 Ks_psi (psi_d - psi_s)^2 and its
+    torque Ks_psi (psi_d - psi_s), to the rounding of the twist. The twist 2^-20 rad is exact
+    at both angles, so the accelerations agree to the bit; a quadratic form of the angles
+    (1/2 p^T Kp p) cancels terms of 1/2 Ks_psi psi^2 and misses the energy by far more than it
+    is. Both the straight-line code and the dense loops."""
+    p = rd.Params(g=0.0, ed=0.0)
+    s = rd.rotors.structure.paper_structure(p)
+    qf, qi, qs = prepare(s, "none", 0.0)
+    qi = qi.copy()
+    qi[K.SI_PATTERN] = pattern
+    lay = Layout.of(s)
+    twist = 2.0 ** -20
+    ow = lay.npos + lay.n
+
+    def state(psi_s, psi_d):
+        y = initial_state(s)
+        y[lay.n:lay.n + 2] = (psi_d, psi_s)
+        return y
+
+    energies, accelerations = [], []
+    for y in (state(0.0, twist), state(4096.0, 4096.0 + twist), state(0.0, 0.0)):
+        out = np.zeros(K.NSE)
+        K.structure_energy_terms(y, qf, qi, qs, out)
+        energies.append(out[K.SE_TORSION])
+        accelerations.append(K.structure_rhs_ode(0.0, y, qf, qi, qs, K.LAW_OFF)[ow:ow + 2])
+    for energy in energies[:2]:
+        assert energy == pytest.approx(0.5 * p.Ks_psi * twist ** 2, rel=1e-12)
+    assert energies[2] == 0.0
+    assert accelerations[0].tobytes() == accelerations[1].tobytes()
+    torque = accelerations[0] - accelerations[2]  # the spring's alone: J p'' = -Kp p
+    assert torque * (p.Jd, p.Js) == pytest.approx((-p.Ks_psi * twist, p.Ks_psi * twist),
+                                                  rel=1e-9)
+
+
 # --- physics of the rigid rotor ---------------------------------------------------------------------
 def test_the_symmetric_rigid_rotor_never_tilts_and_its_stations_agree():
     r = rd.simulate(rotor="rigid-symmetric", control="none", duration=0.2, record_every=100,

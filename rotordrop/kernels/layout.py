@@ -204,19 +204,22 @@ NEN = 10
  SI_CUR, SI_NMOTION, SI_QUAD, SI_NY, SI_TILT, SI_NSCRATCH,
  # where the spin index of each tdb station, then of each unbalance, starts in qi
  SI_SPINS,
- # dense blocks in qf: M^-1 f_g (n), J^-1, J^-1 Kp, J^-1 Cp (m x m each), the unbalances (nu x
- # NUNB), the stations' extras (nt + na x NEXTRA); for the energy: M, K (n x n), f_g (n), J, Kp
- # (m x m)
- SI_F_AGRAV, SI_F_JINV, SI_F_JK, SI_F_JC, SI_F_UNB, SI_F_EXTRA, SI_F_MASS, SI_F_STIFF, SI_F_FG,
- SI_F_SPIN_J, SI_F_SPIN_K,
+ # dense blocks in qf: M^-1 f_g (n), J^-1 (m x m), the unbalances (nu x NUNB), the stations'
+ # extras (nt + na x NEXTRA); for the energy: M, K (n x n), f_g (n), J (m x m)
+ SI_F_AGRAV, SI_F_JINV, SI_F_UNB, SI_F_EXTRA, SI_F_MASS, SI_F_STIFF, SI_F_FG, SI_F_SPIN_J,
+ # the torsion springs Kp as terms c (b . p) on angle differences (b of entries 1, -1 and 0: the
+ # spins' angles grow without bound, their differences do not): in qf one record (c, b) a term
+ # (m + 1 floats), in qi how many
+ SI_F_TRS, SI_NTRS,
  # dense matrices in qf, row-major: LAT the lateral accelerations, -M^-1 [K C] then M^-1 B^T
  # (the forcing points) then, when G != 0, -M^-1 G twice (on W q' and W' q), acting on
  # z = [q, q', f, W q', W' q] (shape (n, SI_NZ)); PTS the rows B of every point (2 per point,
  # n columns); GYE G
  SI_NZ, SI_F_LAT, SI_F_PTS, SI_F_GYE,
- # the damping elements as sums of rank-one terms c (b . v)^2 (their eigendecompositions): in
- # qf one record (c, b) a term, lateral (n + 1 floats) then spin (m + 1); in qi how many, and
- # from SI_DMP_ELEM and SI_SDM_ELEM the element of each term
+ # the damping elements as sums of rank-one terms c (b . v)^2, lateral (their eigendecompositions)
+ # and spin (on rate differences, as the torsion springs): in qf one record (c, b) a term,
+ # lateral (n + 1 floats) then spin (m + 1); in qi how many, and from SI_DMP_ELEM and
+ # SI_SDM_ELEM the element of each term
  SI_F_DMP, SI_NDMP, SI_DMP_ELEM, SI_F_SDM, SI_NSDM, SI_SDM_ELEM,
  # where the scratch array holds z, the forcing points' forces (inside z), the torques on the
  # spins, the spins' accelerations, each tdb station's r
@@ -234,8 +237,8 @@ NEN = 10
  # axial quadrature (FQ_* a face station, then AQ_*) and the faces' scratch (FS_* each)
  SI_NF, SI_F_AXIAL, SI_F_FACES, SI_AXIAL, SI_AXQ, SI_S_FACE,
  # the rotor's sparsity pattern when straight-line code is compiled for it (PATTERN_*), else 0
- SI_PATTERN) = range(58)
-SI_HEAD = 58
+ SI_PATTERN) = range(57)
+SI_HEAD = 57
 # the patterns of kernels/pattern.py (written by rotordrop.rotors.straight_line)
 PATTERN_GENERAL, PATTERN_PAPER = 0, 1
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then

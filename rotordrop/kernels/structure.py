@@ -52,12 +52,12 @@ from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ
                      Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
                      RG_YB, RG_YH, SE_CONTACT, SE_GRAVITY, SE_HOUSING, SE_KIN_HOUSING, SE_KIN_RING,
                      SE_KIN_ROTOR, SE_KIN_SPIN, SE_RING, SE_STRAIN, SE_TORSION, SI_CUR,
-                     SI_DMP_ELEM, SI_F_AGRAV, SI_F_DMP, SI_F_EXTRA, SI_F_FG, SI_F_GYE, SI_F_JC,
-                     SI_F_JINV, SI_F_JK, SI_F_LAT, SI_F_LIN, SI_F_LSPD, SI_F_MASS, SI_F_PTS,
-                     SI_F_SDM, SI_F_SPIN_J, SI_F_SPIN_K, SI_F_STIFF, SI_F_UNB, SI_GYRO, SI_LOAD,
+                     SI_DMP_ELEM, SI_F_AGRAV, SI_F_DMP, SI_F_EXTRA, SI_F_FG, SI_F_GYE,
+                     SI_F_JINV, SI_F_LAT, SI_F_LIN, SI_F_LSPD, SI_F_MASS, SI_F_PTS,
+                     SI_F_SDM, SI_F_SPIN_J, SI_F_STIFF, SI_F_TRS, SI_F_UNB, SI_GYRO, SI_LOAD,
                      SI_M, SI_MAIN, SI_N, SI_NA, SI_NDMP, SI_NE, SI_NES, SI_NL, SI_NLS, SI_NMOTION,
-                     SI_NG, SI_F_GAPS, SI_NPOS, SI_NSCRATCH, SI_NSDM, SI_NT, SI_NU, SI_NY, SI_NZ,
-                     SI_QUAD, SI_RING,
+                     SI_NG, SI_F_GAPS, SI_NPOS, SI_NSCRATCH, SI_NSDM, SI_NT, SI_NTRS, SI_NU,
+                     SI_NY, SI_NZ, SI_QUAD, SI_RING,
                      SI_SDM_ELEM, SI_SPINS, SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z,
                      SI_PATTERN, SI_TILT, SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE,
                      SQ_W_UNBALANCE,
@@ -78,20 +78,19 @@ def header(qi):
     needs no wraparound for negative indices. The integrators take it once a chunk."""
     return (qi[0] & INDEX_MASK, qi[1] & INDEX_MASK, qi[2] & INDEX_MASK, qi[3] & INDEX_MASK,
             qi[4] & INDEX_MASK, qi[5] & INDEX_MASK, qi[6] & INDEX_MASK, qi[7] & INDEX_MASK,
-            qi[8] & INDEX_MASK, qi[9] & INDEX_MASK, qi[10] & INDEX_MASK, qi[11] &
-            INDEX_MASK, qi[12] & INDEX_MASK, qi[13] & INDEX_MASK, qi[14] & INDEX_MASK,
-            qi[15] & INDEX_MASK, qi[16] & INDEX_MASK, qi[17] & INDEX_MASK, qi[18] &
-            INDEX_MASK, qi[19] & INDEX_MASK, qi[20] & INDEX_MASK, qi[21] & INDEX_MASK,
-            qi[22] & INDEX_MASK, qi[23] & INDEX_MASK, qi[24] & INDEX_MASK, qi[25] &
-            INDEX_MASK, qi[26] & INDEX_MASK, qi[27] & INDEX_MASK, qi[28] & INDEX_MASK,
-            qi[29] & INDEX_MASK, qi[30] & INDEX_MASK, qi[31] & INDEX_MASK, qi[32] &
-            INDEX_MASK, qi[33] & INDEX_MASK, qi[34] & INDEX_MASK, qi[35] & INDEX_MASK,
-            qi[36] & INDEX_MASK, qi[37] & INDEX_MASK, qi[38] & INDEX_MASK, qi[39] &
-            INDEX_MASK, qi[40] & INDEX_MASK, qi[41] & INDEX_MASK, qi[42] & INDEX_MASK,
-            qi[43] & INDEX_MASK, qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] &
-            INDEX_MASK, qi[47] & INDEX_MASK, qi[48] & INDEX_MASK, qi[49] & INDEX_MASK,
-            qi[50] & INDEX_MASK, qi[51] & INDEX_MASK, qi[52] & INDEX_MASK, qi[53] & INDEX_MASK,
-            qi[54] & INDEX_MASK, qi[55] & INDEX_MASK, qi[56] & INDEX_MASK, qi[57] & INDEX_MASK)
+            qi[8] & INDEX_MASK, qi[9] & INDEX_MASK, qi[10] & INDEX_MASK, qi[11] & INDEX_MASK,
+            qi[12] & INDEX_MASK, qi[13] & INDEX_MASK, qi[14] & INDEX_MASK, qi[15] & INDEX_MASK,
+            qi[16] & INDEX_MASK, qi[17] & INDEX_MASK, qi[18] & INDEX_MASK, qi[19] & INDEX_MASK,
+            qi[20] & INDEX_MASK, qi[21] & INDEX_MASK, qi[22] & INDEX_MASK, qi[23] & INDEX_MASK,
+            qi[24] & INDEX_MASK, qi[25] & INDEX_MASK, qi[26] & INDEX_MASK, qi[27] & INDEX_MASK,
+            qi[28] & INDEX_MASK, qi[29] & INDEX_MASK, qi[30] & INDEX_MASK, qi[31] & INDEX_MASK,
+            qi[32] & INDEX_MASK, qi[33] & INDEX_MASK, qi[34] & INDEX_MASK, qi[35] & INDEX_MASK,
+            qi[36] & INDEX_MASK, qi[37] & INDEX_MASK, qi[38] & INDEX_MASK, qi[39] & INDEX_MASK,
+            qi[40] & INDEX_MASK, qi[41] & INDEX_MASK, qi[42] & INDEX_MASK, qi[43] & INDEX_MASK,
+            qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] & INDEX_MASK, qi[47] & INDEX_MASK,
+            qi[48] & INDEX_MASK, qi[49] & INDEX_MASK, qi[50] & INDEX_MASK, qi[51] & INDEX_MASK,
+            qi[52] & INDEX_MASK, qi[53] & INDEX_MASK, qi[54] & INDEX_MASK, qi[55] & INDEX_MASK,
+            qi[56] & INDEX_MASK)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -109,6 +108,20 @@ def _point(qf, h, p, y, offset):
     n = h[SI_N]
     at = h[SI_F_PTS] + 2 * n * p
     return _row(qf, at, n, y, offset), _row(qf, at + n, n, y, offset)
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _spin_terms(qf, at, count, m, y, offset, scr, torque):
+    """Each term's torques -c b (b . x) on the spins into scr[torque:torque + m], x =
+    y[offset:offset + m] (the angles for a torsion spring, the rates for a spin damper): the
+    terms' records (c, b) from qf[at], each m + 1 floats, b with entries 1, -1 and 0, so that
+    b . x is an angle difference and its rounding is that of the difference, not of the
+    angles."""
+    for k in range(count):
+        v = _row(qf, at + 1, m, y, offset)
+        for j in range(m):
+            scr[torque + j] -= qf[at] * qf[at + 1 + j] * v
+        at += m + 1
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -255,20 +268,20 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
         j = (qi[spins + nt + u] & INDEX_MASK)
         s_u, c_u = unbalance_angle(trig, j, qf, unb + NUNB * u)
         scr[torque + j] -= qf[unb + NUNB * u + UN_ME] * g * s_u
-    # the spins, solved first
-    jinv = h[SI_F_JINV]
-    jk = h[SI_F_JK]
-    jc = h[SI_F_JC]
+    # the spins, solved first: p'' = J^-1 tau, tau with the torsion springs' and the spin
+    # dampers' torques, each term's -c b (b . p) taken on an angle (or rate) difference
     # (the paper's rotor: the same sums over its non-zero coefficients, kernels/pattern.py)
     pattern = h[SI_PATTERN] != 0  # one flag for every branch below
     if pattern:
         pattern_spins(y, qf, scr, dy)
     else:
+        _spin_terms(qf, h[SI_F_TRS], h[SI_NTRS], m, y, n, scr, torque)
+        _spin_terms(qf, h[SI_F_SDM], h[SI_NSDM], m, y, ow, scr, torque)
+        jinv = h[SI_F_JINV]
         for i in range(m):
             acc = 0.0
             for j in range(m):
-                acc += (qf[jinv + m * i + j] * scr[torque + j] - qf[jc + m * i + j] * y[ow + j]
-                        - qf[jk + m * i + j] * y[n + j])
+                acc += qf[jinv + m * i + j] * scr[torque + j]
             scr[pdd + i] = acc
             dy[ow + i] = acc
     w_dot = scr[pdd + h[SI_MAIN]]
@@ -559,7 +572,7 @@ def structure_recorded_auxiliary(y, qf, qi, qs, law, dy, aux, scr):
     solver holds beside its interpolated state, as the paper's 11-DOF solver records its rows.
     The same arithmetic as :func:`structure_rhs`'s stations; ``dy`` (shape (NY,)) receives
     the AMB currents' rates, ``scr`` the points. Called, not inlined (one compiled copy), with
-    the header read from ``qi`` here rather than passed (its 58 ints would be passed one by
+    the header read from ``qi`` here rather than passed (its 57 ints would be passed one by
     one)."""
     _station_forces(y, qf, qi, header(qi), qs, law, dy, aux, scr)
 
@@ -788,11 +801,14 @@ def structure_energy_terms(y, qf, qi, qs, out):
             out[SE_STRAIN] += 0.5 * y[i] * qf[stiff + n * i + j] * y[j]
         out[SE_GRAVITY] -= qf[fg + i] * y[i]
     spin_j = h[SI_F_SPIN_J]
-    spin_k = h[SI_F_SPIN_K]
     for i in range(m):
         for j in range(m):
             out[SE_KIN_SPIN] += 0.5 * y[ov + n + i] * qf[spin_j + m * i + j] * y[ov + n + j]
-            out[SE_TORSION] += 0.5 * y[n + i] * qf[spin_k + m * i + j] * y[n + j]
+    at = h[SI_F_TRS]
+    for k in range(h[SI_NTRS]):  # 1/2 c (b . p)^2 a term, on the angle differences
+        v = _row(qf, at + 1, m, y, n)
+        out[SE_TORSION] += 0.5 * qf[at] * v * v
+        at += m + 1
     unb = h[SI_F_UNB]
     spins = h[SI_SPINS]
     g = qs[nt + na, Q_G]

@@ -40,7 +40,7 @@ def _regions(qi: np.ndarray) -> list[tuple[int, int]]:
     return [(int(h[K.SI_F_PTS]), 2 * n * points), (int(h[K.SI_F_LAT]), n * nz),
             (int(h[K.SI_F_DMP]), int(h[K.SI_NDMP]) * (n + 1)),
             (int(h[K.SI_F_SDM]), int(h[K.SI_NSDM]) * (m + 1)),
-            (int(h[K.SI_F_JINV]), m * m), (int(h[K.SI_F_JK]), m * m), (int(h[K.SI_F_JC]), m * m)]
+            (int(h[K.SI_F_TRS]), int(h[K.SI_NTRS]) * (m + 1)), (int(h[K.SI_F_JINV]), m * m)]
 
 
 def pattern_key(qf: np.ndarray, qi: np.ndarray) -> str:
@@ -118,15 +118,19 @@ def pattern_source(qf: np.ndarray, qi: np.ndarray) -> str:
                 w.lines.append(f"    scr[{p * K.NPT + xs[row]}] = v")
     out += w.function("pattern_points(y, qf, scr)",
                       "The tdb and AMB stations' points and velocities into the scratch.")
-    # the spins: p'' = J^-1 tau - J^-1 Cp p' - J^-1 Kp p, the dense loop's order
-    jinv, jk, jc = h[K.SI_F_JINV], h[K.SI_F_JK], h[K.SI_F_JC]
+    # the spins: the torsion springs' and the spin dampers' torques, term by term, then
+    # p'' = J^-1 tau, the dense loop's order
+    for where, count, offset in ((K.SI_F_TRS, K.SI_NTRS, n), (K.SI_F_SDM, K.SI_NSDM, ow)):
+        at = h[where]
+        for k in range(h[count]):
+            w.sum("v", [(at + 1 + j, f"y[{offset + j}]") for j in range(m)])
+            for j in range(m):
+                if qf[at + 1 + j] != 0.0:
+                    w.lines.append(f"    scr[{torque + j}] -= qf[{at}] * qf[{at + 1 + j}] * v")
+            at += m + 1
+    jinv = h[K.SI_F_JINV]
     for i in range(m):
-        w.lines.append("    acc = 0.0")
-        for j in range(m):
-            a, c, k = jinv + m * i + j, jc + m * i + j, jk + m * i + j
-            if qf[a] != 0.0 or qf[c] != 0.0 or qf[k] != 0.0:
-                w.lines.append(f"    acc += (qf[{a}] * scr[{torque + j}] - qf[{c}] * y[{ow + j}]"
-                               f" - qf[{k}] * y[{n + j}])")
+        w.sum("acc", [(jinv + m * i + j, f"scr[{torque + j}]") for j in range(m)])
         w.lines += [f"    scr[{pdd + i}] = acc", f"    dy[{ow + i}] = acc"]
     out += w.function("pattern_spins(y, qf, scr, dy)",
                       "The spins' accelerations into the scratch and ``dy``.")

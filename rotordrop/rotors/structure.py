@@ -613,6 +613,29 @@ def _rank_one(matrix: np.ndarray, tol: float = 1e-12) -> list:
     return [(float(c), vectors[:, k]) for k, c in enumerate(values) if abs(c) > tol * scale]
 
 
+def _difference_terms(matrix: np.ndarray, tol: float = 1e-12) -> list:
+    """A symmetric matrix A on the spins as terms (c, b), A = sum c b b^T, with b = e_i - e_j
+    for each pair (c = -A_ij) and b = e_i for each spin (c = its row sum): a spring or damper
+    between two spins, or from one to the ground. The terms act on angle (or rate) differences,
+    which stay small while the angles grow without bound; a quadratic form of the angles would
+    cancel terms of the size A psi^2. Terms below ``tol`` times the largest entry are left out."""
+    m = matrix.shape[0]
+    a = 0.5 * (matrix + matrix.T)
+    scale = np.abs(a).max(initial=0.0)
+    terms = []
+    for i in range(m):
+        for j in range(i + 1, m):
+            if abs(a[i, j]) > tol * scale:
+                b = np.zeros(m)
+                b[i], b[j] = 1.0, -1.0
+                terms.append((float(-a[i, j]), b))
+    for i in range(m):
+        c = float(a[i].sum())
+        if abs(c) > tol * scale:
+            terms.append((c, np.eye(m)[i]))
+    return terms
+
+
 class _Packer:
     """Builds the flat ``qf`` (floats) and ``qi`` (ints) of a prepared structure."""
 
@@ -670,15 +693,15 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     pack = _Packer()
     pack.dense(K.SI_F_AGRAV, minv @ s.gravity)
     pack.dense(K.SI_F_JINV, jinv)
-    pack.dense(K.SI_F_JK, jinv @ s.Kp)
-    pack.dense(K.SI_F_JC, jinv @ s.Cp)
+    torsion = _difference_terms(s.Kp)
+    pack.dense(K.SI_F_TRS, [[c, *b] for c, b in torsion])
+    pack.ints[K.SI_NTRS] = len(torsion)
     pack.dense(K.SI_F_UNB, [(u.me, math.cos(u.phase), math.sin(u.phase)) for u in s.unbalances])
     pack.dense(K.SI_F_EXTRA, extra)
     pack.dense(K.SI_F_MASS, s.M)
     pack.dense(K.SI_F_STIFF, s.K)
     pack.dense(K.SI_F_FG, s.gravity)
     pack.dense(K.SI_F_SPIN_J, s.J)
-    pack.dense(K.SI_F_SPIN_K, s.Kp)
     # the lateral accelerations, one row a coordinate, on z = [q, q', f, W q', W' q]
     gyro = bool(np.any(s.G != 0.0))
     blocks = [-(minv @ s.K), -(minv @ s.C), minv @ forcing.T]
@@ -687,11 +710,10 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     lat = np.hstack(blocks)
     pack.dense(K.SI_F_LAT, lat)
     pack.dense(K.SI_F_PTS, rows)
-    for where, count, elements, damping in ((K.SI_F_DMP, K.SI_NDMP, K.SI_DMP_ELEM, s.damping),
-                                             (K.SI_F_SDM, K.SI_NSDM, K.SI_SDM_ELEM,
-                                              s.spin_damping)):
-        terms = [(e, c, b) for e, (_, matrix) in enumerate(damping)
-                 for c, b in _rank_one(matrix)]
+    for where, count, elements, damping, split in (
+            (K.SI_F_DMP, K.SI_NDMP, K.SI_DMP_ELEM, s.damping, _rank_one),
+            (K.SI_F_SDM, K.SI_NSDM, K.SI_SDM_ELEM, s.spin_damping, _difference_terms)):
+        terms = [(e, c, b) for e, (_, matrix) in enumerate(damping) for c, b in split(matrix)]
         pack.dense(where, [[c, *b] for _, c, b in terms])
         pack.ints[count] = len(terms)
         pack.ints[elements] = len(pack.ints)
