@@ -127,3 +127,28 @@ def test_a_diverged_case_runs_again_at_smaller_steps():
     assert [r["status"] for r in rows[1]] == ["diverged"] * 3
     assert [dt for _, dt, _, _ in plans[1]] == [STEPS[-1]] * 3
     assert seen == [[1e-6] * 6, [5e-7] * 6, [2e-7] * 3, [1e-7] * 3]
+
+
+def test_a_change_runs_again_with_its_initial_angle_moved(tmp_path):
+    """change_repeats runs one change's three cases again, the k-th time with psi0 moved by k
+    REPEAT_PSI0_RAD: the drops are the same to far better than a per mille (physically
+    nothing has changed), and not the same to the bit (each run is another sample)."""
+    from rotordrop.studies.fidelity import change_repeats
+    rows = change_repeats("Cb x0.01", 2, tmp_path, keys=("Cb",), factors=(0.01,),
+                          duration=0.02, workers=1)
+    assert [r["change"] for r in rows] == ["Cb x0.01"] * 2
+    assert all(r["status"] == "ok" for r in rows)
+    a, b = (r["none_max_N"] for r in rows)
+    assert a != b
+    assert a == pytest.approx(b, rel=1e-3)
+    with pytest.raises(ParameterError, match="change='Cb x3'"):
+        change_repeats("Cb x3", 1, tmp_path, keys=("Cb",), factors=(0.01,))
+
+
+def test_a_change_is_undecided_where_a_solvers_own_runs_differ():
+    from rotordrop.checks.adaptive_checks import undecided_outcomes
+    ok, diverged = ("ok", True, "bouncing"), ("diverged", False, None)
+    assert undecided_outcomes([ok, diverged, ok], [diverged] * 3)
+    assert undecided_outcomes([ok] * 3, [diverged, ok, diverged])
+    assert not undecided_outcomes([ok] * 3, [diverged] * 3)  # both decided, and part
+    assert not undecided_outcomes([ok] * 3, [ok] * 3)

@@ -302,28 +302,52 @@ def check_force_sweep(Check, workers=None, forces=SWEEP_FORCES):
 DISCREPANCY_KEYS = ("Cb", "Kb", "Kc", "Cc", "mu_d")
 DISCREPANCY_NUMBERS = ("none_max_N", "none_mean_N", "velocity_max_N", "velocity_mean_N",
                        "whirl_max_N", "whirl_mean_N")
+DISCREPANCY_VERDICTS = ("status", "consistent", "none_form")
+# the runs more of a change whose verdicts part between the solvers, on each
+DISCREPANCY_REPEATS = 4
 
 
 def check_discrepancy(Check, keys=DISCREPANCY_KEYS, workers=None):
     """The discrepancy study (the report's, on ``keys`` and every switch) with the adaptive
     solver against RK4 (each change at its largest stable step): what the study decides must
     not depend on the solver: each change's status, verdict and uncontrolled response form,
-    and the nearest change."""
-    from ..studies.fidelity import discrepancy
+    and the nearest change. A change whose verdicts part is run DISCREPANCY_REPEATS times more
+    on each solver, psi0 moved a little each time (:func:`~rotordrop.studies.fidelity.
+    change_repeats`): it parts only where each solver gives one outcome in all its runs; where
+    either's runs differ among themselves it is undecided (a boundary, where one run is one
+    sample: Cb x0.01 uncontrolled diverges in 7 to 19 of 20 drops, as the solver and its
+    tolerances go, on either engine)."""
+    from ..studies.fidelity import REPEAT_PSI0_RAD, change_repeats, discrepancy
     studies = {}
     with tempfile.TemporaryDirectory() as folder:
         for solver in ("rk4", "adaptive"):
             studies[solver] = discrepancy(out=Path(folder) / solver, keys=keys, refine=0,
                                           workers=workers, solver=solver)
     base = {r["change"]: r for r in studies["rk4"]["rows"]}
-    verdicts = ("status", "consistent", "none_form")
     parted, numbers = [], {}
     for r in studies["adaptive"]["rows"]:
         b = base[r["change"]]
-        if any(r[k] != b[k] for k in verdicts):
-            parted.append({"change": r["change"], **{k: [b[k], r[k]] for k in verdicts}})
+        if _outcome(r) != _outcome(b):
+            parted.append({"change": r["change"],
+                           **{k: [b[k], r[k]] for k in DISCREPANCY_VERDICTS}})
         numbers[r["change"]] = {k: (r[k] / b[k] - 1.0) if r[k] is not None and b[k] else None
                                 for k in DISCREPANCY_NUMBERS}
+    # a change whose verdicts part is run again on both solvers: parted only where each solver
+    # gives its one outcome in every run, undecided where either's runs differ among themselves
+    decided = []
+    with tempfile.TemporaryDirectory() as folder:
+        for entry in parted:
+            outcomes = {}
+            for solver, study in studies.items():
+                rows = [next(r for r in study["rows"] if r["change"] == entry["change"])]
+                rows += change_repeats(entry["change"], DISCREPANCY_REPEATS,
+                                       Path(folder) / solver, keys=keys, workers=workers,
+                                       solver=solver)
+                outcomes[solver] = [list(_outcome(r)) for r in rows]
+            entry["outcomes"] = outcomes
+            entry["undecided"] = undecided_outcomes(outcomes["rk4"], outcomes["adaptive"])
+            if not entry["undecided"]:
+                decided.append(entry["change"])
     nearest = {solver: next((r["change"] for r in study["rows"] if r["score"] is not None),
                             None) for solver, study in studies.items()}
     noise, candidates = nearest_within_noise(studies["rk4"]["rows"],
@@ -335,14 +359,19 @@ def check_discrepancy(Check, keys=DISCREPANCY_KEYS, workers=None):
     means = [abs(d[k]) for d in numbers.values() for k in DISCREPANCY_NUMBERS
              if k.endswith("_mean_N") and d[k] is not None]
     changes = len(base)
-    passed = not parted and bool(common) and decides
+    passed = not decided and bool(common) and decides
     return Check("adaptive_discrepancy", f"discrepancy study on {', '.join(keys)} and every "
                  f"switch ({changes} changes, {studies['rk4']['cases']} runs of 5 s a solver): "
-                 "adaptive against RK4", len(parted), f"changes of {changes} whose status, "
-                 "verdict or uncontrolled form differs", "none; the nearest changes within the "
-                 "scores' noise share one, and each such set is a minority of the changes",
-                 passed,
-                 {"parted": parted, "nearest": nearest, "score_noise": noise,
+                 "adaptive against RK4", len(decided), f"changes of {changes} whose status, "
+                 "verdict or uncontrolled form differs where each solver decides it",
+                 "none (a change whose verdicts part is run "
+                 f"{DISCREPANCY_REPEATS} times more on each solver, psi0 moved by "
+                 f"{REPEAT_PSI0_RAD:g} rad a run: undecided where either solver's runs differ "
+                 "among themselves); the nearest changes within the scores' noise share one, "
+                 "and each such set is a minority of the changes", passed,
+                 {"parted": parted, "parted_where_decided": decided,
+                  "undecided": [p["change"] for p in parted if p["undecided"]],
+                  "repeats": DISCREPANCY_REPEATS, "nearest": nearest, "score_noise": noise,
                   "nearest_within_noise": candidates, "nearest_in_common": common,
                   "the_noise_leaves_a_decision": decides,
                           "relative_differences": numbers,
@@ -350,6 +379,20 @@ def check_discrepancy(Check, keys=DISCREPANCY_KEYS, workers=None):
                           "wall_s": {s: study["wall_s"] for s, study in studies.items()},
                           "scores": {s: {r["change"]: r["score"] for r in study["rows"]}
                                      for s, study in studies.items()}})
+
+
+def _outcome(row: dict) -> tuple:
+    """What the discrepancy study decides of one change: its status, verdict and uncontrolled
+    response form."""
+    return tuple(row[k] for k in DISCREPANCY_VERDICTS)
+
+
+def undecided_outcomes(first: list, second: list) -> bool:
+    """Whether two solvers' runs of one change (each a list of outcomes, one a run) leave it
+    undecided: either solver's runs differ among themselves, so that the change sits on a
+    boundary between outcomes where one run is one sample. Two solvers that each give one
+    outcome every time, and not the same, part: that is a finding."""
+    return any(len({tuple(o) for o in runs}) > 1 for runs in (first, second))
 
 
 def nearest_within_noise(first: list[dict], second: list[dict]) -> tuple[float, dict]:

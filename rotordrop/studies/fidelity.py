@@ -228,6 +228,36 @@ def _row(change: Change, planned, rows) -> dict:
             "message": bad[0][1] if bad else ""}
 
 
+# the repeats of one change (:func:`change_repeats`): its cases again, the k-th with the initial
+# spin angle psi0 moved by k times this (rad). Physically nothing; but a change whose drops sit
+# on a boundary between outcomes (a case that diverges in some runs and not in others, a form
+# on the edge) shows then the spread of which one run is one sample.
+REPEAT_PSI0_RAD = 1e-6
+
+
+def change_repeats(name: str, count: int, out, keys=TABLE1_KEYS, factors=FACTORS,
+                   duration: float = 5.0, workers=None, solver="rk4", rtol=None, atol=None,
+                   max_step=None, stick_tau=None) -> list[dict]:
+    """The rows (as in ``candidates.csv``) of change ``name`` of the study on ``keys`` and
+    ``factors``, run ``count`` times more, the k-th (k = 1 .. count) with psi0 moved by k
+    :data:`REPEAT_PSI0_RAD`; each as the study runs its cases (RK4 at the change's largest
+    stable step, again at a smaller one where a case diverges). ``out`` is the cases' folder
+    (resumable), the other arguments as for :func:`discrepancy`."""
+    base = next((c for c in changes(_check_keys(keys), _check_factors(factors))
+                 if c.name == name), None)
+    if base is None:
+        raise ParameterError(f"change={name!r} is not allowed: give a change of the study "
+                             "(a row of candidates.csv)")
+    options = solver_options(solver, rtol, atol, max_step, stick_tau)
+    psi0 = base.overrides.get("psi0", Params().psi0)
+    todo = [Change(base.name, {**base.overrides, "psi0": psi0 + k * REPEAT_PSI0_RAD},
+                   base.key, base.factor, base.code) for k in range(1, count + 1)]
+    planned = [_cases(c, duration, options) for c in todo]
+    with case_runner(Path(out), workers, None) as run:
+        return [_row(change, plan, rows)
+                for change, plan, rows in zip(todo, planned, _run_all(planned, run))]
+
+
 def discrepancy(out="runs/discrepancy", keys=TABLE1_KEYS, factors=FACTORS, duration=5.0,
                 refine=3, workers=None, scheduler=None, progress=False,
                 iterations=10, solver="rk4", rtol=None, atol=None, max_step=None,
