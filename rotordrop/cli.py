@@ -738,8 +738,10 @@ def cmd_compile(args) -> int:
               f"{'compiled' if r['compiled'] else 'loaded from the cache'}")
     compiled = sum(r["seconds"] for r in rows if r["compiled"])
     loaded = sum(r["seconds"] for r in rows if not r["compiled"])
-    print(f"  {len(rows)} kernels: {compiled:.1f} s compiling, {loaded:.1f} s loading; "
-          f"{wall:.1f} s wall")
+    # a kernel that two paths share is a row of each (compiled in one, loaded in the other)
+    distinct = len({r["kernel"] for r in rows})
+    print(f"  {distinct} kernels in {len(rows)} entries of {len({r['path'] for r in rows})} "
+          f"paths: {compiled:.1f} s compiling, {loaded:.1f} s loading; {wall:.1f} s wall")
     return EXIT_OK
 
 

@@ -338,6 +338,7 @@ class PaperDriver:
     """The paper's 11-DOF kernels (:mod:`rotordrop.kernels.paper`, ``rk4``, ``dopri``)."""
 
     stations = ("A",)
+    pattern = False  # the engine's straight-line entries are the structure drivers' alone
 
     def __init__(self, run, force: float, impact_capacity: int):
         p = run.params

@@ -238,9 +238,10 @@ class Result:
     values every ``record_every`` steps; read them by name with ``result["Xs"]`` (the paper's
     rotor) or ``result["tdb.A.N"]`` (any rotor; ``result.names`` lists them, units in
     ``result.units``; a rotor whose one tdb and one AMB station are both named A, the paper's
-    on the engine, also answers to the 11-DOF layout's bare names, ``result["N"]``). ``metrics`` holds the JSON keys of ``rotordrop simulate``; ``rotor`` the
-    rotor's description (``Rotor.to_dict``), ``impacts`` every contact episode (all stations)
-    and ``station_impacts`` each station's.
+    on the engine, also answers to the 11-DOF layout's bare names, ``result["N"]``).
+    ``metrics`` holds the JSON keys of ``rotordrop simulate``; ``rotor`` the rotor's
+    description (``Rotor.to_dict``), ``impacts`` every contact episode (all stations) and
+    ``station_impacts`` each station's.
     """
 
     name: str
@@ -509,7 +510,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     try:
         # before any file is opened: a Ctrl-C while LLVM runs is held
         compile_kernels(adaptive=run.solver.adaptive, structure=run.structure is not None,
-                        pattern=getattr(driver, "pattern", False))
+                        pattern=driver.pattern)
         interrupted = False
     except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
         interrupted = True
