@@ -28,7 +28,7 @@ def _kernel_rows(control, duration, params=None, engine="auto"):
 
 
 @pytest.mark.parametrize("engine", ["auto", "structure"])
-@pytest.mark.parametrize("control", ["none", "velocity"])
+@pytest.mark.parametrize("control", ["none", "velocity", "whirl"])
 def test_the_kernel_is_the_plain_transcription_through_the_first_impacts(control, engine):
     """The 11-DOF kernel (``auto``) and the engine with the paper's rotor (``structure``,
     its stations by the bare names) each against the transcription."""
@@ -56,7 +56,7 @@ def test_a_changed_friction_parts_them():
     c = plain.constants()
     c[plain.CONSTANTS.index("mu_d")] *= 1.01
     out = np.empty((2001, 24))
-    rows = plain.integrate(plain.initial_state(), c, 0.0, 1e-6, 20000, 10, out)
+    rows = plain.integrate(plain.initial_state(), c, 0, 0.0, 1e-6, 20000, 10, out)
     assert rows == ours.shape[0]
     assert np.abs(ours[:, [4, 5, 7, 8]] - out[:, [4, 5, 7, 8]]).max() > 1e-7
 
@@ -64,5 +64,14 @@ def test_a_changed_friction_parts_them():
 def test_it_refuses_what_it_does_not_transcribe():
     with pytest.raises(ValueError, match="friction_law"):
         plain.constants(rd.Params(friction_law="stribeck"))
-    with pytest.raises(ValueError, match="control='whirl'"):
-        plain.run("whirl", duration=1e-5)
+    with pytest.raises(ValueError, match="control='pd'"):
+        plain.run("pd", duration=1e-5)
+
+
+def test_the_laws_move_the_journal_within_the_compared_stretch():
+    """Each law's force moves the transcription's journal by far more than the bounds the
+    kernels are held to above (1e-9 m) within those 20 ms: the comparison sees the laws."""
+    rows = {c: plain.run(c, 40.0, 0.02, 1e-6, 10)[0] for c in plain.CONTROLS}
+    for control in ("velocity", "whirl"):
+        assert np.abs(rows[control][:, [4, 5]] - rows["none"][:, [4, 5]]).max() > 1e-6
+    assert np.abs(rows["whirl"][:, [4, 5]] - rows["velocity"][:, [4, 5]]).max() > 1e-6

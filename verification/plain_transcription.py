@@ -6,9 +6,9 @@ It is written from docs/model.md the way the equations read, and shares no code 
 ``rotordrop.kernels``: one function of the state that divides by the masses, takes sin and
 cos of the disk angle at every evaluation and the regularised signs with their square roots
 (D6), and an RK4 loop over preallocated stage arrays. It covers the default model only (D1-D8
-at their defaults, the linear contact, the ideal actuator) under ``none`` or ``velocity``
-control, with the AMB on from the start; it integrates the 22 mechanical states and records
-the state and the contact force, not the energy quadratures or the metrics.
+at their defaults, the linear contact, the ideal actuator) under ``none``, ``velocity`` or
+``whirl`` control, with the AMB on from the start; it integrates the 22 mechanical states and
+records the state and the contact force, not the energy quadratures or the metrics.
 
 State order (shape (22,)): Xd, Yd, psi_d, Xs, Ys, psi_s, Xb, Yb, psi_b, Xh, Yh, then their
 rates in the same order; the names of ``rotordrop.simulate``'s records.
@@ -28,7 +28,7 @@ STATE_NAMES = NAMES + tuple(f"{name}_dot" for name in NAMES)
 CONSTANTS = ("Md", "Ms", "Mb", "Mh", "Jd", "Js", "Jb", "Ks", "Kb", "Kc", "Khx", "Khy", "Ks_psi",
              "Cs_psi", "Cd_psi", "Cb_psi", "Cs", "Cb", "Cc", "Cd", "Chx", "Chy", "ed", "Rs",
              "Rb", "Rm", "g", "Td", "N0", "mu_d", "mu_s", "mu_psi", "v_eps", "w_eps")
-CONTROLS = ("none", "velocity")
+CONTROLS = ("none", "velocity", "whirl")
 
 
 def constants(params=None) -> np.ndarray:
@@ -62,10 +62,10 @@ def initial_state(params=None) -> np.ndarray:
 
 
 @njit(cache=True)
-def equations(y, c, fm, dy):
+def equations(y, c, law, fm, dy):
     """dy/dt of the eleven equations at state ``y`` (shape (22,)) with constants ``c``
-    (:data:`CONSTANTS`) and the velocity-damping force ``fm`` (N; 0 for no control), into
-    ``dy`` (shape (22,)). Returns the contact force N (N)."""
+    (:data:`CONSTANTS`) under the control law ``law`` (its index in :data:`CONTROLS`) of force
+    ``fm`` (N), into ``dy`` (shape (22,)). Returns the contact force N (N)."""
     Md, Ms, Mb, Mh, Jd, Js, Jb = c[0], c[1], c[2], c[3], c[4], c[5], c[6]
     Ks, Kb, Kc, Khx, Khy, Ks_psi = c[7], c[8], c[9], c[10], c[11], c[12]
     Cs_psi, Cd_psi, Cb_psi, Cs, Cb, Cc, Cd, Chx, Chy = (c[13], c[14], c[15], c[16], c[17], c[18],
@@ -100,10 +100,23 @@ def equations(y, c, fm, dy):
             mu = math.copysign(mu_d + (mu_s - mu_d) * v_eps / abs(u), u)
         F_mu = mu * N
 
-    # the magnetic bearing: velocity damping, the unit vector regularised (D6)
-    speed = math.sqrt(vXs * vXs + vYs * vYs + v_eps * v_eps)
-    f_x = -fm * vXs / speed
-    f_y = -fm * vYs / speed
+    # the magnetic bearing: velocity damping, the unit vector regularised (D6), or whirl
+    # damping, tangential against the whirl W = (Xs Ys' - Ys Xs') / rho, its sign and the
+    # radius regularised (D6: v_eps, and 1/1000 of the clearance)
+    f_x = 0.0
+    f_y = 0.0
+    if law == 1:
+        speed = math.sqrt(vXs * vXs + vYs * vYs + v_eps * v_eps)
+        f_x = -fm * vXs / speed
+        f_y = -fm * vYs / speed
+    elif law == 2:
+        rho_eps = 1e-3 * (Rb - Rs)
+        rho2 = Xs * Xs + Ys * Ys + rho_eps * rho_eps
+        rho = math.sqrt(rho2)
+        W_rho = Xs * vYs - Ys * vXs  # W rho
+        sign_W = W_rho / math.sqrt(W_rho * W_rho + v_eps * v_eps * rho2)
+        f_x = fm * sign_W * Ys / rho
+        f_y = -fm * sign_W * Xs / rho
 
     sign_wd = wd / math.sqrt(wd * wd + w_eps * w_eps)                              # D4, D6
     sign_wb = wb / math.sqrt(wb * wb + w_eps * w_eps)
@@ -134,8 +147,9 @@ def equations(y, c, fm, dy):
 
 
 @njit(cache=True)
-def integrate(y0, c, fm, dt, steps, record_every, out):
-    """``steps`` RK4 steps of ``dt`` (s) from ``y0`` (shape (22,)); every ``record_every``-th
+def integrate(y0, c, law, fm, dt, steps, record_every, out):
+    """``steps`` RK4 steps of ``dt`` (s) from ``y0`` (shape (22,)) under law ``law`` of force
+    ``fm`` (as for :func:`equations`); every ``record_every``-th
     state, from the first, goes to a row of ``out`` (shape (steps // record_every + 1, 24)):
     time, the 22 states, the contact force N at that state. Returns the rows written."""
     y = y0.copy()
@@ -146,7 +160,7 @@ def integrate(y0, c, fm, dt, steps, record_every, out):
     tmp = np.empty(22)
     row = 0
     for n in range(steps + 1):
-        N = equations(y, c, fm, k1)
+        N = equations(y, c, law, fm, k1)
         if n % record_every == 0:
             out[row, 0] = n * dt
             for i in range(22):
@@ -157,13 +171,13 @@ def integrate(y0, c, fm, dt, steps, record_every, out):
             break
         for i in range(22):
             tmp[i] = y[i] + 0.5 * dt * k1[i]
-        equations(tmp, c, fm, k2)
+        equations(tmp, c, law, fm, k2)
         for i in range(22):
             tmp[i] = y[i] + 0.5 * dt * k2[i]
-        equations(tmp, c, fm, k3)
+        equations(tmp, c, law, fm, k3)
         for i in range(22):
             tmp[i] = y[i] + dt * k3[i]
-        equations(tmp, c, fm, k4)
+        equations(tmp, c, law, fm, k4)
         for i in range(22):
             y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return row
@@ -178,10 +192,11 @@ def run(control: str = "velocity", force: float = 40.0, duration: float = 5.0,
                          f"{', '.join(CONTROLS)}")
     c = constants(params)
     y0 = initial_state(params)
-    fm = force if control == "velocity" else 0.0
+    law = CONTROLS.index(control)
+    fm = force if control != "none" else 0.0
     steps = int(round(duration / dt))
     out = np.empty((steps // record_every + 1, 24))
-    integrate(y0, c, fm, dt, 1, 1, np.empty((2, 24)))     # compile outside the clock
+    integrate(y0, c, law, fm, dt, 1, 1, np.empty((2, 24)))     # compile outside the clock
     start = time.perf_counter()
-    rows = integrate(y0, c, fm, dt, steps, record_every, out)
+    rows = integrate(y0, c, law, fm, dt, steps, record_every, out)
     return out[:rows], time.perf_counter() - start
