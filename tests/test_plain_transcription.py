@@ -34,7 +34,8 @@ def test_the_kernel_is_the_plain_transcription_through_the_first_impacts(control
     its stations by the bare names) each against the transcription."""
     # 20 ms: the fall (first contact at sqrt(2 c / g) = 6.4 ms) and the first impacts
     ours = _kernel_rows(control, 0.02, engine=engine)
-    theirs, _ = plain.run(control, 40.0, 0.02, 1e-6, 10)
+    drop = plain.run(control, 40.0, 0.02, 1e-6, 10)
+    theirs = drop.rows
     assert ours.shape == theirs.shape
     assert np.array_equal(ours[:, 0], theirs[:, 0])
     assert theirs[:, 23].max() > 100.0, "the stretch must reach the impacts"
@@ -47,6 +48,11 @@ def test_the_kernel_is_the_plain_transcription_through_the_first_impacts(control
         assert position[:, i].max() < 1e-9 * (1.0 + np.abs(theirs[:, 1 + i]).max())
     force = np.abs(ours[:, 23] - theirs[:, 23])
     assert force.max() < 1e-6 * theirs[:, 23].max()
+    # the mean radial force: the kernels' metric against the transcription's mean over its steps
+    mean = rd.simulate(control=control, force=40.0, duration=0.02, dt=1e-6, record_every=1000,
+                       rrd=False).metrics["mean_radial_force_N"]
+    assert mean == pytest.approx(drop.mean_N, rel=1e-6)
+    assert drop.mean_N > 1.0
 
 
 def test_a_changed_friction_parts_them():
@@ -56,7 +62,7 @@ def test_a_changed_friction_parts_them():
     c = plain.constants()
     c[plain.CONSTANTS.index("mu_d")] *= 1.01
     out = np.empty((2001, 24))
-    rows = plain.integrate(plain.initial_state(), c, 0, 0.0, 1e-6, 20000, 10, out)
+    rows, _ = plain.integrate(plain.initial_state(), c, 0, 0.0, 1e-6, 20000, 10, out)
     assert rows == ours.shape[0]
     assert np.abs(ours[:, [4, 5, 7, 8]] - out[:, [4, 5, 7, 8]]).max() > 1e-7
 
@@ -75,3 +81,12 @@ def test_the_laws_move_the_journal_within_the_compared_stretch():
     for control in ("velocity", "whirl"):
         assert np.abs(rows[control][:, [4, 5]] - rows["none"][:, [4, 5]]).max() > 1e-6
     assert np.abs(rows["whirl"][:, [4, 5]] - rows["velocity"][:, [4, 5]]).max() > 1e-6
+
+
+def test_the_mean_force_is_the_impulse_over_the_duration():
+    """The transcription's mean_N: the integral of N over time over the duration, which the
+    trapezoid rule over its rows at every step approaches to O(dt^2) where N is smooth (the
+    impacts are resolved at 1 us: within 1e-3 here)."""
+    drop = plain.run("velocity", 40.0, 0.02, 1e-6, 1)
+    t, n = drop.rows[:, 0], drop.rows[:, 23]
+    assert drop.mean_N == pytest.approx(np.trapezoid(n, t) / t[-1], rel=1e-3)

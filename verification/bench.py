@@ -139,7 +139,7 @@ def against_plain_transcription(repeats: int = 5, duration: float = 1.0) -> dict
         m = rd.simulate(control="velocity", force=40.0, duration=duration, dt=1e-6,
                         record_every=10, rrd=False).metrics
         best["rk4"] = min(best["rk4"], m["ns_per_step"])
-        rows, wall = plain.run("velocity", 40.0, duration, 1e-6, 10)
+        rows, wall, _ = plain.run("velocity", 40.0, duration, 1e-6, 10)
         best["plain"] = min(best["plain"], 1e9 * wall / steps)
     return {"ns_per_step": best, "rk4_over_plain": best["rk4"] / best["plain"],
             "rk4_mean_radial_force_N": m["mean_radial_force_N"],

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -151,7 +152,9 @@ def integrate(y0, c, law, fm, dt, steps, record_every, out):
     """``steps`` RK4 steps of ``dt`` (s) from ``y0`` (shape (22,)) under law ``law`` of force
     ``fm`` (as for :func:`equations`); every ``record_every``-th
     state, from the first, goes to a row of ``out`` (shape (steps // record_every + 1, 24)):
-    time, the 22 states, the contact force N at that state. Returns the rows written."""
+    time, the 22 states, the contact force N at that state. Returns the rows written and the
+    mean contact force, the impulse (the integral of N over time, by RK4's own weights on the
+    N of its four stages) over the duration."""
     y = y0.copy()
     k1 = np.empty(22)
     k2 = np.empty(22)
@@ -159,6 +162,7 @@ def integrate(y0, c, law, fm, dt, steps, record_every, out):
     k4 = np.empty(22)
     tmp = np.empty(22)
     row = 0
+    total = 0.0
     for n in range(steps + 1):
         N = equations(y, c, law, fm, k1)
         if n % record_every == 0:
@@ -171,22 +175,32 @@ def integrate(y0, c, law, fm, dt, steps, record_every, out):
             break
         for i in range(22):
             tmp[i] = y[i] + 0.5 * dt * k1[i]
-        equations(tmp, c, law, fm, k2)
+        N2 = equations(tmp, c, law, fm, k2)
         for i in range(22):
             tmp[i] = y[i] + 0.5 * dt * k2[i]
-        equations(tmp, c, law, fm, k3)
+        N3 = equations(tmp, c, law, fm, k3)
         for i in range(22):
             tmp[i] = y[i] + dt * k3[i]
-        equations(tmp, c, law, fm, k4)
+        N4 = equations(tmp, c, law, fm, k4)
+        total += dt / 6.0 * (N + 2.0 * N2 + 2.0 * N3 + N4)
         for i in range(22):
             y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    return row
+    return row, total / (steps * dt) if steps > 0 else N
+
+
+class Drop(NamedTuple):
+    """A drop of :func:`run`: ``rows`` (shape (rows, 24): time, the 22 states of
+    :data:`STATE_NAMES`, N), ``wall_s`` the seconds the loop took (compiled beforehand) and
+    ``mean_N`` the mean contact force (N: the impulse over the duration)."""
+
+    rows: np.ndarray
+    wall_s: float
+    mean_N: float
 
 
 def run(control: str = "velocity", force: float = 40.0, duration: float = 5.0,
-        dt: float = 1e-6, record_every: int = 10, params=None) -> tuple[np.ndarray, float]:
-    """One drop with the plain transcription: its rows (shape (rows, 24): time, the 22 states
-    of :data:`STATE_NAMES`, N) and the seconds the loop took (compiled beforehand)."""
+        dt: float = 1e-6, record_every: int = 10, params=None) -> Drop:
+    """One drop with the plain transcription (:class:`Drop`)."""
     if control not in CONTROLS:
         raise ValueError(f"control={control!r}: the plain transcription covers "
                          f"{', '.join(CONTROLS)}")
@@ -198,5 +212,5 @@ def run(control: str = "velocity", force: float = 40.0, duration: float = 5.0,
     out = np.empty((steps // record_every + 1, 24))
     integrate(y0, c, law, fm, dt, 1, 1, np.empty((2, 24)))     # compile outside the clock
     start = time.perf_counter()
-    rows = integrate(y0, c, law, fm, dt, steps, record_every, out)
-    return out[:rows], time.perf_counter() - start
+    rows, mean_N = integrate(y0, c, law, fm, dt, steps, record_every, out)
+    return Drop(out[:rows], time.perf_counter() - start, mean_N)
