@@ -31,32 +31,40 @@ from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, 
 from .axial import face_penetration
 from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, M_EP_PEAK,
                      M_MAXDELTA, M_MAXN, M_SWITCH_T, M_TMAXDELTA, NFC, NFS, NRING, Q_AMB_OFF,
-                     Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB, RG_YB, SI_AXIAL, SI_F_FACES, SI_M, SI_N,
-                     SI_NA, SI_NF, SI_NMOTION, SI_NPOS, SI_NT, SI_NY, SI_RING, SI_S_FACE,
+                     Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB, RG_YB, SI_AXIAL, SI_F_FACES, SI_N, SI_NA,
+                     SI_NF, SI_NMOTION, SI_NU, SI_NPOS, SI_NT, SI_NY, SI_RING, SI_S_FACE,
                      STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from .metrics import _sample
 from .pattern import PATTERN_HEADER
-from .structure import (_point, _points, fold_tilt, header, structure_check, structure_record,
-                        structure_recorded_auxiliary, structure_rhs, structure_rhs_called,
-                        structure_sample,
-                        structure_sample_heat)
+from .structure import (_point, _points, first_on_its_spin, fold_tilt, header,
+                        structure_check, structure_record, structure_recorded_auxiliary,
+                        structure_rhs, structure_rhs_called, structure_sample,
+                        structure_sample_heat, unbalance_spin)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _trig_of(state, trig, hd):
-    """sin and cos of each spin angle of ``state`` into ``trig`` (shape (m, 2))."""
+def _trig_of(state, trig, qi, hd):
+    """sin and cos of the angle of each spin that carries an unbalance, the only ones read
+    (:func:`~rotordrop.kernels.structure.unbalance_spin`), of ``state`` into ``trig`` (shape
+    (m, 2); the other rows are left as they are)."""
     n = hd[SI_N]
-    for j in range(hd[SI_M]):
+    for u in range(hd[SI_NU]):
+        if not first_on_its_spin(qi, hd, u):
+            continue
+        j = unbalance_spin(qi, hd, u)
         trig[j, 0] = math.sin(state[n + j])
         trig[j, 1] = math.cos(state[n + j])
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _trig_from(trig0, dest, state, y, hd):
-    """sin and cos of each spin angle of ``state`` into ``dest``, rotated from ``trig0`` (those
-    of ``y``'s angles) by the angle-addition series."""
+def _trig_from(trig0, dest, state, y, qi, hd):
+    """sin and cos of the angles of ``state`` that :func:`_trig_of` keeps into ``dest``,
+    rotated from ``trig0`` (those of ``y``'s angles) by the angle-addition series."""
     n = hd[SI_N]
-    for j in range(hd[SI_M]):
+    for u in range(hd[SI_NU]):
+        if not first_on_its_spin(qi, hd, u):
+            continue
+        j = unbalance_spin(qi, hd, u)
         dest[j, 0], dest[j, 1] = _rotate(trig0[j, 0], trig0[j, 1], state[n + j] - y[n + j])
 
 
@@ -195,7 +203,7 @@ def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, au
                                        + A75 * k[4, j] + A76 * k[5, j])
         state = yt if i < 6 else y_new
         out = aux_stage if i < 6 else aux_new
-        _trig_from(trig0, trigs, state, y, hd)
+        _trig_from(trig0, trigs, state, y, qi, hd)
         structure_rhs(state, trigs, qf, qi, hd, qs, law, k[i], out, scr)
         if i < 6:
             for s in range(nt):
@@ -345,7 +353,7 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
     row = int(st[S_NEXT_ROW])
     n_rows = rec.shape[0]
     law = law_at(t, run, mg[M_SWITCH_T])
-    _trig_of(y, trig0, hd)
+    _trig_of(y, trig0, qi, hd)
     status = STATUS_OK
     if st[S_HAVE_K1] == 0.0:  # a continued run finds f(y) and its auxiliaries in ``work``
         structure_rhs_called(y, trig0, qf, qi, hd, qs, law, k[0], aux0, scr)
@@ -480,7 +488,7 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         if cut and t == next_window_t:
             window += 1
             next_window_t = (window + 1) * window_s
-        _trig_of(y, trig0, hd)
+        _trig_of(y, trig0, qi, hd)
         new_law = law_at(t, run, mg[M_SWITCH_T])
         if new_law != law:
             law = new_law
@@ -515,7 +523,7 @@ def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, 
     k = np.empty(hd[SI_NY])
     aux0 = aux[0]
     trig0 = trig[0]
-    _trig_of(y, trig0, hd)
+    _trig_of(y, trig0, qi, hd)
     structure_rhs_called(y, trig0, qf, qi, hd, qs,
                          law_at(t, qs[hd[SI_NT] + hd[SI_NA]], mg[M_SWITCH_T]), k, aux0, scr)
     st[S_RHS] += 1.0

@@ -11,13 +11,13 @@ from numba import njit
 from .actuator import law_at
 from .contact import _rotate, as_tuple
 from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, PD, Q_CLEARANCE,
-                     SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NY, STATUS_OK,
+                     SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NU, SI_NY, STATUS_OK,
                      STRUCTURE_KERNEL)
 from .metrics import _check, _record, _sample, _sample_amb, _sample_heat
 from .paper import rhs
 from .pattern import PATTERN_HEADER
-from .structure import (header, structure_check, structure_record, structure_rhs,
-                        structure_sample, structure_sample_heat)
+from .structure import (first_on_its_spin, header, structure_check, structure_record,
+                        structure_rhs, structure_sample, structure_sample_heat, unbalance_spin)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -113,11 +113,16 @@ def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, ste
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _stage_trig(trig0, dest, state, p0, h):
-    """sin and cos of each spin angle of ``state`` into ``dest`` (shape (m, 2)), rotated from
-    ``trig0`` (those of the angles ``p0``) by the angle-addition series."""
+def _stage_trig(trig0, dest, state, p0, qi, h):
+    """sin and cos of the angle of each spin that carries an unbalance (the only ones read,
+    :func:`~rotordrop.kernels.structure.unbalance_spin`) of ``state`` into ``dest`` (shape
+    (m, 2)), rotated from ``trig0`` (those of the angles ``p0``) by the angle-addition
+    series."""
     n = h[SI_N]
-    for j in range(h[SI_M]):
+    for u in range(h[SI_NU]):
+        if not first_on_its_spin(qi, h, u):
+            continue
+        j = unbalance_spin(qi, h, u)
         dest[j, 0], dest[j, 1] = _rotate(trig0[j, 0], trig0[j, 1], state[n + j] - p0[j])
 
 
@@ -199,7 +204,10 @@ def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, r
         for j in range(m):
             p0[j] = y[n_lat + j]
         if n % SINCOS_RESYNC == 0 and not last:
-            for j in range(m):
+            for u in range(h[SI_NU]):
+                if not first_on_its_spin(qi, h, u):
+                    continue
+                j = unbalance_spin(qi, h, u)
                 trig0[j, 0] = math.sin(p0[j])
                 trig0[j, 1] = math.cos(p0[j])
         if n == next_window and not last:
@@ -216,7 +224,7 @@ def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, r
                 previous = work[stage - 1]
                 for j in range(nmotion):
                     yt[j] = y[j] + weight * previous[j]
-                _stage_trig(trig0, trig1, yt, p0, h)
+                _stage_trig(trig0, trig1, yt, p0, qi, h)
                 state, stage_trig, stage_aux = yt, trig1, aux1
             structure_rhs(state, stage_trig, qf, qi, h, qs, law, work[stage], stage_aux, scr)
             if stage == 0:
@@ -235,5 +243,5 @@ def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, r
                     return status, i
         for j in range(ny):
             y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-        _stage_trig(trig0, trig0, y, p0, h)
+        _stage_trig(trig0, trig0, y, p0, qi, h)
     return STATUS_OK, n_steps

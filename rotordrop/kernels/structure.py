@@ -125,6 +125,25 @@ def _spin_terms(qf, at, count, m, y, offset, scr, torque):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def unbalance_spin(qi, h, u):
+    """The index of the spin that unbalance ``u`` sits on: the integrators carry the sin and
+    cos of these spins' angles alone, the only ones the right-hand side reads."""
+    return qi[h[SI_SPINS] + h[SI_NT] + u] & INDEX_MASK
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def first_on_its_spin(qi, h, u):
+    """Whether unbalance ``u`` is the first on its spin: the loops that carry each unbalanced
+    spin's sin and cos visit each such spin once (an update in place, twice, would rotate
+    twice)."""
+    j = unbalance_spin(qi, h, u)
+    for v in range(u):
+        if unbalance_spin(qi, h, v) == j:
+            return False
+    return True
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def unbalance_angle(trig, j, qf, at):
     """sin and cos of spin ``j``'s angle plus an unbalance's phase, from the spin's carried
     ``trig[j]`` = (sin, cos) and the phase's cos and sin at ``qf[at + UN_COS]``, ``UN_SIN``."""
@@ -579,9 +598,13 @@ def structure_recorded_auxiliary(y, qf, qi, qs, law, dy, aux, scr):
 
 @njit(**STRUCTURE_KERNEL)
 def spin_trig(y, qi, trig):
-    """sin and cos of each spin angle of ``y`` into ``trig`` (shape (m, 2))."""
+    """sin and cos of the angle of each spin of ``y`` that carries an unbalance (the only ones
+    the right-hand side reads) into ``trig`` (shape (m, 2))."""
     h = header(qi)
-    for j in range(h[SI_M]):
+    for u in range(h[SI_NU]):
+        if not first_on_its_spin(qi, h, u):
+            continue
+        j = unbalance_spin(qi, h, u)
         trig[j, 0] = math.sin(y[h[SI_N] + j])
         trig[j, 1] = math.cos(y[h[SI_N] + j])
 
