@@ -435,7 +435,7 @@ class PaperDriver:
         """The disk's spin (rad/s): what ``until_stop`` watches."""
         return float(y[K.WD])
 
-    def spins(self, y) -> dict:
+    def spins(self, y, worst: str | None = None) -> dict:
         return {"final_spin_rad_s": float(y[K.WD]), "final_journal_spin_rad_s": float(y[K.WS]),
                 "final_ring_spin_rad_s": float(y[K.WB])}
 
@@ -644,7 +644,10 @@ class StructureDriver:
         """The rotor's spin W (rad/s): what ``until_stop`` watches."""
         return float(y[self.lay.npos + self.lay.n + self.s.main_spin])
 
-    def spins(self, y) -> dict:
+    def spins(self, y, worst: str | None = None) -> dict:
+        """The final spins (rad/s): the rotor's (``final_spin_rad_s``), each spin's by name,
+        each station's ring; and, of the station ``worst`` (the run's top-level keys are the
+        worst station's), its journal's spin and its ring's, under the paper's keys."""
         lay = self.lay
         w = y[lay.npos + lay.n:lay.npos + lay.n + lay.m]
         out = {"final_spin_rad_s": float(w[self.s.main_spin]),
@@ -652,6 +655,10 @@ class StructureDriver:
         out["final_ring_spins_rad_s"] = {
             st.name: float(y[lay.npos + lay.ring + K.NRING * i + K.RG_PB])
             for i, st in enumerate(self.s.tdb)}
+        for st in self.s.tdb:
+            if st.name == worst:
+                out["final_journal_spin_rad_s"] = float(w[st.spin])
+                out["final_ring_spin_rad_s"] = out["final_ring_spins_rad_s"][st.name]
         return out
 
     def set_geometry(self, station: str, clearance: float, preload: float, y) -> None:

@@ -71,6 +71,10 @@ ENTITIES = ("/orbit/journal", "/orbit/journal_stator", "/orbit/disk", "/orbit/am
             "/contact/penetration", "/spin/rates", "/spin/whirl", "/energy/mechanical",
             "/energy/flows", "/energy/residual")
 MAGNETIC_ENTITIES = ("/amb/current",)  # only with actuator = magnetic
+# the arrays that RunRecording reads, by the 11-DOF layout's names
+PAPER_COLUMNS = ("Xd", "Yd", "Xs", "Ys", "Xb", "Yb", "Xs_dot", "Ys_dot", "psi_d_dot",
+                 "psi_s_dot", "psi_b_dot", "i_x", "i_y", "N", "F_mu", "slip", "delta", "fx",
+                 "fy", "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "law")
 
 
 def blueprint():
@@ -150,7 +154,8 @@ class RunRecording:
     """
 
     def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S,
-                 solver: dict | None = None):
+                 solver: dict | None = None, driver=None):
+        self.driver = driver
         # rerun's own log lines on stderr (a failed write prints three): the run reports its
         # outputs' faults itself, in one line; RUST_LOG set by the user is kept
         os.environ.setdefault("RUST_LOG", "off")
@@ -194,10 +199,25 @@ class RunRecording:
         self._writer.start()
 
     def _setup(self, result) -> None:
-        """What the rows' conversion needs: the prepared parameters (for the energy terms)."""
-        from .params import prepare
-        self._q = prepare(result.params, result.control, result.force, result.then)
+        """What the rows' conversion needs: each array's column (by the 11-DOF layout's names,
+        which the paper's rotor on the engine answers to as well), the energy flows' columns
+        and names, and the prepared parameters of the 11-DOF layout's energy terms."""
         self.magnetic = result.params.actuator == "magnetic"
+        self._col = {name: result.column(name) for name in PAPER_COLUMNS}
+        if self.driver is None:   # rows of the 11-DOF layout (the scipy reference path)
+            from .params import prepare
+            self._q = prepare(result.params, result.control, result.force, result.then)
+            self._mechanical_names = MECHANICAL_NAMES
+            self._flow_names = FLOW_NAMES
+            self._flows = np.arange(K.REC_Y + K.FIRST_DISSIPATION, K.REC_Y + K.LAST_WORK + 1)
+            self._is_work = self._flows >= K.REC_Y + K.FIRST_WORK
+        else:                     # the engine's rows of the paper's rotor
+            from .rotors.structure import Layout
+            lay = Layout.of(self.driver.s)
+            self._mechanical_names = [n.replace("_", " ") for n in _structure_energy_names()]
+            self._flow_names = structure_flow_names(self.driver.s, lay)
+            columns, self._is_work = structure_flow_columns(lay)
+            self._flows = 1 + np.asarray(columns)
 
     def _layout(self):
         return blueprint()
@@ -245,8 +265,8 @@ class RunRecording:
             "/spin/rates": (["disk", "journal", "inner ring"],
                             [(31, 119, 180), (255, 127, 14), (44, 160, 44)]),
             "/spin/whirl": (["whirl rate"], [(214, 39, 40)]),
-            "/energy/mechanical": (MECHANICAL_NAMES, None),
-            "/energy/flows": (FLOW_NAMES, None),
+            "/energy/mechanical": (self._mechanical_names, None),
+            "/energy/flows": (self._flow_names, None),
             "/energy/residual": (["residual"], [(0, 0, 0)]),
         }
         if self.magnetic:
@@ -299,46 +319,60 @@ class RunRecording:
         send = self.rec.send_columns
         t = rows[:, K.REC_T]
         times = _times(t)
-        y = rows[:, K.REC_Y:K.REC_Y + K.NY]
-        aux = rows[:, K.REC_AUX:K.REC_AUX + K.NAUX]
+
+        def col(*names):
+            return rows[:, [self._col[n] for n in names]]
+
         # orbit: view x is horizontal Y, view y is vertical X (down)
-        journal = np.column_stack([y[:, K.YS] - y[:, K.YB], y[:, K.XS] - y[:, K.XB]]) * UM
-        disk = np.column_stack([y[:, K.YD], y[:, K.XD]]) * UM
-        stator = np.column_stack([y[:, K.YS], y[:, K.XS]]) * UM
-        force = np.column_stack([aux[:, K.A_FY], aux[:, K.A_FX]])
+        journal = (col("Ys", "Xs") - col("Yb", "Xb")) * UM
+        disk = col("Yd", "Xd") * UM
+        stator = col("Ys", "Xs") * UM
         send("/orbit/journal", times, rr.Points2D.columns(positions=journal))
         send("/orbit/journal_stator", times, rr.Points2D.columns(positions=stator))
         send("/orbit/disk", times, rr.Points2D.columns(positions=disk))
-        send("/orbit/amb_force", times, rr.Arrows2D.columns(origins=journal, vectors=force))
-        send("/force/contact", times, rr.Scalars.columns(
-            scalars=np.column_stack([aux[:, K.A_N], aux[:, K.A_FMU]])))
-        amb = [K.A_FX, K.A_FY] + ([K.A_FCX, K.A_FCY] if self.magnetic else [])
-        send("/force/amb", times, rr.Scalars.columns(scalars=aux[:, amb]))
+        send("/orbit/amb_force", times, rr.Arrows2D.columns(origins=journal,
+                                                            vectors=col("fy", "fx")))
+        send("/force/contact", times, rr.Scalars.columns(scalars=col("N", "F_mu")))
+        amb = ("fx", "fy") + (("fx_cmd", "fy_cmd") if self.magnetic else ())
+        send("/force/amb", times, rr.Scalars.columns(scalars=col(*amb)))
         if self.magnetic:
-            send("/amb/current", times, rr.Scalars.columns(scalars=np.column_stack(
-                [y[:, K.IX], y[:, K.IY], aux[:, K.A_ICX], aux[:, K.A_ICY]])))
-        send("/amb/law", times, rr.Scalars.columns(scalars=aux[:, K.A_LAW]))
-        send("/contact/slip", times, rr.Scalars.columns(scalars=aux[:, K.A_SLIP]))
-        send("/contact/penetration", times, rr.Scalars.columns(scalars=aux[:, K.A_DELTA] * UM))
+            send("/amb/current", times, rr.Scalars.columns(
+                scalars=col("i_x", "i_y", "ix_cmd", "iy_cmd")))
+        send("/amb/law", times, rr.Scalars.columns(scalars=col("law")[:, 0]))
+        send("/contact/slip", times, rr.Scalars.columns(scalars=col("slip")[:, 0]))
+        send("/contact/penetration", times, rr.Scalars.columns(scalars=col("delta")[:, 0] * UM))
         send("/spin/rates", times, rr.Scalars.columns(
-            scalars=np.column_stack([y[:, K.WD], y[:, K.WS], y[:, K.WB]])))
+            scalars=col("psi_d_dot", "psi_s_dot", "psi_b_dot")))
         from .forms import whirl_rate
-        whirl = whirl_rate(y[:, K.XS], y[:, K.YS], y[:, K.VXS], y[:, K.VYS])
+        whirl = whirl_rate(*col("Xs", "Ys", "Xs_dot", "Ys_dot").T)
         send("/spin/whirl", times, rr.Scalars.columns(scalars=whirl))
-        mechanical = energy_rows(result, rows, self._q)
-        flows = y[:, K.FIRST_DISSIPATION:K.LAST_WORK + 1]
-        residual = (mechanical.sum(axis=1) + flows[:, :K.LAST_DISSIPATION - K.FIRST_DISSIPATION + 1]
-                    .sum(axis=1) - flows[:, K.FIRST_WORK - K.FIRST_DISSIPATION:].sum(axis=1)
-                    - self._initial_energy(result))
+        mechanical = self._mechanical(result, rows)
+        flows = rows[:, self._flows]
+        residual = (mechanical.sum(axis=1) + flows[:, ~self._is_work].sum(axis=1)
+                    - flows[:, self._is_work].sum(axis=1) - self._initial_energy(result))
         send("/energy/mechanical", times, rr.Scalars.columns(scalars=mechanical))
         send("/energy/flows", times, rr.Scalars.columns(scalars=flows))
         send("/energy/residual", times, rr.Scalars.columns(scalars=residual))
 
+    def _mechanical(self, result, rows: np.ndarray) -> np.ndarray:
+        """The mechanical energy terms (J) of ``rows``, shape (len(rows), terms)."""
+        if self.driver is None:
+            return energy_rows(result, rows, self._q)
+        d = self.driver
+        out = np.zeros((len(rows), K.NSE))
+        K.structure_energy_series(np.ascontiguousarray(rows), d.qf, d.qi, d.qs, out)
+        return out
+
     def _initial_energy(self, result) -> float:
         if self._e0 is None:
-            from .params import initial_state
-            out = np.zeros(K.NEN)
-            K.energy_terms(initial_state(result.params), self._q, out)
+            if self.driver is None:
+                from .params import initial_state
+                out = np.zeros(K.NEN)
+                K.energy_terms(initial_state(result.params), self._q, out)
+            else:
+                d = self.driver
+                out = np.zeros(K.NSE)
+                K.structure_energy_terms(d.y0, d.qf, d.qi, d.qs0, out)
             self._e0 = float(out.sum())
         return self._e0
 
@@ -418,7 +452,7 @@ class RunRecording:
                                             f"{-least * 1e6:.1f} um at most; no contact "
                                             "modelled there)" for _, name, least in rubs],
                                       level=["WARN"] * len(rubs)))
-        forms = result.metrics.get("forms", []) if result.is_paper else []
+        forms = result.metrics.get("forms", []) if result.rotor_is_paper else []
         if forms:
             starts = np.array([s["start_s"] for s in forms])
             text = [f"{s['form']} from {s['start_s']:.3f} s to {s['end_s']:.3f} s"
@@ -465,8 +499,17 @@ def law_changes(result) -> list[tuple[float, str]]:
 
 
 def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:
-    """Mechanical energy terms (J) of recorded rows, shape (len(rows), NEN); ``q`` is the run's
-    prepared parameters when the caller has them already."""
+    """Mechanical energy terms (J) of recorded rows, shape (len(rows), NEN) for a result of the
+    11-DOF layout (``q`` its prepared parameters when the caller has them already), shape
+    (len(rows), NSE) for the engine's (its terms as the engine's energy audit names them)."""
+    if not result.is_paper:
+        from .rotors.structure import prepare as prepare_structure
+        qf, qi, qs = prepare_structure(result.structure(), result.control, result.force,
+                                       result.then)
+        compile_kernels(structure=True, pattern=bool(qi[K.SI_PATTERN]))
+        out = np.zeros((rows.shape[0], K.NSE))
+        K.structure_energy_series(np.ascontiguousarray(rows), qf, qi, qs, out)
+        return out
     from .params import prepare
     compile_kernels()
     if q is None:
@@ -625,7 +668,8 @@ class StructureRecording(RunRecording):
             names=list(self.s.spins) + [f"ring {st.name}" for st in self.s.tdb]), static=True)
         self.rec.log("/energy/mechanical", rr.SeriesLines(names=[
             n.replace("_", " ") for n in _structure_energy_names()]), static=True)
-        self.rec.log("/energy/flows", rr.SeriesLines(names=self._flow_names()), static=True)
+        self.rec.log("/energy/flows",
+                     rr.SeriesLines(names=structure_flow_names(self.s, self.lay)), static=True)
         self.rec.log("/energy/residual", rr.SeriesLines(names=["residual"], colors=[(0, 0, 0)]),
                      static=True)
         if self.lay.nf:
@@ -651,37 +695,6 @@ class StructureRecording(RunRecording):
             self.rec.log(f"/axis/clearance/{st.name}", rr.LineStrips3D([ring],
                                                                        colors=[(200, 40, 40)]),
                          static=True)
-
-    def _flow_names(self) -> list[str]:
-        names = [f"{n} damping" for n, _ in self.s.damping]
-        names += [f"{n} damping" for n, _ in self.s.spin_damping]
-        names += ["work: unbalance", "work: load torque", "work: AMB", "work: spin rate",
-                  "work: linear stations"]
-        for st in self.s.tdb:
-            names += [f"{st.name} {k}" for k in ("ring damping", "ring rotation damping",
-                                                  "housing damping", "contact damping",
-                                                  "sliding friction", "rolling friction")]
-        if self.lay.nf:
-            for face in self.s.axial["faces"]:
-                name = self.s.tdb[face["station"]].name
-                names += [f"{name} face contact damping", f"{name} face sliding friction",
-                          f"{name} ring axial damping"]
-            names += ["axial damping", "work: thrust AMB", "work: axial load"]
-        return names
-
-    def _flow_columns(self) -> tuple[list, np.ndarray]:
-        """The state's columns of the energy flows (every quadrature but the impulses and
-        Miner's sums) and which of them are works, in the order of :meth:`_flow_names`."""
-        lay = self.lay
-        skip = {lay.station_quad(i) + k for i in range(lay.nt)
-                for k in (K.ST_INT_N, K.ST_INT_MINER)}
-        works = set(range(lay.works(), lay.works() + K.NSQ))
-        if lay.nf:
-            skip |= {lay.axial_quad() + K.NFQ * k + K.FQ_INT_NA for k in range(lay.nf)}
-            last = lay.axial_quad() + K.NFQ * lay.nf
-            works |= {last + K.AQ_W_THRUST, last + K.AQ_W_LOAD}
-        columns = [c for c in range(lay.quad, lay.ny) if c not in skip]
-        return columns, np.array([c in works for c in columns], dtype=bool)
 
     def _axis_points(self, q: np.ndarray, zc: np.ndarray | None = None) -> np.ndarray:
         """The axis's (view x = Y, view y = X down, z) at ``axis_z``, shape (rows, k, 3), the
@@ -756,7 +769,7 @@ class StructureRecording(RunRecording):
             lengths=[1] * len(rows)))
         mechanical = np.zeros((len(rows), K.NSE))
         K.structure_energy_series(np.ascontiguousarray(rows), d.qf, d.qi, d.qs, mechanical)
-        columns, is_work = self._flow_columns()
+        columns, is_work = structure_flow_columns(lay)
         flows = y[:, columns]
         dissipation = flows[:, ~is_work].sum(axis=1)
         works = flows[:, is_work].sum(axis=1)
@@ -796,14 +809,50 @@ class StructureRecording(RunRecording):
                                                               level=["INFO"] * len(text)))
 
 
+def structure_flow_names(s, lay) -> list[str]:
+    """The names of a structure's energy flows (its quadratures but the impulses and Miner's
+    sums), in the order of :func:`structure_flow_columns`."""
+    names = [f"{n} damping" for n, _ in s.damping]
+    names += [f"{n} damping" for n, _ in s.spin_damping]
+    names += ["work: unbalance", "work: load torque", "work: AMB", "work: spin rate",
+              "work: linear stations"]
+    for st in s.tdb:
+        names += [f"{st.name} {k}" for k in ("ring damping", "ring rotation damping",
+                                              "housing damping", "contact damping",
+                                              "sliding friction", "rolling friction")]
+    if lay.nf:
+        for face in s.axial["faces"]:
+            name = s.tdb[face["station"]].name
+            names += [f"{name} face contact damping", f"{name} face sliding friction",
+                      f"{name} ring axial damping"]
+        names += ["axial damping", "work: thrust AMB", "work: axial load"]
+    return names
+
+
+def structure_flow_columns(lay) -> tuple[list, np.ndarray]:
+    """The state's columns of a structure's energy flows (every quadrature but the impulses
+    and Miner's sums) and which of them are works, in the order of
+    :func:`structure_flow_names`."""
+    skip = {lay.station_quad(i) + k for i in range(lay.nt)
+            for k in (K.ST_INT_N, K.ST_INT_MINER)}
+    works = set(range(lay.works(), lay.works() + K.NSQ))
+    if lay.nf:
+        skip |= {lay.axial_quad() + K.NFQ * k + K.FQ_INT_NA for k in range(lay.nf)}
+        last = lay.axial_quad() + K.NFQ * lay.nf
+        works |= {last + K.AQ_W_THRUST, last + K.AQ_W_LOAD}
+    columns = [c for c in range(lay.quad, lay.ny) if c not in skip]
+    return columns, np.array([c in works for c in columns], dtype=bool)
+
+
 def _structure_energy_names():
     from .drivers import STRUCTURE_ENERGY_NAMES
     return STRUCTURE_ENERGY_NAMES
 
 
 def open_recording(path, result, interval_s: float = DEFAULT_INTERVAL_S, driver=None):
-    """The recording of a run: :class:`RunRecording` for the paper's kernels,
-    :class:`StructureRecording` for the structure engine."""
-    if result.is_paper:
-        return RunRecording(path, result, interval_s)
+    """The recording of a run: :class:`RunRecording` (the paper's one plane, its entities by
+    the names the issues gave them) for the paper's rotor, :class:`StructureRecording` for any
+    other."""
+    if result.rotor_is_paper:
+        return RunRecording(path, result, interval_s, driver=driver)
     return StructureRecording(path, result, interval_s, driver)

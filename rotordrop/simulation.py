@@ -193,7 +193,7 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
     laws = (control,) + ((then,) if then else ())
     structure = None
     # the ball set is the structure engine's alone: the paper's rotor on it runs there
-    if engine == "structure" or not rotor.is_paper or params.bearing_model == "balls":
+    if True:  # the one engine runs every rotor
         structure = build_structure(rotor, params)
         if not structure.amb and any(law != "none" for law in laws):
             raise ParameterError(f"control={control!r} is not allowed with rotor "
@@ -272,8 +272,24 @@ class Result:
 
     @property
     def is_paper(self) -> bool:
-        """Whether the paper's own kernels ran (the arrays of docs/model.md's 11 DOF)."""
+        """Whether the records are of the 11-DOF layout (a result saved before the one engine,
+        or the scipy reference path's)."""
         return self.engine == "paper"
+
+    @property
+    def rotor_is_paper(self) -> bool:
+        """Whether the rotor is the paper's, on either layout."""
+        return self.is_paper or self.rotor.get("rotor", {}).get("kind") == "paper"
+
+    def column(self, name: str) -> int:
+        """The records' column of the array ``name`` (:attr:`names`, or a bare name of the
+        paper's stations, ``N``, ``Xb``, ...)."""
+        if name in self.names:
+            return self.names.index(name)
+        alias = self._station_alias(name)
+        if alias is None or alias not in self.names:
+            raise KeyError(f"no array '{name}' among the records' columns")
+        return self.names.index(alias)
 
     def __getitem__(self, key: str) -> np.ndarray:
         if key in self.names:
@@ -529,9 +545,9 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
                                 save_structure_blueprint)
         recording = open_recording(rrd_path, result, rrd_interval_s, driver)
         if rrd_path.is_file() or not rrd_path.exists():  # no layout beside /dev/null
-            layout = rrd_path.parent / layout_name(result.is_paper, run.rotor.name)
+            layout = rrd_path.parent / layout_name(result.rotor_is_paper, run.rotor.name)
             try:
-                if result.is_paper:
+                if result.rotor_is_paper:
                     save_blueprint(layout)
                 else:
                     save_structure_blueprint(layout, run.structure)
@@ -913,7 +929,7 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
             "forward_whirl_revolutions", "net_contact_angle_rad", "response_form",
             "dominant_form", "forms", "form_time_s", "longest_stretch_s", "backward_whirl_s",
             "sustained_backward_whirl", "bouncing_stops_s", *HEAT_KEYS)},
-        **driver.spins(y),
+        **driver.spins(y, worst),
         "energy": driver.energy(y),
         "invariants": top["invariants"],
         "heat_recording_dependent": recording_dependent,

@@ -21,8 +21,9 @@ FIRST_IMPACTS = dict(control="velocity", force=40.0, duration=0.03, dt=1e-6, rec
 
 
 def _journal_error(result, y_ref, clearance):
-    y = result.records[-1, K.REC_Y:K.REC_Y + K.NY]
-    return math.hypot(y[K.XS] - y_ref[K.XS], y[K.YS] - y_ref[K.YS]) / clearance
+    """The journal's distance at the run's end from the reference's (``y_ref`` in the
+    reference path's 11-DOF order), over the clearance."""
+    return math.hypot(result["Xs"][-1] - y_ref[K.XS], result["Ys"][-1] - y_ref[K.YS]) / clearance
 
 
 def test_fifth_order_at_fixed_steps():
@@ -92,7 +93,7 @@ def test_first_contact_after_the_free_fall():
 def test_recording_on_rk4s_grid(first_impacts):
     adaptive, _ = first_impacts
     rows = round(FIRST_IMPACTS["duration"] / FIRST_IMPACTS["dt"]) // 10 + 1
-    assert adaptive.records.shape == (rows, K.NREC)
+    assert adaptive.records.shape == (rows, len(adaptive.names))
     assert np.allclose(adaptive.time, np.arange(rows) * 1e-5, rtol=0, atol=1e-15)
     # each row's auxiliary values belong to its state: N > 0 only in contact
     assert np.all(adaptive["N"][adaptive["delta"] <= 0] == 0)
@@ -119,7 +120,7 @@ def test_counts_are_times(first_impacts):
     adaptive, fine = first_impacts
     assert adaptive.metrics["contact_fraction"] == pytest.approx(
         fine.metrics["contact_fraction"], abs=0.01)
-    assert adaptive.windows[:, K.WIN_STEPS].sum() == pytest.approx(
+    assert adaptive.windows.reshape(-1, K.NWIN)[:, K.WIN_STEPS].sum() == pytest.approx(
         FIRST_IMPACTS["duration"] / FIRST_IMPACTS["dt"], rel=1e-9)
 
 

@@ -28,11 +28,10 @@ def _with_gaps(gaps, **amb):
     return Rotor.from_dict(data, name="gaps")
 
 
-def test_the_paper_kernel_flags_its_air_gap_at_the_step_the_journal_passes_it():
+def test_the_paper_rotor_flags_its_air_gap_at_the_step_the_journal_passes_it():
     # an air gap just beyond the clearance: the journal, resting on the ring, passes it
     p = Params().replace(amb_gap=1.01 * Params().clearance)
     r = simulate(params=p, control="none", force=0.0, duration=0.01, record_every=1)
-    assert r.engine == "paper"
     radius = np.hypot(r["Xs"], r["Ys"])
     past = np.flatnonzero(radius > p.amb_gap)
     assert len(past), "the case must pass the gap for the test to mean anything"

@@ -15,7 +15,7 @@ from rotordrop.thermal import HEAT_KEYS
 HEATING = ("sliding_friction_J", "rolling_friction_J", "ring_rotation_damping_J")
 
 
-def _booked(result, prefix=""):
+def _booked(result, prefix="tdb.A."):
     dissipated = result.metrics["energy"]["dissipated_J"]
     return sum(dissipated[prefix + key] for key in HEATING)
 

@@ -35,7 +35,7 @@ def test_same_inputs_same_bits(short_run):
 
 def test_records_are_every_kth_step(short_run):
     steps = round(SHORT["duration"] / SHORT["dt"])
-    assert short_run.records.shape == (steps // 7 + 1, K.NREC)
+    assert short_run.records.shape == (steps // 7 + 1, len(short_run.names))
     assert np.allclose(np.diff(short_run.time), 7 * SHORT["dt"], rtol=0, atol=1e-15)
 
 

@@ -1,4 +1,4 @@
-"""The RK4 kernels (the 11-DOF kernel and the engine on the paper's rotor) against the plain
+"""The engine's RK4 on the paper's rotor against the plain
 transcription of docs/model.md's eleven equations (verification/plain_transcription.py),
 written separately from rotordrop.kernels: the same steps of the same equations must give the
 same motion through the first impacts, whatever the kernel's factoring (precomputed inverses,
@@ -17,23 +17,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
 import plain_transcription as plain  # noqa: E402
 
 
-def _kernel_rows(control, duration, params=None, engine="auto"):
+def _kernel_rows(control, duration, params=None):
     """time, the transcription's 22 states and N at the recorded rows, read by their names
-    (on the engine, the 11-DOF layout's bare names of the paper's stations)."""
+    (the 11-DOF layout's bare names of the paper's stations)."""
     result = rd.simulate(params, control=control, force=40.0, duration=duration, dt=1e-6,
-                         record_every=10, rrd=False, engine=engine)
-    assert result.engine == ("paper" if engine == "auto" else "structure")
+                         record_every=10, rrd=False)
     return np.column_stack([result.time] + [result[name] for name in plain.STATE_NAMES]
                            + [result["N"]])
 
 
-@pytest.mark.parametrize("engine", ["auto", "structure"])
 @pytest.mark.parametrize("control", ["none", "velocity", "whirl"])
-def test_the_kernel_is_the_plain_transcription_through_the_first_impacts(control, engine):
-    """The 11-DOF kernel (``auto``) and the engine with the paper's rotor (``structure``,
-    its stations by the bare names) each against the transcription."""
+def test_the_kernel_is_the_plain_transcription_through_the_first_impacts(control):
     # 20 ms: the fall (first contact at sqrt(2 c / g) = 6.4 ms) and the first impacts
-    ours = _kernel_rows(control, 0.02, engine=engine)
+    ours = _kernel_rows(control, 0.02)
     drop = plain.run(control, 40.0, 0.02, 1e-6, 10)
     theirs = drop.rows
     assert ours.shape == theirs.shape

@@ -154,34 +154,7 @@ def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
         assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr
 
 
-# --- the engine against the paper's kernels --------------------------------------------------------
-@pytest.mark.parametrize("control, force", [("none", 0.0), ("velocity", 40.0), ("whirl", 40.0)])
-def test_the_engine_reproduces_the_paper_kernels_through_the_first_impacts(control, force):
-    a = rd.simulate(control=control, force=force, duration=0.03, record_every=1, rrd=False)
-    b = rd.simulate(control=control, force=force, duration=0.03, record_every=1, rrd=False,
-                    engine="structure")
-    assert b.engine == "structure" and a.engine == "paper"
-    c = a.params.clearance
-    assert np.max(np.hypot(a["Xs"] - b["Xs"], a["Ys"] - b["Ys"])) < 1e-9 * c
-    assert b.metrics["max_radial_force_N"] == pytest.approx(a.metrics["max_radial_force_N"],
-                                                            rel=1e-9)
-    assert b.metrics["energy"]["relative_residual"] == pytest.approx(
-        a.metrics["energy"]["relative_residual"], abs=1e-8)
-
-
-def test_the_engine_on_the_paper_rotor_with_the_adaptive_solver():
-    a = rd.simulate(control="velocity", force=40.0, duration=0.1, rrd=False, solver="adaptive")
-    b = rd.simulate(control="velocity", force=40.0, duration=0.1, rrd=False, solver="adaptive",
-                    engine="structure")
-    for key in ("max_radial_force_N", "mean_radial_force_N"):
-        assert b.metrics[key] == pytest.approx(a.metrics[key], rel=1e-4)
-    assert b.metrics["response_form"] == a.metrics["response_form"]
-    # each station's entries and exits landed (the count may differ by a graze or two at rest)
-    assert b.metrics["unlanded_events"] == 0 and b.metrics["max_landing_delta_m"] <= 1e-10
-    assert abs(b.metrics["contact_events"] - a.metrics["contact_events"]) <= 0.05 * a.metrics[
-        "contact_events"]
-
-
+# --- the paper's rotor on the engine ------------------------------------------------------------
 def test_the_paper_rotor_on_the_engine_answers_to_the_bare_names():
     """The paper's rotor on the engine: its stations' arrays by the 11-DOF layout's names are
     the engine's arrays of station A; a rotor of two stations has no bare names."""

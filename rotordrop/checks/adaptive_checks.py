@@ -101,8 +101,8 @@ def check_adaptive_order(runner, Check):
         r = runner.simulate(f"adaptive-order-h{h * 1e6:g}us", params=p, control="none",
                             duration=stretch, dt=1e-6, record_every=1, solver="adaptive",
                             rtol=1e-2, atol=1e-3, max_step=h)
-        y = r.records[-1, K.REC_Y:K.REC_Y + K.NY]
-        errors.append(math.hypot(y[K.XS] - y_ref[K.XS], y[K.YS] - y_ref[K.YS]) / p.clearance)
+        errors.append(math.hypot(r["Xs"][-1] - y_ref[K.XS], r["Ys"][-1] - y_ref[K.YS])
+                      / p.clearance)
     slope = math.log(errors[0] / errors[-1]) / math.log(ORDER_STEPS[0] / ORDER_STEPS[-1])
     return Check("adaptive_order", "Dormand-Prince 5(4) order at fixed steps (smooth stretch)",
                  slope, "", "5 +/- 0.3", abs(slope - 5.0) <= 0.3,

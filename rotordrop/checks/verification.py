@@ -232,8 +232,7 @@ def check_order(runner: Runner) -> Check:
     for dt in ORDER_STEPS:
         r = runner.simulate(f"order-dt{dt * 1e6:g}us", params=p, control="none",
                             duration=SMOOTH_STRETCH_S, dt=dt, record_every=1)
-        y = r.records[-1, K.REC_Y:K.REC_Y + K.NY]
-        errors.append(math.hypot(y[K.XS] - y_ref[K.XS], y[K.YS] - y_ref[K.YS]) / c)
+        errors.append(math.hypot(r["Xs"][-1] - y_ref[K.XS], r["Ys"][-1] - y_ref[K.YS]) / c)
     slope = _slope(ORDER_STEPS, errors)
     return Check("order_of_accuracy", "RK4 order of accuracy (smooth stretch, no contact)",
                  slope, "", "4 +/- 0.3", abs(slope - 4.0) <= 0.3,
