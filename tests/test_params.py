@@ -6,7 +6,7 @@ import pytest
 
 import rotordrop as rd
 from rotordrop.params import ParameterError, describe, load_toml, parse_assignment
-from rotordrop.simulation import plan, stability_limit
+from rotordrop.simulation import plan, structure_stability_limit
 
 TABLE_1 = dict(Md=4, Ms=1.6, Mb=0.4, Mh=1, Jd=0.0023, Js=0.0012, Jb=0.0001, Ks=2e6, Kb=3e6,
                Kc=5e8, Khx=1e9, Khy=1e9, Ks_psi=17700, Cs_psi=0.0002, Cd_psi=0.0002,
@@ -97,8 +97,13 @@ def test_bad_run_inputs(kwargs, words):
         assert word in str(info.value)
 
 
+def _paper_limit(p, force=40.0):
+    from rotordrop.rotors.structure import paper_structure
+    return structure_stability_limit(paper_structure(p), force, ("velocity",))
+
+
 def test_step_beyond_stability_limit_is_refused_with_the_limit():
-    limit, element = stability_limit(rd.Params(), 40.0)
+    limit, element = _paper_limit(rd.Params())
     assert 1e-6 < limit < 1e-4
     with pytest.raises(ParameterError) as info:
         plan(dt=2 * limit, duration=1000 * 2 * limit)
@@ -108,20 +113,20 @@ def test_step_beyond_stability_limit_is_refused_with_the_limit():
 
 def test_stability_limit_is_real():
     """Below the limit RK4 runs; far above it, it blows up (checked by bypassing the check)."""
-    import numpy as np
+    import dataclasses
     from rotordrop import kernels as K
-    from rotordrop.params import initial_state, prepare
+    from rotordrop.drivers import StructureDriver
     p = rd.Params()
-    limit, _ = stability_limit(p, 40.0)
+    limit, _ = _paper_limit(p)
 
     def run(dt, steps):
-        q = prepare(p, "velocity", 40.0)
-        y = initial_state(p)
-        rec = np.zeros((1, K.NREC))
-        windows = np.zeros((steps // 1000 + 1, K.NWIN))
-        impacts = np.zeros((10_000, K.NIMP))
-        status, _ = K.integrate_chunk(y, q, dt, 0, steps, steps + 1, rec, K.initial_metrics(),
-                                      windows, 1000, impacts, np.zeros((K.NWORK, K.NY)), False)
+        base = plan(p, "velocity", 40.0, duration=1e-3, dt=1e-6, record_every=1000)
+        # the plan at a step it would refuse, with the records and windows for it
+        run = dataclasses.replace(base, dt=dt, steps=steps, duration=steps * dt,
+                                  records=steps // 1000 + 1, steps_per_window=1000)
+        driver = StructureDriver(run, 40.0, 10_000)
+        y = driver.y0.copy()
+        status, _ = driver.rk4(y, 0, steps)
         return status
 
     assert run(0.5 * limit, int(0.05 / (0.5 * limit))) == K.STATUS_OK
