@@ -611,8 +611,7 @@ class StructureRecording(RunRecording):
     """
 
     def __init__(self, path, result, interval_s: float = DEFAULT_INTERVAL_S, driver=None):
-        self.driver = driver
-        super().__init__(path, result, interval_s)
+        super().__init__(path, result, interval_s, driver=driver)
 
     def _setup(self, result) -> None:
         from .rotors.structure import Layout
