@@ -463,6 +463,21 @@ class PaperDriver:
         return energy_audit(start, end, ENERGY_NAMES, dissipated, work)
 
 
+def record_names(s) -> tuple[tuple, dict]:
+    """The names of a recorded row's columns for structure ``s`` (time, the engine's states,
+    each station's auxiliary values: ``tdb.A.N``, ``amb.A.fx``, ...) and their units, by name."""
+    state, units = S.state_names(s)
+    names = ["time"] + state
+    unit = ["s"] + units
+    for st in s.tdb:
+        names += [f"tdb.{st.name}.{a}" for a in AUX_NAMES]
+        unit += list(AUX_UNITS)
+    for st in s.amb:
+        names += [f"amb.{st.name}.{a}" for a in AUX_NAMES]
+        unit += list(AUX_UNITS)
+    return tuple(names), dict(zip(names, unit))
+
+
 class StructureDriver:
     """Any rotor as a structure with stations (:mod:`rotordrop.kernels.structure`,
     ``rk4.integrate_structure_chunk``, ``dopri_structure``)."""
@@ -500,19 +515,7 @@ class StructureDriver:
         self.scr = np.zeros(lay.nscratch)
         self.trig = np.zeros((2, lay.m, 2))
         self.stations = tuple(st.name for st in s.tdb)
-        self.names, self.units = self._names()
-
-    def _names(self):
-        state, units = S.state_names(self.s)
-        names = ["time"] + state
-        unit = ["s"] + units
-        for st in self.s.tdb:
-            names += [f"tdb.{st.name}.{a}" for a in AUX_NAMES]
-            unit += list(AUX_UNITS)
-        for st in self.s.amb:
-            names += [f"amb.{st.name}.{a}" for a in AUX_NAMES]
-            unit += list(AUX_UNITS)
-        return tuple(names), dict(zip(names, unit))
+        self.names, self.units = record_names(s)
 
     # RK4
     def rk4(self, y, step0: int, n: int):

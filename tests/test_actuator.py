@@ -166,11 +166,12 @@ def test_reference_path_integrates_the_same_recontrol():
                           then="pd", switch_at=0.015)
     assert ref.status == 0
     y = ref.sol(r.time)
-    worst = np.max(np.hypot(r["Xs"] - y[K.XS], r["Ys"] - y[K.YS])) / p.clearance
-    assert worst < 0.01
-    assert np.max(np.abs(r["i_x"] - y[K.IX])) < 1e-3 * p.amb_i0
+    worst = np.max(np.hypot(r["Xs"] - ref.state("Xs", y), r["Ys"] - ref.state("Ys", y)))
+    assert worst / p.clearance < 0.01
+    assert np.max(np.abs(r["i_x"] - ref.state("amb.A.i_x", y))) < 1e-3 * p.amb_i0
     aux = ref.auxiliaries(y, r.time)
-    assert np.max(np.abs(r["fx"] - aux[:, K.A_FX])) < 0.01 * p.amb_capacity
+    assert np.max(np.abs(r["fx"] - aux[:, ref.station("amb.A"), K.A_FX])) \
+        < 0.01 * p.amb_capacity
 
 
 @given(capacity=st.floats(40.0, 300.0), off=st.floats(0.0, 0.01), ed=st.floats(0.0, 3e-5),

@@ -20,10 +20,11 @@ ADAPTIVE = dict(solver="adaptive", rrd=False)
 FIRST_IMPACTS = dict(control="velocity", force=40.0, duration=0.03, dt=1e-6, record_every=10)
 
 
-def _journal_error(result, y_ref, clearance):
-    """The journal's distance at the run's end from the reference's (``y_ref`` in the
-    reference path's 11-DOF order), over the clearance."""
-    return math.hypot(result["Xs"][-1] - y_ref[K.XS], result["Ys"][-1] - y_ref[K.YS]) / clearance
+def _journal_error(result, ref, clearance):
+    """The journal's distance at the run's end from the reference's (``ref``, a
+    :class:`~rotordrop.reference.Reference`), over the clearance."""
+    return math.hypot(result["Xs"][-1] - ref.state("Xs")[-1],
+                      result["Ys"][-1] - ref.state("Ys")[-1]) / clearance
 
 
 def test_fifth_order_at_fixed_steps():
@@ -35,7 +36,7 @@ def test_fifth_order_at_fixed_steps():
     steps = (64e-6, 32e-6)
     errors = [_journal_error(rd.simulate(p, control="none", duration=2e-3, record_every=1,
                                          rtol=1e-2, atol=1e-3, max_step=h, **ADAPTIVE),
-                             ref.y[:, -1], p.clearance) for h in steps]
+                             ref, p.clearance) for h in steps]
     order = math.log(errors[0] / errors[1]) / math.log(2.0)
     assert 4.7 < order < 5.3
 
@@ -46,7 +47,7 @@ def test_tighter_tolerance_gives_smaller_error():
                           dense_output=False)
     loose, tight = (_journal_error(rd.simulate(p, control="none", duration=2e-3,
                                                record_every=1, rtol=r, atol=a, max_step=1e-3,
-                                               **ADAPTIVE), ref.y[:, -1], p.clearance)
+                                               **ADAPTIVE), ref, p.clearance)
                     for r, a in ((1e-4, 1e-7), (1e-8, 1e-11)))
     assert tight < loose / 100
 

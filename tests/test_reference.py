@@ -26,9 +26,9 @@ def test_every_method_agrees_with_rk4_on_a_smooth_stretch(rk4, method):
                           dense_output=True)
     assert ref.status == 0, ref.message
     y = ref.sol(rk4.time)
-    gap = np.hypot(y[K.XS] - rk4["Xs"], y[K.YS] - rk4["Ys"]).max()
+    gap = np.hypot(ref.state("Xs", y) - rk4["Xs"], ref.state("Ys", y) - rk4["Ys"]).max()
     assert gap < 1e-6 * rd.Params().clearance
-    assert np.allclose(y[K.WD], rk4["psi_d_dot"], rtol=1e-9)
+    assert np.allclose(ref.state("psi_d_dot", y), rk4["psi_d_dot"], rtol=1e-9)
 
 
 def test_contact_events_find_the_first_contact(tmp_path):

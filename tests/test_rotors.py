@@ -323,10 +323,10 @@ def test_the_json_keeps_its_keys_for_the_worst_station_and_gains_the_stations():
 
 
 def test_rk4_and_dop853_agree_on_the_engine(tmp_path):
-    from rotordrop.reference import solve_structure_reference
+    from rotordrop.reference import solve_reference
     r = rd.simulate(rotor="flywheel", control="velocity", force=40.0, duration=0.012,
                     record_every=1, rrd=False)
-    ref = solve_structure_reference("flywheel", control="velocity", force=40.0, duration=0.012)
+    ref = solve_reference(rotor="flywheel", control="velocity", force=40.0, duration=0.012)
     assert ref.status == 0
     y = ref.sol(r.time)
     for station in ref.structure.tdb:

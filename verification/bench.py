@@ -219,6 +219,17 @@ def dp5_stable_step(eigenvalue: complex, resolution: float = 1e-3) -> float:
     return (x - resolution) / scale
 
 
+def _engine_model(control: str, force: float):
+    """The paper's rotor as the engine integrates it, prepared for ``control`` at ``force``
+    with the adaptive solver's stick treatment (its default ``stick_tau``): the structure, its
+    layout and its ``(qf, qi, qs)``."""
+    from rotordrop.params import Params
+    from rotordrop.rotors.structure import Layout, paper_structure, prepare
+    from rotordrop.solvers import DEFAULTS
+    s = paper_structure(Params())
+    return s, Layout.of(s), prepare(s, control, force, stick_tau=DEFAULTS["stick_tau"])
+
+
 def fastest_modes(res, control: str, force: float, phase: str, count: int = 3) -> list[dict]:
     """The ``count`` fastest distinct modes (rad/s, with their damping ratio and the coordinate
     that moves most) of the adaptive solver's right-hand side (its stick treatment on, at the
@@ -227,40 +238,40 @@ def fastest_modes(res, control: str, force: float, phase: str, count: int = 3) -
     import numpy as np
 
     from rotordrop import kernels as K
-    from rotordrop.kernels.paper import rhs_ode
-    from rotordrop.params import Params, prepare
-    from rotordrop.solvers import DEFAULTS
-    states = np.column_stack([res[name] for name in res.names[1:1 + K.NY]])
+    from rotordrop.params import Params
+    from rotordrop.rotors.structure import state_names
+    s, lay, model = _engine_model(control, force)
+    names, units = state_names(s)
+    states = np.column_stack([res[name] for name in names])
     n_force = res["N"]
     where = np.flatnonzero(n_force > 0 if phase == "contact" else n_force == 0)
     if where.size == 0:
         return []
     y = states[where[where.size // 2]].copy()
     law = int(res["law"][where[where.size // 2]])
-    q = prepare(Params(), control, force)
-    q[K.Q_STICK_TAU] = DEFAULTS["stick_tau"]
-    n = K.NMOTION
+    n = lay.nmotion
     jac = np.zeros((n, n))
     for j in range(n):
         h = 1e-7 * max(1e-6, abs(y[j]))
         up, down = y.copy(), y.copy()
         up[j] += h
         down[j] -= h
-        jac[:, j] = (rhs_ode(0.0, up, q, law)[:n] - rhs_ode(0.0, down, q, law)[:n]) / (2 * h)
+        jac[:, j] = (K.structure_rhs_ode(0.0, up, *model, law)[:n]
+                     - K.structure_rhs_ode(0.0, down, *model, law)[:n]) / (2 * h)
     values, vectors = np.linalg.eig(jac)
     order = np.argsort(-abs(values))
     # angles as arcs at the journal's radius, so that every coordinate is in metres
-    arc = np.array([Params().Rs if k in (K.PD, K.PS, K.PB) else 1.0 for k in range(K.NDOF)])
+    arc = np.array([Params().Rs if units[k] == "rad" else 1.0 for k in range(lay.npos)])
     modes = []
     for i in order:
         omega = float(abs(values[i]))
         if values[i].imag < 0 or any(abs(omega - m["omega_rad_s"]) < 1e-3 * omega
                                      for m in modes):
             continue
-        which = int(np.argmax(abs(vectors[:K.NDOF, i]) * arc))
+        which = int(np.argmax(abs(vectors[:lay.npos, i]) * arc))
         modes.append({"omega_rad_s": omega, "damping_ratio": float(-values[i].real / omega),
                       "growth_rate_1_s": max(0.0, float(values[i].real)),
-                      "moves_most": res.names[1 + which],
+                      "moves_most": names[which],
                       "slip_m_s": float(res["slip"][where[where.size // 2]]),
                       "dp5_stable_step_s": (dp5_stable_step(complex(values[i]))
                                             if values[i].real <= 0.0 else None)})
@@ -314,31 +325,29 @@ def implicit_ceiling(window_s: float = 0.1) -> dict:
 
     import rotordrop as rd
     from rotordrop import kernels as K
-    from rotordrop.kernels.paper import rhs_ode
-    from rotordrop.params import Params, prepare
-    from rotordrop.solvers import solver_options, tolerances
-    p = Params()
+    from rotordrop.params import Params
+    from rotordrop.rotors.structure import state_names
+    from rotordrop.solvers import solver_options, structure_tolerances
     options = solver_options("adaptive")
-    tol = tolerances(p, options)
-    atol = np.full(K.NY, 1e3)  # the energy quadratures are not in the error norm
-    atol[:K.NMOTION] = tol[K.TOL_ABS]
     out = {}
     for label, control, force, t0 in (("bouncing", "velocity", 40.0, 0.3),
                                       ("rolling_whirl", "none", 0.0, 1.0)):
         t1 = t0 + window_s
         res = rd.simulate(control=control, force=force, duration=t0, rrd=False)
-        y0 = np.array([res[name][-1] for name in res.names[1:1 + K.NY]])
+        s, lay, model = _engine_model(control, force)
+        names = state_names(s)[0]
+        y0 = np.array([res[name][-1] for name in names])
         law = int(res["law"][-1])
-        q = prepare(p, control, force)
-        q[K.Q_STICK_TAU] = options.stick_tau
+        atol = np.full(lay.ny, 1e3)  # the energy quadratures are not in the error norm
+        atol[:lay.nmotion] = structure_tolerances(s, options)[K.TOL_ABS]
         ours = [rd.simulate(control=control, force=force, duration=t, rrd=False,
                             solver="adaptive").metrics["steps"] for t in (t0, t1)]
         with warnings.catch_warnings():
             # the quadratures' columns of the Jacobian are zero: scipy's difference step
             # grows there until it overflows, harmlessly
             warnings.simplefilter("ignore", RuntimeWarning)
-            sol = solve_ivp(lambda t, y: rhs_ode(t, y, q, law), (t0, t1), y0, method="Radau",
-                            rtol=options.rtol, atol=atol)
+            sol = solve_ivp(K.structure_rhs_ode, (t0, t1), y0, method="Radau",
+                            rtol=options.rtol, atol=atol, args=(*model, law))
         out[label] = {"window_s": [t0, t1], "dormand_prince_steps": ours[1] - ours[0],
                       "radau_steps": int(sol.t.size - 1), "radau_evaluations": int(sol.nfev),
                       "radau_jacobians": int(sol.njev), "radau_status": int(sol.status)}
@@ -380,22 +389,19 @@ def step_bound() -> dict:
 
 def structure_engine(repeats: int = 5) -> dict:
     """Kernel time per RK4 step (ns) of 1 s drops, interleaved, best of ``repeats``: the
-    paper's rotor through its 11-DOF kernel, through the engine and through the plain
-    transcription of the equations (verification/plain_transcription.py), the symmetric rigid
-    rotor and the flywheel; the paper's rotor with the adaptive solver on both engines (kernel
-    time of the 1 s drop); and the flywheel with the adaptive solver (kernel time of the 1 s
-    drop, evaluations, and the agreement with RK4)."""
+    paper's rotor through the engine and through the plain transcription of the equations
+    (verification/plain_transcription.py, the yardstick of the 11-DOF kernel that the engine
+    replaced), the symmetric rigid rotor and the flywheel; the paper's rotor with the adaptive
+    solver (kernel time of the 1 s drop); and the flywheel with the adaptive solver (kernel
+    time of the 1 s drop, evaluations, and the agreement with RK4)."""
     import rotordrop as rd
     from rotordrop.checks.adaptive_checks import agreement
     sys.path.insert(0, str(HERE))
     import plain_transcription as plain
     plain.run("velocity", 40.0, 1e-3, 1e-6, 1000)  # compiled outside the timing
     runs = {
-        "paper_11dof": dict(control="velocity", force=40.0),
-        "paper_engine": dict(control="velocity", force=40.0, engine="structure"),
-        "paper_adaptive_11dof": dict(control="velocity", force=40.0, solver="adaptive"),
-        "paper_adaptive_engine": dict(control="velocity", force=40.0, solver="adaptive",
-                                      engine="structure"),
+        "paper": dict(control="velocity", force=40.0),
+        "paper_adaptive": dict(control="velocity", force=40.0, solver="adaptive"),
         "rigid_symmetric": dict(rotor="rigid-symmetric", control="velocity", force=40.0),
         "flywheel": dict(rotor="flywheel", control="velocity", force=40.0),
         "flywheel_adaptive": dict(rotor="flywheel", control="velocity", force=40.0,
@@ -411,16 +417,13 @@ def structure_engine(repeats: int = 5) -> dict:
                             **kwargs).metrics
             if best[name] is None or m["wall_s"] < best[name]["wall_s"]:
                 best[name] = m
-        plain_s = min(plain_s, plain.run("velocity", 40.0, 1.0, 1e-6, 1000)[1])
+        plain_s = min(plain_s, plain.run("velocity", 40.0, 1.0, 1e-6, 1000).wall_s)
     ns = {name: 1e9 * best[name]["wall_s"] / 1e6 for name in runs if "adaptive" not in name}
     ns["paper_plain"] = 1e9 * plain_s / 1e6
     ok, diff = agreement(best["flywheel"], best["flywheel_adaptive"])
-    adaptive = {k: best[k]["wall_s"] for k in ("paper_adaptive_11dof", "paper_adaptive_engine")}
     return {"ns_per_rk4_step": ns,
-            "engine_over_11dof": ns["paper_engine"] / ns["paper_11dof"],
-            "paper_adaptive_kernel_s": adaptive,
-            "adaptive_engine_over_11dof": adaptive["paper_adaptive_engine"]
-            / adaptive["paper_adaptive_11dof"],
+            "engine_over_plain": ns["paper"] / ns["paper_plain"],
+            "paper_adaptive_kernel_s": best["paper_adaptive"]["wall_s"],
             "flywheel_adaptive_kernel_s": best["flywheel_adaptive"]["wall_s"],
             "flywheel_rk4_kernel_s": best["flywheel"]["wall_s"],
             "flywheel_adaptive_speedup": best["flywheel"]["wall_s"]
@@ -524,13 +527,10 @@ def main(argv=None) -> int:
     engine = structure_engine()
     ns_e = engine["ns_per_rk4_step"]
     ad_e = engine["paper_adaptive_kernel_s"]
-    print(f"structure engine, 1 s drops, kernel: the paper's rotor {ns_e['paper_11dof']:.0f} "
-          f"ns/step through its 11-DOF kernel, {ns_e['paper_engine']:.0f} through the engine "
-          f"({engine['engine_over_11dof']:.2f}x; goal: at most 1.25x, limit 1.5x), "
-          f"{ns_e['paper_plain']:.0f} through the plain transcription; its adaptive solver "
-          f"{1e3 * ad_e['paper_adaptive_11dof']:.1f} ms through the 11-DOF kernel, "
-          f"{1e3 * ad_e['paper_adaptive_engine']:.1f} through the engine "
-          f"({engine['adaptive_engine_over_11dof']:.2f}x; the same goal); the symmetric rigid "
+    print(f"the engine, 1 s drops, kernel: the paper's rotor {ns_e['paper']:.0f} ns/step, "
+          f"{ns_e['paper_plain']:.0f} through the plain transcription "
+          f"({engine['engine_over_plain']:.2f}x); its adaptive solver "
+          f"{1e3 * ad_e:.1f} ms; the symmetric rigid "
           f"rotor {ns_e['rigid_symmetric']:.0f}, the flywheel {ns_e['flywheel']:.0f} ns/step; the "
           f"flywheel's adaptive solver {engine['flywheel_rk4_kernel_s']:.3f} s -> "
           f"{engine['flywheel_adaptive_kernel_s']:.3f} s "

@@ -90,18 +90,17 @@ def _row(m: dict) -> dict:
 
 def check_adaptive_order(runner, Check):
     from ..params import Params
-    from .. import kernels as K
     p = Params()
     stretch = 3e-3
     ref = runner.reference("adaptive-order-DOP853", p, "none", 0.0, stretch, method="DOP853",
                            rtol=1e-13, atol=1e-20, dense_output=False)
-    y_ref = ref.y[:, -1]
+    x_ref, y_ref = ref.state("Xs")[-1], ref.state("Ys")[-1]
     errors = []
     for h in ORDER_STEPS:
         r = runner.simulate(f"adaptive-order-h{h * 1e6:g}us", params=p, control="none",
                             duration=stretch, dt=1e-6, record_every=1, solver="adaptive",
                             rtol=1e-2, atol=1e-3, max_step=h)
-        errors.append(math.hypot(r["Xs"][-1] - y_ref[K.XS], r["Ys"][-1] - y_ref[K.YS])
+        errors.append(math.hypot(r["Xs"][-1] - x_ref, r["Ys"][-1] - y_ref)
                       / p.clearance)
     slope = math.log(errors[0] / errors[-1]) / math.log(ORDER_STEPS[0] / ORDER_STEPS[-1])
     return Check("adaptive_order", "Dormand-Prince 5(4) order at fixed steps (smooth stretch)",

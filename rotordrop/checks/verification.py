@@ -172,10 +172,8 @@ class Runner:
         return ref
 
     def structure_reference(self, name, rotor, **kwargs):
-        """:func:`rotordrop.reference.solve_structure_reference`, listed with the references
-        (not recorded: the recording of a reference run is the paper's)."""
-        from ..reference import solve_structure_reference
-        ref = solve_structure_reference(rotor, **kwargs)
+        """:func:`solve_reference` of ``rotor``, listed with the references (not recorded)."""
+        ref = solve_reference(rotor=rotor, **kwargs)
         self.references.append({"run": name, "method": ref.method, "rtol": ref.rtol,
                                 "atol": ref.atol, "steps": int(ref.t.size - 1),
                                 "nfev": ref.nfev, "wall_s": ref.wall_s,
@@ -226,13 +224,13 @@ def check_order(runner: Runner) -> Check:
     p = Params()
     ref = runner.reference("order-DOP853", p, "none", 0.0, SMOOTH_STRETCH_S, method="DOP853",
                            rtol=1e-13, atol=1e-20, dense_output=False)
-    y_ref = ref.y[:, -1]
+    x_ref, y_ref = ref.state("Xs")[-1], ref.state("Ys")[-1]
     c = p.clearance
     errors = []
     for dt in ORDER_STEPS:
         r = runner.simulate(f"order-dt{dt * 1e6:g}us", params=p, control="none",
                             duration=SMOOTH_STRETCH_S, dt=dt, record_every=1)
-        errors.append(math.hypot(r["Xs"][-1] - y_ref[K.XS], r["Ys"][-1] - y_ref[K.YS]) / c)
+        errors.append(math.hypot(r["Xs"][-1] - x_ref, r["Ys"][-1] - y_ref) / c)
     slope = _slope(ORDER_STEPS, errors)
     return Check("order_of_accuracy", "RK4 order of accuracy (smooth stretch, no contact)",
                  slope, "", "4 +/- 0.3", abs(slope - 4.0) <= 0.3,
@@ -283,7 +281,7 @@ def check_first_impacts(runner: Runner, control: str, force: float,
     t = r.time
     y_ref = ref.sol(t)
     c = p.clearance
-    position = np.hypot(r["Xs"] - y_ref[K.XS], r["Ys"] - y_ref[K.YS]) / c
+    position = np.hypot(r["Xs"] - ref.state("Xs", y_ref), r["Ys"] - ref.state("Ys", y_ref)) / c
     n_ref = ref.radial_force(y_ref, t)
     n_rk4 = r["N"]
     first = r.impacts[0] if len(r.impacts) else None
@@ -468,10 +466,12 @@ def check_recontrol_reference(runner: Runner, duration: float = 0.03) -> Check:
                            duration, method="DOP853", rtol=1e-10, atol=1e-14, dense_output=True,
                            then="pd", switch_at=0.015)
     y = ref.sol(r.time)
-    position = float(np.max(np.hypot(r["Xs"] - y[K.XS], r["Ys"] - y[K.YS])) / p.clearance)
-    current = float(np.max(np.abs(r["i_x"] - y[K.IX])) / p.amb_i0)
+    position = float(np.max(np.hypot(r["Xs"] - ref.state("Xs", y), r["Ys"] - ref.state("Ys", y)))
+                     / p.clearance)
+    current = float(np.max(np.abs(r["i_x"] - ref.state("amb.A.i_x", y))) / p.amb_i0)
     aux = ref.auxiliaries(y, r.time)
-    force = float(np.max(np.abs(r["fx"] - aux[:, K.A_FX])) / p.amb_capacity)
+    force = float(np.max(np.abs(r["fx"] - aux[:, ref.station("amb.A"), K.A_FX]))
+                  / p.amb_capacity)
     long = runner.simulate("recontrol-150N-outage0.5s", params=Params(
         actuator="magnetic", amb_capacity=150.0, amb_off_s=0.5), control="velocity",
         force=150.0, then="pd", switch_at="auto", duration=1.0, record_every=100)
