@@ -29,19 +29,14 @@ from .kernel_cache import compile_lock, compiled_marker, write_marker
 
 _done: set[str] = set()
 
-# every path's kernels, a group of kernels that one kind of run needs (the paper's 11-DOF
-# kernels; the structure engine's general entries, for any rotor; its pattern entries, for the
-# rotor whose layout header is compiled in, the paper's; RK4, the adaptive solver, the scipy
-# reference); no path needs another's (a kernel that two paths share compiles in the first and
-# loads in the second)
-PATHS = ("simulate", "adaptive", "reference",
-         "structure-simulate", "structure-adaptive", "structure-reference",
-         "pattern-simulate", "pattern-adaptive")
+# every path's kernels, a group of kernels that one kind of run needs (the engine's general
+# entries, for any rotor; its pattern entries, for the rotor whose layout header is compiled in,
+# the paper's; RK4, the adaptive solver, the scipy reference); no path needs another's (a kernel
+# that two paths share compiles in the first and loads in the second)
+PATHS = ("simulate", "adaptive", "reference", "pattern-simulate", "pattern-adaptive")
 # each path's compile time in s with an empty cache on the 2-core development machine
 # (``rotordrop compile`` on both cores, 2026-12-24): the announcement's estimate
-TYPICAL_COMPILE_S = {"simulate": 33.0, "adaptive": 59.0, "reference": 13.0,
-                     "structure-simulate": 91.0, "structure-adaptive": 249.0,
-                     "structure-reference": 6.0,
+TYPICAL_COMPILE_S = {"simulate": 91.0, "adaptive": 249.0, "reference": 6.0,
                      "pattern-simulate": 90.0, "pattern-adaptive": 248.0}
 
 
@@ -68,17 +63,15 @@ def interrupts_deferred():
 
 
 def compile_kernels(reference: bool = False, adaptive: bool = False,
-                    structure: bool = False, pattern: bool = False) -> None:
+                    pattern: bool = False) -> None:
     """Load (or, the first time on this machine, compile) the kernels that
     :func:`rotordrop.simulate` calls, with ``reference`` those of the scipy reference path, with
-    ``adaptive`` those of the adaptive solver, with ``structure`` the structure engine's (for
-    every rotor but the paper's own kernels) and, with ``pattern`` too, its integrators'
-    pattern entries in place of the general ones (a rotor whose ``qi[SI_PATTERN]`` is set);
-    a no-op once done in a process."""
-    prefix = "structure-" if structure else ""
-    steps = "pattern-" if structure and pattern else prefix
+    ``adaptive`` those of the adaptive solver and, with ``pattern``, the integrators' pattern
+    entries in place of the general ones (a rotor whose ``qi[SI_PATTERN]`` is set); a no-op
+    once done in a process."""
+    steps = "pattern-" if pattern else ""
     wanted = [steps + "simulate"] + ([steps + "adaptive"] if adaptive else []) \
-        + ([prefix + "reference"] if reference else [])
+        + (["reference"] if reference else [])
     todo = [path for path in wanted if path not in _done]
     if todo:
         _run_paths(todo)
@@ -215,60 +208,10 @@ def _progress(total: int, unit: str = "kernel"):
 
 
 def _steps(path: str) -> list[tuple[str, object]]:
-    """(kernel name, a call of it on a one-step problem) for every kernel of ``path``."""
-    if path.startswith(("structure-", "pattern-")):
-        return _structure_steps(path)
-    from .params import Params, initial_state, prepare
-    q = prepare(Params(), "velocity", 40.0)
-    y = initial_state(Params())
-    rec = np.zeros((2, K.NREC))
-    windows = np.zeros((1, K.NWIN))
-    impacts = np.zeros((1, K.NIMP))
-    if path == "simulate":
-        work = np.zeros((K.NWORK, K.NY))
-        return [
-            ("integrate_chunk", lambda: K.integrate_chunk(
-                y.copy(), q, 1e-6, 0, 1, 1, rec, K.initial_metrics(), windows, 1, impacts,
-                work, False)),
-            ("energy_terms", lambda: K.energy_terms(y, q, np.zeros(K.NEN))),
-            ("energy_series", lambda: K.energy_series(rec, q, np.zeros((2, K.NEN)))),
-        ] + _heat_steps()
-    if path == "adaptive":
-        tol = np.full((2, K.NMOTION), 1e-6)
-        work = np.zeros((K.NWORK_DP, K.NY))
-        return [
-            ("integrate_adaptive", lambda: K.integrate_adaptive(
-                y.copy(), q, 1e-6, 1e-6, tol, 1e-4, 1e-6, 1e-6, rec, K.initial_metrics(),
-                windows, 0.01, impacts, work, K.initial_solver_state(1e-6, 1e-10))),
-            ("finish_adaptive", lambda: K.finish_adaptive(
-                y.copy(), q, 1e-6, 1e-6, 1e-6, rec, K.initial_metrics(), windows, impacts,
-                K.initial_solver_state(1e-6, 1e-10))),
-        ]
-    return [
-        ("rhs_ode", lambda: K.rhs_ode(0.0, y, q, K.CONTROL_VELOCITY)),
-        ("auxiliary", lambda: K.auxiliary(y, q, K.CONTROL_VELOCITY, np.zeros(K.NAUX))),
-        ("auxiliary_series", lambda: K.auxiliary_series(
-            np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])), q, np.inf,
-            np.zeros((2, K.NAUX)))),
-    ]
-
-
-def _heat_steps() -> list[tuple[str, object]]:
-    """The contact's heat row by row and the thermal network's recurrence, which every run's
-    heat and life passes through."""
-    return [
-        ("network_steps", lambda: K.network_steps(np.eye(3), np.eye(3), np.zeros((1, 3)),
-                                                  np.ones(3), np.zeros((2, 3)))),
-        ("station_rows", lambda: K.station_rows(
-            np.zeros((2, K.NHS)), np.arange(K.NHS), np.zeros((2, 4)), np.arange(4),
-            np.ones(K.NHC), np.zeros((1, 3)), np.zeros((2, 2)))),
-    ]
-
-
-def _structure_steps(path: str) -> list[tuple[str, object]]:
-    """The structure engine's kernels, on the paper's rotor as a structure (every rotor has
-    the same argument types); the ``pattern-`` paths call the integrators' pattern entries
-    where the ``structure-`` paths call the general ones, and both the kernels they share."""
+    """(kernel name, a call of it on a one-step problem) for every kernel of ``path``: the
+    engine's kernels, on the paper's rotor as a structure (every rotor has the same argument
+    types); the ``pattern-`` paths call the integrators' pattern entries where the others call
+    the general ones, and both the kernels they share."""
     from .params import Params
     from .rotors.structure import Layout, initial_state, paper_structure, prepare
     s = paper_structure(Params())
@@ -287,7 +230,7 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
         return np.array([K.initial_metrics()]), np.array([K.initial_metrics()])
 
     pattern = path.startswith("pattern-")
-    if path.endswith("-simulate"):
+    if path.endswith("simulate"):
         work = np.zeros((6, lay.ny))
         name, chunk = (("integrate_pattern_chunk", K.integrate_pattern_chunk) if pattern
                        else ("integrate_structure_chunk", K.integrate_structure_chunk))
@@ -302,7 +245,7 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
             ("structure_face_series", lambda: K.structure_face_series(
                 rec, qf, qi, np.zeros((2, 0)))),
         ] + _heat_steps()
-    if path.endswith("-adaptive"):
+    if path.endswith("adaptive"):
         tol = np.full((2, lay.nmotion), 1e-6)
         work = np.zeros((11, lay.ny))
         ev = np.zeros((3, lay.nt))
@@ -324,4 +267,16 @@ def _structure_steps(path: str) -> list[tuple[str, object]]:
         ("structure_auxiliary_series", lambda: K.structure_auxiliary_series(
             np.zeros(2), np.ascontiguousarray(np.column_stack([y, y])), qf, qi, qs, np.inf,
             np.zeros((2, n_st, K.NAUX)))),
+    ]
+
+
+def _heat_steps() -> list[tuple[str, object]]:
+    """The contact's heat row by row and the thermal network's recurrence, which every run's
+    heat and life passes through."""
+    return [
+        ("network_steps", lambda: K.network_steps(np.eye(3), np.eye(3), np.zeros((1, 3)),
+                                                  np.ones(3), np.zeros((2, 3)))),
+        ("station_rows", lambda: K.station_rows(
+            np.zeros((2, K.NHS)), np.arange(K.NHS), np.zeros((2, 4)), np.arange(4),
+            np.ones(K.NHC), np.zeros((1, 3)), np.zeros((2, 2)))),
     ]

@@ -1,11 +1,9 @@
 """The kernels' drivers for :func:`rotordrop.simulate`: each owns the arrays its kernels read and
 write, advances them chunk by chunk, and turns their accumulators into metrics.
 
-:class:`PaperDriver` runs the paper's 11-degree-of-freedom kernels (the fast path of the rotor
-``paper``); :class:`StructureDriver` runs any rotor as a linear structure joined to stations
-(:mod:`rotordrop.kernels.structure`). Both give the same interface, so that one loop per
-integrator (:mod:`rotordrop.simulation`) drives either, and the same metrics per touch-down
-bearing.
+:class:`StructureDriver` runs any rotor, the paper's included, as a linear structure joined to
+stations (:mod:`rotordrop.kernels.structure`), for one loop per integrator
+(:mod:`rotordrop.simulation`), and gives the metrics per touch-down bearing.
 """
 
 from __future__ import annotations
@@ -17,7 +15,7 @@ import numpy as np
 
 from . import forms as F
 from . import kernels as K
-from .params import Params, initial_state, prepare, slip_mobility
+from .params import Params
 from .rotors import structure as S
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS
@@ -170,37 +168,20 @@ def _limit(rates: dict) -> tuple[float, str]:
     return (RK4_STABILITY_RADIUS / rate if rate > 0 else math.inf), element
 
 
-def stability_limit(p: Params, force: float = 0.0, load: float | None = None,
-                    laws: tuple = ()) -> tuple[float, str]:
-    """Largest RK4 step (s) that the stiffest element of the paper's rotor allows, and that
-    element's description.
-
-    Each element's fastest rate (rad/s or 1/s) is estimated from its stiffness or damping and the
-    masses it couples; friction counts as a damper of slope mu_s N / v_eps on the slip's
-    effective mass (D3), at the contact load N (default: the static load (Md + Ms) g + fm).
-    With ``pd`` among ``laws`` its gains count as a spring and a damper on the journal, and with
-    the magnetic actuator its current loop 2 pi B and negative stiffness k_s count too.
-    The limit is 2.78 / fastest rate. A sustained whirl presses far harder than the static
-    load, so :func:`rotordrop.simulate` checks the step again at the largest sustained contact
-    force it met and warns when the friction may have chattered.
-    """
-    if load is None:
-        load = (p.Md + p.Ms) * p.g + force
-    rates = tdb_rates(p, 1.0 / p.Ms, slip_mobility(p), load)
-    rates.update({
-        f"shaft stiffness (Ks={p.Ks:g} N/m)": math.sqrt(p.Ks * (1.0 / p.Md + 1.0 / p.Ms)),
-        f"shaft torsion (Ks_psi={p.Ks_psi:g} N m/rad)":
-            math.sqrt(p.Ks_psi * (1.0 / p.Jd + 1.0 / p.Js)),
-        f"shaft damping (Cs={p.Cs:g} N s/m)": p.Cs * (1.0 / p.Md + 1.0 / p.Ms)})
-    rates.update(amb_rates(p, 1.0 / p.Ms, laws))
-    return _limit(rates)
-
-
 def structure_stability_limit(s: S.Structure, force: float = 0.0,
                               laws: tuple = ()) -> tuple[float, str]:
-    """:func:`stability_limit` for a rotor structure: every station's rates on its point's
-    mobility, at a contact load of the rotor's whole weight plus fm; the structure's own
-    fastest mode, damping rate and nutation at the drop's spin; the torsion."""
+    """Largest RK4 step (s) that the stiffest element of rotor structure ``s`` allows, and that
+    element's description.
+
+    Each element's fastest rate (rad/s or 1/s) is estimated from its stiffness or damping and
+    the mobility of the point it acts on: every station's, at a contact load of the rotor's
+    whole weight plus fm (friction counts as a damper of slope mu_s N / v_eps on the slip's
+    effective mass, D3; with ``pd`` among ``laws`` its gains count as a spring and a damper,
+    and with the magnetic actuator its current loop 2 pi B and negative stiffness k_s); the
+    structure's own fastest mode, damping rate and nutation at the drop's spin; the torsion.
+    The limit is 2.78 / fastest rate. A sustained whirl presses far harder than the static
+    load, so :func:`rotordrop.simulate` checks the step again at the largest sustained contact
+    force it met and warns when the friction may have chattered."""
     weight = abs(float(s.translation[0] @ s.gravity))  # the virtual work of a unit X shift
     rates = {}
     for st in s.tdb:
@@ -334,135 +315,6 @@ def energy_audit(start: np.ndarray, end: np.ndarray, terms: tuple, dissipated: d
 
 
 # --- the drivers --------------------------------------------------------------------------------
-class PaperDriver:
-    """The paper's 11-DOF kernels (:mod:`rotordrop.kernels.paper`, ``rk4``, ``dopri``)."""
-
-    stations = ("A",)
-    pattern = False  # the engine's straight-line entries are the structure drivers' alone
-
-    def __init__(self, run, force: float, impact_capacity: int):
-        p = run.params
-        self.run = run
-        self.q = prepare(p, run.control, force, run.then, run.switch_auto)
-        if run.solver.adaptive:
-            self.q[K.Q_STICK_TAU] = run.solver.stick_tau
-        self.q0 = self.q.copy()     # thermal = on changes q's clearance and N0 as it runs
-        self.growth_work = 0.0
-        self.y0 = initial_state(p)
-        self.ny = K.NY
-        self.nrec = K.NREC
-        self.records = record_array(run.records, K.NREC)
-        self.m = K.initial_metrics()
-        if run.then is not None and not run.switch_auto:
-            self.m[K.M_SWITCH_T] = run.switch_at
-        self.windows = np.zeros((-(-run.steps // run.steps_per_window), K.NWIN))
-        self.impacts = np.zeros((impact_capacity, K.NIMP))
-        self.names, self.units = ARRAY_NAMES, dict(ARRAY_UNITS)
-
-    # RK4
-    def rk4(self, y, step0: int, n: int):
-        return self._chunk(y, step0, n, False)
-
-    def rk4_finish(self, y, n_total: int) -> int:
-        # the closing sample by the chunk kernel itself (no steps): its right-hand side is the
-        # loop's first stage, not inlined once more
-        return self._chunk(y, n_total, 0, True)[0]
-
-    def _chunk(self, y, step0: int, n: int, closing: bool):
-        run = self.run
-        if not hasattr(self, "_work"):
-            self._work = np.zeros((K.NWORK, K.NY))
-        return K.integrate_chunk(y, self.q, run.dt, step0, n, run.record_every, self.records,
-                                 self.m, self.windows, run.steps_per_window, self.impacts,
-                                 self._work, closing)
-
-    # adaptive
-    def adaptive(self, y, t_stop: float, t_end: float, tol, st) -> int:
-        run = self.run
-        if not hasattr(self, "_work_dp"):
-            self._work_dp = np.zeros((K.NWORK_DP, K.NY))
-        return K.integrate_adaptive(y, self.q, t_stop, t_end, tol, run.solver.max_step, run.dt,
-                                    run.record_every * run.dt, self.records, self.m,
-                                    self.windows, run.steps_per_window * run.dt, self.impacts,
-                                    self._work_dp, st)
-
-    def adaptive_finish(self, y, t: float, st) -> int:
-        run = self.run
-        return K.finish_adaptive(y, self.q, t, run.dt, run.record_every * run.dt, self.records,
-                                 self.m, self.windows, self.impacts, st)
-
-    # results
-    def trimmed_impacts(self) -> np.ndarray:
-        return self.impacts[:min(int(self.m[K.M_IMPACTS]), self.impacts.shape[0])]
-
-    def switch_time(self) -> float:
-        return self.m[K.M_SWITCH_T]
-
-    def levitated_since(self) -> float:
-        return self.m[K.M_LEVITATED_SINCE]
-
-    def station_metrics(self, y, t_end: float) -> dict:
-        run = self.run
-        p = run.params
-        station = contact_metrics(self.m, self.windows, y[K.INT_N], t_end, run.criteria,
-                                  run.steps_per_window * run.dt, p, slip_mobility(p), run.dt,
-                                  run.solver.adaptive)
-        return {"A": station}
-
-    def amb_station_metrics(self) -> dict:
-        return {"A": amb_metrics(self.m, self.m[K.M_SAMPLES])}
-
-    def gap_metrics(self) -> dict:
-        """Each watched clearance by name (``amb.A``: the AMB's air gap at the journal)."""
-        return {"amb.A": gap_metrics(self.m, self.run.params.amb_gap)}
-
-    def heat_totals(self, y) -> dict:
-        """Each station's totals at state ``y``, integrated with the motion: Miner's sum (the
-        ring's revolutions times (P / C)^3, :func:`rotordrop.kernels.thermal.miner_rate`) and
-        the friction heat (J) by source."""
-        return {"A": {"miner": float(y[K.INT_MINER]) / (2.0 * math.pi),
-                      "sliding": float(y[K.E_SLIDING]), "rolling": float(y[K.E_ROLLING]),
-                      "ring_rotation": float(y[K.E_RING_ROTATION])}}
-
-    def max_tilt(self):
-        return None
-
-    def axial_metrics(self, y, t_end: float) -> tuple[dict, dict]:
-        """The paper's rotor has no axial coordinate."""
-        return {}, {}
-
-    def main_spin(self, y) -> float:
-        """The disk's spin (rad/s): what ``until_stop`` watches."""
-        return float(y[K.WD])
-
-    def spins(self, y, worst: str | None = None) -> dict:
-        return {"final_spin_rad_s": float(y[K.WD]), "final_journal_spin_rad_s": float(y[K.WS]),
-                "final_ring_spin_rad_s": float(y[K.WB])}
-
-    def set_geometry(self, station: str, clearance: float, preload: float, y) -> None:
-        """thermal = on: the clearance (m) and preload N0 (N) that the temperatures give, from
-        the state ``y`` on; the contact energy this changes at ``y`` is booked as the thermal
-        growth's work."""
-        before, after = np.zeros(K.NEN), np.zeros(K.NEN)
-        K.energy_terms(y, self.q, before)
-        self.q[K.Q_CLEARANCE] = clearance
-        self.q[K.Q_N0] = preload
-        K.energy_terms(y, self.q, after)
-        self.growth_work += float(after.sum() - before.sum())
-
-    def energy(self, y) -> dict:
-        start = np.zeros(K.NEN)
-        end = np.zeros(K.NEN)
-        K.energy_terms(self.y0, self.q0, start)
-        K.energy_terms(y, self.q, end)
-        dissipated = {n[2:] + "_J": float(y[K.FIRST_DISSIPATION + i])
-                      for i, n in enumerate(DISSIPATION_NAMES)}
-        work = {n[2:] + "_J": float(y[K.FIRST_WORK + i]) for i, n in enumerate(WORK_NAMES)}
-        if self.run.params.thermal == "on":
-            work["thermal_growth_J"] = self.growth_work
-        return energy_audit(start, end, ENERGY_NAMES, dissipated, work)
-
-
 def record_names(s) -> tuple[tuple, dict]:
     """The names of a recorded row's columns for structure ``s`` (time, the engine's states,
     each station's auxiliary values: ``tdb.A.N``, ``amb.A.fx``, ...) and their units, by name."""

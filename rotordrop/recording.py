@@ -59,13 +59,6 @@ from .rotors.modal import modal_energies, mode_pairs
 UM = 1e6
 DEFAULT_INTERVAL_S = 1e-4
 
-MECHANICAL_NAMES = ["kinetic disk", "kinetic journal", "kinetic ring", "kinetic housing",
-                    "spring shaft", "spring torsion", "spring ring", "spring housing",
-                    "spring contact", "gravity"]
-FLOW_NAMES = ["shaft damping", "disk damping", "shaft torsion damping", "disk torsion damping",
-              "ring damping", "ring rotation damping", "housing damping", "contact damping",
-              "sliding friction", "rolling friction", "work: unbalance", "work: load torque",
-              "work: AMB"]
 ENTITIES = ("/orbit/journal", "/orbit/journal_stator", "/orbit/disk", "/orbit/amb_force",
             "/force/contact", "/force/amb", "/amb/law", "/contact/slip",
             "/contact/penetration", "/spin/rates", "/spin/whirl", "/energy/mechanical",
@@ -200,24 +193,16 @@ class RunRecording:
 
     def _setup(self, result) -> None:
         """What the rows' conversion needs: each array's column (by the 11-DOF layout's names,
-        which the paper's rotor on the engine answers to as well), the energy flows' columns
-        and names, and the prepared parameters of the 11-DOF layout's energy terms."""
+        which the paper's rotor on the engine answers to), the energy flows' columns and
+        names."""
         self.magnetic = result.params.actuator == "magnetic"
         self._col = {name: result.column(name) for name in PAPER_COLUMNS}
-        if self.driver is None:   # rows of the 11-DOF layout (the scipy reference path)
-            from .params import prepare
-            self._q = prepare(result.params, result.control, result.force, result.then)
-            self._mechanical_names = MECHANICAL_NAMES
-            self._flow_names = FLOW_NAMES
-            self._flows = np.arange(K.REC_Y + K.FIRST_DISSIPATION, K.REC_Y + K.LAST_WORK + 1)
-            self._is_work = self._flows >= K.REC_Y + K.FIRST_WORK
-        else:                     # the engine's rows of the paper's rotor
-            from .rotors.structure import Layout
-            lay = Layout.of(self.driver.s)
-            self._mechanical_names = [n.replace("_", " ") for n in _structure_energy_names()]
-            self._flow_names = structure_flow_names(self.driver.s, lay)
-            columns, self._is_work = structure_flow_columns(lay)
-            self._flows = 1 + np.asarray(columns)
+        from .rotors.structure import Layout
+        lay = Layout.of(self.driver.s)
+        self._mechanical_names = [n.replace("_", " ") for n in _structure_energy_names()]
+        self._flow_names = structure_flow_names(self.driver.s, lay)
+        columns, self._is_work = structure_flow_columns(lay)
+        self._flows = 1 + np.asarray(columns)
 
     def _layout(self):
         return blueprint()
@@ -356,8 +341,6 @@ class RunRecording:
 
     def _mechanical(self, result, rows: np.ndarray) -> np.ndarray:
         """The mechanical energy terms (J) of ``rows``, shape (len(rows), terms)."""
-        if self.driver is None:
-            return energy_rows(result, rows, self._q)
         d = self.driver
         out = np.zeros((len(rows), K.NSE))
         K.structure_energy_series(np.ascontiguousarray(rows), d.qf, d.qi, d.qs, out)
@@ -365,14 +348,9 @@ class RunRecording:
 
     def _initial_energy(self, result) -> float:
         if self._e0 is None:
-            if self.driver is None:
-                from .params import initial_state
-                out = np.zeros(K.NEN)
-                K.energy_terms(initial_state(result.params), self._q, out)
-            else:
-                d = self.driver
-                out = np.zeros(K.NSE)
-                K.structure_energy_terms(d.y0, d.qf, d.qi, d.qs0, out)
+            d = self.driver
+            out = np.zeros(K.NSE)
+            K.structure_energy_terms(d.y0, d.qf, d.qi, d.qs0, out)
             self._e0 = float(out.sum())
         return self._e0
 
@@ -498,24 +476,15 @@ def law_changes(result) -> list[tuple[float, str]]:
 
 
 
-def energy_rows(result, rows: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:
-    """Mechanical energy terms (J) of recorded rows, shape (len(rows), NEN) for a result of the
-    11-DOF layout (``q`` its prepared parameters when the caller has them already), shape
-    (len(rows), NSE) for the engine's (its terms as the engine's energy audit names them)."""
-    if not result.is_paper:
-        from .rotors.structure import prepare as prepare_structure
-        qf, qi, qs = prepare_structure(result.structure(), result.control, result.force,
-                                       result.then)
-        compile_kernels(structure=True, pattern=bool(qi[K.SI_PATTERN]))
-        out = np.zeros((rows.shape[0], K.NSE))
-        K.structure_energy_series(np.ascontiguousarray(rows), qf, qi, qs, out)
-        return out
-    from .params import prepare
-    compile_kernels()
-    if q is None:
-        q = prepare(result.params, result.control, result.force, result.then)
-    out = np.zeros((rows.shape[0], K.NEN))
-    K.energy_series(np.ascontiguousarray(rows), q, out)
+def energy_rows(result, rows: np.ndarray) -> np.ndarray:
+    """Mechanical energy terms (J) of a run's recorded rows, shape (len(rows), NSE), as the
+    engine's energy audit names them."""
+    from .rotors.structure import prepare as prepare_structure
+    qf, qi, qs = prepare_structure(result.structure(), result.control, result.force,
+                                   result.then)
+    compile_kernels(pattern=bool(qi[K.SI_PATTERN]))
+    out = np.zeros((rows.shape[0], K.NSE))
+    K.structure_energy_series(np.ascontiguousarray(rows), qf, qi, qs, out)
     return out
 
 

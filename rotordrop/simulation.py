@@ -25,8 +25,8 @@ from . import forms as F
 from . import kernels as K
 from .compiled import compile_kernels
 from .drivers import (AMB_AUX, ARRAY_NAMES, ARRAY_UNITS, AUX_NAMES, STATE_NAMES,  # noqa: F401
-                      PaperDriver, StructureDriver, record_array, stability_limit,
-                      structure_stability_limit, worst_station)
+                      StructureDriver, record_array, structure_stability_limit,
+                      worst_station)
 from .forms import whirl_rate
 from .io import write_with
 from .params import CONTROLS, ParameterError, Params, validate
@@ -34,7 +34,7 @@ from .rotors import Rotor
 from .rotors.description import split_keys
 from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
-from .solvers import SolverOptions, solver_options, structure_tolerances, tolerances
+from .solvers import SolverOptions, solver_options, structure_tolerances
 from .thermal import (HEAT_KEYS, Folded, GrowthLoop, StationSeries, static_equivalent_load,
                       station_heat)
 from .thermal import SERIES as THERMAL_SERIES
@@ -88,7 +88,7 @@ class RunPlan:
     switch_at: float | str | None = None   # s, "auto", or None
     solver: SolverOptions = SolverOptions()
     rotor: Rotor = field(default_factory=Rotor.paper)
-    structure: object = None   # the engine's Structure; None: the paper's own kernels
+    structure: object = None   # the rotor as the engine integrates it (rotors.structure)
     stop_speed: float | None = None   # until_stop: end once |W| < this (rad/s); None: no
 
     @property
@@ -154,19 +154,15 @@ def window_steps(window_s: float, dt: float) -> int:
 
 def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
          criteria: F.FormCriteria | None = None, then=None, switch_at=None,
-         solver: SolverOptions | None = None, rotor=None, engine: str = "auto",
-         until_stop: bool = False, stop_speed: float = 1.0) -> RunPlan:
+         solver: SolverOptions | None = None, rotor=None, until_stop: bool = False,
+         stop_speed: float = 1.0) -> RunPlan:
     """Validate every input of a run before any work; raise ParameterError on the first problem.
 
     With the adaptive ``solver``, ``dt`` is the nominal step: the recording's grid is
     ``record_every * dt`` and the per-step counts are in units of ``dt``; RK4's stability limit
-    does not apply. ``engine`` is ``auto`` (the paper's own kernels for the rotor ``paper``, the
-    structure engine for any other and for a ball set, ``bearing_model = balls``) or
-    ``structure`` (the engine for every rotor)."""
+    does not apply."""
     solver = SolverOptions() if solver is None else solver
     params, rotor = resolve(params, rotor)
-    if engine not in ("auto", "structure"):
-        raise ParameterError(f"engine={engine!r} is not allowed: choose auto or structure")
     if control not in CONTROLS:
         raise ParameterError(f"control={control!r} is not allowed: choose one of "
                              + ", ".join(CONTROLS))
@@ -191,20 +187,13 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
         raise ParameterError(f"duration={duration} is not allowed with dt={dt}: the duration "
                              "must be a whole number of steps")
     laws = (control,) + ((then,) if then else ())
-    structure = None
-    # the ball set is the structure engine's alone: the paper's rotor on it runs there
-    if True:  # the one engine runs every rotor
-        structure = build_structure(rotor, params)
-        if not structure.amb and any(law != "none" for law in laws):
-            raise ParameterError(f"control={control!r} is not allowed with rotor "
-                                 f"{rotor.name!r}: it has no [amb] station, so only none")
-        limit, element = structure_stability_limit(structure, force if control != "none"
-                                                   else 0.0, laws)
-        width = 1 + Layout.of(structure).ny + (len(structure.tdb) + len(structure.amb)) * K.NAUX
-    else:
-        limit, element = stability_limit(params, force if control != "none" else 0.0,
-                                         laws=laws)
-        width = K.NREC
+    structure = build_structure(rotor, params)
+    if not structure.amb and any(law != "none" for law in laws):
+        raise ParameterError(f"control={control!r} is not allowed with rotor "
+                             f"{rotor.name!r}: it has no [amb] station, so only none")
+    limit, element = structure_stability_limit(structure, force if control != "none"
+                                               else 0.0, laws)
+    width = 1 + Layout.of(structure).ny + (len(structure.tdb) + len(structure.amb)) * K.NAUX
     if dt > limit and not solver.adaptive:
         raise ParameterError(f"dt={dt:g} s is not allowed: RK4 is stable only for dt <= "
                              f"{limit:.3g} s, set by the {element}")
@@ -430,7 +419,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
              impact_capacity=200_000, then=None, switch_at=None, solver="rk4", rtol=None,
              atol=None, max_step=None, stick_tau=None, landing_tol=None, rotor=None,
-             engine="auto", until_stop=False, stop_speed=1.0) -> Result:
+             until_stop=False, stop_speed=1.0) -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (docs/model.md).
 
     Parameters
@@ -483,10 +472,6 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     rotor : Rotor, str or path-like, optional
         The rotor: ``paper`` (the default), ``rigid-symmetric``, ``flywheel`` or a rotor file
         (:mod:`rotordrop.rotors.description`).
-    engine : {"auto", "structure"}
-        ``auto`` runs the paper's own 11-DOF kernels for the rotor ``paper`` and the structure
-        engine for any other; ``structure`` the engine for every rotor (it reproduces the
-        paper's kernels: the verification compares them).
     until_stop : bool
         Run until the rotor's spin (the paper's disk's) falls below ``stop_speed`` (rad/s),
         checked every 10 ms of simulated time; ``duration`` is then the time limit. The
@@ -507,7 +492,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     """
     options = solver_options(solver, rtol, atol, max_step, stick_tau, landing_tol)
     run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at,
-               options, rotor, engine, until_stop, stop_speed)
+               options, rotor, until_stop, stop_speed)
     if run.stop_speed is not None:  # the stop is checked once a chunk: at most 10 ms late
         chunk_steps = min(int(chunk_steps), max(1, int(round(0.01 / run.dt))))
     force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
@@ -521,12 +506,10 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         from .io import check_file
         rrd_path = check_file(Path(f"{_file_name(name)}.rrd") if rrd is True else Path(rrd),
                               "--rrd")
-    driver = (PaperDriver if run.structure is None else StructureDriver)(run, force,
-                                                                         impact_capacity)
+    driver = StructureDriver(run, force, impact_capacity)
     try:
         # before any file is opened: a Ctrl-C while LLVM runs is held
-        compile_kernels(adaptive=run.solver.adaptive, structure=run.structure is not None,
-                        pattern=driver.pattern)
+        compile_kernels(adaptive=run.solver.adaptive, pattern=driver.pattern)
         interrupted = False
     except KeyboardInterrupt:  # delivered once compiled: a run of no step, "interrupted"
         interrupted = True
@@ -536,8 +519,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
                     records=driver.records, windows=driver.windows,
                     impacts=np.zeros((0, K.NIMP)), metrics={}, then=run.then,
                     switch_at=run.switch_at, units=driver.units, names=driver.names,
-                    rotor=run.rotor.to_dict(),
-                    engine="paper" if run.structure is None else "structure")
+                    rotor=run.rotor.to_dict(), engine="structure")
     recording = None
     write_errors = []
     if rrd_path is not None:
@@ -666,8 +648,7 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
                 file=sys.stderr, leave=True, dynamic_ncols=True)
     t_end = run.steps * run.dt
     chunk_s = max(1, int(chunk_steps)) * run.dt
-    tol = (tolerances(run.params, options) if run.structure is None
-           else structure_tolerances(run.structure, options))
+    tol = structure_tolerances(run.structure, options)
     st = K.initial_solver_state(min(run.dt, options.max_step), options.landing_tol)
     wall = time.perf_counter()
     status_code = K.STATUS_OK
@@ -765,7 +746,7 @@ def _heat_and_life(result: Result, run, stations: dict, window_s: float | None =
     """Each touch-down bearing's heat and life over the run
     (:func:`rotordrop.thermal.station_heat`): from what every step folded into the result's
     windows (``window_s`` s long, up to ``t_end``; ``totals`` each station's Miner's sum and
-    friction heat at the end, :meth:`PaperDriver.heat_totals`), or from the recorded rows where
+    friction heat at the end, :meth:`StructureDriver.heat_totals`), or from the recorded rows where
     the result keeps no windows (the scipy reference path); ``axial``: each face station's
     axial metrics (its largest face force loads the static safety). The temperatures, flash
     temperature, clearance and preload series at the rows go to ``result.heat_series`` (for

@@ -15,19 +15,22 @@ import rotordrop
 
 PACKAGE = Path(rotordrop.__file__).resolve().parent
 
-# energy_terms (paper.py) inlines contact_energy (contact.py): the contact's strain energy of a
-# journal 10 um into the ring, Kc delta^2 / 2, and whether the kernel came from the cache
+# structure_energy_terms (structure.py) inlines contact_energy (contact.py): the contact's
+# strain energy of the paper's journal 10 um into the ring, Kc delta^2 / 2, and whether the
+# kernel came from the cache
 PROBE = """
 import json
 from rotordrop import kernels as K
-from rotordrop.params import Params, initial_state, prepare
+from rotordrop.params import Params
+from rotordrop.rotors.structure import initial_state, paper_structure, prepare, state_names
 p = Params()
-y = initial_state(p)
-y[K.XS] = p.clearance + 1e-5
-out = __import__("numpy").zeros(K.NEN)
-K.energy_terms(y, prepare(p, "velocity", 40.0), out)
-print(json.dumps({"contact_J": out[K.EN_CONTACT], "Kc": p.Kc,
-                  "cache_hits": sum(K.energy_terms.stats.cache_hits.values())}))
+s = paper_structure(p)
+y = initial_state(s)
+y[state_names(s)[0].index("Xs")] = p.clearance + 1e-5
+out = __import__("numpy").zeros(K.NSE)
+K.structure_energy_terms(y, *prepare(s, "velocity", 40.0), out)
+print(json.dumps({"contact_J": out[K.SE_CONTACT], "Kc": p.Kc,
+                  "cache_hits": sum(K.structure_energy_terms.stats.cache_hits.values())}))
 """
 
 

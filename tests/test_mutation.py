@@ -1,7 +1,7 @@
 """Mutation test: a deliberate fault in the model must make the verification fail.
 
-The package is copied, one sign is flipped in the copy's kernel (the friction torque on the
-journal, -F_mu Rs becomes +F_mu Rs), and the quick subset of ``verification/run.py``, the
+The package is copied, one sign is flipped in the copy's engine (the friction torque on the
+journal's spin, -F_mu Rs becomes +F_mu Rs), and the quick subset of ``verification/run.py``, the
 program behind ``nox -s verify``, is run on the copy. It must exit non-zero with the energy
 balance failed, while the unmutated copy passes the same checks.
 """
@@ -19,7 +19,7 @@ import rotordrop
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNNER = ROOT / "verification" / "run.py"
-FRICTION_TORQUE = "- f_mu * q[Q_RS]) * q[Q_IJS]"
+FRICTION_TORQUE = "] -= f_mu * qs[s, Q_RS]"
 
 
 def start_copy(tmp_path: Path, mutate: bool):
@@ -28,11 +28,11 @@ def start_copy(tmp_path: Path, mutate: bool):
     package = tmp_path / "rotordrop"
     shutil.copytree(Path(rotordrop.__file__).parent, package,
                     ignore=shutil.ignore_patterns("__pycache__"))
-    kernels = package / "kernels" / "paper.py"
+    kernels = package / "kernels" / "structure.py"
     source = kernels.read_text()
     assert source.count(FRICTION_TORQUE) == 1
     if mutate:
-        kernels.write_text(source.replace(FRICTION_TORQUE, "+ f_mu * q[Q_RS]) * q[Q_IJS]"))
+        kernels.write_text(source.replace(FRICTION_TORQUE, "] += f_mu * qs[s, Q_RS]"))
     out = tmp_path / "results.json"
     # the machine's kernel cache (rotordrop/kernel_cache.py): the unmutated copy has the
     # package's sources and loads its kernels; the mutant's sources have a key of their own, so

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import rotordrop as rd
-from rotordrop import kernels as K
 from rotordrop.params import ParameterError
 from rotordrop.reference import METHODS, solve_reference
 

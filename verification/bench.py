@@ -325,7 +325,6 @@ def implicit_ceiling(window_s: float = 0.1) -> dict:
 
     import rotordrop as rd
     from rotordrop import kernels as K
-    from rotordrop.params import Params
     from rotordrop.rotors.structure import state_names
     from rotordrop.solvers import solver_options, structure_tolerances
     options = solver_options("adaptive")

@@ -2,20 +2,20 @@
 
 :mod:`~rotordrop.kernels.layout` (indices and flags), :mod:`~rotordrop.kernels.contact` (the
 journal-ring contact and friction), :mod:`~rotordrop.kernels.actuator` (control laws and the
-magnets), :mod:`~rotordrop.kernels.paper` (the paper's 11-DOF right-hand side and energy),
-:mod:`~rotordrop.kernels.structure` (any rotor: a linear structure joined to stations;
-:mod:`~rotordrop.kernels.pattern` its linear part in straight lines for the paper's rotor),
-:mod:`~rotordrop.kernels.metrics` (what every step folds in), :mod:`~rotordrop.kernels.rk4` and
-:mod:`~rotordrop.kernels.dopri` (the integrators; :mod:`~rotordrop.kernels.dopri_structure` for
-rotor structures), :mod:`~rotordrop.kernels.thermal` (the touch-down bearing's thermal network).
+magnets), :mod:`~rotordrop.kernels.structure` (the one engine: any rotor, the paper's included,
+as a linear structure joined to stations; :mod:`~rotordrop.kernels.pattern` its linear part in
+straight lines for the paper's rotor), :mod:`~rotordrop.kernels.metrics` (what every step folds
+in), :mod:`~rotordrop.kernels.rk4` and :mod:`~rotordrop.kernels.dopri_structure` (the
+integrators; :mod:`~rotordrop.kernels.dopri` the Dormand-Prince pair as data),
+:mod:`~rotordrop.kernels.thermal` (the touch-down bearing's thermal network).
 Validation and preparation happen in Python (:mod:`rotordrop.params`,
-:mod:`rotordrop.simulation`).
+:mod:`rotordrop.rotors.structure`, :mod:`rotordrop.simulation`).
 
 The compiled kernels are cached in one folder per machine keyed by the content of every source
 file here (:mod:`rotordrop.kernel_cache`, installed below before any kernel is decorated): an
 edit anywhere in this package compiles afresh, nothing else does.
 This package's namespace holds every layout constant and the kernels that callers use, so that
-``from rotordrop import kernels as K`` gives ``K.XS``, ``K.integrate_chunk``, ...
+``from rotordrop import kernels as K`` gives ``K.A_N``, ``K.integrate_structure_chunk``, ...
 """
 
 from ..kernel_cache import install as _install_cache
@@ -25,13 +25,11 @@ _install_cache()
 from .actuator import current_command, law_at, law_force, magnet_pair_force  # noqa: F401
 from .contact import friction_coefficient, friction_slope, normal_force  # noqa: F401
 from .dopri import *  # noqa: F401,F403
-from .dopri import finish_adaptive, initial_solver_state, integrate_adaptive  # noqa: F401
+from .dopri import initial_solver_state  # noqa: F401
 from .dopri_structure import (finish_structure_adaptive,  # noqa: F401
                               integrate_pattern_adaptive, integrate_structure_adaptive)
 from .layout import *  # noqa: F401,F403
-from .paper import (auxiliary, auxiliary_series, energy_series, energy_terms, rhs,  # noqa: F401
-                    rhs_called, rhs_ode, stick_correction)
-from .rk4 import integrate_chunk, integrate_pattern_chunk, integrate_structure_chunk  # noqa: F401
+from .rk4 import integrate_pattern_chunk, integrate_structure_chunk  # noqa: F401
 from .thermal import NHC, NHS, network_steps, station_rows  # noqa: F401
 from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
                         structure_energy_terms, structure_face_series, structure_rhs_called,

@@ -10,22 +10,16 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_DELTA, A_FMU, A_FX, A_FY, A_N, A_NX, A_NY,
-                     A_SLIP, IMP_PEAK, IMP_T_END, IMP_T_ONSET, IMP_T_PEAK, IX, IY, KERNEL,
-                     M_BACK_REVS, M_CHATTER_STEPS, M_CLIPPED_STEPS, M_CONTACT_STEPS, M_DELTA_PREV,
-                     M_EP_PEAK, M_EP_T0, M_EP_TPEAK, M_FRICTION_EXCESS, M_FWD_REVS, M_GAP_FIRST_RUB,
-                     M_GAP_MAX_R2, M_IMPACTS,
-                     M_LEVITATED_SINCE, M_LOWER_SINCE, M_MAXDELTA, M_MAXN, M_MAXN_FREE,
-                     M_MAX_AMB_F, M_MAX_I, M_MINN, M_MIN_FRICTION_POWER, M_NX_PREV, M_NY_PREV,
-                     M_ONSETS, M_PREV_CONTACT, M_SAMPLES, M_SWITCH_T, M_TFIRST, M_THETA,
-                     M_THETA_REF, M_TMAXDELTA, M_TMAXN, NAUX, NMOTION, NY, Q_ACTUATOR, Q_AMB_GAP,
-                     Q_AMB_OFF,
-                     Q_CLEARANCE, Q_MUS, Q_SLIP_MOBILITY, Q_SWITCH_AUTO, Q_SWITCH_HOLD, Q_VEPS,
-                     REC_AUX, REC_T, REC_Y, RK4_STABILITY_RADIUS, STATUS_NONFINITE, STATUS_OK,
-                     STATUS_PENETRATION, TWO_PI, WIN_ANGLE, WIN_CONTACT_STEPS, WIN_MINDELTA,
-                     WIN_NMAX, WIN_NSUM, WIN_ONSETS, WIN_STEPS, XS, YS)
-from .layout import E_RING_ROTATION, E_ROLLING, E_SLIDING, VXS, VYS, WB, WS
-from .thermal import fold_heat
+from .layout import (A_DELTA, A_FMU, A_N, A_NX, A_NY, A_SLIP, IMP_PEAK, IMP_T_END, IMP_T_ONSET,
+                     IMP_T_PEAK, KERNEL, M_BACK_REVS, M_CHATTER_STEPS, M_CLIPPED_STEPS,
+                     M_CONTACT_STEPS, M_DELTA_PREV, M_EP_PEAK, M_EP_T0, M_EP_TPEAK,
+                     M_FRICTION_EXCESS, M_FWD_REVS, M_GAP_FIRST_RUB, M_GAP_MAX_R2, M_IMPACTS,
+                     M_LEVITATED_SINCE, M_LOWER_SINCE, M_MAXDELTA, M_MAXN, M_MAXN_FREE, M_MAX_AMB_F,
+                     M_MAX_I, M_MINN, M_MIN_FRICTION_POWER, M_NX_PREV, M_NY_PREV, M_ONSETS,
+                     M_PREV_CONTACT, M_SAMPLES, M_SWITCH_T, M_TFIRST, M_THETA, M_THETA_REF,
+                     M_TMAXDELTA, M_TMAXN, Q_AMB_OFF, Q_MUS, Q_SLIP_MOBILITY, Q_SWITCH_AUTO,
+                     Q_SWITCH_HOLD, Q_VEPS, RK4_STABILITY_RADIUS, TWO_PI, WIN_ANGLE,
+                     WIN_CONTACT_STEPS, WIN_MINDELTA, WIN_NMAX, WIN_NSUM, WIN_ONSETS, WIN_STEPS)
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -83,31 +77,6 @@ def _auto_switch(t, dt, lower, q, m):
                 m[M_SWITCH_T] = t + dt
         else:
             m[M_LOWER_SINCE] = -1.0
-
-
-@njit(**KERNEL, _nrt=False, inline="always")
-def _sample_amb(t, dt, y, aux, q, m, counted, wt):
-    """Fold the AMB's part of the paper model's sample at time ``t`` into ``m``: the AMB's
-    maxima (:func:`_amb_maxima`), its air gap at the journal (:func:`fold_gap`), the levitation
-    (N = 0 and the journal within half the clearance of the centre, :func:`_levitation`) and the
-    automatic switch (:func:`_auto_switch`)."""
-    _amb_maxima(aux[A_FX], aux[A_FY], y[IX], y[IY], q[Q_ACTUATOR] == ACTUATOR_MAGNETIC,
-                aux[A_CLIPPED], m, counted, wt)
-    xs = y[XS]
-    ys = y[YS]
-    fold_gap(t, xs, ys, q[Q_AMB_GAP], m)
-    _levitation(t, aux[A_N] == 0.0 and xs * xs + ys * ys <= 0.25 * q[Q_CLEARANCE]
-                * q[Q_CLEARANCE], m)
-    if counted:
-        _auto_switch(t, dt, xs > 0.0, q, m)
-
-
-@njit(**KERNEL, _nrt=False, inline="always")
-def _sample_heat(t, w, counted, y, aux, q, m, windows):
-    """The paper model's sample at time ``t`` of window ``w`` into its heat accumulators
-    (:func:`rotordrop.kernels.thermal.fold_heat`)."""
-    fold_heat(t, w, counted, aux[A_N], aux[A_FMU], aux[A_SLIP], y[WS], y[WB], y[XS], y[YS],
-              y[VXS], y[VYS], y[E_SLIDING], y[E_ROLLING], y[E_RING_ROTATION], q, m, windows)
 
 
 @njit(**KERNEL, _nrt=False, inline="always")
@@ -205,25 +174,4 @@ def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted, wt):
         m[M_IMPACTS] += 1.0
     m[M_PREV_CONTACT] = 1.0 if contact else 0.0
     m[M_DELTA_PREV] = delta
-
-
-@njit(**KERNEL, _nrt=False, inline="always")
-def _record(rec, row, t, y, aux):
-    rec[row, REC_T] = t
-    for i in range(NY):
-        rec[row, REC_Y + i] = y[i]
-    for i in range(NAUX):
-        rec[row, REC_AUX + i] = aux[i]
-
-
-@njit(**KERNEL, _nrt=False, inline="always")
-def _check(y, k, aux, clearance):
-    total = 0.0
-    for i in range(NMOTION):
-        total += y[i] + k[i]
-    if not math.isfinite(total):
-        return STATUS_NONFINITE
-    if aux[A_DELTA] > clearance:
-        return STATUS_PENETRATION
-    return STATUS_OK
 

@@ -1,6 +1,5 @@
-"""Classical fourth-order Runge-Kutta at a fixed step: the paper's integrator and the reference,
-for the paper's 11-DOF model (:func:`integrate_chunk`) and for any rotor structure
-(:func:`integrate_structure_chunk`; :func:`integrate_pattern_chunk` for the rotor of
+"""Classical fourth-order Runge-Kutta at a fixed step, the paper's integrator, for any rotor
+structure (:func:`integrate_structure_chunk`; :func:`integrate_pattern_chunk` for the rotor of
 :mod:`rotordrop.kernels.pattern`).
 """
 
@@ -9,107 +8,13 @@ import math
 from numba import njit
 
 from .actuator import law_at
-from .contact import _rotate, as_tuple
-from .layout import (KERNEL, M_COS_PD, M_SIN_PD, M_SWITCH_T, NAUX, NMOTION, NY, PD, Q_CLEARANCE,
-                     SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NU, SI_NY, STATUS_OK,
-                     STRUCTURE_KERNEL)
-from .metrics import _check, _record, _sample, _sample_amb, _sample_heat
-from .paper import rhs
+from .contact import _rotate
+from .layout import (M_SWITCH_T, SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NU,
+                     SI_NY, STATUS_OK, STRUCTURE_KERNEL)
+from .metrics import _sample
 from .pattern import PATTERN_HEADER
 from .structure import (first_on_its_spin, header, structure_check, structure_record,
                         structure_rhs, structure_sample, structure_sample_heat, unbalance_spin)
-
-
-@njit(**KERNEL, _nrt=False, nogil=True)
-def integrate_chunk(y, q, dt, step0, n_steps, record_every, rec, m, windows, steps_per_window,
-                    impacts, work, closing):
-    """Advance ``y`` by ``n_steps`` classical RK4 steps of ``dt`` from step index ``step0``.
-
-    Every step's starting state is folded into the metric accumulators ``m`` (shape (NM,)),
-    ``windows`` (shape (n_windows, NWIN)) and ``impacts`` (shape (capacity, NIMP)); every state
-    whose step index is a multiple of ``record_every`` is written to row index/record_every of
-    ``rec`` (shape (n_records, NREC)). ``work`` (shape (NWORK, NY)) is scratch space owned by the
-    caller. Each step runs under the control law in force at its start (:func:`law_at`, with
-    the switch time ``m[M_SWITCH_T]``). Time is step index times ``dt``, so splitting a run into
-    chunks gives bit-identical results. The GIL is released, so that a recording can be written
-    by another thread while the kernel runs. With ``closing`` (bool) the state after the
-    ``n_steps`` steps (the run's last) is then folded into the maxima as their closing sample,
-    not counted, recorded if it falls on the grid, its contact episode still open closed: the
-    run's finish, by the loop's own first stage (with sin and cos of the disk angle afresh), so
-    that the right-hand side is not inlined once more for it.
-
-    Returns
-    -------
-    status : int
-        STATUS_OK, or STATUS_NONFINITE / STATUS_PENETRATION at the sample that failed.
-    done : int
-        Steps completed; ``y`` is the state at step ``step0 + done``.
-    """
-    k1 = work[0]
-    k2 = work[1]
-    k3 = work[2]
-    k4 = work[3]
-    yt = work[4]
-    aux = work[5, :NAUX]
-    aux_stage = work[6, :NAUX]
-    half = 0.5 * dt
-    sixth = dt / 6.0
-    clearance = q[Q_CLEARANCE]
-    qt = as_tuple(q)
-    # integer divisions are slow: advance the record and window counters instead
-    next_record = -(-step0 // record_every) * record_every
-    window = step0 // steps_per_window
-    next_window = (window + 1) * steps_per_window
-    s0 = m[M_SIN_PD]
-    c0 = m[M_COS_PD]
-    for i in range(n_steps + 1 if closing else n_steps):
-        n = step0 + i
-        t = n * dt
-        p0 = y[PD]
-        last = i == n_steps  # the closing sample: the first stage alone, not counted
-        if last:
-            s = math.sin(p0)
-            c = math.cos(p0)
-        else:
-            if n % SINCOS_RESYNC == 0:
-                s0 = math.sin(p0)
-                c0 = math.cos(p0)
-            s, c = s0, c0
-            if n == next_window:
-                window += 1
-                next_window += steps_per_window
-        counted = not last
-        law = law_at(t, qt, m[M_SWITCH_T])
-        rhs(y, s, c, qt, law, k1, aux)
-        _sample(n, t, dt, aux, qt, m, windows, window, impacts, counted, 1.0)
-        _sample_amb(t, dt, y, aux, qt, m, counted, 1.0)
-        _sample_heat(t, window, counted, y, aux, qt, m, windows)
-        if n == next_record and n // record_every < rec.shape[0]:
-            _record(rec, n // record_every, t, y, aux)
-            next_record += record_every
-        status = _check(y, k1, aux, clearance)
-        if status != STATUS_OK or last:
-            m[M_SIN_PD] = s0
-            m[M_COS_PD] = c0
-            return status, i
-        for j in range(NMOTION):
-            yt[j] = y[j] + half * k1[j]
-        s, c = _rotate(s0, c0, yt[PD] - p0)
-        rhs(yt, s, c, qt, law, k2, aux_stage)
-        for j in range(NMOTION):
-            yt[j] = y[j] + half * k2[j]
-        s, c = _rotate(s0, c0, yt[PD] - p0)
-        rhs(yt, s, c, qt, law, k3, aux_stage)
-        for j in range(NMOTION):
-            yt[j] = y[j] + dt * k3[j]
-        s, c = _rotate(s0, c0, yt[PD] - p0)
-        rhs(yt, s, c, qt, law, k4, aux_stage)
-        for j in range(NY):
-            y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-        s0, c0 = _rotate(s0, c0, y[PD] - p0)
-    m[M_SIN_PD] = s0
-    m[M_COS_PD] = c0
-    return STATUS_OK, n_steps
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
