@@ -440,7 +440,7 @@ def _summary(metrics: dict) -> str:
     stations = metrics.get("stations") or {}
     if metrics.get("engine") == "structure":
         tilt = metrics.get("max_tilt_rad")
-        lines.insert(1, f"  rotor                  {metrics['rotor']} (the structure engine); "
+        lines.insert(1, f"  rotor                  {metrics['rotor']}; "
                         f"top-level figures are the worst station's, {metrics['worst_station']}")
         lines.append("  station       max N (N)   mean N (N)  first contact   backward whirl  "
                      "form")

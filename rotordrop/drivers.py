@@ -468,7 +468,9 @@ class StructureDriver:
         return out, run
 
     def heat_totals(self, y) -> dict:
-        """:meth:`PaperDriver.heat_totals`, by tdb station."""
+        """Each tdb station's totals at state ``y``, integrated with the motion: Miner's sum
+        (the ring's revolutions times (P / C)^3, :func:`rotordrop.kernels.thermal.miner_rate`)
+        and the friction heat (J) by source."""
         out = {}
         for i, st in enumerate(self.s.tdb):
             e = self.lay.station_quad(i)
@@ -517,7 +519,9 @@ class StructureDriver:
         return out
 
     def set_geometry(self, station: str, clearance: float, preload: float, y) -> None:
-        """:meth:`PaperDriver.set_geometry` for the station named ``station``."""
+        """thermal = on: the clearance (m) and preload N0 (N) of the tdb station named
+        ``station`` that the temperatures give, from the state ``y`` on; the contact energy
+        this changes at ``y`` is booked as the thermal growth's work."""
         row = [st.name for st in self.s.tdb].index(station)
         before, after = np.zeros(K.NSE), np.zeros(K.NSE)
         K.structure_energy_terms(y, self.qf, self.qi, self.qs, before)

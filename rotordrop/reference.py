@@ -203,7 +203,7 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
                              + ", ".join(METHODS))
     run = plan(params, control, force, duration, 1e-6, 1, then=then, switch_at=switch_at,
                rotor=rotor)
-    compile_kernels(reference=True, structure=True)
+    compile_kernels(reference=True)
     p, s = run.params, run.structure
     force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
     qf, qi, qs = prepare(s, run.control, force, run.then)

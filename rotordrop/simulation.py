@@ -152,6 +152,11 @@ def window_steps(window_s: float, dt: float) -> int:
     return max(1, int(round(window_s / dt)))
 
 
+# the most steps a run may take (at 1 us, 11.6 days of simulated time; at 400 ns a step, days of
+# CPU): beyond it duration / dt is refused before any array is sized from it
+MAX_STEPS = 1e12
+
+
 def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
          criteria: F.FormCriteria | None = None, then=None, switch_at=None,
          solver: SolverOptions | None = None, rotor=None, until_stop: bool = False,
@@ -182,6 +187,10 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
         raise ParameterError(f"record_every={record_every!r} is not allowed: give a whole "
                              "number >= 1")
     record_every = int(record_every)
+    if not duration / dt <= MAX_STEPS:
+        raise ParameterError(f"dt={dt} is not allowed with duration={duration}: that is "
+                             f"{duration / dt:.3g} steps, and a run takes at most "
+                             f"{MAX_STEPS:.0e}")
     steps = int(round(duration / dt))
     if steps < 1 or abs(steps * dt - duration) > 1e-9 * duration + 1e-15:
         raise ParameterError(f"duration={duration} is not allowed with dt={dt}: the duration "

@@ -71,7 +71,7 @@ def test_the_pattern_entries_step_as_the_general_entries(solver, monkeypatch):
     p = rd.Params()
 
     def drop():
-        r = rd.simulate(p, control="velocity", force=40.0, duration=0.1, engine="structure",
+        r = rd.simulate(p, control="velocity", force=40.0, duration=0.1,
                         solver=solver, rrd=False)
         metrics = {k: v for k, v in r.metrics.items() if k not in ("wall_s", "ns_per_step")}
         return np.asarray(r.records), metrics
@@ -92,13 +92,13 @@ def test_a_drop_loads_only_the_entries_its_rotor_takes(rotor, takes, leaves):
     """A first drop compiles only its own entries: after an RK4 and an adaptive drop of the
     paper's rotor on the engine, a fresh process has loaded the pattern entries and not the
     general ones; after the flywheel's, the general ones and not the pattern entries (their
-    paths, ``pattern-*`` and ``structure-*``, each hold one integrator)."""
+    paths, ``pattern-*`` and the general ones, each hold one integrator)."""
     import subprocess
     import sys
     script = (
         "import json, rotordrop as rd; from rotordrop import kernels as K\n"
         "for solver in ('rk4', 'adaptive'):\n"
-        f"    rd.simulate(rotor={rotor!r}, engine='structure', control='none',"
+        f"    rd.simulate(rotor={rotor!r}, control='none',"
         " duration=1e-4, solver=solver, rrd=False)\n"
         "print(json.dumps({name: len(getattr(K, name).signatures) for name in ("
         "'integrate_pattern_chunk', 'integrate_pattern_adaptive',"

@@ -51,6 +51,8 @@ def command_lines(draw):
 
 
 @given(command_lines())
+@example(argv=["simulate", "--no-rrd", "--dt", "1E-320", "--duration", "0.001"])
+@example(argv=["simulate", "--no-rrd", "--dt", "1E-310", "--duration", "0.001"])
 def test_fuzzed_command_line_never_tracebacks(tmp_path_factory, argv):
     os.chdir(tmp_path_factory.mktemp("cli"))
     try:
@@ -126,10 +128,11 @@ def test_ctrl_c_while_numba_compiles_ends_the_run_cleanly(tmp_path):
     data = json.loads((tmp_path / "run.json").read_text())
     assert data["status"] == "interrupted" and data["steps"] == 0
     assert RrdReader(str(tmp_path / "run.rrd")).store() is not None
-    # index files are named like kernels.integrate_chunk-491.py311.nbi
+    # index files are named like rk4.integrate_pattern_chunk-491.py311.nbi
     indexes = {p.name.split(".")[1].rsplit("-", 1)[0]
                for p in (tmp_path / "cache").rglob("*.nbi")}
-    assert {"integrate_chunk", "energy_terms", "energy_series"} <= indexes
+    assert {"integrate_pattern_chunk", "structure_energy_terms",
+            "structure_energy_series"} <= indexes
 
 
 def test_sigint_inside_a_callback_from_c_is_held_and_delivered_after():

@@ -158,8 +158,7 @@ def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
 def test_the_paper_rotor_on_the_engine_answers_to_the_bare_names():
     """The paper's rotor on the engine: its stations' arrays by the 11-DOF layout's names are
     the engine's arrays of station A; a rotor of two stations has no bare names."""
-    r = rd.simulate(control="velocity", force=40.0, duration=0.01, rrd=False,
-                    engine="structure")
+    r = rd.simulate(control="velocity", force=40.0, duration=0.01, rrd=False)
     for bare, name in (("N", "tdb.A.N"), ("F_mu", "tdb.A.F_mu"), ("Xb", "tdb.A.Xb"),
                        ("psi_b_dot", "tdb.A.psi_b_dot"), ("fx", "amb.A.fx"),
                        ("i_y", "amb.A.i_y"), ("contact_angle", "tdb.A.contact_angle"),
@@ -179,7 +178,7 @@ def test_the_adaptive_rows_hold_the_stations_of_their_own_state_without_the_stic
     solver records its rows. The drop rolls in backward whirl, so rows in the stick zone, where
     the treatment would change F_mu, are among them."""
     p = rd.Params()
-    r = rd.simulate(p, control="none", duration=0.2, solver="adaptive", engine="structure",
+    r = rd.simulate(p, control="none", duration=0.2, solver="adaptive",
                     rrd=False)
     s = r.structure()
     lay = Layout.of(s)

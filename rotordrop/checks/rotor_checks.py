@@ -137,7 +137,7 @@ def nutation(duration: float = 0.03, rate: float = 1e-3) -> dict:
     lay = driver.lay
     y[lay.npos + 2] = rate  # a' : the axis starts to swing in the XZ plane
     from ..compiled import compile_kernels
-    compile_kernels(structure=True, pattern=driver.pattern)
+    compile_kernels(pattern=driver.pattern)
     status, done = driver.rk4(y, 0, run.steps)
     rec = driver.records[:done]
     t = rec[:, 0]

@@ -43,8 +43,8 @@ returns the object written to ``verification/results.json``:
     whirl over random phases against RK4 at 0.25 us.
 ``structure_paper``, ``rigid_symmetric``, ``free_nutation``, ``modes_closed_form``,
 ``modes_identified``, ``structure_reference``
-    The structure engine and the rotors beyond one plane (:mod:`rotordrop.checks.rotor_checks`):
-    the engine given the paper's rotor against the 11-DOF kernels, the symmetric rigid rotor's
+    The engine and the rotors beyond one plane (:mod:`rotordrop.checks.rotor_checks`): the
+    engine given the paper's rotor against the plain transcription, the symmetric rigid rotor's
     symmetry, free nutation, the closed-loop modes against closed forms and a run, the engine's
     RK4 against DOP853.
 ``ross_modes``, ``ross_campbell``, ``ross_static``, ``ross_unbalance``, ``flexible_full``,
