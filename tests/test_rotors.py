@@ -155,6 +155,55 @@ def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
 
 
 # --- the paper's rotor on the engine ------------------------------------------------------------
+FREE_DISK = dict(Ks=1e-6, Cs=0.0, Cd=0.0, Ks_psi=1e-6, Cs_psi=0.0, Cd_psi=0.0, Td=0.0, g=0.0)
+
+
+@pytest.mark.parametrize("solver", ["rk4", "adaptive"])
+def test_the_coupled_unbalance_moves_a_free_disk_as_newton_says(solver):
+    """D8, ``unbalance = coupled``: a disk free of every force and torque (the shaft's springs
+    1e-6 N/m and 1e-6 N m/rad, no damping, no gravity) spinning at 1000 rad/s. Its centre of
+    mass, the geometric centre plus ed (cos psi_d, sin psi_d), moves at the constant velocity
+    ed omega0 (-sin psi0, cos psi0) it starts with, and its spin holds (Newton, for an
+    eccentric body). The paper's one-way form drives the geometric centre round a fixed
+    point instead, so its centre of mass is off that line by about ed."""
+    t_end = 2e-3
+    errors = {}
+    for form in ("coupled", "paper"):
+        p = rd.Params(**FREE_DISK, unbalance=form, psi0=0.3)
+        r = rd.simulate(p, control="none", duration=t_end, record_every=10, solver=solver,
+                        rrd=False)
+        t = r.time
+        cx = r["Xd"] + p.ed * np.cos(r["psi_d"])
+        cy = r["Yd"] + p.ed * np.sin(r["psi_d"])
+        speed = p.ed * p.omega0
+        ex = cx - (p.ed * math.cos(p.psi0) - speed * math.sin(p.psi0) * t)
+        ey = cy - (p.ed * math.sin(p.psi0) + speed * math.cos(p.psi0) * t)
+        errors[form] = (float(np.max(np.hypot(ex, ey))) / p.ed,
+                        float(np.max(np.abs(r["psi_d_dot"] / p.omega0 - 1.0))))
+    assert errors["coupled"][0] < 1e-7 and errors["coupled"][1] < 1e-9, errors
+    assert errors["paper"][0] > 0.5, errors
+
+
+def test_the_coupled_unbalance_conserves_energy_through_contact():
+    """D8: with the coupled form the unbalance does no external work, and the energy audit of
+    a drop through its impacts (velocity damping, 40 N, 0.1 s) closes to 1e-6 of the energy
+    that flowed, as the paper's form's does with the unbalance's work booked."""
+    for form in ("coupled", "paper"):
+        m = rd.simulate(rd.Params(unbalance=form), control="velocity", force=40.0,
+                        duration=0.1, record_every=100, rrd=False).metrics
+        assert m["max_radial_force_N"] > 0.0
+        assert abs(m["energy"]["relative_residual"]) < 1e-6, (form, m["energy"])
+        unbalance = m["energy"]["external_work_J"]["unbalance_J"]
+        assert (unbalance == 0.0) if form == "coupled" else abs(unbalance) > 1e-6, unbalance
+
+
+def test_the_coupled_unbalance_is_refused_where_its_form_is_not_exact():
+    with pytest.raises(rd.ParameterError, match="unbalance=.coupled. is not allowed with rotor "
+                                             "'flywheel': it has"):
+        rd.simulate(rd.Params(unbalance="coupled"), rotor="flywheel", control="none",
+                    duration=1e-4, rrd=False)
+
+
 def test_the_paper_rotor_on_the_engine_answers_to_the_bare_names():
     """The paper's rotor on the engine: its stations' arrays by the 11-DOF layout's names are
     the engine's arrays of station A; a rotor of two stations has no bare names."""

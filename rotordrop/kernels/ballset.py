@@ -1,6 +1,6 @@
 """The ball set between a touch-down bearing's inner ring and its housing (docs/model.md, "The
 touch-down bearing as a ball set"): the force of Z Hertz contacts in place of the lumped ring's
-spring Kb, and the energy they store. A station of the structure engine takes it where its row
+spring Kb, and the energy they store. A station of the engine takes it where its row
 says ``Q_BALLS`` > 0 (``bearing_model = balls``); the prepared row then has Kb = 0.
 
 The balls sit at phi_j = theta_c + 2 pi j / Z, the cage turning (1 - gamma) / 2 as fast as the

@@ -10,8 +10,7 @@ crosses on the dense output, until that crossing lands within the landing tolera
 that ends the step already landed needs nothing more. Each station then keeps the paper's
 metrics of its own, and the recording is the dense output on RK4's grid, each row with its
 stations' auxiliary values (:func:`~rotordrop.kernels.structure.structure_recorded_auxiliary`:
-the forces without the accelerations, not counted in ``st[S_RHS]``), as the paper's 11-DOF solver
-records its rows.
+the forces without the accelerations, not counted in ``st[S_RHS]``).
 """
 
 import math
@@ -170,8 +169,8 @@ def _dense_event_root(y, h, k, lo, hi, target, e, yd, qf, hd, qs):
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, aux_stage,
                        aux_new, tol, scr, sdelta):
-    """One Dormand-Prince trial step of ``h`` (s) from ``y`` with k[0] = f(y) given (as
-    :func:`rotordrop.kernels.dopri._dp_step`). Writes k[1] .. k[6], ``y_new`` and its
+    """One Dormand-Prince trial step of ``h`` (s) from ``y`` with k[0] = f(y) given (the
+    tableau of :mod:`rotordrop.kernels.dopri`). Writes k[1] .. k[6], ``y_new`` and its
     auxiliary rows ``aux_new``, and each event's largest penetration in the inner stages into
     ``sdelta`` (shape (nt + nf,)). Returns the scaled RMS error of the motion states."""
     nmotion = hd[SI_NMOTION]
@@ -223,9 +222,9 @@ def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, au
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _structure_refine_peak(y, h, k, t, s, n_ends, yd, qf, hd, qs, m):
     """Refine station ``s``'s largest radial force and penetration of an accepted contact step
-    on the dense output (as :func:`rotordrop.kernels.dopri._refine_peak`): the quarter points,
-    then a golden-section search of 24 narrowings about the best, then its midpoint. One
-    evaluation site in a loop (each inlined copy of the dense contact costs compilation)."""
+    on the dense output: the quarter points, then a golden-section search of 24 narrowings
+    about the best, then its midpoint. One evaluation site in a loop (each inlined copy of the
+    dense contact costs compilation)."""
     best_theta = 0.0
     best_n = -1.0
     g = 0.6180339887498949
@@ -278,8 +277,8 @@ def _structure_refine_peak(y, h, k, t, s, n_ends, yd, qf, hd, qs, m):
 def integrate_structure_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
                                  record_dt, rec, mt, ma, mg, windows, window_s, impacts, work,
                                  aux, scr, trig, ev, st):
-    """:func:`rotordrop.kernels.dopri.integrate_adaptive` for a rotor structure with its
-    stations (:func:`_structure_adaptive`), its layout header read from ``qi``."""
+    """The adaptive solver for any rotor with its stations (:func:`_structure_adaptive`), its
+    layout header read from ``qi``."""
     return _structure_adaptive(False, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
                                record_dt, rec, mt, ma, mg, windows, window_s, impacts, work, aux,
                                scr, trig, ev, st)

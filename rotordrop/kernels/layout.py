@@ -71,10 +71,10 @@ LAST_WORK = W_AMB
  # (W/(m K)) and diffusivity (m^2/s), the journal's fixed heat share (negative: Blok's
  # partition) and 1 / C, the inverse dynamic load rating (1/N)
  Q_HEAT_HERTZ, Q_HEAT_WIDTH, Q_HEAT_K, Q_HEAT_KAPPA, Q_HEAT_SHARE, Q_HEAT_INV_C,
- # the ball set between inner ring and housing (kernels.ballset; bearing_model = balls, the
- # structure engine only): Z (0: the lumped ring on Kb), K_n (N/m^1.5), Pd / 2 (m), the cage's
- # turn per turn of the ring (1 - gamma) / 2, the cage's angle at the drop (rad), and the cos
- # and sin of the balls' spacing 2 pi / Z
+ # the ball set between inner ring and housing (kernels.ballset; bearing_model = balls): Z (0:
+ # the lumped ring on Kb), K_n (N/m^1.5), Pd / 2 (m), the cage's turn per turn of the ring
+ # (1 - gamma) / 2, the cage's angle at the drop (rad), and the cos and sin of the balls'
+ # spacing 2 pi / Z
  Q_BALLS, Q_BALL_KN, Q_BALL_HALF_PD, Q_BALL_CAGE, Q_BALL_THETA0, Q_BALL_COS,
  Q_BALL_SIN) = range(85)
 NQP = 85
@@ -155,7 +155,7 @@ TWO_PI = 2.0 * math.pi
 # _nrt=False (on the kernels that allocate nothing) removes the reference counting of arrays
 # passed between kernels; inline="always" puts the stages into the RK4 loop.
 KERNEL = dict(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
-# The structure engine's kernels (any rotor) fuse no multiply-add: each product is rounded
+# The engine's kernels (any rotor) fuse no multiply-add: each product is rounded
 # before it is summed, so that the contributions of mirror-image stations (z and -z) cancel
 # exactly and a symmetric rotor stays symmetric to the last bit. A fused a * b + c keeps the
 # product's rounding error, and a chaotic whirl amplifies that seed (6.5e-7 rad of tilt in 1 s
@@ -191,7 +191,7 @@ def initial_metrics():
 NEN = 10
 
 
-# --- the structure engine: a linear rotor structure joined to stations ---------------------------
+# --- the engine: a linear rotor structure joined to stations -------------------------------------
 # (docs/model.md, "Rotors beyond one plane"; prepared by rotordrop.rotors.structure.prepare)
 # Three arrays: ``qf`` (float64) the coefficients, ``qi`` (int64) the layout and the sparse
 # matrices' indices, ``qs`` (float64, one row a station in the paper's q layout: the tdb

@@ -47,7 +47,7 @@ from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ
                      INDEX_MASK, M_MAX_TILT2, NEXTRA, NGP,
                      NLIN, NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
                      Q_AMB_GAP,
-                     Q_BALLS, Q_CLEARANCE, Q_G, Q_IJB, Q_IMB, Q_IMH, Q_JB, Q_KB, Q_KHX,
+                     Q_BALLS, Q_CLEARANCE, Q_COUPLED, Q_G, Q_IJB, Q_IMB, Q_IMH, Q_JB, Q_KB, Q_KHX,
                      Q_KHY, Q_LOADCONST, Q_MB, Q_MH, Q_MUS,
                      Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
                      RG_YB, RG_YH, SE_CONTACT, SE_GRAVITY, SE_HOUSING, SE_KIN_HOUSING, SE_KIN_RING,
@@ -242,6 +242,48 @@ def _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def _couple_unbalance(trig, qf, qi, h, scr, dy):
+    """The fully coupled unbalance (D8, ``unbalance = coupled``; one unbalance, on a rotor
+    without gyroscopic coupling whose point mobility there is the same in X and Y, which
+    :func:`rotordrop.rotors.structure.prepare` checks). On entry ``dy`` holds the lateral
+    accelerations q''_F under every force but the unbalance's p'' terms, and the spins' p''
+    = J^-1 tau. The eccentric mass's inertia adds to its spin's torque me (sin a_X - cos a_Y),
+    (a_X, a_Y) = R q''_F its point's acceleration (the Schur complement of the coupled
+    equations, which for the paper's disk is the 11-DOF form's ed (sin fxd - cos fyd)); then
+    the p'' terms me p'' (sin, -cos) act at the point, through the lateral rows' columns of
+    its force."""
+    n = h[SI_N]
+    m = h[SI_M]
+    nt = h[SI_NT]
+    p = nt + h[SI_NA]
+    ov = h[SI_NPOS]
+    ow = ov + n
+    pdd = h[SI_S_PDD]
+    unb = h[SI_F_UNB]
+    j = qi[h[SI_SPINS] + nt] & INDEX_MASK
+    s_u, c_u = unbalance_angle(trig, j, qf, unb)
+    me = qf[unb + UN_ME]
+    ax, ay = _point(qf, h, p, dy, ov)
+    torque = me * (s_u * ax - c_u * ay)
+    jinv = h[SI_F_JINV]
+    for i in range(m):
+        extra = qf[jinv + m * i + j] * torque
+        scr[pdd + i] += extra
+        dy[ow + i] += extra
+    a = scr[pdd + j]
+    fx = me * a * s_u
+    fy = -me * a * c_u
+    f = h[SI_S_FORCES] + 2 * p
+    scr[f] += fx
+    scr[f + 1] += fy
+    lat = h[SI_F_LAT]
+    nz = h[SI_NZ]
+    col = 2 * n + 2 * p
+    for i in range(n):
+        dy[ov + i] += qf[lat + nz * i + col] * fx + qf[lat + nz * i + col + 1] * fy
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     """The accelerations and power quadratures of the structure, the spins and the rings, given
     each station's forces: the tdb rows of ``aux`` (N, F_mu and the normal) and the AMB forces
@@ -304,12 +346,14 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             scr[pdd + i] = acc
             dy[ow + i] = acc
     w_dot = scr[pdd + h[SI_MAIN]]
-    # the unbalance forces: me (p'^2 cos + p'' sin, p'^2 sin - p'' cos) at their points
+    # the unbalance forces: me (p'^2 cos + p'' sin, p'^2 sin - p'' cos) at their points (the
+    # coupled form, D8: the p'' terms once p'' is known, _couple_unbalance)
+    coupled = run[Q_COUPLED] != 0.0
     for u in range(nu):
         j = (qi[spins + nt + u] & INDEX_MASK)
         s_u, c_u = unbalance_angle(trig, j, qf, unb + NUNB * u)
         w2 = y[ow + j] * y[ow + j]
-        a = scr[pdd + j]
+        a = 0.0 if coupled else scr[pdd + j]
         me = qf[unb + NUNB * u + UN_ME]
         f = forces + 2 * (nt + na + u)
         scr[f] = me * (w2 * c_u + a * s_u)
@@ -349,6 +393,8 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     else:
         for i in range(n):
             dy[ov + i] = qf[agrav + i] + _row(qf, lat + nz * i, nz, scr, z)
+    if coupled:
+        _couple_unbalance(trig, qf, qi, h, scr, dy)
     # the rings and housings
     extra = h[SI_F_EXTRA]
     ring_g = run[Q_RINGGRAVITY] * g
@@ -396,7 +442,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     if pattern:
         pattern_kinematics(y, dy)
         pattern_damping(y, qf, dy)
-        dy[works + SQ_W_UNBALANCE] = pattern_unbalance_work(y, qf, scr)
+        dy[works + SQ_W_UNBALANCE] = 0.0 if coupled else pattern_unbalance_work(y, qf, scr)
     else:
         for i in range(npos):
             dy[i] = y[ov + i]
@@ -418,7 +464,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             f = forces + 2 * p
             vx, vy = _point(qf, h, p, y, ov)
             total += scr[f] * vx + scr[f + 1] * vy
-        dy[works + SQ_W_UNBALANCE] = total
+        dy[works + SQ_W_UNBALANCE] = 0.0 if coupled else total
     dy[works + SQ_W_LOAD] = -t_load * y[ow + h[SI_LOAD]]
     total = 0.0
     for a in range(na):
@@ -437,11 +483,11 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
-    """The adaptive solver's semi-implicit treatment of sticking at each tdb station (as
-    :func:`rotordrop.kernels.paper.stick_correction` for the paper's one): where the friction's
-    slope k = N mu'(u) > 0, F_mu becomes F_mu + k tau du/dt / (1 + tau k / m*), clamped at
-    mu_s N, with du/dt the slip's acceleration under every force (``dy``, friction included)
-    and the turning of the normal, m* the slip's effective mass at the station. Returns True
+    """The adaptive solver's semi-implicit treatment of sticking at each tdb station: where the
+    friction's slope k = N mu'(u) > 0, F_mu becomes F_mu + k tau du/dt / (1 + tau k / m*),
+    clamped at mu_s N, with du/dt the slip's acceleration under every force (``dy``, friction
+    included) and the turning of the normal, m* the slip's effective mass at the station.
+    Returns True
     when a friction force changed (the accelerations must then be computed again)."""
     n = h[SI_N]
     nt = h[SI_NT]
@@ -588,7 +634,7 @@ def structure_recorded_auxiliary(y, qf, qi, qs, law, dy, aux, scr):
     """The stations' auxiliary rows of :func:`structure_rhs` at state ``y`` under law ``law``,
     into ``aux`` (shape (nt + na, NAUX)), without the accelerations (and so without the
     adaptive solver's stick treatment, which needs them): what a recorded row of the adaptive
-    solver holds beside its interpolated state, as the paper's 11-DOF solver records its rows.
+    solver holds beside its interpolated state.
     The same arithmetic as :func:`structure_rhs`'s stations; ``dy`` (shape (NY,)) receives
     the AMB currents' rates, ``scr`` the points. Called, not inlined (one compiled copy), with
     the header read from ``qi`` here rather than passed (its 57 ints would be passed one by
@@ -835,11 +881,26 @@ def structure_energy_terms(y, qf, qi, qs, out):
     unb = h[SI_F_UNB]
     spins = h[SI_SPINS]
     g = qs[nt + na, Q_G]
+    coupled = qs[nt + na, Q_COUPLED] != 0.0
     for u in range(h[SI_NU]):
-        angle = y[n + (qi[spins + nt + u] & INDEX_MASK)]
+        j = qi[spins + nt + u] & INDEX_MASK
+        angle = y[n + j]
         at = unb + NUNB * u
         phase = math.atan2(qf[at + UN_SIN], qf[at + UN_COS])
-        out[SE_GRAVITY] -= qf[at + UN_ME] * g * math.cos(angle + phase)
+        me = qf[at + UN_ME]
+        out[SE_GRAVITY] -= me * g * math.cos(angle + phase)
+        if coupled:  # D8: the eccentric mass's motion, me w t . v + me^2 w^2 / (2 m_point)
+            p = nt + na + u
+            vx, vy = _point(qf, h, p, y, ov)
+            w = y[ov + n + j]
+            mobility = 0.0  # (R M^-1 R^T)_XX at the point, from the lateral rows' column
+            rows = h[SI_F_PTS] + 2 * n * p
+            col = h[SI_F_LAT] + 2 * n + 2 * p
+            for i in range(n):
+                mobility += qf[rows + i] * qf[col + h[SI_NZ] * i]
+            out[SE_KIN_ROTOR] += (me * w * (-math.sin(angle + phase) * vx
+                                            + math.cos(angle + phase) * vy)
+                                  + 0.5 * mobility * me * me * w * w)
     ring_g = qs[nt + na, Q_RINGGRAVITY] * g
     extra = h[SI_F_EXTRA]
     for s in range(nt):

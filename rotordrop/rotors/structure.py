@@ -199,10 +199,6 @@ def paper_structure(params: Params) -> Structure:
     torsion Ks_psi, Cs_psi between the spins, Cd_psi on the disk's; the load and the unbalance
     Md ed on psi_d; a tdb and an AMB station at the journal, turning with psi_s."""
     p = params
-    if p.unbalance == "coupled":
-        raise ParameterError("parameter unbalance='coupled' is not allowed with the structure "
-                             "engine: it supports the paper's one-way unbalance form (D8); the "
-                             "paper's own kernel (rotor 'paper') runs the coupled form")
     n = 4
     M = np.diag([p.Md, p.Md, p.Ms, p.Ms])
     shaft = np.zeros((n, n))
@@ -428,10 +424,34 @@ def _with_initial_shape(s: Structure) -> Structure:
 def build(rotor: Rotor, params: Params) -> Structure:
     """The structure of ``rotor`` with the run's ``params``."""
     if rotor.is_paper:
-        return paper_structure(params.replace(**rotor.values) if rotor.values else params)
-    if rotor.kind == "modal":
-        return modal_structure(rotor, params)
-    return rigid_structure(rotor, params)
+        s = paper_structure(params.replace(**rotor.values) if rotor.values else params)
+    elif rotor.kind == "modal":
+        s = modal_structure(rotor, params)
+    else:
+        s = rigid_structure(rotor, params)
+    if s.params.unbalance == "coupled":
+        check_coupled(s, rotor.name)
+    return s
+
+
+def check_coupled(s: Structure, name: str) -> None:
+    """Refuse the fully coupled unbalance (D8) where the engine's form of it
+    (``kernels.structure._couple_unbalance``) is not the rotor's exact equations: it takes one
+    unbalance, no gyroscopic coupling, and a point whose mobility B M^-1 B^T is the same in
+    every direction (so that the eccentric mass's kinetic energy does not depend on its angle);
+    the paper's rotor has all three."""
+    why = None
+    if len(s.unbalances) != 1:
+        why = f"it has {len(s.unbalances)} unbalances, the coupled form takes one"
+    elif np.any(s.G != 0.0):
+        why = "it has gyroscopic coupling"
+    else:
+        mobility = s.point_mobility(s.unbalances[0].rows)
+        if not np.allclose(mobility, mobility[0, 0] * np.eye(2), rtol=1e-9, atol=0.0):
+            why = "its unbalance's point moves differently in X and Y"
+    if why is not None:
+        raise ParameterError(f"parameter unbalance='coupled' is not allowed with rotor "
+                             f"{name!r}: {why}; unbalance='paper' is (D8)")
 
 
 def state_names(s: Structure) -> tuple[list, list]:
