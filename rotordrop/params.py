@@ -494,16 +494,3 @@ def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | No
 def slip_mobility(p: Params) -> float:
     """1 / effective mass (1/kg) of the slip speed u: journal and ring, translation and rotation."""
     return 1.0 / p.Ms + p.Rs ** 2 / p.Js + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
-
-
-def initial_state(p: Params) -> np.ndarray:
-    """The initial state of docs/model.md, shape (NY,): rotor at (x0, y0) with (vx0, vy0), spinning at
-    omega0 with phase psi0; ring and housing at rest; quadratures zero."""
-    y = np.zeros(K.NY)
-    y[K.XD] = y[K.XS] = p.x0
-    y[K.YD] = y[K.YS] = p.y0
-    y[K.VXD] = y[K.VXS] = p.vx0
-    y[K.VYD] = y[K.VYS] = p.vy0
-    y[K.PD] = y[K.PS] = p.psi0
-    y[K.WD] = y[K.WS] = p.omega0
-    return y

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 import rotordrop as rd
 from rotordrop import kernels as K
 from rotordrop.checks import rotor_checks
+from rotordrop.recording import energy_rows
 from rotordrop.rotors import Rotor
 from rotordrop.rotors.structure import Layout, build, initial_state, prepare
 
@@ -155,33 +156,48 @@ def test_the_command_lists_and_shows_rotors_and_refuses_bad_ones(tmp_path):
 
 
 # --- the paper's rotor on the engine ------------------------------------------------------------
-FREE_DISK = dict(Ks=1e-6, Cs=0.0, Cd=0.0, Ks_psi=1e-6, Cs_psi=0.0, Cd_psi=0.0, Td=0.0, g=0.0)
+FREE_ROTOR = dict(Cs=0.0, Cd=0.0, Cs_psi=0.0, Cd_psi=0.0, Td=0.0, g=0.0)
 
 
 @pytest.mark.parametrize("solver", ["rk4", "adaptive"])
-def test_the_coupled_unbalance_moves_a_free_disk_as_newton_says(solver):
-    """D8, ``unbalance = coupled``: a disk free of every force and torque (the shaft's springs
-    1e-6 N/m and 1e-6 N m/rad, no damping, no gravity) spinning at 1000 rad/s. Its centre of
-    mass, the geometric centre plus ed (cos psi_d, sin psi_d), moves at the constant velocity
-    ed omega0 (-sin psi0, cos psi0) it starts with, and its spin holds (Newton, for an
-    eccentric body). The paper's one-way form drives the geometric centre round a fixed
-    point instead, so its centre of mass is off that line by about ed."""
-    t_end = 2e-3
-    errors = {}
+def test_the_coupled_unbalance_conserves_the_rotors_angular_momentum_and_energy(solver):
+    """D8, ``unbalance = coupled``: the paper's rotor with no damping, no load torque and no
+    gravity, its spins free, in its first 4 ms (before any contact). Every force left is
+    internal (the shaft's springs, between disk and journal), so the angular momentum about
+    the bearing's centre, Md (r_c x v_c) + Jd psi_d' + Ms (r_s x v_s) + Js psi_s' with r_c =
+    the disk's centre plus ed (cos psi_d, sin psi_d) its centre of mass, and the mechanical
+    energy hold. The paper's one-way form keeps psi_d' from answering the unbalance, so its
+    angular momentum drifts (1.3e-6 of it here) and the unbalance does work."""
+    drift = {}
     for form in ("coupled", "paper"):
-        p = rd.Params(**FREE_DISK, unbalance=form, psi0=0.3)
-        r = rd.simulate(p, control="none", duration=t_end, record_every=10, solver=solver,
+        p = rd.Params(**FREE_ROTOR, unbalance=form, psi0=0.3)
+        r = rd.simulate(p, control="none", duration=4e-3, record_every=10, solver=solver,
                         rrd=False)
-        t = r.time
-        cx = r["Xd"] + p.ed * np.cos(r["psi_d"])
-        cy = r["Yd"] + p.ed * np.sin(r["psi_d"])
-        speed = p.ed * p.omega0
-        ex = cx - (p.ed * math.cos(p.psi0) - speed * math.sin(p.psi0) * t)
-        ey = cy - (p.ed * math.sin(p.psi0) + speed * math.cos(p.psi0) * t)
-        errors[form] = (float(np.max(np.hypot(ex, ey))) / p.ed,
-                        float(np.max(np.abs(r["psi_d_dot"] / p.omega0 - 1.0))))
-    assert errors["coupled"][0] < 1e-7 and errors["coupled"][1] < 1e-9, errors
-    assert errors["paper"][0] > 0.5, errors
+        assert r.metrics["first_contact_s"] is None
+        wd = r["psi_d_dot"]
+        c, s = np.cos(r["psi_d"]), np.sin(r["psi_d"])
+        xc, yc = r["Xd"] + p.ed * c, r["Yd"] + p.ed * s
+        vxc, vyc = r["Xd_dot"] - p.ed * wd * s, r["Yd_dot"] + p.ed * wd * c
+        momentum = (p.Md * (xc * vyc - yc * vxc) + p.Jd * wd + p.Js * r["psi_s_dot"]
+                    + p.Ms * (r["Xs"] * r["Ys_dot"] - r["Ys"] * r["Xs_dot"]))
+        energy = energy_rows(r, r.records).sum(axis=1)
+        drift[form] = (float(np.max(np.abs(momentum / momentum[0] - 1.0))),
+                       float(np.max(np.abs(energy / energy[0] - 1.0))))
+    assert drift["coupled"][0] < 1e-12 and drift["coupled"][1] < 1e-12, drift
+    assert drift["paper"][0] > 1e-7, drift
+
+
+def test_the_coupled_form_is_taken_only_where_it_is_exact():
+    """The coupled form's conditions (one unbalance, no gyroscopics, an isotropic point): the
+    paper's rotor meets them; the flywheel (gyroscopic, two unbalances) would not, were its
+    parameters to ask for it (its rotor file refuses the paper's key ``unbalance`` first)."""
+    import dataclasses
+
+    from rotordrop.rotors.structure import check_coupled, paper_structure
+    check_coupled(paper_structure(rd.Params(unbalance="coupled")))
+    s = build(Rotor.load("flywheel"), rd.Params())
+    with pytest.raises(rd.ParameterError, match="unbalance='coupled' is not allowed with this"):
+        check_coupled(dataclasses.replace(s, params=s.params.replace(unbalance="coupled")))
 
 
 def test_the_coupled_unbalance_conserves_energy_through_contact():
@@ -195,13 +211,6 @@ def test_the_coupled_unbalance_conserves_energy_through_contact():
         assert abs(m["energy"]["relative_residual"]) < 1e-6, (form, m["energy"])
         unbalance = m["energy"]["external_work_J"]["unbalance_J"]
         assert (unbalance == 0.0) if form == "coupled" else abs(unbalance) > 1e-6, unbalance
-
-
-def test_the_coupled_unbalance_is_refused_where_its_form_is_not_exact():
-    with pytest.raises(rd.ParameterError, match="unbalance=.coupled. is not allowed with rotor "
-                                             "'flywheel': it has"):
-        rd.simulate(rd.Params(unbalance="coupled"), rotor="flywheel", control="none",
-                    duration=1e-4, rrd=False)
 
 
 def test_the_paper_rotor_on_the_engine_answers_to_the_bare_names():

@@ -1,8 +1,9 @@
 """Benchmark (``nox -s bench``): the RK4 kernel against LSODA, the cost of the Rerun recording,
 and the paper's force sweep on one worker against all workers.
 
-1. One 5 s drop at 1 us with the RK4 kernel against scipy's LSODA, both on the same compiled
-   right-hand side (``rotordrop.kernels.rhs``), on the paper's velocity-damped case (fm = 40 N).
+1. One 5 s drop at 1 us with the RK4 kernel against scipy's LSODA, both on the engine's compiled
+   right-hand side (``rotordrop.kernels.structure_rhs_ode``), on the paper's velocity-damped case
+   (fm = 40 N).
 2. The same drop with and without its ``.rrd``: the added time and the file size.
 3. The force sweep of the paper's Figs. 13-14 (velocity and whirl damping, 0 to 40 N in 2 N
    steps, 5 s at 1 us: 42 runs) on one worker and on every core.
@@ -16,10 +17,10 @@ and the paper's force sweep on one worker against all workers.
 6. The RK4 kernel against the plain transcription of the equations
    (verification/plain_transcription.py: written from docs/model.md without the kernel's
    factoring, metrics or energy quadratures), kernel time per step, best of five interleaved.
-7. The structure engine (any rotor): its RK4 step on the paper's rotor against the 11-DOF
-   kernel and the plain transcription, and its adaptive solver's against the 11-DOF one (goal:
-   at most 1.25x, limit 1.5x), the rigid two-plane rotor's step, and the adaptive solver's
-   speed-up on the flywheel (1 s drops, best of five interleaved).
+7. The engine on every rotor: its RK4 step on the paper's rotor against the plain transcription
+   (the yardstick of the 11-DOF kernel it replaced), its adaptive solver's kernel time, the
+   rigid two-plane rotor's step, and the adaptive solver's speed-up on the flywheel (1 s drops,
+   best of five interleaved).
 8. What holds the adaptive step: its mean step on the three paper cases at tolerances 1 to
    1000 times the defaults, the fastest modes of the equations linearised in flight, in
    contact and in the rolling whirl, the longest step at which the Dormand-Prince step does

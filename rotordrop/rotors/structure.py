@@ -424,22 +424,18 @@ def _with_initial_shape(s: Structure) -> Structure:
 def build(rotor: Rotor, params: Params) -> Structure:
     """The structure of ``rotor`` with the run's ``params``."""
     if rotor.is_paper:
-        s = paper_structure(params.replace(**rotor.values) if rotor.values else params)
-    elif rotor.kind == "modal":
-        s = modal_structure(rotor, params)
-    else:
-        s = rigid_structure(rotor, params)
-    if s.params.unbalance == "coupled":
-        check_coupled(s, rotor.name)
-    return s
+        return paper_structure(params.replace(**rotor.values) if rotor.values else params)
+    if rotor.kind == "modal":
+        return modal_structure(rotor, params)
+    return rigid_structure(rotor, params)
 
 
-def check_coupled(s: Structure, name: str) -> None:
+def check_coupled(s: Structure) -> None:
     """Refuse the fully coupled unbalance (D8) where the engine's form of it
     (``kernels.structure._couple_unbalance``) is not the rotor's exact equations: it takes one
     unbalance, no gyroscopic coupling, and a point whose mobility B M^-1 B^T is the same in
-    every direction (so that the eccentric mass's kinetic energy does not depend on its angle);
-    the paper's rotor has all three."""
+    every direction (so that the eccentric mass's kinetic energy does not depend on its angle).
+    The paper's rotor, the only one whose keys include ``unbalance``, has all three."""
     why = None
     if len(s.unbalances) != 1:
         why = f"it has {len(s.unbalances)} unbalances, the coupled form takes one"
@@ -450,8 +446,8 @@ def check_coupled(s: Structure, name: str) -> None:
         if not np.allclose(mobility, mobility[0, 0] * np.eye(2), rtol=1e-9, atol=0.0):
             why = "its unbalance's point moves differently in X and Y"
     if why is not None:
-        raise ParameterError(f"parameter unbalance='coupled' is not allowed with rotor "
-                             f"{name!r}: {why}; unbalance='paper' is (D8)")
+        raise ParameterError(f"parameter unbalance='coupled' is not allowed with this rotor: "
+                             f"{why}; unbalance='paper' is (D8)")
 
 
 def state_names(s: Structure) -> tuple[list, list]:
@@ -675,6 +671,8 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     with force ``force`` per AMB plane and each plane's share of the weight for pd: ``qf``
     (float64) the coefficients, ``qi`` (int64) the layout and the sparse matrices' indices,
     ``qs`` (float64, shape (nt + na + 1, NQP)) one row a station and the run's row last."""
+    if s.params.unbalance == "coupled":
+        check_coupled(s)
     lay = Layout.of(s)
     ax = s.axial
     n, m = lay.n, lay.m
