@@ -270,8 +270,8 @@ class Result:
 
     @property
     def is_paper(self) -> bool:
-        """Whether the records are of the 11-DOF layout (a result saved before the one engine,
-        or the scipy reference path's)."""
+        """Whether the records are of the 11-DOF layout (a result saved before the one
+        engine)."""
         return self.engine == "paper"
 
     @property

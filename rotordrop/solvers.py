@@ -31,8 +31,8 @@ Defaults, and why
 ``max_step = 1e-4`` (s)
     0.1 rad of the disk's phase at 1000 rad/s, and 100 steps in each 10 ms form window.
 ``stick_tau = 1e-5`` (s)
-    the relaxation time of the semi-implicit stick treatment (:func:`rotordrop.kernels.
-    stick_correction`): without it, the friction slope mu_s N / v_eps makes the explicit step
+    the relaxation time of the semi-implicit stick treatment (``_stick_corrections`` in
+    :mod:`rotordrop.kernels.structure`): without it, the friction slope mu_s N / v_eps makes the explicit step
     stable only below 3.3 v_eps / (mu_s N m*^-1), about 1 us at 1.5 kN, and an uncontrolled
     whirl then takes 535000 steps a second. With it the fast slip mode relaxes in at most 10 us
     instead of 0.4 us while the quasi-steady slip, and the force on the slow motion, stay those
@@ -137,31 +137,14 @@ def contact_frequency(p: Params, point_mobility: float | None = None) -> float:
     return math.sqrt(k * (mobility + 1.0 / p.Mb))
 
 
-def tolerances(p: Params, options: SolverOptions) -> np.ndarray:
-    """The kernel's tolerance array, shape (2, NMOTION): absolute and relative tolerance of
-    each motion state, in that state's unit (module docstring)."""
-    tol = np.zeros((2, K.NMOTION))
-    omega_c = contact_frequency(p)
-    atol = options.atol
-    for i in range(K.NDOF):
-        tol[K.TOL_ABS, i] = atol
-        tol[K.TOL_ABS, K.NDOF + i] = atol * omega_c
-    for i in (K.PD, K.PS, K.PB):
-        tol[K.TOL_ABS, i] = atol / p.Rs
-        tol[K.TOL_ABS, K.NDOF + i] = atol * omega_c / p.Rs
-    tol[K.TOL_ABS, K.IX] = tol[K.TOL_ABS, K.IY] = atol / p.amb_gap * p.amb_i0
-    tol[K.TOL_REL, :] = options.rtol
-    for i in (K.PD, K.PS, K.PB):
-        tol[K.TOL_REL, i] = 0.0
-    return tol
-
-
 def structure_tolerances(s, options: SolverOptions) -> np.ndarray:
-    """:func:`tolerances` for a rotor structure (:class:`rotordrop.rotors.structure.Structure`),
-    shape (2, NMOTION): each lateral coordinate's absolute tolerance is ``atol`` metres at the
-    point that moves most with it (a slope's is atol / its largest arm), its rate's ``atol``
-    times the fastest contact frequency; the spins' and rings' as for the paper's rotor, at the
-    smallest journal radius; the AMB currents' ``atol / amb_gap * amb_i0``."""
+    """The kernel's tolerance array for a rotor structure
+    (:class:`rotordrop.rotors.structure.Structure`), shape (2, nmotion): absolute and relative
+    tolerance of each motion state, in that state's unit (module docstring). Each lateral
+    coordinate's absolute tolerance is ``atol`` metres at the point that moves most with it (a
+    slope's is atol / its largest arm), its rate's ``atol`` times the fastest contact
+    frequency; the spins' and rings' ``atol`` over the smallest journal radius (rates times
+    the contact frequency); the AMB currents' ``atol / amb_gap * amb_i0``."""
     from .rotors.structure import Layout
     lay = Layout.of(s)
     tol = np.zeros((2, lay.nmotion))
