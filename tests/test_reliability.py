@@ -112,15 +112,38 @@ def test_sigint_during_a_sweep_keeps_finished_cases_and_resumes(tmp_path):
 
 
 def test_ctrl_c_while_numba_compiles_ends_the_run_cleanly(tmp_path):
-    # A fresh cache: compiling takes 10 s or more, so SIGINT at 4 s lands in it. The interrupt
-    # is held until the kernels are compiled (and cached whole), then ends the run before its
-    # first step: exit 130, the JSON says so, the recording is closed.
+    # A cache that lacks four small kernels of the paper's RK4 path (the machine's, copied,
+    # without the energy terms and series, the face series, the thermal rows and the path's
+    # marker): the run announces the compilation, and a SIGINT half a second later lands in
+    # it, while the path's kernels load or compile (about 4 s; the whole path compiled into an
+    # empty cache took two minutes of the suite). The interrupt is held until
+    # the kernels are compiled (and cached whole), then ends the run before its first step:
+    # exit 130, the JSON says so, the recording is closed.
+    import shutil
+
     from rerun.chunk import RrdReader
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+
+    from rotordrop import compiled
+    from rotordrop.kernel_cache import cache_dir
+    compiled.compile_kernels()            # the machine's cache holds the path
+    key = cache_dir().name
+    cache = tmp_path / "cache"
+    shutil.copytree(cache_dir(), cache / key)
+    removed = {"structure_energy_terms", "structure_energy_series", "structure_face_series",
+               "station_rows"}
+    for path in (cache / key).iterdir():
+        if path.suffix in (".nbi", ".nbc") and \
+                path.name.split(".")[1].rsplit("-", 1)[0] in removed:
+            path.unlink()
+    for marker in (cache / key / "compiled").glob("pattern-simulate-*.json"):
+        marker.unlink()
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
     proc = subprocess.Popen([sys.executable, "-m", "rotordrop", "simulate", "--duration",
                              "0.01", "--json", "run.json", "--rrd", "run.rrd"], cwd=tmp_path,
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
+    first = proc.stderr.readline()
+    assert first.startswith("compiling rotordrop's kernels for this machine, once"), first
+    time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=300)
     assert proc.returncode == 130, stderr
@@ -128,11 +151,10 @@ def test_ctrl_c_while_numba_compiles_ends_the_run_cleanly(tmp_path):
     data = json.loads((tmp_path / "run.json").read_text())
     assert data["status"] == "interrupted" and data["steps"] == 0
     assert RrdReader(str(tmp_path / "run.rrd")).store() is not None
-    # index files are named like rk4.integrate_pattern_chunk-491.py311.nbi
-    indexes = {p.name.split(".")[1].rsplit("-", 1)[0]
-               for p in (tmp_path / "cache").rglob("*.nbi")}
-    assert {"integrate_pattern_chunk", "structure_energy_terms",
-            "structure_energy_series"} <= indexes
+    # index files are named like structure.structure_energy_terms-801.py311.nbi
+    indexes = {p.name.split(".")[1].rsplit("-", 1)[0] for p in (cache / key).glob("*.nbi")}
+    assert removed <= indexes
+    assert list((cache / key / "compiled").glob("pattern-simulate-*.json"))
 
 
 def test_sigint_inside_a_callback_from_c_is_held_and_delivered_after():
