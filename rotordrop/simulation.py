@@ -268,6 +268,15 @@ class Result:
     heat_series: dict = field(default_factory=dict, repr=False)
     stopped_at: float | None = None   # until_stop: when the spin fell below stop_speed (s)
 
+    def __post_init__(self):
+        # the units answer to the bare names that the records do (the paper's rotor on the
+        # engine: result.units["N"] is result.units["tdb.A.N"])
+        self.units = dict(self.units)
+        for name in AUX_NAMES + STATE_NAMES:
+            alias = self._station_alias(name)
+            if alias is not None and alias in self.units:
+                self.units.setdefault(name, self.units[alias])
+
     @property
     def is_paper(self) -> bool:
         """Whether the records are of the 11-DOF layout (a result saved before the one
