@@ -14,12 +14,12 @@ import math
 from numba import njit
 
 from .layout import (ACTUATOR_MAGNETIC, CONTROL_NONE, CONTROL_PD, CONTROL_VELOCITY, CONTROL_WHIRL,
-                     KERNEL, LAW_OFF, Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K,
+                     LAW_OFF, Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K,
                      Q_AMB_KI, Q_AMB_KS, Q_AMB_OFF, Q_AMB_RATE, Q_CONTROL, Q_FM, Q_PD_D, Q_PD_P,
-                     Q_RHOEPS, Q_THEN, Q_VEPS, Q_WEIGHT)
+                     Q_RHOEPS, Q_THEN, Q_VEPS, Q_WEIGHT, STRUCTURE_KERNEL)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def law_at(t, q, switch_t):
     """The control law in force at time ``t`` (s): LAW_OFF during the outage (t < amb_off_s),
     then the first law until ``switch_t`` (s; inf for none), then the second."""
@@ -30,7 +30,7 @@ def law_at(t, q, switch_t):
     return int(q[Q_CONTROL])
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def law_force(law, xs, ys, vxs, vys, q):
     """The force (N) that control law ``law`` asks for on the journal at position (xs, ys) (m)
     and velocity (vxs, vys) (m/s), as (fx, fy).
@@ -60,7 +60,7 @@ def law_force(law, xs, ys, vxs, vys, q):
     return fx, fy
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def magnet_pair_force(x, i, q):
     """Force (N) of one axis's pair of opposed electromagnets on the journal (eq. 14 with flux
     saturation), towards +axis.
@@ -82,7 +82,7 @@ def magnet_pair_force(x, i, q):
     return f_plus - f_minus
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def current_command(f_cmd, x, q):
     """The control current (A) that asks one magnet pair for ``f_cmd`` (N) at displacement ``x``
     (m), from the linearised force f = k_i i + k_s x (eq. 17 inverted), clipped to |i| <= i0;
@@ -96,7 +96,7 @@ def current_command(f_cmd, x, q):
     return i_cmd, 0.0
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def amb_station(law, x, y, vx, vy, ix, iy, q):
     """One AMB station: the force that control law ``law`` commands at the journal's position
     (x, y) (m, from the stator centre) and velocity (vx, vy) (m/s), and what the AMB delivers:

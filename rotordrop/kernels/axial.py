@@ -12,10 +12,10 @@ tilting moment (D21).
 from numba import njit
 
 from .contact import friction_coefficient
-from .layout import CONTROL_PD, KERNEL
+from .layout import CONTROL_PD, STRUCTURE_KERNEL
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def face_penetration(dz, dvz, down, up, c):
     """The penetration (m), its rate (m/s) and the face force's sign on the rotor of a station
     whose rotor stands ``dz`` = Zc - Zb (m) from its ring, moving at ``dvz`` (m/s): the down
@@ -28,7 +28,7 @@ def face_penetration(dz, dvz, down, up, c):
     return -c, 0.0, 0.0
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def face_force(delta, ddot, kc, cc):
     """The face's normal force N_a (N) at penetration ``delta`` (m) and its rate ``ddot``
     (m/s): Kc_axial delta + Cc_axial delta', clipped at 0 (D2's default), while delta > 0."""
@@ -37,20 +37,20 @@ def face_force(delta, ddot, kc, cc):
     return max(0.0, kc * delta + cc * ddot)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def face_friction(v_face, n_axial, q):
     """The face's friction force (N), signed as the face's slip ``v_face`` (m/s) = R_face
     (p_s' - psi_b'), by the station's friction law (its row ``q``; D3, D6)."""
     return friction_coefficient(v_face, q) * n_axial
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def face_energy(delta, kc):
     """The face contact's elastic energy (J) at penetration ``delta`` (m)."""
     return 0.5 * kc * delta * delta if delta > 0.0 else 0.0
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def thrust_force(law, zc, vzc, weight_z, load, pz, dz, capacity):
     """The thrust AMB's force (N, along +z) on the rotor at Zc (m) moving at Zc' (m/s): while
     pd is in force, clip(M g_z - axial_load - P_z Zc - D_z Zc', -capacity, capacity); it fails
@@ -67,7 +67,7 @@ def thrust_force(law, zc, vzc, weight_z, load, pz, dz, capacity):
 PAIR_E, PAIR_Y1, PAIR_X2, PAIR_Y2, PAIR_Y0 = 1.14, 0.55, 0.57, 0.93, 0.52
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def pair_equivalent_load(radial, axial):
     """The equivalent dynamic load (N) of a pair of 40-degree angular-contact ball bearings
     under the radial load ``radial`` and the axial load ``axial`` (N; ISO 281)."""

@@ -17,11 +17,11 @@ import math
 
 from numba import njit
 
-from .layout import (KERNEL, Q_BALLS, Q_BALL_CAGE, Q_BALL_COS, Q_BALL_HALF_PD, Q_BALL_KN,
-                     Q_BALL_SIN, Q_BALL_THETA0)
+from .layout import (Q_BALLS, Q_BALL_CAGE, Q_BALL_COS, Q_BALL_HALF_PD, Q_BALL_KN, Q_BALL_SIN,
+                     Q_BALL_THETA0, STRUCTURE_KERNEL)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def ball_set_force(dx, dy, ring_angle, q):
     """The ball set's force on the inner ring (N; the housing feels the opposite), its torque
     on the inner ring (N m) and the energy it stores (J), for the ring displaced by (dx, dy) (m)

@@ -9,19 +9,19 @@ import math
 
 from numba import njit
 
-from .layout import (CONTACT_HUNT_CROSSLEY, FRICTION_STRIBECK, KERNEL, Q_ALPHAHC, Q_CB, Q_CBPSI,
+from .layout import (CONTACT_HUNT_CROSSLEY, FRICTION_STRIBECK, Q_ALPHAHC, Q_CB, Q_CBPSI,
                      Q_CC, Q_CHX, Q_CHY, Q_CLEARANCE, Q_CLIP, Q_CONTACTLAW, Q_FRICTION, Q_IJB,
                      Q_IMB, Q_IMH, Q_KB, Q_KC, Q_KCHC, Q_KHX, Q_KHY, Q_MB, Q_MH, Q_MUD, Q_MUPSI,
-                     Q_MUS, Q_N0, Q_RB, Q_RM, Q_RS, Q_VEPS, Q_VSTRIBECK)
+                     Q_MUS, Q_N0, Q_RB, Q_RM, Q_RS, Q_VEPS, Q_VSTRIBECK, STRUCTURE_KERNEL)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _sign(x, eps):
     """Regularised sign x / sqrt(x^2 + eps^2): odd, continuous, |result| < 1 (D6)."""
     return x / math.sqrt(x * x + eps * eps)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _spin_sign(x, eps):
     """The regularised sign x / sqrt(x^2 + eps^2) (D6); for |x| > 100 eps by its series in
     (eps/x)^2, which is exact to rounding there and needs no square root."""
@@ -31,7 +31,7 @@ def _spin_sign(x, eps):
     return x / math.sqrt(x * x + eps * eps)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _rotate(s0, c0, d):
     """sin and cos of (psi + d) from s0 = sin psi, c0 = cos psi, by series for small d."""
     if abs(d) > 0.3:
@@ -44,7 +44,7 @@ def _rotate(s0, c0, d):
     return s0 * cd + c0 * sd, c0 * cd - s0 * sd
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def friction_coefficient(u, q):
     """Friction coefficient mu(u) for slip speed u (m/s); odd in u, |mu| <= mu_s (D3).
 
@@ -65,7 +65,7 @@ def friction_coefficient(u, q):
     return mag if u > 0.0 else -mag
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def friction_slope(u, q):
     """d mu / d u (s/m) of :func:`friction_coefficient` at slip speed u (m/s): mu_s / v_eps on
     the ramp of ``coulomb``, the derivative of the Stribeck curve otherwise."""
@@ -84,7 +84,7 @@ def friction_slope(u, q):
     return -(mus - mud) * veps / (au * au)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def normal_force(delta, ddot, q):
     """Radial contact force (N) at penetration ``delta`` > 0 (m) and penetration rate ``ddot``
     (m/s), and its elastic part (N): Kc delta + Cc ddot, or Hunt-Crossley
@@ -100,7 +100,7 @@ def normal_force(delta, ddot, q):
     return n_force, n_elastic
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def contact_forces(ex, ey, r, inv_r, dvx, dvy, w_journal, w_ring, q):
     """The contact of one touch-down bearing (docs/model.md, "Contact").
 
@@ -130,14 +130,14 @@ def contact_forces(ex, ey, r, inv_r, dvx, dvy, w_journal, w_ring, q):
     return delta, n_force, n_elastic, f_mu, slip, ddot, nx, ny
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def rolling_torque(n_force, sign_wb, q):
     """The inner ring's rolling friction torque (N m), mu_psi (N0 + N) Rm sign(psi_b'), with the
     regularised sign ``sign_wb`` of its spin."""
     return q[Q_MUPSI] * (q[Q_N0] + n_force) * q[Q_RM] * sign_wb
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def ring_accelerations(xb, yb, vxb, vyb, wb, xh, yh, vxh, vyh, fjx, fjy, f_mu, t_roll, ring_g,
                        off_x, off_y, q):
     """Accelerations of one touch-down bearing's inner ring (m/s^2, rad/s^2) and outer ring with
@@ -157,7 +157,7 @@ def ring_accelerations(xb, yb, vxb, vyb, wb, xh, yh, vxh, vyh, fjx, fjy, f_mu, t
     return axb, ayb, awb, axh, ayh
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def station_dissipation(vxb, vyb, wb, vxh, vyh, n_force, n_elastic, ddot, f_mu, slip, t_roll,
                         q):
     """The power (W) that one touch-down bearing's elements take out of the motion: ring-to-
@@ -170,7 +170,7 @@ def station_dissipation(vxb, vyb, wb, vxh, vyh, n_force, n_elastic, ddot, f_mu, 
             f_mu * slip, t_roll * wb)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def contact_energy(delta, q):
     """The elastic energy (J) of a contact at penetration ``delta`` (m; none at delta <= 0):
     Kc delta^2 / 2, or 0.4 Kc_hc delta^2.5 for Hunt-Crossley."""

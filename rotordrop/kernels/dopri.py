@@ -6,7 +6,8 @@ the engine's solver (:mod:`rotordrop.kernels.dopri_structure`) builds on.
 import numpy as np
 from numba import njit
 
-from .layout import KERNEL, M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_TMAXDELTA, M_TMAXN
+from .layout import (M_EP_PEAK, M_EP_TPEAK, M_MAXDELTA, M_MAXN, M_TMAXDELTA, M_TMAXN,
+                     STRUCTURE_KERNEL)
 
 # --- the adaptive solver: Dormand-Prince 5(4) -----------------------------------------------------
 # The pair of Dormand & Prince (1980): nodes DP_C, stage matrix DP_A (row j: the weights of
@@ -80,7 +81,7 @@ def initial_solver_state(h0, landing_tol):
     return st
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _dense_weights(theta):
     """The weights b_j(theta) / 1 of k_1 .. k_7 in the dense output at theta in [0, 1]."""
     b1 = theta * (P10 + theta * (P11 + theta * (P12 + theta * P13)))
@@ -93,14 +94,14 @@ def _dense_weights(theta):
     return b1, b3, b4, b5, b6, b7
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _dense_one(i, y, h, k, b1, b3, b4, b5, b6, b7):
     """State ``i`` of the dense output with the weights of :func:`_dense_weights`."""
     return y[i] + h * (b1 * k[0, i] + b3 * k[2, i] + b4 * k[3, i] + b5 * k[4, i]
                        + b6 * k[5, i] + b7 * k[6, i])
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def fold_refined_peak(m, n_force, delta, theta, best_n, best_theta, t, h):
     """Fold a refined peak into a station's accumulators ``m`` (NM layout): the force
     ``n_force`` and penetration ``delta`` found at ``theta`` of the step [t, t + h], or the

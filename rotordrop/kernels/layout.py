@@ -147,19 +147,25 @@ NWORK = 7  # rows of integrate_chunk's scratch array
 
 TWO_PI = 2.0 * math.pi
 
-# Compilation flags of every kernel. error_model="numpy": no zero-division checks (a division
-# by zero gives inf, and the state check catches what follows). fastmath contract and arcp
-# only: fused multiply-adds and reciprocals (x / y as x * (1 / y)), about 18 % of a step; no
-# flag that assumes finite values, so NaN and infinity are still seen. Results stay
-# deterministic for one machine and build, not bit-equal to unfused IEEE arithmetic.
+# Compilation flags. error_model="numpy": no zero-division checks (a division by zero gives
+# inf, and the state check catches what follows). fastmath arcp: reciprocals (x / y as
+# x * (1 / y)); no flag that assumes finite values, so NaN and infinity are still seen.
+# Results stay deterministic for one machine and build, not bit-equal to IEEE arithmetic.
 # _nrt=False (on the kernels that allocate nothing) removes the reference counting of arrays
-# passed between kernels; inline="always" puts the stages into the RK4 loop.
+# passed between kernels.
+# Inlining: Numba's inline="always" (in Numba's IR) is kept for the functions that take the
+# layout header or loop over stations and coordinates, which LLVM leaves as calls or optimises
+# worse once inlined (their exploded array and header arguments); the leaf physics (contact
+# law, friction, actuator, faces, ball set, metrics, heat) is compiled once and LLVM inlines
+# it. Each inlining by Numba costs compilation in proportion to the function it lands in
+# (docs/develop.md, "The compiled kernels").
+# KERNEL, for the thermal network's recurrences outside the engine, also fuses multiply-adds.
 KERNEL = dict(cache=True, error_model="numpy", fastmath={"contract", "arcp"})
-# The engine's kernels (any rotor) fuse no multiply-add: each product is rounded
-# before it is summed, so that the contributions of mirror-image stations (z and -z) cancel
-# exactly and a symmetric rotor stays symmetric to the last bit. A fused a * b + c keeps the
-# product's rounding error, and a chaotic whirl amplifies that seed (6.5e-7 rad of tilt in 1 s
-# on the symmetric rigid rotor with them).
+# The engine's kernels (any rotor, and the leaves they call) fuse no multiply-add: each
+# product is rounded before it is summed, so that the contributions of mirror-image stations
+# (z and -z) cancel exactly and a symmetric rotor stays symmetric to the last bit. A fused
+# a * b + c keeps the product's rounding error, and a chaotic whirl amplifies that seed
+# (6.5e-7 rad of tilt in 1 s on the symmetric rigid rotor with them).
 STRUCTURE_KERNEL = dict(cache=True, error_model="numpy", fastmath={"arcp"})
 
 

@@ -13,7 +13,7 @@ from .layout import (LN_CXX, LN_CXY, LN_CYX, LN_CYY, LN_KXX, LN_KXY, LN_KYX, LN_
                      STRUCTURE_KERNEL)
 
 
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def speed_interval(qf, at, count, w):
     """The interval of the speed table ``qf[at:at + count]`` (rad/s, rising) that holds ``w``:
     ``(k, f)`` such that a tabulated value at ``w`` is ``(1 - f) c[k] + f c[k + 1]``; ``f = 0``
@@ -33,7 +33,7 @@ def speed_interval(qf, at, count, w):
     return lo, (w - qf[at + lo]) / (qf[at + hi] - qf[at + lo])
 
 
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _coefficient(qf, at, k, f, i):
     if f == 0.0:
         return qf[at + NLIN * k + i]

@@ -11,18 +11,18 @@ import numpy as np
 from numba import njit
 
 from .layout import (A_DELTA, A_FMU, A_N, A_NX, A_NY, A_SLIP, IMP_PEAK, IMP_T_END, IMP_T_ONSET,
-                     IMP_T_PEAK, KERNEL, M_BACK_REVS, M_CHATTER_STEPS, M_CLIPPED_STEPS,
-                     M_CONTACT_STEPS, M_DELTA_PREV, M_EP_PEAK, M_EP_T0, M_EP_TPEAK,
-                     M_FRICTION_EXCESS, M_FWD_REVS, M_GAP_FIRST_RUB, M_GAP_MAX_R2, M_IMPACTS,
-                     M_LEVITATED_SINCE, M_LOWER_SINCE, M_MAXDELTA, M_MAXN, M_MAXN_FREE, M_MAX_AMB_F,
-                     M_MAX_I, M_MINN, M_MIN_FRICTION_POWER, M_NX_PREV, M_NY_PREV, M_ONSETS,
-                     M_PREV_CONTACT, M_SAMPLES, M_SWITCH_T, M_TFIRST, M_THETA, M_THETA_REF,
-                     M_TMAXDELTA, M_TMAXN, Q_AMB_OFF, Q_MUS, Q_SLIP_MOBILITY, Q_SWITCH_AUTO,
-                     Q_SWITCH_HOLD, Q_VEPS, RK4_STABILITY_RADIUS, TWO_PI, WIN_ANGLE,
-                     WIN_CONTACT_STEPS, WIN_MINDELTA, WIN_NMAX, WIN_NSUM, WIN_ONSETS, WIN_STEPS)
+                     IMP_T_PEAK, M_BACK_REVS, M_CHATTER_STEPS, M_CLIPPED_STEPS, M_CONTACT_STEPS,
+                     M_DELTA_PREV, M_EP_PEAK, M_EP_T0, M_EP_TPEAK, M_FRICTION_EXCESS, M_FWD_REVS,
+                     M_GAP_FIRST_RUB, M_GAP_MAX_R2, M_IMPACTS, M_LEVITATED_SINCE, M_LOWER_SINCE,
+                     M_MAXDELTA, M_MAXN, M_MAXN_FREE, M_MAX_AMB_F, M_MAX_I, M_MINN,
+                     M_MIN_FRICTION_POWER, M_NX_PREV, M_NY_PREV, M_ONSETS, M_PREV_CONTACT,
+                     M_SAMPLES, M_SWITCH_T, M_TFIRST, M_THETA, M_THETA_REF, M_TMAXDELTA, M_TMAXN,
+                     Q_AMB_OFF, Q_MUS, Q_SLIP_MOBILITY, Q_SWITCH_AUTO, Q_SWITCH_HOLD, Q_VEPS,
+                     RK4_STABILITY_RADIUS, STRUCTURE_KERNEL, TWO_PI, WIN_ANGLE, WIN_CONTACT_STEPS,
+                     WIN_MINDELTA, WIN_NMAX, WIN_NSUM, WIN_ONSETS, WIN_STEPS)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _amb_maxima(fx, fy, ix, iy, magnetic, clipped, m, counted, wt):
     """Fold one AMB station's sample into ``m``: the largest delivered force |f|^2 (N^2; the
     root is taken at the end) and, with the ``magnetic`` actuator, current |i| (A), and (when
@@ -39,7 +39,7 @@ def _amb_maxima(fx, fy, ix, iy, magnetic, clipped, m, counted, wt):
         m[M_CLIPPED_STEPS] += wt * clipped
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def fold_gap(t, dx, dy, clearance, m):
     """Fold a watched clearance's sample at time ``t`` (s) into ``m``: the point's displacement
     (dx, dy) (m) from the gap's centre, its largest square (``M_GAP_MAX_R2``, m^2) and the first
@@ -52,7 +52,7 @@ def fold_gap(t, dx, dy, clearance, m):
             m[M_GAP_FIRST_RUB] = t
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _levitation(t, levitated, m):
     """Track since when the rotor has been ``levitated`` (no contact, and near the centre) in
     ``m[M_LEVITATED_SINCE]`` (s; -1 while it is not)."""
@@ -63,7 +63,7 @@ def _levitation(t, levitated, m):
         m[M_LEVITATED_SINCE] = -1.0
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _auto_switch(t, dt, lower, q, m):
     """The automatic switch (``Q_SWITCH_AUTO``): once the journal has stayed in the lower half of
     the bearing (``lower``) for ``Q_SWITCH_HOLD`` s with the AMB on, the second law takes over
@@ -79,7 +79,7 @@ def _auto_switch(t, dt, lower, q, m):
             m[M_LOWER_SINCE] = -1.0
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def _sample(n, t, dt, aux, q, m, windows, w, impacts, counted, wt):
     """Fold the sample at step ``n`` (time ``t``, step ``dt`` s) into the metric accumulators.
 

@@ -11,10 +11,10 @@ import math
 from numba import njit
 
 from .layout import (KERNEL, M_HEAT_BETWEEN, M_HEAT_FACE, M_HEAT_SHARE, M_HEAT_SLIDING,
-                     M_HEAT_WINDOW,
-                     Q_HEAT_HERTZ, Q_HEAT_INV_C, Q_HEAT_K, Q_HEAT_KAPPA, Q_HEAT_SHARE,
-                     Q_HEAT_WIDTH, Q_RB, Q_RS, WIN_FLASH_B, WIN_FLASH_J, WIN_HEAT_BETWEEN,
-                     WIN_HEAT_JOURNAL, WIN_HEAT_SLIDING, WIN_TFLASH_B, WIN_TFLASH_J)
+                     M_HEAT_WINDOW, Q_HEAT_HERTZ, Q_HEAT_INV_C, Q_HEAT_K, Q_HEAT_KAPPA,
+                     Q_HEAT_SHARE, Q_HEAT_WIDTH, Q_RB, Q_RS, STRUCTURE_KERNEL, WIN_FLASH_B,
+                     WIN_FLASH_J, WIN_HEAT_BETWEEN, WIN_HEAT_JOURNAL, WIN_HEAT_SLIDING,
+                     WIN_TFLASH_B, WIN_TFLASH_J)
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -76,7 +76,7 @@ def unit_flash_rise(stationary, half_width, speed, conductivity, diffusivity):
     return 1.0 / math.sqrt(1.0 / (stationary * stationary) + inverse_moving2)
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def whirl_rate(x, y, vx, vy):
     """The whirl rate (x vy - y vx) / (x^2 + y^2) (rad/s) of the journal's point (x, y) (m)
     moving at (vx, vy) (m/s), 0 at the centre."""
@@ -84,7 +84,7 @@ def whirl_rate(x, y, vx, vy):
     return (x * vy - y * vx) / rho2 if rho2 > 0.0 else 0.0
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def surface_rises(load, f_mu, slip, w_journal, w_ring, whirl, rs, rb, hertz, width,
                   conductivity, diffusivity, fixed):
     """The flash rises (K) of the journal's and of the ring's surface above its bulk, and the
@@ -171,7 +171,7 @@ def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
     return miner / 1e6
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def flash_rises(n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy, q):
     """The flash rises (K) of the journal's and of the ring's surface above its bulk at one
     instant of a touch-down bearing's contact, and the journal's share of the sliding heat
@@ -188,7 +188,7 @@ def flash_rises(n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy, q):
                          q[Q_HEAT_KAPPA], q[Q_HEAT_SHARE])
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def fold_face_heat(counted, face, m, windows):
     """Fold a face station's face heat into the window of the step that ended here, before
     :func:`fold_heat` moves on: the change of the cumulative ``face`` (J, the face's sliding
@@ -203,7 +203,7 @@ def fold_face_heat(counted, face, m, windows):
         m[M_HEAT_FACE] = face
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def fold_heat(t, w, counted, n_force, f_mu, slip, w_journal, w_ring, x, y, vx, vy, sliding,
               rolling, ring_rotation, q, m, windows):
     """Fold one touch-down bearing's sample at time ``t`` (s), the start of a step of window
@@ -246,7 +246,7 @@ def fold_heat(t, w, counted, n_force, f_mu, slip, w_journal, w_ring, x, y, vx, v
     m[M_HEAT_SHARE] = share
 
 
-@njit(**KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def miner_rate(n_force, w_ring, q):
     """The rate (rad/s) of Miner's integrand int |psi_b'| (P / C)^3 dt at one instant: the
     inner ring's spin times the radial load over the dynamic rating C, cubed (ISO 281, ball
