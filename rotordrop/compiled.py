@@ -35,10 +35,9 @@ _done: set[str] = set()
 # that two paths share compiles in the first and loads in the second)
 PATHS = ("simulate", "adaptive", "reference", "pattern-simulate", "pattern-adaptive")
 # each path's compile time in s with an empty cache on the 2-core development machine
-# (``rotordrop compile`` on both cores, 2026-12-24, the leaf physics compiled once and inlined by
-# LLVM): the announcement's estimate
-TYPICAL_COMPILE_S = {"simulate": 55.0, "adaptive": 143.0, "reference": 9.0,
-                     "pattern-simulate": 51.0, "pattern-adaptive": 138.0}
+# (``rotordrop compile`` on both cores, 2026-12-24): the announcement's estimate
+TYPICAL_COMPILE_S = {"simulate": 44.0, "adaptive": 109.0, "reference": 7.0,
+                     "pattern-simulate": 38.0, "pattern-adaptive": 104.0}
 
 
 @contextlib.contextmanager

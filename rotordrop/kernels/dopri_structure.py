@@ -16,7 +16,7 @@ the forces without the accelerations, not counted in ``st[S_RHS]``).
 import math
 
 import numpy as np
-from numba import njit
+from numba import literally, njit
 
 from .actuator import law_at
 from .contact import _rotate, normal_force
@@ -296,14 +296,15 @@ def integrate_pattern_adaptive(y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nomi
                                scr, trig, ev, st)
 
 
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
 def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_nominal,
                         record_dt, rec, mt, ma, mg, windows, window_s, impacts, work, aux, scr,
                         trig, ev, st):
     """Advance ``y`` until t >= ``t_stop`` with error-controlled steps, each landing every
     touch-down bearing's contact entry and exit and every face's (module docstring). With
-    ``pattern`` (a constant of each entry) the layout header is
-    :mod:`rotordrop.kernels.pattern`'s, else read from ``qi``.
+    ``pattern`` the layout header is :mod:`rotordrop.kernels.pattern`'s, else read from ``qi``;
+    ``pattern`` is a literal, one compiled specialisation per value, as in
+    :func:`rotordrop.kernels.rk4._structure_chunk`.
 
     The accumulators are those of :func:`rotordrop.kernels.rk4.integrate_structure_chunk`;
     ``st`` the carried solver state; scratch owned by the caller: ``work`` (shape (11, NY): the
@@ -316,6 +317,7 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         STATUS_OK, or STATUS_NONFINITE / STATUS_PENETRATION at the state that failed, or
         STATUS_STEP_UNDERFLOW when the error test rejects steps shorter than DP_MIN_STEP.
     """
+    literally(pattern)
     hd = PATTERN_HEADER if pattern else header(qi)
     nt = hd[SI_NT]
     na = hd[SI_NA]

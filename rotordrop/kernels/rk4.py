@@ -5,7 +5,7 @@ structure (:func:`integrate_structure_chunk`; :func:`integrate_pattern_chunk` fo
 
 import math
 
-from numba import njit
+from numba import literally, njit
 
 from .actuator import law_at
 from .contact import _rotate
@@ -54,11 +54,14 @@ def integrate_pattern_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec
                             closing)
 
 
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+@njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
 def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma,
                      mg, windows, steps_per_window, impacts, work, aux, scr, trig, closing):
-    """The structure's RK4 chunk; with ``pattern`` (a constant of each entry) the layout
-    header is :mod:`rotordrop.kernels.pattern`'s, else read from ``qi``.
+    """The structure's RK4 chunk; with ``pattern`` the layout header is
+    :mod:`rotordrop.kernels.pattern`'s, else read from ``qi``. ``pattern`` is taken as a literal
+    (``numba.literally``): one compiled specialisation per value, each called by its entry,
+    rather than this body inlined into both entries (merging its IR into an entry cost about
+    16 s of Numba's inlining pass per entry).
 
     Each tdb station s folds every step into its own ``mt[s]`` (shape (nt, NM)),
     ``windows[s]`` (shape (nt, n_windows, NWIN)) and ``impacts[s]`` (shape (nt, capacity,
@@ -80,6 +83,7 @@ def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, r
     done : int
         Steps completed.
     """
+    literally(pattern)
     k1 = work[0]
     k2 = work[1]
     k3 = work[2]
