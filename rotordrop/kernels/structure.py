@@ -260,7 +260,7 @@ def _couple_unbalance(trig, qf, qi, h, scr, dy):
     ow = ov + n
     pdd = h[SI_S_PDD]
     unb = h[SI_F_UNB]
-    j = qi[h[SI_SPINS] + nt] & INDEX_MASK
+    j = unbalance_spin(qi, h, 0)
     s_u, c_u = unbalance_angle(trig, j, qf, unb)
     me = qf[unb + UN_ME]
     ax, ay = _point(qf, h, p, dy, ov)
@@ -326,7 +326,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     scr[torque + h[SI_LOAD]] -= t_load
     unb = h[SI_F_UNB]
     for u in range(nu):
-        j = (qi[spins + nt + u] & INDEX_MASK)
+        j = unbalance_spin(qi, h, u)
         s_u, c_u = unbalance_angle(trig, j, qf, unb + NUNB * u)
         scr[torque + j] -= qf[unb + NUNB * u + UN_ME] * g * s_u
     # the spins, solved first: p'' = J^-1 tau, tau with the torsion springs' and the spin
@@ -350,7 +350,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     # coupled form, D8: the p'' terms once p'' is known, _couple_unbalance)
     coupled = run[Q_COUPLED] != 0.0
     for u in range(nu):
-        j = (qi[spins + nt + u] & INDEX_MASK)
+        j = unbalance_spin(qi, h, u)
         s_u, c_u = unbalance_angle(trig, j, qf, unb + NUNB * u)
         w2 = y[ow + j] * y[ow + j]
         a = 0.0 if coupled else scr[pdd + j]
@@ -879,11 +879,10 @@ def structure_energy_terms(y, qf, qi, qs, out):
         out[SE_TORSION] += 0.5 * qf[at] * v * v
         at += m + 1
     unb = h[SI_F_UNB]
-    spins = h[SI_SPINS]
     g = qs[nt + na, Q_G]
     coupled = qs[nt + na, Q_COUPLED] != 0.0
     for u in range(h[SI_NU]):
-        j = qi[spins + nt + u] & INDEX_MASK
+        j = unbalance_spin(qi, h, u)
         angle = y[n + j]
         at = unb + NUNB * u
         phase = math.atan2(qf[at + UN_SIN], qf[at + UN_COS])
