@@ -106,8 +106,8 @@ def ross(session):
 @nox.session
 def bench(session):
     """Time the RK4 kernel against scipy's LSODA on the same right-hand side, the recording,
-    the actuator, the adaptive solver against RK4, the structure engine against the 11-DOF
-    kernel, and the sweep on every core."""
+    the actuator, the adaptive solver against RK4, the engine on every rotor against the plain
+    transcription, and the sweep on every core."""
     session.install(".")
     session.run("python", "verification/bench.py", *session.posargs,
                 env=_compile(session))
