@@ -27,9 +27,10 @@
   is one sample of a chaotic bounce), the recontrol cells that part must not lean one way
   beyond chance (McNemar's exact test); the smallest capacity's grid brackets are reported.
 - ``solver_probability``: the probability of sustained backward whirl over random drop phases
-  at 8-12 N, velocity and whirl damping, against RK4 at 0.25 us: McNemar's exact test of the
-  phases whose verdict differs, over all cells together (each cell's reported), so that a
-  study's probability does not depend on the solver it ran on.
+  at 8-12 N, velocity and whirl damping, against RK4 at 0.5 us, with no step of it beyond the
+  friction law's stability: McNemar's exact test of the phases whose verdict differs, over all
+  cells together (each cell's reported), so that a study's probability does not depend on the
+  solver it ran on.
 
 Every p-value is judged in verify's one error budget (:mod:`rotordrop.checks.budget`: Holm
 over every statistical test of the run, family-wise 1 %), never at a threshold of its own;
@@ -539,42 +540,54 @@ def check_recontrol_maps(Check, workers=None, capacities=None):
 
 PROBABILITY_FORCES = (8.0, 10.0, 12.0)
 PROBABILITY_SAMPLES = 24
+# the reference: RK4 at half its default step. While the journal rolls (sticks), the friction
+# law's slope mu_s N / v_eps on the slip's effective mobility sets RK4's stable step: at 1 us
+# the law chatters above N = 1000 N, which a whirl at 8-12 N exceeds, and at 0.5 us above
+# 2000 N, which it does not (its peaks are about 1500 N). The check requires it of every
+# reference run (``friction_chatter_steps``, the kernels' count of the steps beyond that
+# stability), so that a reference which chatters fails the check rather than pass as one.
+PROBABILITY_REFERENCE_DT = 5e-7
+PROBABILITY_REFERENCE = "rk4_0.5us"
 
 
 def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
                              forces=PROBABILITY_FORCES, workers=None, seed=2024):
     """The probability of sustained backward whirl over random drop phases, adaptive solver
-    against RK4 at 0.25 us (which does not chatter while the journal rolls), at the forces
-    where it is neither 0 nor 1: a chaotic run cannot agree run by run, but the two solvers'
-    whirl counts must agree in distribution. Sample j is the same phase on both solvers, so
-    the test is McNemar's exact test of the samples whose verdict differs, over every cell
-    together (in the error budget: 24 pairs a cell cannot resolve a lean at its share of the
-    budget, the 144 together can). Each cell's McNemar and Fisher p-values are reported beside
-    it, not tested. And the design forces (the smallest grid force whose 95 % upper bound is
-    below 5 %) must agree where the sample count resolves them."""
+    against RK4 at 0.5 us, at the forces where it is neither 0 nor 1: a chaotic run cannot
+    agree run by run, but the two solvers' whirl counts must agree in distribution. Sample j is
+    the same phase on both solvers, so the test is McNemar's exact test of the samples whose
+    verdict differs, over every cell together (in the error budget: 24 pairs a cell cannot
+    resolve a lean at its share of the budget, the 144 together can). Each cell's McNemar and
+    Fisher p-values are reported beside it, not tested. The reference must take no step beyond
+    the friction law's stability while the journal rolls (:data:`PROBABILITY_REFERENCE_DT`),
+    and the design forces (the smallest grid force whose 95 % upper bound is below 5 %) must
+    agree where the sample count resolves them."""
     from ..studies.sweeps import sweep
     from ..studies.uncertainty import compare_paired, compare_studies, paired_p
+    reference = PROBABILITY_REFERENCE
     studies = {}
     with tempfile.TemporaryDirectory() as folder:
         for label, options in (("adaptive", dict(solver="adaptive", dt=1e-6, record_every=1000)),
-                               ("rk4_0.25us", dict(solver="rk4", dt=2.5e-7,
-                                                   record_every=4000))):
+                               (reference, dict(solver="rk4", dt=PROBABILITY_REFERENCE_DT,
+                                                record_every=round(1e-3 /
+                                                                   PROBABILITY_REFERENCE_DT)))):
             studies[label] = sweep(controls=("velocity", "whirl"),
                                    grid=[("force", list(forces))], samples=samples, seed=seed,
                                    vary={"psi0": "uniform:0:6.283185"}, duration=2.5,
                                    rrd=False, threshold=False, workers=workers,
                                    out=Path(folder) / label, **options)
     cells = compare_studies(studies["adaptive"]["probability"],
-                            studies["rk4_0.25us"]["probability"])
-    paired = compare_paired(studies["adaptive"]["rows"], studies["rk4_0.25us"]["rows"])
+                            studies[reference]["probability"])
+    paired = compare_paired(studies["adaptive"]["rows"], studies[reference]["rows"])
     design = {}
     for control in ("velocity", "whirl"):
         a = studies["adaptive"]["design_force"][control]
-        r = studies["rk4_0.25us"]["design_force"][control]
+        r = studies[reference]["design_force"][control]
         design[control] = {"adaptive": a["force_N_p_high_below_5pct"],
-                           "rk4_0.25us": r["force_N_p_high_below_5pct"]}
+                           reference: r["force_N_p_high_below_5pct"]}
     resolvable = 1.96 ** 2 / (samples + 1.96 ** 2) < 0.05
-    design_agree = all(d["adaptive"] == d["rk4_0.25us"] for d in design.values())
+    design_agree = all(d["adaptive"] == d[reference] for d in design.values())
+    chattered = sum(1 for r in studies[reference]["rows"] if r["friction_chatter_steps"])
     adaptive_only = sum(c["first_only"] for c in paired)
     rk4_only = sum(c["second_only"] for c in paired)
     pairs = sum(c["samples"] for c in paired)
@@ -582,17 +595,23 @@ def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
                               f"{adaptive_only + rk4_only} of {pairs} phases part (adaptive "
                               f"only {adaptive_only}, RK4 only {rk4_only})",
                               paired_p(adaptive_only, rk4_only))]
-    criteria = design_agree or not resolvable
+    criteria = (design_agree or not resolvable) and chattered == 0
     return Check("solver_probability", f"P(backward whirl) over {samples} random phases at "
                  f"{', '.join(f'{f:g}' for f in forces)} N, velocity and whirl damping: "
-                 "adaptive against RK4 at 0.25 us", tests[0]["p_value"], "McNemar p-value over "
+                 f"adaptive against RK4 at {PROBABILITY_REFERENCE_DT * 1e6:g} us",
+                 tests[0]["p_value"], "McNemar p-value over "
                  f"the {len(paired)} cells (smallest in one cell: "
                  f"{min(c['p_value'] for c in paired):.3g}; Fisher's: "
                  f"{min(c['p_value'] for c in cells):.3g}; reported, not tested)",
                  "no lean under McNemar's test over every cell, in the error budget; the "
-                 "design forces agree where the samples resolve them", criteria,
+                 "design forces agree where the samples resolve them; no reference run with a "
+                 "step beyond the friction's stability", criteria,
                  {"cells": cells, "paired_cells": paired, "design_force_N": design,
                   "design_forces_resolvable": resolvable,
+                  "reference_dt_s": PROBABILITY_REFERENCE_DT,
+                  "reference_runs_that_chattered": chattered,
+                  "reference_max_radial_force_N": max(
+                      r["max_radial_force_N"] for r in studies[reference]["rows"]),
                   "criteria_passed": criteria, "statistical_tests": tests,
                   "kernel_wall_s": {label: sum(r["wall_s"] for r in s["rows"])
                                     for label, s in studies.items()}})

@@ -40,7 +40,8 @@ returns the object written to ``verification/results.json``:
     The adaptive solver (:mod:`rotordrop.checks.adaptive_checks`): its order at fixed steps,
     the paper cases, the force sweep, the discrepancy study, the regime and recontrol maps
     against RK4, its contact landings, its stick treatment, and the probability of backward
-    whirl over random phases against RK4 at 0.25 us.
+    whirl over random phases against RK4 at 0.5 us (no step of it beyond the friction's
+    stability).
 ``structure_paper``, ``rigid_symmetric``, ``free_nutation``, ``modes_closed_form``,
 ``modes_identified``, ``structure_reference``
     The engine and the rotors beyond one plane (:mod:`rotordrop.checks.rotor_checks`): the
