@@ -9,6 +9,7 @@ later session, test worker and process loads them (NUMBA_CACHE_DIR, where set, i
 
 import os
 import shutil
+import subprocess
 from pathlib import Path
 
 import nox
@@ -63,8 +64,24 @@ def verify(session):
     # ROSS (the extra rotordrop[ross]) for the checks that compare a converted rotor with it
     session.install(".[ross]", *VERIFY_DEPS)
     env = _compile(session)
+    # the checks and the report's studies side by side, each on every core: alone, each
+    # leaves a core idle about a fifth of its time (its single drops, its tails, its figures;
+    # 1.82 and 1.78 cores busy on two, 2026-12-24). The page needs the checks' results, so it
+    # is rendered afterwards from the studies' caches (about 45 s).
+    checks = subprocess.Popen([str(Path(session.bin) / "python"), "verification/run.py"],
+                              env={**os.environ, **env, "VIRTUAL_ENV": session.virtualenv.location,
+                                   "PATH": os.pathsep.join([session.bin, os.environ["PATH"]])})
+    try:
+        session.run("rotordrop", "report", "--out", "reports/site", "--studies-only",
+                    *session.posargs, env=env)
+    except BaseException:
+        checks.terminate()
+        checks.wait()
+        raise
+    status = checks.wait()
     # a failed check still gets its report; check_report.py fails the session afterwards
-    session.run("python", "verification/run.py", env=env, success_codes=[0, 1])
+    if status not in (0, 1):
+        session.error(f"verification/run.py ended with exit code {status}")
     session.run("rotordrop", "report", "--out", "reports/site", "--verification",
                 "verification/results.json", *session.posargs, env=env)
     session.run("python", "verification/check_viewer.py", "reports/site/runs/paper-velocity.rrd")
@@ -76,14 +93,17 @@ def verify(session):
 def docs(session):
     """Build the documentation (user guide with every example executed, model, command-line and
     API reference) into reports/site/docs with warnings as errors, then check it in headless
-    Chromium. After `nox -s verify` the docs sit under the report, as they are published."""
+    Chromium. They are published under the report (reports/site/docs), which `nox -s verify`
+    builds before or after them (.ci/run runs the two side by side)."""
     session.install(".[dask]", *DOCS_DEPS)
     env = _compile(session)
     env["ROTORDROP_DOCS_SCRATCH"] = str(Path(session.create_tmp()).resolve() / "docs-scratch")
     # built in docs/_build (MyST-NB keeps its executed notebooks beside the output folder),
     # then published under the report
     # -E: read every page again, so that every example runs on every build
-    session.run("sphinx-build", "-W", "--keep-going", "-E", "-b", "html", "-d",
+    # -j auto: MyST-NB executes the pages' notebooks on every core (149 s of examples, one
+    # after the other, in the rehearsal of 2026-12-24)
+    session.run("sphinx-build", "-W", "--keep-going", "-E", "-j", "auto", "-b", "html", "-d",
                 "docs/_build/doctrees", "docs", "docs/_build/html", *session.posargs, env=env)
     shutil.rmtree("reports/site/docs", ignore_errors=True)
     shutil.copytree("docs/_build/html", "reports/site/docs")
