@@ -9,7 +9,6 @@ later session, test worker and process loads them (NUMBA_CACHE_DIR, where set, i
 
 import os
 import shutil
-import subprocess
 from pathlib import Path
 
 import nox
@@ -64,24 +63,8 @@ def verify(session):
     # ROSS (the extra rotordrop[ross]) for the checks that compare a converted rotor with it
     session.install(".[ross]", *VERIFY_DEPS)
     env = _compile(session)
-    # the checks and the report's studies side by side, each on every core: alone, each
-    # leaves a core idle about a fifth of its time (its single drops, its tails, its figures;
-    # 1.82 and 1.78 cores busy on two, 2026-12-24). The page needs the checks' results, so it
-    # is rendered afterwards from the studies' caches (about 45 s).
-    checks = subprocess.Popen([str(Path(session.bin) / "python"), "verification/run.py"],
-                              env={**os.environ, **env, "VIRTUAL_ENV": session.virtualenv.location,
-                                   "PATH": os.pathsep.join([session.bin, os.environ["PATH"]])})
-    try:
-        session.run("rotordrop", "report", "--out", "reports/site", "--studies-only",
-                    *session.posargs, env=env)
-    except BaseException:
-        checks.terminate()
-        checks.wait()
-        raise
-    status = checks.wait()
     # a failed check still gets its report; check_report.py fails the session afterwards
-    if status not in (0, 1):
-        session.error(f"verification/run.py ended with exit code {status}")
+    session.run("python", "verification/run.py", env=env, success_codes=[0, 1])
     session.run("rotordrop", "report", "--out", "reports/site", "--verification",
                 "verification/results.json", *session.posargs, env=env)
     session.run("python", "verification/check_viewer.py", "reports/site/runs/paper-velocity.rrd")

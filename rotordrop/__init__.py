@@ -35,13 +35,12 @@ def __dir__():
 
 
 def report(out="reports/site", verification="verification/results.json", quick=False,
-           workers=None, rotors=(), studies_only=False):
+           workers=None, rotors=()):
     """Run what is missing and render ``out/index.html`` (``rotordrop report``); see
-    :func:`rotordrop.reporting.page.build_report`. Returns the page's path (with
-    ``studies_only``, the studies' work folder: no page is written)."""
+    :func:`rotordrop.reporting.page.build_report`. Returns the page's path."""
     from .reporting.page import build_report
     return build_report(out=out, verification=verification, quick=quick, workers=workers,
-                        rotors=rotors, studies_only=studies_only)
+                        rotors=rotors)
 
 
 __all__ = ["ParameterError", "Params", "Result", "Rotor", "bearing_show", "discrepancy",

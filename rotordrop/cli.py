@@ -285,9 +285,6 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--rotor", action="append", default=[], metavar="FILE|NAME",
                      help="a rotor of one's own for the report's section 'Your rotors' "
                           "(repeatable; the shipped rotors are always in 'Two planes')")
-    rep.add_argument("--studies-only", action="store_true",
-                     help="run what is missing into the work folder (DIR-work) and write no "
-                          "page: a later rotordrop report renders it from there")
     sub.add_parser("params", help="list the parameter keys, defaults and units")
     sub.add_parser("rotors", help="list the shipped rotors")
     rot = sub.add_parser("rotor", help="rotor files: show one, or convert a ROSS rotor")
@@ -644,9 +641,8 @@ def cmd_report(args) -> int:
     for rotor in args.rotor:
         Rotor.load(rotor)  # a bad rotor is refused before any work
     path = build_report(out=args.out, verification=args.verification, quick=args.quick,
-                        workers=args.workers, rotors=args.rotor, studies_only=args.studies_only)
-    print(f"rotordrop report: {path}" + (" (the studies; no page written)"
-                                         if args.studies_only else ""))
+                        workers=args.workers, rotors=args.rotor)
+    print(f"rotordrop report: {path}")
     return EXIT_OK
 
 

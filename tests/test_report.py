@@ -94,30 +94,6 @@ def test_static_check_without_a_browser(report):
     assert "missing figure regime" in problems and "missing table checks" in problems
 
 
-def test_studies_only_writes_no_page_and_a_later_call_renders_it(report, tmp_path,
-                                                                  monkeypatch):
-    """``studies_only`` (``rotordrop report --studies-only``, which nox -s verify runs beside
-    the checks) runs what is missing into the work folder, writes no page and reads no
-    verification; the next call renders the page from that folder."""
-    import shutil
-    from rotordrop.reporting.page import work_folder
-    page, results = report
-    site = tmp_path / "site"
-    shutil.copytree(page.parent, site, ignore=shutil.ignore_patterns("index.html"))
-    shutil.copytree(work_folder(page.parent), work_folder(site))
-
-    def no_checks(*args, **kwargs):
-        raise AssertionError("the studies alone ran the verification")
-    monkeypatch.setattr("rotordrop.checks.verification.run_checks", no_checks)
-    done = build_report(out=site, verification=tmp_path / "absent.json", quick=True,
-                        workers=1, log=lambda *_: None, studies_only=True)
-    assert done == work_folder(site) and not (site / "index.html").exists()
-    rendered = build_report(out=site, verification=results, quick=True, workers=1,
-                            log=lambda *_: None)
-    assert rendered == site / "index.html"
-    assert rendered.read_text().count("<svg") == page.read_text().count("<svg")
-
-
 def test_python_api_has_the_command_names():
     import rotordrop
     for name in ("simulate", "sweep", "report"):

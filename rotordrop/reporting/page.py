@@ -703,12 +703,9 @@ def _decision_text() -> list[dict]:
 
 
 def build_report(out="reports/site", verification="verification/results.json", quick=False,
-                 workers=None, log=print, rotors=(), studies_only=False) -> Path:
+                 workers=None, log=print, rotors=()) -> Path:
     """Run what is missing and write ``out/index.html``; return its path. ``rotors`` (rotor
-    files or names) get a section of their own, "Your rotors". ``studies_only``: run what is
-    missing into the work folder (:func:`work_folder`) and write no page, nor read
-    ``verification``; returns the work folder. A later call renders the page from it (``nox
-    -s verify`` runs the studies so beside the checks, whose results the page needs)."""
+    files or names) get a section of their own, "Your rotors"."""
     from jinja2 import Environment, PackageLoader, select_autoescape
     start = time.perf_counter()
 
@@ -760,10 +757,6 @@ def build_report(out="reports/site", verification="verification/results.json", q
     stage("a vertical flywheel (its faces, the thrust AMB)")
     vertical = vertical_flywheel(out, plan.vertical or VerticalPlan(), workers)
     yours = own_rotors(out, rotors, two_planes_plan)
-    if studies_only:
-        log(f"report: the studies are in {work_folder(out)} (no page written) in "
-            f"{time.perf_counter() - start:.0f} s")
-        return work_folder(out)
     verification = Path(verification)
     if verification.exists():
         checks = json.loads(verification.read_text())
