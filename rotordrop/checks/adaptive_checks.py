@@ -543,9 +543,10 @@ PROBABILITY_SAMPLES = 24
 # the reference: RK4 at half its default step. While the journal rolls (sticks), the friction
 # law's slope mu_s N / v_eps on the slip's effective mobility sets RK4's stable step: at 1 us
 # the law chatters above N = 1000 N, which a whirl at 8-12 N exceeds, and at 0.5 us above
-# 2000 N, which it does not (its peaks are about 1500 N). The check requires it of every
-# reference run (``friction_chatter_steps``, the kernels' count of the steps beyond that
-# stability), so that a reference which chatters fails the check rather than pass as one.
+# 2000 N (the largest radial force of the check's 144 reference drops was 1842 N,
+# 2026-12-24). The check requires that no reference run has a step beyond that stability
+# (``friction_chatter_steps``, the kernels' count of them), so that a reference which
+# chatters fails the check rather than pass as one.
 PROBABILITY_REFERENCE_DT = 5e-7
 PROBABILITY_REFERENCE = "rk4_0.5us"
 
