@@ -548,7 +548,6 @@ PROBABILITY_SAMPLES = 24
 # (``friction_chatter_steps``, the kernels' count of them), so that a reference which
 # chatters fails the check rather than pass as one.
 PROBABILITY_REFERENCE_DT = 5e-7
-PROBABILITY_REFERENCE = "rk4_0.5us"
 
 
 def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
@@ -565,7 +564,7 @@ def check_solver_probability(Check, samples: int = PROBABILITY_SAMPLES,
     agree where the sample count resolves them."""
     from ..studies.sweeps import sweep
     from ..studies.uncertainty import compare_paired, compare_studies, paired_p
-    reference = PROBABILITY_REFERENCE
+    reference = f"rk4_{PROBABILITY_REFERENCE_DT * 1e6:g}us"  # its label: rk4_0.5us
     studies = {}
     with tempfile.TemporaryDirectory() as folder:
         for label, options in (("adaptive", dict(solver="adaptive", dt=1e-6, record_every=1000)),
