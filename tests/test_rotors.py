@@ -253,6 +253,58 @@ def test_the_adaptive_rows_hold_the_stations_of_their_own_state_without_the_stic
     assert recorded.tobytes() == series.tobytes()
 
 
+def test_the_stick_treatment_solves_two_stations_that_stick_together():
+    """The flywheel's two stations share its rigid body and its spin. Where both roll in the
+    stick zone, the treatment's friction forces meet its implicit condition at both at once,
+    F_i - F0_i = tau k_i du_i/dt with du/dt the slips' accelerations under the new forces: the
+    slips read here from the right-hand side's own accelerations (``dy``), the change of F_i
+    from its ring's rotation (Jb wb'' = Rb F_mu - ..., all else unchanged). To 5 %: the
+    treatment's mobility leaves out the gyroscopic moment W' G q that the friction's torque on
+    the spin shifts (1-2.5 % here; on the paper's rotor the condition holds to 1e-12).
+    Corrected each alone, the two stations would miss it by the other's push, tau k_i W_ij F_j
+    with tau k about 10 kg and W_ij about 0.23 / kg: by more than the whole correction (this
+    drop then stalled at 1e-7 s steps)."""
+    tau = 1e-5
+    r = rd.simulate(rotor="flywheel", control="none", duration=0.2, solver="adaptive",
+                    stick_tau=tau, rrd=False)
+    s = r.structure()
+    lay = Layout.of(s)
+    stations = lay.nt + lay.na
+    aux = r.records[:-1, 1 + lay.ny:].reshape(-1, stations, K.NAUX)
+    veps = np.array([station.params.v_eps for station in s.tdb])
+    both = np.flatnonzero(np.all((aux[:, :lay.nt, K.A_N] > 0.0)
+                                 & (np.abs(aux[:, :lay.nt, K.A_SLIP]) < veps), axis=1))
+    assert len(both) > 100, "the drop must roll at both stations"
+    law = int(K.law_at(0.0, prepare(s, "none", 0.0)[2][stations], np.inf))
+    n, ov = lay.n, lay.npos
+    worst = 0.0
+    for row in both[:: max(1, len(both) // 25)]:
+        t, y = r.records[row, 0], np.ascontiguousarray(r.records[row, 1:1 + lay.ny])
+        dy = {}
+        for stick in (0.0, tau):
+            qf, qi, qs = prepare(s, "none", 0.0, stick_tau=stick)
+            dy[stick] = K.structure_rhs_ode(t, y, qf, qi, qs, law)
+        a = aux[row]
+        for i, station in enumerate(s.tdb):
+            p = station.params
+            b = lay.ring + K.NRING * i
+            nx, ny = a[i, K.A_NX], a[i, K.A_NY]
+            tx, ty = -ny, nx
+            point = station.rows @ y[ov:ov + n] - y[ov + b:ov + b + 2]
+            r_gap = math.hypot(*(station.rows @ y[:n] - y[b:b + 2]))
+            acc = station.rows @ dy[tau][ov:ov + n] - dy[tau][ov + b:ov + b + 2]
+            udot = (tx * acc[0] + ty * acc[1] + p.Rs * dy[tau][ov + n + station.spin]
+                    - p.Rb * dy[tau][ov + b + K.RG_PB]
+                    - a[i, K.A_DDOT] * (tx * point[0] + ty * point[1]) / r_gap)
+            change = p.Jb / p.Rb * (dy[tau][ov + b + K.RG_PB] - dy[0.0][ov + b + K.RG_PB])
+            slope = float(K.friction_slope(a[i, K.A_SLIP], qs[i])) * a[i, K.A_N]
+            expected = tau * slope * udot
+            assert abs(a[i, K.A_FMU] + change) < p.mu_s * a[i, K.A_N], "not clamped"
+            worst = max(worst, abs(change - expected) / max(abs(change), 1e-3 * p.mu_s
+                                                             * a[i, K.A_N]))
+    assert worst < 0.05
+
+
 @pytest.mark.parametrize("pattern", [K.PATTERN_PAPER, K.PATTERN_GENERAL])
 def test_the_torsion_spring_acts_on_the_twist_alone_at_any_spin_angle(pattern):
     """The paper rotor's torsion spring Ks_psi between psi_d and psi_s, far along a drop (both

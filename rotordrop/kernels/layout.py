@@ -243,17 +243,26 @@ NEN = 10
  # axial quadrature (FQ_* a face station, then AQ_*) and the faces' scratch (FS_* each)
  SI_NF, SI_F_AXIAL, SI_F_FACES, SI_AXIAL, SI_AXQ, SI_S_FACE,
  # the rotor's sparsity pattern when straight-line code is compiled for it (PATTERN_*), else 0
- SI_PATTERN) = range(57)
-SI_HEAD = 57
+ SI_PATTERN,
+ # the tdb stations' slip mobilities, one SL_* record a pair of stations (i, j), row-major
+ # (nt x nt): where they start in qf; and the scratch of the stick treatment's solve (one
+ # station index, right-hand side and row of nt floats each, per sticking station)
+ SI_F_SLIP, SI_S_STICK) = range(59)
+SI_HEAD = 59
 # the patterns of kernels/pattern.py (written by rotordrop.rotors.straight_line)
 PATTERN_GENERAL, PATTERN_PAPER = 0, 1
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then
 # knows them non-negative and drops the negative-index wraparound from every array access
 INDEX_MASK = 0x7FFFFFFFFFFFFFFF
-# per station, beside its q row: the housing seat (m), its z (m), the point mobility
-# B M^-1 B^T (1/kg: xx, xy, yy) and the mobility of its spin (J^-1)_ss (1/(kg m^2))
-EX_OFFX, EX_OFFY, EX_Z, EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY = range(7)
-NEXTRA = 7
+# per station, beside its q row: the housing seat (m) and its z (m)
+EX_OFFX, EX_OFFY, EX_Z = range(3)
+NEXTRA = 3
+# a pair (i, j) of tdb stations: the cross mobility B_i M^-1 B_j^T of their points (1/kg: xx,
+# xy, yx, yy; i = j the point's own) and (J^-1) between their spins (1/(kg m^2)). Two stations
+# on one rigid body or one spin push on each other's slip: the stick treatment solves for
+# their friction forces together
+SL_PXX, SL_PXY, SL_PYX, SL_PYY, SL_SPIN = range(5)
+NSLIP = 5
 # the rotor's axial direction (docs/model.md, "The axial direction"): gravity along -z (m/s^2;
 # 0 for a horizontal rotor), the constant axial load (N, along +z), the axial damping to ground
 # (N s/m), the rotor's mass M and 1 / M, the thrust AMB's gains P_z (N/m), D_z (N s/m) and its
@@ -308,7 +317,8 @@ NSE = 10
 # scratch of the engine's right-hand side (SI_NSCRATCH floats): per point (tdb, AMB, unbalance,
 # tilt) X, Y, VX, VY; then z = [q, q', each forcing point's (tdb, AMB, unbalance) fx and fy,
 # W q', W' q] (SI_NZ, what LAT multiplies); then the torques on the spins and their
-# accelerations (m each); then the journal-ring distance r of each tdb station
+# accelerations (m each); then the journal-ring distance r of each tdb station; then (with
+# faces) the faces' FS_* records; then the stick treatment's nt (nt + 2) floats
 PT_X, PT_Y, PT_VX, PT_VY = range(4)
 NPT = 4
 

@@ -7,16 +7,16 @@ from numba import njit
 from .layout import STRUCTURE_KERNEL
 
 # rotordrop.rotors.straight_line.pattern_key of the rotor written for
-PATTERN_KEY = "be79a5e5050348369154477d60c7b7836793a2153459f4f557aac8f3aa1c10b7"
+PATTERN_KEY = "747da5c2c90dcc7d5eec71148d45af7204fb40cf30ef358a0c1914012bf95c71"
 
 # its layout header, as rotordrop.kernels.structure.header reads it from qi (the key
 # covers the header: a rotor with this key has this header); the integrators' pattern
 # entries take it as a constant, so that every offset and size is known to the compiler
 PATTERN_HEADER = (
     4, 2, 1, 1, 1, 0, 0, 0, 2, 2, 11, 6, 22, 24, 24, 41,
-    0, 35, 63, 0, 4, 11, 14, 28, 44, 60, 64, 8, 1, 14, 68, 124,
-    182, 156, 4, 57, 176, 2, 61, 16, 24, 30, 32, 34, 0, 1, 198, 199,
-    0, 198, 0, 0, 0, 0, 0, 0, 1,
+    0, 38, 65, 0, 4, 11, 14, 25, 41, 57, 61, 8, 1, 14, 65, 121,
+    179, 153, 4, 59, 173, 2, 63, 16, 24, 30, 32, 34, 0, 1, 195, 196,
+    0, 195, 0, 0, 0, 0, 0, 0, 1, 20, 35,
 )
 
 
@@ -24,28 +24,28 @@ PATTERN_HEADER = (
 def pattern_points(y, qf, scr):
     """The tdb and AMB stations' points and velocities into the scratch."""
     v = 0.0
-    v += qf[126] * y[2]
+    v += qf[123] * y[2]
     scr[0] = v
     v = 0.0
-    v += qf[131] * y[3]
+    v += qf[128] * y[3]
     scr[1] = v
     v = 0.0
-    v += qf[126] * y[13]
+    v += qf[123] * y[13]
     scr[2] = v
     v = 0.0
-    v += qf[131] * y[14]
+    v += qf[128] * y[14]
     scr[3] = v
     v = 0.0
-    v += qf[134] * y[2]
+    v += qf[131] * y[2]
     scr[4] = v
     v = 0.0
-    v += qf[139] * y[3]
+    v += qf[136] * y[3]
     scr[5] = v
     v = 0.0
-    v += qf[134] * y[13]
+    v += qf[131] * y[13]
     scr[6] = v
     v = 0.0
-    v += qf[139] * y[14]
+    v += qf[136] * y[14]
     scr[7] = v
 
 
@@ -58,13 +58,13 @@ def pattern_spins(y, qf, scr, dy):
     scr[30] -= qf[8] * qf[9] * v
     scr[31] -= qf[8] * qf[10] * v
     v = 0.0
-    v += qf[177] * y[15]
-    v += qf[178] * y[16]
-    scr[30] -= qf[176] * qf[177] * v
-    scr[31] -= qf[176] * qf[178] * v
+    v += qf[174] * y[15]
+    v += qf[175] * y[16]
+    scr[30] -= qf[173] * qf[174] * v
+    scr[31] -= qf[173] * qf[175] * v
     v = 0.0
-    v += qf[180] * y[15]
-    scr[30] -= qf[179] * qf[180] * v
+    v += qf[177] * y[15]
+    scr[30] -= qf[176] * qf[177] * v
     acc = 0.0
     acc += qf[4] * scr[30]
     scr[32] = acc
@@ -79,34 +79,34 @@ def pattern_spins(y, qf, scr, dy):
 def pattern_lateral(y, qf, scr, dy):
     """The lateral accelerations into ``dy``."""
     acc = 0.0
-    acc += qf[68] * y[0]
-    acc += qf[70] * y[2]
-    acc += qf[72] * y[11]
-    acc += qf[74] * y[13]
-    acc += qf[80] * scr[28]
+    acc += qf[65] * y[0]
+    acc += qf[67] * y[2]
+    acc += qf[69] * y[11]
+    acc += qf[71] * y[13]
+    acc += qf[77] * scr[28]
     dy[11] = qf[0] + acc
     acc = 0.0
-    acc += qf[83] * y[1]
-    acc += qf[85] * y[3]
-    acc += qf[87] * y[12]
-    acc += qf[89] * y[14]
-    acc += qf[95] * scr[29]
+    acc += qf[80] * y[1]
+    acc += qf[82] * y[3]
+    acc += qf[84] * y[12]
+    acc += qf[86] * y[14]
+    acc += qf[92] * scr[29]
     dy[12] = qf[1] + acc
     acc = 0.0
-    acc += qf[96] * y[0]
-    acc += qf[98] * y[2]
-    acc += qf[100] * y[11]
-    acc += qf[102] * y[13]
-    acc += qf[104] * scr[24]
-    acc += qf[106] * scr[26]
+    acc += qf[93] * y[0]
+    acc += qf[95] * y[2]
+    acc += qf[97] * y[11]
+    acc += qf[99] * y[13]
+    acc += qf[101] * scr[24]
+    acc += qf[103] * scr[26]
     dy[13] = qf[2] + acc
     acc = 0.0
-    acc += qf[111] * y[1]
-    acc += qf[113] * y[3]
-    acc += qf[115] * y[12]
-    acc += qf[117] * y[14]
-    acc += qf[119] * scr[25]
-    acc += qf[121] * scr[27]
+    acc += qf[108] * y[1]
+    acc += qf[110] * y[3]
+    acc += qf[112] * y[12]
+    acc += qf[114] * y[14]
+    acc += qf[116] * scr[25]
+    acc += qf[118] * scr[27]
     dy[14] = qf[3] + acc
 
 
@@ -130,26 +130,26 @@ def pattern_kinematics(y, dy):
 def pattern_damping(y, qf, dy):
     """Each damping element's power into ``dy``."""
     v = 0.0
-    v += qf[158] * y[12]
-    v += qf[160] * y[14]
-    p24 = 0.0 + qf[156] * v * v
+    v += qf[155] * y[12]
+    v += qf[157] * y[14]
+    p24 = 0.0 + qf[153] * v * v
     v = 0.0
-    v += qf[162] * y[11]
-    v += qf[164] * y[13]
-    p24 = p24 + qf[161] * v * v
+    v += qf[159] * y[11]
+    v += qf[161] * y[13]
+    p24 = p24 + qf[158] * v * v
     v = 0.0
-    v += qf[167] * y[11]
-    p25 = 0.0 + qf[166] * v * v
+    v += qf[164] * y[11]
+    p25 = 0.0 + qf[163] * v * v
     v = 0.0
-    v += qf[173] * y[12]
-    p25 = p25 + qf[171] * v * v
+    v += qf[170] * y[12]
+    p25 = p25 + qf[168] * v * v
+    v = 0.0
+    v += qf[174] * y[15]
+    v += qf[175] * y[16]
+    p26 = 0.0 + qf[173] * v * v
     v = 0.0
     v += qf[177] * y[15]
-    v += qf[178] * y[16]
-    p26 = 0.0 + qf[176] * v * v
-    v = 0.0
-    v += qf[180] * y[15]
-    p27 = 0.0 + qf[179] * v * v
+    p27 = 0.0 + qf[176] * v * v
     dy[24] = p24
     dy[25] = p25
     dy[26] = p26
@@ -161,8 +161,8 @@ def pattern_unbalance_work(y, qf, scr):
     """The unbalance forces' power."""
     total = 0.0
     vx = 0.0
-    vx += qf[140] * y[11]
+    vx += qf[137] * y[11]
     vy = 0.0
-    vy += qf[145] * y[12]
+    vy += qf[142] * y[12]
     total += scr[28] * vx + scr[29] * vy
     return total

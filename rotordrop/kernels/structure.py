@@ -43,8 +43,9 @@ from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ
                      SI_F_AXIAL, SI_F_FACES, SI_NF, SI_S_FACE,
                      ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
                      A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
-                     EX_PXX, EX_PXY, EX_PYY, EX_SPIN_MOBILITY, GP_CLEARANCE, GP_OFFX, GP_OFFY,
-                     INDEX_MASK, M_MAX_TILT2, NEXTRA, NGP,
+                     GP_CLEARANCE, GP_OFFX, GP_OFFY,
+                     INDEX_MASK, M_MAX_TILT2, NEXTRA, NGP, NSLIP, SI_F_SLIP, SI_S_STICK,
+                     SL_PXX, SL_PXY, SL_PYX, SL_PYY, SL_SPIN,
                      NLIN, NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
                      Q_AMB_GAP,
                      Q_BALLS, Q_CLEARANCE, Q_COUPLED, Q_G, Q_IJB, Q_IMB, Q_IMH, Q_JB, Q_KB, Q_KHX,
@@ -90,7 +91,7 @@ def header(qi):
             qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] & INDEX_MASK, qi[47] & INDEX_MASK,
             qi[48] & INDEX_MASK, qi[49] & INDEX_MASK, qi[50] & INDEX_MASK, qi[51] & INDEX_MASK,
             qi[52] & INDEX_MASK, qi[53] & INDEX_MASK, qi[54] & INDEX_MASK, qi[55] & INDEX_MASK,
-            qi[56] & INDEX_MASK)
+            qi[56] & INDEX_MASK, qi[57] & INDEX_MASK, qi[58] & INDEX_MASK)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -483,26 +484,32 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
-    """The adaptive solver's semi-implicit treatment of sticking at each tdb station: where the
-    friction's slope k = N mu'(u) > 0, F_mu becomes F_mu + k tau du/dt / (1 + tau k / m*),
-    clamped at mu_s N, with du/dt the slip's acceleration under every force (``dy``, friction
-    included) and the turning of the normal, m* the slip's effective mass at the station.
-    Returns True
-    when a friction force changed (the accelerations must then be computed again)."""
+    """The adaptive solver's semi-implicit treatment of sticking at the tdb stations: where the
+    friction's slope k = N mu'(u) > 0, the friction forces become F + dF, each clamped at
+    mu_s N, with (I + tau K W) dF = tau K du/dt: K = diag(k), du/dt the slips' accelerations
+    under every force (``dy``, friction included) and the turning of the normal, W the slips'
+    mobility matrix (W_ij = t_i . B_i M^-1 B_j^T t_j + Rs_i Rs_j (J^-1)_ij, plus the ring's
+    1 / Mb + Rb^2 / Jb where i = j). Stations on one rigid body or one spin share W's
+    off-diagonal terms: each corrected alone, two that stick together overshoot. One station
+    alone: dF = tau k du/dt / (1 + tau k W_ss). W leaves out the gyroscopic moment W' G q
+    that a friction torque shifts through the spin's acceleration (a state-dependent term, 1-2.5 %
+    of the flywheel's W). Returns True when a friction force changed (the accelerations must
+    then be computed again)."""
     n = h[SI_N]
     nt = h[SI_NT]
     npos = h[SI_NPOS]
     ring = h[SI_RING]
     spins = h[SI_SPINS]
-    extra = h[SI_F_EXTRA]
+    slip = h[SI_F_SLIP]
     r_at = h[SI_S_R]
-    changed = False
+    st = h[SI_S_STICK]  # per sticking station: its index, tau k du/dt, its row of (I + tau K W)
+    rows = st + 2 * nt
+    count = 0
     for s in range(nt):
         if aux[s, A_DELTA] <= 0.0:
             continue
         q = qs[s]
-        n_force = aux[s, A_N]
-        slope = friction_slope(aux[s, A_SLIP], q) * n_force
+        slope = friction_slope(aux[s, A_SLIP], q) * aux[s, A_N]
         if not slope > 0.0:
             continue
         nx = aux[s, A_NX]
@@ -516,16 +523,55 @@ def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
         udot = (-(ax - dy[npos + b + RG_XB]) * ny + (ay - dy[npos + b + RG_YB]) * nx
                 + q[Q_RS] * dy[npos + n + spin] - q[Q_RB] * dy[npos + b + RG_PB]
                 - aux[s, A_DDOT] * tangential / scr[r_at + s])
-        # the slip's mobility along t = (-ny, nx): the point's, the spin's at Rs, the ring's
-        e = extra + NEXTRA * s
-        mobility = (ny * ny * qf[e + EX_PXX] - 2.0 * nx * ny * qf[e + EX_PXY]
-                    + nx * nx * qf[e + EX_PYY] + q[Q_RS] * q[Q_RS] * qf[e + EX_SPIN_MOBILITY]
-                    + 1.0 / q[Q_MB] + q[Q_RB] * q[Q_RB] / q[Q_JB])
-        f_mu = aux[s, A_FMU] + slope * tau * udot / (1.0 + tau * slope * mobility)
-        limit = q[Q_MUS] * n_force
-        aux[s, A_FMU] = min(limit, max(-limit, f_mu))
-        changed = True
-    return changed
+        scr[st + count] = s
+        scr[st + nt + count] = slope * tau * udot
+        scr[rows + nt * count] = tau * slope  # for now: the row's factor
+        count += 1
+    if count == 0:
+        return False
+    # the rows of I + tau K W over the sticking stations, along t = (-ny, nx) at each
+    for a in range(count):
+        i = int(scr[st + a])
+        factor = scr[rows + nt * a]
+        nxi = aux[i, A_NX]
+        nyi = aux[i, A_NY]
+        rsi = qs[i, Q_RS]
+        for c in range(count):
+            j = int(scr[st + c])
+            p = slip + NSLIP * (nt * i + j)
+            if i == j:
+                mobility = (nyi * nyi * qf[p + SL_PXX] - 2.0 * nxi * nyi * qf[p + SL_PXY]
+                            + nxi * nxi * qf[p + SL_PYY] + rsi * rsi * qf[p + SL_SPIN]
+                            + 1.0 / qs[i, Q_MB] + qs[i, Q_RB] * qs[i, Q_RB] / qs[i, Q_JB])
+            else:
+                nxj = aux[j, A_NX]
+                nyj = aux[j, A_NY]
+                mobility = (nyi * nyj * qf[p + SL_PXX] - nyi * nxj * qf[p + SL_PXY]
+                            - nxi * nyj * qf[p + SL_PYX] + nxi * nxj * qf[p + SL_PYY]
+                            + rsi * qs[j, Q_RS] * qf[p + SL_SPIN])
+            scr[rows + nt * a + c] = factor * mobility
+        for c in range(count):
+            if c == a:
+                scr[rows + nt * a + c] += 1.0
+    # Gaussian elimination without pivoting: I + tau K W is K^(1/2) (I + tau K^(1/2) W K^(1/2))
+    # K^(-1/2), whose leading minors are those of a symmetric positive definite matrix
+    for a in range(count):
+        pivot = scr[rows + nt * a + a]
+        for c in range(a + 1, count):
+            ratio = scr[rows + nt * c + a] / pivot
+            for d in range(a, count):
+                scr[rows + nt * c + d] -= ratio * scr[rows + nt * a + d]
+            scr[st + nt + c] -= ratio * scr[st + nt + a]
+    for a in range(count - 1, -1, -1):
+        total = scr[st + nt + a]
+        for d in range(a + 1, count):
+            total -= scr[rows + nt * a + d] * scr[st + nt + d]
+        scr[st + nt + a] = total / scr[rows + nt * a + a]
+    for a in range(count):
+        i = int(scr[st + a])
+        limit = qs[i, Q_MUS] * aux[i, A_N]
+        aux[i, A_FMU] = min(limit, max(-limit, aux[i, A_FMU] + scr[st + nt + a]))
+    return True
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)

@@ -530,8 +530,8 @@ class Layout:
         ny = nmotion + ne + nes + K.NSQ + K.NSTQ * nt + (K.NFQ * nf + K.NAQ if nf else 0)
         gyro = bool(np.any(s.G != 0.0))
         nz = 2 * n + 2 * (nt + na + nu + nl) + (2 * n if gyro else 0)
-        nscratch = (nt + na + nu + nl + 1) * K.NPT + nz + 2 * m + nt + (K.NFS * nt if nf
-                                                                         else 0)
+        nscratch = ((nt + na + nu + nl + 1) * K.NPT + nz + 2 * m + nt
+                    + (K.NFS * nt if nf else 0) + nt * (nt + 2))
         return cls(n, m, nt, na, nu, nl, npos, n + m, current, nmotion, nmotion, ny, ne, nes,
                    nscratch, nf)
 
@@ -598,6 +598,20 @@ def slip_mobility(s: Structure, station: Station) -> float:
     point = float(np.linalg.eigvalsh(s.point_mobility(station.rows)).max())
     spin = float(np.linalg.inv(s.J)[station.spin, station.spin])
     return point + p.Rs ** 2 * spin + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
+
+
+def slip_pairs(s: Structure, jinv: np.ndarray) -> np.ndarray:
+    """The tdb stations' slip couplings, shape (nt * nt, NSLIP), one SL_* record a pair (i, j),
+    row-major: the cross mobility B_i M^-1 B_j^T of their points (1/kg) and (J^-1) between
+    their spins (1/(kg m^2)). Friction at station j accelerates station i's slip by
+    -(t_i . B_i M^-1 B_j^T t_j + Rs_i Rs_j (J^-1)_ij) F_j, with t the contact's tangent."""
+    out = np.zeros((len(s.tdb) ** 2, K.NSLIP))
+    for i, a in enumerate(s.tdb):
+        for j, b in enumerate(s.tdb):
+            p = a.rows @ np.linalg.solve(s.M, b.rows.T)
+            out[len(s.tdb) * i + j] = (p[0, 0], p[0, 1], p[1, 0], p[1, 1],
+                                       jinv[a.spin, b.spin])
+    return out
 
 
 def with_linear_stations(s: Structure, speed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -692,9 +706,7 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
         row[K.Q_SLIP_MOBILITY] = slip_mobility(s, st)
         row[K.Q_STICK_TAU] = stick_tau
         stations.append(row)
-        mob = s.point_mobility(st.rows)
-        extra[i] = (st.offset[0], st.offset[1], st.z, mob[0, 0], mob[0, 1], mob[1, 1],
-                    jinv[st.spin, st.spin])
+        extra[i] = (st.offset[0], st.offset[1], st.z)
     for a, st in enumerate(s.amb):
         row = prepare_row(st.params, control, force, then, switch_auto)
         row[K.Q_WEIGHT] = shares[a]
@@ -716,6 +728,7 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     pack.ints[K.SI_NTRS] = len(torsion)
     pack.dense(K.SI_F_UNB, [(u.me, math.cos(u.phase), math.sin(u.phase)) for u in s.unbalances])
     pack.dense(K.SI_F_EXTRA, extra)
+    pack.dense(K.SI_F_SLIP, slip_pairs(s, jinv))
     pack.dense(K.SI_F_MASS, s.M)
     pack.dense(K.SI_F_STIFF, s.K)
     pack.dense(K.SI_F_FG, s.gravity)
@@ -760,9 +773,11 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
     head.update({K.SI_S_Z: z, K.SI_S_FORCES: z + 2 * n, K.SI_S_TORQUE: torque,
                  K.SI_S_PDD: torque + m, K.SI_S_R: torque + 2 * m})
     pack.ints.extend([st.spin for st in s.tdb] + [u.spin for u in s.unbalances])
+    faces = torque + 2 * m + lay.nt
     if ax:
         head.update({K.SI_NF: lay.nf, K.SI_AXIAL: lay.axial, K.SI_AXQ: lay.axial_quad(),
-                     K.SI_S_FACE: torque + 2 * m + lay.nt})
+                     K.SI_S_FACE: faces})
+    head[K.SI_S_STICK] = faces + (K.NFS * lay.nt if lay.nf else 0)
     for index, value in head.items():
         pack.ints[index] = value
     qf = np.array(pack.floats + [0.0], dtype=np.float64)  # never empty
