@@ -27,6 +27,13 @@ from .simulation import Result, plan
 METHODS = ("RK45", "DOP853", "Radau", "LSODA")
 
 
+def rhs(t, y, qf, qi, qs, law):
+    """:func:`rotordrop.kernels.structure_rhs_ode` on a contiguous ``y``: Radau and LSODA
+    difference their Jacobian on strided views of the state, and a strided ``y`` would make
+    numba compile a second copy of the right-hand side (45 s in the test suite)."""
+    return K.structure_rhs_ode(t, np.ascontiguousarray(y), qf, qi, qs, law)
+
+
 @dataclass
 class Reference:
     """A solve_ivp solution of one drop, in the engine's state layout.
@@ -223,7 +230,7 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
     nfev, status, message = 0, 0, ""
     for k, (t0, t1) in enumerate(zip(edges[:-1], edges[1:])):
         law = int(K.law_at(t0, header, switch_t))
-        sol = solve_ivp(K.structure_rhs_ode, (t0, t1), y0, method=method, rtol=rtol,
+        sol = solve_ivp(rhs, (t0, t1), y0, method=method, rtol=rtol,
                         atol=atol, dense_output=dense_output, events=event_list,
                         max_step=max_step, args=(qf, qi, qs, law))
         ts.append(sol.t if k == 0 else sol.t[1:])

@@ -326,6 +326,7 @@ def implicit_ceiling(window_s: float = 0.1) -> dict:
 
     import rotordrop as rd
     from rotordrop import kernels as K
+    from rotordrop.reference import rhs as reference_rhs
     from rotordrop.rotors.structure import state_names
     from rotordrop.solvers import solver_options, structure_tolerances
     options = solver_options("adaptive")
@@ -346,7 +347,7 @@ def implicit_ceiling(window_s: float = 0.1) -> dict:
             # the quadratures' columns of the Jacobian are zero: scipy's difference step
             # grows there until it overflows, harmlessly
             warnings.simplefilter("ignore", RuntimeWarning)
-            sol = solve_ivp(K.structure_rhs_ode, (t0, t1), y0, method="Radau",
+            sol = solve_ivp(reference_rhs, (t0, t1), y0, method="Radau",
                             rtol=options.rtol, atol=atol, args=(*model, law))
         out[label] = {"window_s": [t0, t1], "dormand_prince_steps": ours[1] - ours[0],
                       "radau_steps": int(sol.t.size - 1), "radau_evaluations": int(sol.nfev),
