@@ -210,10 +210,12 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
                              + ", ".join(METHODS))
     run = plan(params, control, force, duration, 1e-6, 1, then=then, switch_at=switch_at,
                rotor=rotor)
-    compile_kernels(reference=True)
     p, s = run.params, run.structure
     force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0
     qf, qi, qs = prepare(s, run.control, force, run.then)
+    # the right-hand side and the small kernels of the path this rotor's drops take (the
+    # paper's: its pattern entries), not the other integrator
+    compile_kernels(reference=True, pattern=bool(qi[K.SI_PATTERN]))
     y0 = initial_state(s)
     names = tuple(state_names(s)[0])
     switch_t = float(run.switch_at) if run.then is not None else np.inf
