@@ -33,10 +33,17 @@ def pytest_ignore_collect(collection_path, config):
 # worker loads them, so no file needs to share a worker with another for its compilation.
 
 
+# The mutation test's fixture goes out first: the first time on a machine it compiles the
+# mutant's kernels (about 2 min of one core), and handed out last, as the alphabetical order of
+# the files did, the rest of the suite had ended and the other worker stood idle meanwhile.
+FIRST = ("test_mutation.py",)
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(item.path.name))
+    items.sort(key=lambda item: item.path.name not in FIRST)  # stable: the rest keep their order
 
 
 # the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")
