@@ -47,7 +47,10 @@ def tests(session):
     # on every core; tests/conftest.py keeps each file on one worker. The Ctrl-C and kill
     # tests of test_reliability.py hunt races in the timing of a sweep's start-up: in the full
     # run they run afterwards, alone, with the timing they were written for. Arguments (``nox -s tests -- -k sweep``) select from the whole suite.
-    parallel = ("pytest", "--numprocesses", "auto", "--dist", "loadgroup")
+    # --no-loadscope-reorder: the files go out in tests/conftest.py's order (the mutation
+    # test's first), not by their number of tests alone
+    parallel = ("pytest", "--numprocesses", "auto", "--dist", "loadgroup",
+                "--no-loadscope-reorder")
     if session.posargs:
         session.run(*parallel, *session.posargs, env=env)
         return

@@ -1,6 +1,7 @@
 """Shared test set-up: hypothesis profiles and the paper's three 5 s drops, run once a session."""
 
 import os
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -33,17 +34,26 @@ def pytest_ignore_collect(collection_path, config):
 # worker loads them, so no file needs to share a worker with another for its compilation.
 
 
-# The mutation test's fixture goes out first: the first time on a machine it compiles the
-# mutant's kernels (about 2 min of one core), and handed out last, as the alphabetical order of
-# the files did, the rest of the suite had ended and the other worker stood idle meanwhile.
+# The files go out in the order of ``items`` (``nox -s tests`` passes --no-loadscope-reorder):
+# the mutation test's first, since the first time on a machine its fixture compiles the
+# mutant's kernels (about 2 min of one core), then, as pytest-xdist's own reordering would,
+# the files with the most tests first. Handed out by size alone, the mutant's two tests went
+# near the end, and the other worker stood idle while it compiled.
 FIRST = ("test_mutation.py",)
+
+
+def _group(item) -> str:
+    marker = item.get_closest_marker("xdist_group")
+    return marker.kwargs.get("name", marker.args[0] if marker.args else "default")
 
 
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(item.path.name))
-    items.sort(key=lambda item: item.path.name not in FIRST)  # stable: the rest keep their order
+    size = Counter(_group(item) for item in items)
+    # stable: the tests of a file keep their order
+    items.sort(key=lambda item: (item.path.name not in FIRST, -size[_group(item)]))
 
 
 # the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")
