@@ -606,9 +606,10 @@ def slip_pairs(s: Structure, jinv: np.ndarray) -> np.ndarray:
     their spins (1/(kg m^2)). Friction at station j accelerates station i's slip by
     -(t_i . B_i M^-1 B_j^T t_j + Rs_i Rs_j (J^-1)_ij) F_j, with t the contact's tangent."""
     out = np.zeros((len(s.tdb) ** 2, K.NSLIP))
+    pushed = [np.linalg.solve(s.M, b.rows.T) for b in s.tdb]   # M^-1 B_j^T, once a station
     for i, a in enumerate(s.tdb):
         for j, b in enumerate(s.tdb):
-            p = a.rows @ np.linalg.solve(s.M, b.rows.T)
+            p = a.rows @ pushed[j]
             out[len(s.tdb) * i + j] = (p[0, 0], p[0, 1], p[1, 0], p[1, 1],
                                        jinv[a.spin, b.spin])
     return out
