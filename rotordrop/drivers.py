@@ -19,6 +19,8 @@ from .params import Params
 from .rotors import structure as S
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS
+# the paper's 11-DOF state by name: the columns of a result saved before the one engine, and
+# the bare names (Xb, N, ...) that the paper's rotor on the engine also answers to
 STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "Xh", "Yh",
                "Xd_dot", "Yd_dot", "psi_d_dot", "Xs_dot", "Ys_dot", "psi_s_dot", "Xb_dot",
                "Yb_dot", "psi_b_dot", "Xh_dot", "Yh_dot", "i_x", "i_y",
@@ -36,11 +38,6 @@ TDB_AUX = ("N", "F_mu", "slip", "delta", "nx", "ny", "N_elastic", "delta_dot")
 AMB_AUX = ("fx", "fy", "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
 ARRAY_NAMES = ("time",) + STATE_NAMES + AUX_NAMES
 ARRAY_UNITS = dict(zip(ARRAY_NAMES, ("s",) + STATE_UNITS + AUX_UNITS))
-DISSIPATION_NAMES = STATE_NAMES[K.FIRST_DISSIPATION:K.LAST_DISSIPATION + 1]
-WORK_NAMES = STATE_NAMES[K.FIRST_WORK:K.LAST_WORK + 1]
-ENERGY_NAMES = ("kinetic_disk", "kinetic_journal", "kinetic_ring", "kinetic_housing",
-                "spring_shaft", "spring_torsion", "spring_ring", "spring_housing",
-                "spring_contact", "gravity")
 STRUCTURE_ENERGY_NAMES = ("kinetic_rotor", "kinetic_spin", "kinetic_ring", "kinetic_housing",
                           "spring_structure", "spring_torsion", "spring_ring", "spring_housing",
                           "spring_contact", "gravity")
@@ -52,7 +49,7 @@ SEVERITY = {"free_flight": 0, "oscillation": 1, "jump": 2, "forward_whirl": 3,
             "backward_whirl": 4}
 
 
-def record_array(rows: int, width: int = K.NREC) -> np.ndarray:
+def record_array(rows: int, width: int) -> np.ndarray:
     """A zeroed float64 array of shape (rows, width) for a kernel to record into.
 
     Large ones are mapped with their pages populated at once, in 4 KiB pages (Linux's

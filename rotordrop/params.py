@@ -437,29 +437,24 @@ def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | No
     q = np.zeros(K.NQP)
     amb_k = p.amb_capacity * p.amb_gap ** 2 / (4.0 * p.amb_i0 ** 2)
     values = {
-        K.Q_MD: p.Md, K.Q_MS: p.Ms, K.Q_MB: p.Mb, K.Q_MH: p.Mh, K.Q_JD: p.Jd, K.Q_JS: p.Js,
-        K.Q_JB: p.Jb, K.Q_KS: p.Ks, K.Q_KB: p.Kb, K.Q_KC: p.Kc, K.Q_KHX: p.Khx,
-        K.Q_KHY: p.Khy, K.Q_KSPSI: p.Ks_psi, K.Q_CSPSI: p.Cs_psi, K.Q_CDPSI: p.Cd_psi,
-        K.Q_CBPSI: p.Cb_psi, K.Q_CS: p.Cs, K.Q_CB: p.Cb, K.Q_CC: p.Cc, K.Q_CD: p.Cd,
-        K.Q_CHX: p.Chx, K.Q_CHY: p.Chy, K.Q_ED: p.ed, K.Q_RS: p.Rs, K.Q_RB: p.Rb, K.Q_RM: p.Rm,
+        K.Q_MB: p.Mb, K.Q_MH: p.Mh, K.Q_JB: p.Jb, K.Q_KB: p.Kb, K.Q_KC: p.Kc, K.Q_KHX: p.Khx,
+        K.Q_KHY: p.Khy, K.Q_CBPSI: p.Cb_psi, K.Q_CB: p.Cb, K.Q_CC: p.Cc, K.Q_CHX: p.Chx,
+        K.Q_CHY: p.Chy, K.Q_RS: p.Rs, K.Q_RB: p.Rb, K.Q_RM: p.Rm,
         K.Q_G: p.g, K.Q_TD: p.Td, K.Q_N0: p.N0, K.Q_MUD: p.mu_d, K.Q_MUS: p.mu_s,
         K.Q_MUPSI: p.mu_psi, K.Q_VEPS: p.v_eps, K.Q_WEPS: p.w_eps,
         K.Q_VSTRIBECK: p.v_stribeck, K.Q_KCHC: p.Kc_hc, K.Q_ALPHAHC: p.alpha_hc,
         K.Q_CLEARANCE: p.clearance,
         # the whirl law's unit vector (-Ys, Xs)/rho is regularised at 1/1000 of the clearance
         K.Q_RHOEPS: 1e-3 * p.clearance,
-        K.Q_IMD: 1.0 / p.Md, K.Q_IMS: 1.0 / p.Ms, K.Q_IMB: 1.0 / p.Mb, K.Q_IMH: 1.0 / p.Mh,
-        K.Q_IJD: 1.0 / p.Jd, K.Q_IJS: 1.0 / p.Js, K.Q_IJB: 1.0 / p.Jb,
+        K.Q_IMB: 1.0 / p.Mb, K.Q_IMH: 1.0 / p.Mh, K.Q_IJB: 1.0 / p.Jb,
         K.Q_CLIP: 1.0 if p.contact_force == "clipped" else 0.0,
         K.Q_LOADCONST: 1.0 if p.load_torque == "constant" else 0.0,
         K.Q_COUPLED: 1.0 if p.unbalance == "coupled" else 0.0,
         K.Q_FRICTION: float(FRICTION_LAWS.index(p.friction_law)),
         K.Q_CONTACTLAW: float(CONTACT_LAWS.index(p.contact_law)),
-        K.Q_MGS: p.Ms if p.journal_gravity == "Ms" else p.Md,
         K.Q_RINGGRAVITY: 1.0 if p.ring_gravity else 0.0,
         K.Q_CONTROL: float(CONTROLS.index(control)),
         K.Q_FM: float(force),
-        K.Q_SLIP_MOBILITY: slip_mobility(p),
         K.Q_ACTUATOR: float(ACTUATORS.index(p.actuator)),
         K.Q_AMB_FSAT: p.amb_capacity, K.Q_AMB_GAP: p.amb_gap, K.Q_AMB_I0: p.amb_i0,
         K.Q_AMB_K: amb_k,
@@ -489,8 +484,3 @@ def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | No
     for index, value in values.items():
         q[index] = value
     return q
-
-
-def slip_mobility(p: Params) -> float:
-    """1 / effective mass (1/kg) of the slip speed u: journal and ring, translation and rotation."""
-    return 1.0 / p.Ms + p.Rs ** 2 / p.Js + 1.0 / p.Mb + p.Rb ** 2 / p.Jb

@@ -62,16 +62,15 @@ DP_EVENT_TRIES = 12
  S_EVENTS, S_EVENT_MISSES, S_EVENT_TRIES, S_MAX_EVENT_DELTA, S_LANDING_TOL, S_REJECTED_LAST,
  S_H_PREV, S_HAVE_K1) = range(18)
 NSTATE = 18
-# rows of integrate_adaptive's scratch array (NWORK_DP, NY): k1..k7, stage state, new state,
-# dense state, and four rows of auxiliary values
-NWORK_DP = 14
 # tolerance array rows: absolute tolerance of each state, relative tolerance of each state
 TOL_ABS, TOL_REL = 0, 1
 
 
 def initial_solver_state(h0, landing_tol):
-    """A fresh carried state of :func:`integrate_adaptive`: t = 0, first trial step ``h0`` (s),
-    contact entries and exits landed within ``landing_tol`` (m) of delta = 0."""
+    """A fresh carried state of the adaptive solver
+    (:func:`~rotordrop.kernels.dopri_structure.integrate_structure_adaptive`): t = 0, first
+    trial step ``h0`` (s), contact entries and exits landed within ``landing_tol`` (m) of
+    delta = 0."""
     st = np.zeros(NSTATE)
     st[S_H] = h0
     st[S_ERR_PREV] = 1e-4

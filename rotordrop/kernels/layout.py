@@ -4,24 +4,19 @@ The kernels take plain float64 arrays and write into arrays that the caller owns
 state between calls and read no globals but these integer layout constants, so a run is a
 deterministic function of its inputs.
 
-Layouts of the paper's 11-degree-of-freedom model
--------------------------------------------------
-State ``y`` (``NY`` = 39 floats): the 11 coordinates of the model (SI: m and rad), their 11
-velocities (m/s, rad/s), the two AMB control currents (A; they carry no mechanical energy), then
-``NQ`` = 15 quadrature states that RK4 integrates with the motion: the energy each dissipative
-element has taken out, the work each external source has put in (J), the integral of the
-radial force (N s) and Miner's integrand (rad).
+Station rows
+------------
+``qs`` holds one row of ``NQP`` floats a station: each touch-down bearing, each AMB station,
+then the run's own row. :func:`rotordrop.params.prepare` builds a row from a station's
+parameters: the Table 1 values that a station reads, derived constants (inverse masses, the
+clearance), the model switches as numbers and the control law, so that one contact law and one
+actuator serve every rotor.
 
-Prepared parameters ``q`` (``NQP`` floats): Table 1 values, derived constants (inverse masses,
-clearance), the model switches as numbers and the control law; built by
-:func:`rotordrop.params.prepare`. A touch-down bearing or an AMB station of any rotor carries a
-row of the same layout, so that one contact and one actuator serve every rotor.
-
-Auxiliary ``aux`` (``NAUX`` floats): what one right-hand-side evaluation knows that the state does
-not: radial force N, friction force F_mu, slip speed u, penetration delta, contact normal (nx, ny),
-delivered AMB force (fx, fy), elastic part of N, penetration rate, the force the control law
-commands (fx, fy), the current commands (ix, iy), whether a current command was clipped, and the
-control law in force.
+Auxiliary ``aux`` (``NAUX`` floats a station): what one right-hand-side evaluation knows that the
+state does not: radial force N, friction force F_mu, slip speed u, penetration delta, contact
+normal (nx, ny), delivered AMB force (fx, fy), elastic part of N, penetration rate, the force the
+control law commands (fx, fy), the current commands (ix, iy), whether a current command was
+clipped, and the control law in force.
 
 Control laws
 ------------
@@ -33,31 +28,14 @@ import math
 
 import numpy as np
 
-# --- state layout -------------------------------------------------------------------------------
-XD, YD, PD, XS, YS, PS, XB, YB, PB, XH, YH = range(11)
-NDOF = 11
-VXD, VYD, WD, VXS, VYS, WS, VXB, VYB, WB, VXH, VYH = range(11, 22)
-IX, IY = 22, 23  # AMB control currents of the X and Y magnet pairs (A)
-NMOTION = 2 * NDOF + 2  # the states that the right-hand side reads
-# quadrature states: dissipated energies (>= 0), external works (signed), integral of N, and
-# Miner's integrand int |psi_b'| (N / C)^3 dt (rad; kernels.thermal.miner_rate)
-(E_SHAFT, E_DISK, E_SHAFT_TORSION, E_DISK_TORSION, E_RING, E_RING_ROTATION, E_HOUSING,
- E_CONTACT, E_SLIDING, E_ROLLING, W_UNBALANCE, W_LOAD, W_AMB, INT_N,
- INT_MINER) = range(NMOTION, NMOTION + 15)
-NY = NMOTION + 15
-NQ = NY - NMOTION
-FIRST_DISSIPATION = E_SHAFT
-LAST_DISSIPATION = E_ROLLING
-FIRST_WORK = W_UNBALANCE
-LAST_WORK = W_AMB
-
 # --- prepared-parameter layout ------------------------------------------------------------------
-(Q_MD, Q_MS, Q_MB, Q_MH, Q_JD, Q_JS, Q_JB, Q_KS, Q_KB, Q_KC, Q_KHX, Q_KHY, Q_KSPSI, Q_CSPSI,
- Q_CDPSI, Q_CBPSI, Q_CS, Q_CB, Q_CC, Q_CD, Q_CHX, Q_CHY, Q_ED, Q_RS, Q_RB, Q_RM, Q_G, Q_TD, Q_N0,
- Q_MUD, Q_MUS, Q_MUPSI, Q_VEPS, Q_WEPS, Q_VSTRIBECK, Q_KCHC, Q_ALPHAHC, Q_CLEARANCE, Q_RHOEPS,
- Q_IMD, Q_IMS, Q_IMB, Q_IMH, Q_IJD, Q_IJS, Q_IJB,
- Q_CLIP, Q_LOADCONST, Q_COUPLED, Q_FRICTION, Q_CONTACTLAW, Q_MGS, Q_RINGGRAVITY,
- Q_CONTROL, Q_FM, Q_SLIP_MOBILITY,
+(Q_MB, Q_MH, Q_JB, Q_KB, Q_KC, Q_KHX, Q_KHY, Q_CBPSI, Q_CB, Q_CC, Q_CHX, Q_CHY, Q_RS, Q_RB,
+ Q_RM, Q_G, Q_TD, Q_N0, Q_MUD, Q_MUS, Q_MUPSI, Q_VEPS, Q_WEPS, Q_VSTRIBECK, Q_KCHC, Q_ALPHAHC,
+ Q_CLEARANCE, Q_RHOEPS, Q_IMB, Q_IMH, Q_IJB, Q_CLIP, Q_LOADCONST, Q_COUPLED, Q_FRICTION,
+ Q_CONTACTLAW, Q_RINGGRAVITY, Q_CONTROL, Q_FM,
+ # a tdb station's slip: 1 / effective mass (1/kg) at its largest over the contact angle
+ # (rotordrop.rotors.structure.slip_mobility), for the chatter count
+ Q_SLIP_MOBILITY,
  # the actuator: switch, one magnet's saturated pull F_sat (N), air gap s0 (m), bias current i0
  # (A), magnet constant k = F_sat s0^2 / (4 i0^2) (N m^2/A^2), k_i (N/A), k_s (N/m), 2 pi B (1/s)
  Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS, Q_AMB_RATE,
@@ -76,8 +54,8 @@ LAST_WORK = W_AMB
  # (1 - gamma) / 2, the cage's angle at the drop (rad), and the cos and sin of the balls'
  # spacing 2 pi / Z
  Q_BALLS, Q_BALL_KN, Q_BALL_HALF_PD, Q_BALL_CAGE, Q_BALL_THETA0, Q_BALL_COS,
- Q_BALL_SIN) = range(85)
-NQP = 85
+ Q_BALL_SIN) = range(69)
+NQP = 69
 
 FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
 CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
@@ -89,17 +67,15 @@ ACTUATOR_IDEAL, ACTUATOR_MAGNETIC = 0, 1
  A_CLIPPED, A_LAW) = range(16)
 NAUX = 16
 
-# --- recording layout: one row a recorded sample --------------------------------------------------
+# --- recording layout: one row a recorded sample (time, then the state, then each station's
+# auxiliary row: SI_NY and NAUX a station) ---------------------------------------------------------
 REC_T = 0
-REC_Y = 1
-REC_AUX = 1 + NY
-NREC = 1 + NY + NAUX
 
 # --- metric accumulator layout (float64 array carried across chunks) -----------------------------
 (M_MAXN, M_TMAXN, M_MAXDELTA, M_TFIRST, M_CONTACT_STEPS, M_ONSETS, M_PREV_CONTACT, M_NX_PREV,
  M_NY_PREV, M_THETA, M_THETA_REF, M_BACK_REVS, M_FWD_REVS, M_DELTA_PREV, M_EP_T0, M_EP_PEAK,
  M_EP_TPEAK, M_IMPACTS, M_MINN, M_FRICTION_EXCESS, M_MIN_FRICTION_POWER, M_MAXN_FREE,
- M_SAMPLES, M_TMAXDELTA, M_SIN_PD, M_COS_PD, M_CHATTER_STEPS,
+ M_SAMPLES, M_TMAXDELTA, M_CHATTER_STEPS,
  # the AMB: largest |f|^2 (N^2) and |i| (A), steps with a clipped current command, the switch time
  # (s; inf until it happens), since when the journal is in the lower half (s; -1: it is not),
  # since when the rotor is levitated (s; -1: it is not)
@@ -119,8 +95,8 @@ NREC = 1 + NY + NAUX
  M_AX_MAXN, M_AX_TMAXN, M_AX_TFIRST, M_AX_STEPS, M_AX_DELTA_PREV, M_AX_ZMIN, M_AX_ZMAX,
  M_AX_T_PREV,
  # a face station's cumulative face heat at the previous sample (J; kernels.thermal)
- M_HEAT_FACE) = range(49)
-NM = 49
+ M_HEAT_FACE) = range(47)
+NM = 47
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
@@ -143,7 +119,6 @@ IMP_T_ONSET, IMP_T_PEAK, IMP_PEAK, IMP_T_END = range(4)
 NIMP = 4
 
 STATUS_OK, STATUS_NONFINITE, STATUS_PENETRATION, STATUS_STEP_UNDERFLOW = 0, 1, 2, 3
-NWORK = 7  # rows of integrate_chunk's scratch array
 
 TWO_PI = 2.0 * math.pi
 
@@ -191,18 +166,12 @@ def initial_metrics():
     return m
 
 
-# --- energy -------------------------------------------------------------------------------------
-(EN_KIN_DISK, EN_KIN_JOURNAL, EN_KIN_RING, EN_KIN_HOUSING, EN_SHAFT, EN_TORSION, EN_RING,
- EN_HOUSING, EN_CONTACT, EN_GRAVITY) = range(10)
-NEN = 10
-
-
 # --- the engine: a linear rotor structure joined to stations -------------------------------------
 # (docs/model.md, "Rotors beyond one plane"; prepared by rotordrop.rotors.structure.prepare)
 # Three arrays: ``qf`` (float64) the coefficients, ``qi`` (int64) the layout and the sparse
-# matrices' indices, ``qs`` (float64, one row a station in the paper's q layout: the tdb
-# stations, then the AMB stations, then the run's own row: its law, outage, switch, load
-# torque, gravity, stick). n lateral coordinates, m spins, nt tdb and na AMB stations, nu
+# matrices' indices, ``qs`` (float64, shape (nt + na + 1, NQP): the tdb stations' rows, then
+# the AMB stations', then the run's own row: its law, outage, switch, load torque, gravity,
+# stick). n lateral coordinates, m spins, nt tdb and na AMB stations, nu
 # unbalances, nl linear stations (a bearing or seal of speed-dependent stiffness and damping).
 # The points whose (X, Y) the rows B give are, in order, the tdb stations, the AMB stations, the
 # unbalances, the linear stations, the tilt (a, b) (a rotor with tilt rows only) and the gaps.

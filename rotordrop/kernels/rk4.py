@@ -34,9 +34,9 @@ def _stage_trig(trig0, dest, state, p0, qi, h):
 @njit(**STRUCTURE_KERNEL, _nrt=False, nogil=True)
 def integrate_structure_chunk(y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt, ma, mg,
                               windows, steps_per_window, impacts, work, aux, scr, trig, closing):
-    """:func:`integrate_chunk` for a rotor structure with its stations (``qf``, ``qi``,
-    ``qs``: :mod:`rotordrop.kernels.structure`); its layout header read from ``qi``. The
-    arguments, the outputs and the status: :func:`_structure_chunk`."""
+    """RK4 steps of any rotor structure with its stations (``qf``, ``qi``, ``qs``:
+    :mod:`rotordrop.kernels.structure`), its layout header read from ``qi``. The arguments,
+    the outputs and the status: :func:`_structure_chunk`."""
     return _structure_chunk(False, y, qf, qi, qs, dt, step0, n_steps, record_every, rec, mt,
                             ma, mg, windows, steps_per_window, impacts, work, aux, scr, trig,
                             closing)
