@@ -550,9 +550,7 @@ def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
                             - nxi * nyj * qf[p + SL_PYX] + nxi * nxj * qf[p + SL_PYY]
                             + rsi * qs[j, Q_RS] * qf[p + SL_SPIN])
             scr[rows + nt * a + c] = factor * mobility
-        for c in range(count):
-            if c == a:
-                scr[rows + nt * a + c] += 1.0
+        scr[rows + nt * a + a] += 1.0
     # Gaussian elimination without pivoting: I + tau K W is K^(1/2) (I + tau K^(1/2) W K^(1/2))
     # K^(-1/2), whose leading minors are those of a symmetric positive definite matrix
     for a in range(count):
