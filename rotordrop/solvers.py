@@ -2,8 +2,8 @@
 
 ``rk4`` is the paper's method: classical Runge-Kutta at the fixed step ``dt`` (1 us), the
 default and the reference. ``adaptive`` is the Dormand-Prince 5(4) pair of
-:func:`rotordrop.kernels.integrate_adaptive`: error-controlled steps, contact entries and exits
-landed on delta = 0, and the friction's stick handled semi-implicitly. This module validates
+:func:`rotordrop.kernels.integrate_structure_adaptive`: error-controlled steps, contact entries
+and exits landed on delta = 0, and the friction's stick handled semi-implicitly. This module validates
 its options and turns them into what the kernel reads; :mod:`rotordrop.simulation` drives it.
 
 Defaults, and why

@@ -1,9 +1,10 @@
-"""Rotors beyond one plane: the rotor file, the structure engine against the paper's kernels and
-against physics (momentum, symmetry, free fall, nutation, closed-loop modes), and the command.
+"""Rotors beyond one plane: the rotor file, the structure engine against physics (conservation,
+momentum, symmetry, free fall, nutation, closed-loop modes), and the command.
 
-The engine is checked against what does not come from its own code: the paper's 11-DOF kernels
-on the paper's rotor, MODEL's closed forms for the rigid rotor, Newton's laws written out for a
-rigid body, and scipy's DOP853 on the engine's right-hand side.
+The engine is checked against what does not come from its own code: conservation on the paper's
+rotor, the closed forms for the rigid rotor, Newton's laws written out for a rigid body, and
+scipy's DOP853 on the engine's right-hand side (the plain transcription of the paper's equations
+on the paper's rotor is tests/test_plain_transcription.py's).
 """
 
 import csv
