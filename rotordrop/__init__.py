@@ -12,7 +12,7 @@ The names are imported on first use (PEP 562), so that ``import rotordrop`` is l
 command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy and numba load.
 """
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 _LAZY = {"ParameterError": "errors", "Params": "params", "load_toml": "params",
          "Result": "simulation", "simulate": "simulation", "sweep": "studies.sweeps",

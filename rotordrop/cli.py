@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import __version__
+from ._version import __version__
 from .bearings.catalogue import names as bearing_names
 from .io import OutputError, check_file, check_folder, write_json_atomic
 from .params import CONTROLS, ParameterError, Params, describe, load_toml, parse_assignment
@@ -663,14 +663,13 @@ def cmd_rotor(args) -> int:
 
 
 def cmd_from_ross(args) -> int:
-    from .rotors.from_ross import from_ross
     out = Path(args.out)
     out = out if out.suffix == ".toml" else out.with_suffix(".toml")
     check_file(out, "--out")
     check_file(out.with_suffix(".npz"), "--out")
-    rotor = from_ross(args.model, tdb_nodes=args.tdb, amb_nodes=args.amb,
-                      max_frequency=args.max_frequency, speed=args.speed,
-                      unbalances=args.unbalance, name=out.stem)
+    rotor = Rotor.from_ross(args.model, tdb_nodes=args.tdb, amb_nodes=args.amb,
+                            max_frequency=args.max_frequency, speed=args.speed,
+                            unbalances=args.unbalance, name=out.stem)
     path = rotor.save(out)
     p = rotor.provenance
     mm = rotor.matrices

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from . import kernels as K
+from .bearings.ballset import BALL_KEYS
 from .errors import ParameterError
 from .io import write_text_atomic
 
@@ -232,10 +233,7 @@ def _check_key(key: str) -> None:
 
 # what a named bearing fills (rotordrop.bearings): the lumped ring's radii, mass and inertia
 # and the bearing's ratings and width, from its geometry
-BEARING_KEYS = ("Rb", "Rm", "Mb", "Jb", "bearing_C", "bearing_C0", "bearing_width", "Z", "Dw",
-                "dm", "alpha0", "fi", "fo", "Pd")
-# the ball set's geometry among them
-BALL_KEYS = ("Z", "Dw", "dm", "alpha0", "fi", "fo", "Pd")
+BEARING_KEYS = ("Rb", "Rm", "Mb", "Jb", "bearing_C", "bearing_C0", "bearing_width", *BALL_KEYS)
 
 
 def bearing_values(name: str, rs: float) -> dict:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 from . import forms as F
 from . import kernels as K
 from .compiled import compile_kernels

@@ -56,12 +56,6 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda item: (item.path.name not in FIRST, -size[_group(item)]))
 
 
-# the paper's results (section 4.3 of Zhang & Xu 2024; docs/model.md, "The paper's results")
-PAPER = {
-    "none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
-    "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
-    "whirl": {"max_radial_force_N": 1490.0, "mean_radial_force_N": 52.20},
-}
 
 
 @pytest.fixture(autouse=True)

@@ -8,7 +8,7 @@ the day the figure moves to the paper's.
 
 import pytest
 
-from conftest import PAPER
+from rotordrop.paper import PAPER
 
 STATIC_LOAD_N = (4.0 + 1.6) * 9.81  # (Md + Ms) g, D1
 

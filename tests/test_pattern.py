@@ -3,6 +3,8 @@ the paper's rotor and by no other, the dense loops' answer to the bit, and its c
 (the integrators' pattern entries) the general entries' answer to the bit."""
 
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,14 +14,16 @@ import rotordrop as rd
 from rotordrop import kernels as K
 from rotordrop.rotors import Rotor
 from rotordrop.rotors.structure import Layout, build, initial_state, paper_structure, prepare
-from rotordrop.rotors.straight_line import MODULE, paper_pattern, pattern_source
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "verification"))
+from write_pattern import MODULE, paper_pattern, pattern_source  # noqa: E402
 
 LAWS = {"none": K.CONTROL_NONE, "velocity": K.CONTROL_VELOCITY, "whirl": K.CONTROL_WHIRL}
 
 
 def test_the_module_is_what_the_generator_writes():
     """An edit of the layout or the generator without writing the module again fails here
-    (``python -m rotordrop.rotors.straight_line`` writes it)."""
+    (``python verification/write_pattern.py`` writes it)."""
     assert MODULE.read_text() == pattern_source(*paper_pattern())
 
 

@@ -162,14 +162,14 @@ def test_runs_side_by_side_are_the_runs_alone(tmp_path, monkeypatch):
     row and metric for metric, what :func:`recorded` gives each alone in this process, their
     recordings on the site where asked; a second build reads them all from the cache."""
     import numpy as np
-    from rotordrop.reporting import page
+    from rotordrop.reporting import runs as report_runs
     runs = {"paper": dict(duration=0.02, record_every=100, control="velocity", force=40.0),
             "flywheel": dict(duration=0.02, record_every=100, interval_s=1e-3, on_site=False,
                              rotor="flywheel", control="none", force=0.0)}
-    together = page.recorded_runs(tmp_path / "two", runs, workers=2)
+    together = report_runs.recorded_runs(tmp_path / "two", runs, workers=2)
     assert list(together) == ["paper", "flywheel"]
     for name, keywords in runs.items():
-        alone = page.recorded(tmp_path / "one", name, **keywords)
+        alone = report_runs.recorded(tmp_path / "one", name, **keywords)
         assert np.array_equal(together[name].records, alone.records)
         for key in ("max_radial_force_N", "mean_radial_force_N", "steps", "response_form",
                     "rrd"):
@@ -179,6 +179,6 @@ def test_runs_side_by_side_are_the_runs_alone(tmp_path, monkeypatch):
 
     def no_run(*args, **kwargs):
         raise AssertionError("a cached run was run again")
-    monkeypatch.setattr(page, "simulate", no_run)
-    again = page.recorded_runs(tmp_path / "two", runs, workers=2)
+    monkeypatch.setattr(report_runs, "simulate", no_run)
+    again = report_runs.recorded_runs(tmp_path / "two", runs, workers=2)
     assert np.array_equal(again["paper"].records, together["paper"].records)

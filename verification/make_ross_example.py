@@ -22,7 +22,7 @@ import argparse
 import math
 from pathlib import Path
 
-from rotordrop.rotors.from_ross import from_ross, import_ross
+from rotordrop.rotors.from_ross import import_ross
 
 RUNNING_SPEED = 600.0
 GRADE = 2.5e-3        # m/s, ISO 21940-11 balance quality grade G 2.5
@@ -35,8 +35,8 @@ def make(out: Path):
     model = ross.rotor_example()
     unbalances = [(d.n, d.m * GRADE / RUNNING_SPEED, phase)
                   for d, phase in zip(model.disk_elements, (0.0, math.pi / 2))]
-    rotor = from_ross("ross:rotor_example", tdb_nodes=TDB_NODES, amb_nodes=AMB_NODES,
-                      speed=RUNNING_SPEED, unbalances=unbalances, name="ross-example")
+    rotor = Rotor.from_ross("ross:rotor_example", tdb_nodes=TDB_NODES, amb_nodes=AMB_NODES,
+                            speed=RUNNING_SPEED, unbalances=unbalances, name="ross-example")
     from rotordrop.params import Params
     from rotordrop.rotors.structure import build
     shares = build(rotor, Params()).weight_shares()
@@ -61,8 +61,8 @@ def make(out: Path):
 def make_levitated(out: Path):
     """``ross-example-bearings``: the same rotor on ROSS's own bearings, kept as linear
     stations (the levitated rotor as ROSS sees it, for its Campbell diagram)."""
-    rotor = from_ross("ross:rotor_example", tdb_nodes=TDB_NODES, amb_nodes=(),
-                      speed=RUNNING_SPEED, name="ross-example-bearings")
+    rotor = Rotor.from_ross("ross:rotor_example", tdb_nodes=TDB_NODES, amb_nodes=(),
+                            speed=RUNNING_SPEED, name="ross-example-bearings")
     data = rotor.to_dict()
     data["rotor"]["description"] = ("ROSS's rotor_example() on its own bearings (linear "
                                     "stations): the levitated rotor as ROSS sees it")

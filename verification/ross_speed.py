@@ -23,12 +23,13 @@ def main():
     parser.add_argument("--duration", type=float, default=1.0)
     args = parser.parse_args()
     from rotordrop import simulate
-    from rotordrop.rotors.from_ross import from_ross, import_ross
+    from rotordrop.rotors import Rotor
+    from rotordrop.rotors.from_ross import import_ross
     ross = import_ross()
     model = ross.rotor_example_with_damping()
     bearings = sorted(b.n for b in model.bearing_elements)
-    rotor = from_ross(model, tdb_nodes=(12, 22), amb_nodes=bearings, speed=1200 * np.pi / 30,
-                      name="damped-example")
+    rotor = Rotor.from_ross(model, tdb_nodes=(12, 22), amb_nodes=bearings,
+                            speed=1200 * np.pi / 30, name="damped-example")
     out = {"model": "ross.rotor_example_with_damping()", "ross_coordinates": int(model.ndof),
            "rotordrop_coordinates": rotor.matrices.n,
            "rotordrop_modes_kept": rotor.provenance["flexible_modes_kept"],

@@ -189,6 +189,8 @@ class BallSet:
 
 
 KEYS = tuple(f.name for f in fields(BallSet))
+# the keys of a station that give its ball set's geometry (rotordrop.params: bearing_model = balls)
+BALL_KEYS = ("Z", "Dw", "dm", "alpha0", "fi", "fo", "Pd")
 
 
 def check(b: BallSet) -> None:

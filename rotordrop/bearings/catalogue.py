@@ -14,7 +14,7 @@ import tomllib
 from pathlib import Path
 
 from ..errors import ParameterError
-from .ballset import KEYS
+from .ballset import BALL_KEYS, KEYS
 
 CATALOGUE = Path(__file__).with_name("catalogue.toml")
 # what an entry holds beside the ball set's keys
@@ -127,7 +127,6 @@ def bearing_keys(ballset) -> dict:
     """A station's keys from a ball set with its bore and width: the ring's Rb, Rm, Mb, Jb
     (its dimensions), the load ratings bearing_C (ISO 281) and bearing_C0 (ISO 76),
     bearing_width, and the ball set's own keys."""
-    from ..params import BALL_KEYS
     ring = ballset.inner_ring()
     return {"Rb": ring["Rb"], "Rm": ring["Rm"], "Mb": ring["Mb"], "Jb": ring["Jb"],
             "bearing_C": ballset.dynamic_rating(), "bearing_C0": ballset.static_rating(),

@@ -51,14 +51,14 @@ class Context:
     def rotor(self, kind: str):
         """``levitated`` (bearings kept linear), ``drop`` (AMBs at 0 and 6), ``drop-full``
         (every mode kept), ``drop-physical`` (unreduced)."""
-        from ..rotors.from_ross import from_ross
+        from ..rotors import Rotor
         if kind not in self._cache:
             options = {"levitated": dict(amb_nodes=()),
                        "drop": dict(amb_nodes=AMB_NODES),
                        "drop-full": dict(amb_nodes=AMB_NODES, max_frequency=math.inf),
                        "drop-physical": dict(amb_nodes=AMB_NODES, reduce=False)}[kind]
-            self._cache[kind] = from_ross(self.model, tdb_nodes=TDB_NODES, name=kind,
-                                          speed=RUNNING_SPEED, **options)
+            self._cache[kind] = Rotor.from_ross(self.model, tdb_nodes=TDB_NODES, name=kind,
+                                                speed=RUNNING_SPEED, **options)
         return self._cache[kind]
 
     def structure(self, kind: str):

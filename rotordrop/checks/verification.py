@@ -104,7 +104,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from . import adaptive_checks as A
 from .budget import apply_budget
 from . import rotor_checks as R

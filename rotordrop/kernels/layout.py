@@ -218,7 +218,7 @@ def initial_metrics():
  # station index, right-hand side and row of nt floats each, per sticking station)
  SI_F_SLIP, SI_S_STICK) = range(59)
 SI_HEAD = 59
-# the patterns of kernels/pattern.py (written by rotordrop.rotors.straight_line)
+# the patterns of kernels/pattern.py (written by verification/write_pattern.py)
 PATTERN_GENERAL, PATTERN_PAPER = 0, 1
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then
 # knows them non-negative and drops the negative-index wraparound from every array access

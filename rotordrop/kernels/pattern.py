@@ -1,12 +1,12 @@
 """Straight-line code for one rotor pattern (the paper's): written by
-rotordrop.rotors.straight_line, do not edit.
+verification/write_pattern.py, do not edit.
 """
 
 from numba import njit
 
 from .layout import STRUCTURE_KERNEL
 
-# rotordrop.rotors.straight_line.pattern_key of the rotor written for
+# rotordrop.rotors.sparsity.pattern_key of the rotor written for
 PATTERN_KEY = "747da5c2c90dcc7d5eec71148d45af7204fb40cf30ef358a0c1914012bf95c71"
 
 # its layout header, as rotordrop.kernels.structure.header reads it from qi (the key

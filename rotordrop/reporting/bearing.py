@@ -56,24 +56,25 @@ def the_bearing_itself(out, plan: BearingPlan, workers=None) -> dict:
     from ..params import Params, ball_set as params_ball_set
     from ..solvers import solver_options
     from ..studies.sweeps import case_runner, make_case, sweep
-    from .page import _work
+    from .runs import study_folder
     labels = [(rotor, control, force, model) for rotor, control, force in CASES
-              for model in ("lumped", "balls")]
+              for model in MODELS]
     cases = [make_case(control, force, _params(rotor, model), duration=plan.duration_s,
                        record_every=1000, solver=solver_options(plan.solver), rotor=rotor)
              for rotor, control, force, model in labels]
-    with case_runner(_work(out, "bearing-itself"), workers) as run:
+    with case_runner(study_folder(out, "bearing-itself"), workers) as run:
         drops = run(cases)
     rows = [{"rotor": rotor, "control": control, "force": force, "model": model,
              "station": name, "engine": drop["engine"],
-             "audit": drop["energy"]["relative_residual"], **{k: s[k] for k in STATION_KEYS}}
+             "audit": drop["energy"]["relative_residual"],
+             **{k: s.get(k) for k in STATION_KEYS}}
             for (rotor, control, force, model), drop in zip(labels, drops)
             for name, s in drop["stations"].items()]
     thresholds = {}
     for model in ("lumped", "balls"):
         swept = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
                       params=_params("paper", model), duration=plan.sweep_s,
-                      out=_work(out, f"bearing-itself-sweep-{model}"), rrd=False,
+                      out=study_folder(out, f"bearing-itself-sweep-{model}"), rrd=False,
                       workers=workers, record_every=1000, solver=plan.solver,
                       name=f"paper force sweep on the {model} bearing")
         thresholds[model] = {t["control"]: t for t in swept["thresholds"]}
@@ -93,8 +94,8 @@ def _rolling_spectrum(duration: float) -> dict:
     """The check ``ball_pass_frequency``'s rolling run, its housing's spectrum as a figure."""
     from ..checks.bearing_checks import ROLLING_WINDOW, housing_spectrum, rolling_params
     from ..simulation import simulate
-    from .page import _plt, svg
-    plt = _plt()
+    from .figures import pyplot, svg
+    plt = pyplot()
     r = simulate(params=rolling_params(), control="velocity", force=40.0, duration=duration,
                  record_every=20, rrd=False)
     s = housing_spectrum(r, min(ROLLING_WINDOW, 0.5 * duration))

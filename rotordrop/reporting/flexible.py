@@ -41,7 +41,7 @@ class FlexiblePlan:
 
 
 def _svg(fig) -> str:
-    from .page import svg
+    from .figures import svg
     return svg(fig)
 
 
@@ -95,15 +95,15 @@ def _station_rows(label: str, rotor_label: str, result) -> list[dict]:
 def modal_energy_figure(result, structure, pairs, title: str) -> str:
     """The energy of each flexible mode pair over the drop (J, log), the five that reach the
     most."""
-    from .page import _envelope, _plt
-    plt = _plt()
+    from .figures import envelope, pyplot
+    plt = pyplot()
     energy = _energies(result, structure)
     flexible = [p for p in pairs if p["kind"] != "rigid"]
     top = sorted(flexible, key=lambda p: -energy[:, p["pair"]].max())[:5]
     fig, ax = plt.subplots(figsize=(6.4, 2.6))
     t = result.time
     for p, colour in zip(top, ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b")):
-        tt, lo, hi = _envelope(t, energy[:, p["pair"]])
+        tt, lo, hi = envelope(t, energy[:, p["pair"]])
         ax.fill_between(tt, np.maximum(lo, 1e-12), np.maximum(hi, 1e-12), color=colour,
                         alpha=0.6, lw=0.3, rasterized=True,
                         label=f"{p['kind']} {p['frequency_hz']:.4g} Hz")
@@ -144,7 +144,7 @@ def flexible(out, plan: FlexiblePlan, workers=None) -> dict:
     """Run (or read from the cache) what the section shows, its drops side by side on
     ``workers`` processes; return its tables and figures."""
     from ..checks.ross_checks import rigid_version
-    from .page import recorded_runs
+    from .runs import recorded_runs
     from .two_planes import station_figures
     rotor = Rotor.load(ROTOR)
     rigid = rigid_version(rotor)

@@ -38,7 +38,7 @@ class HeatPlan:
 
 
 def _svg(fig) -> str:
-    from .page import svg
+    from .figures import svg
     return svg(fig)
 
 
@@ -62,12 +62,12 @@ def _row(label: str, result) -> dict:
 def coast_down_figure(result, title: str) -> str:
     """The bulk temperatures and the flash temperature (top) and the clearance (bottom) of a
     run's touch-down bearing over time."""
-    from .page import _envelope, _plt
-    plt = _plt()
+    from .figures import envelope, pyplot
+    plt = pyplot()
     series = result.heat()["A"]
     t = result.time
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 4.2), sharex=True)
-    tt, lo, hi = _envelope(t, series["flash_K"])
+    tt, lo, hi = envelope(t, series["flash_K"])
     top.fill_between(tt, lo, hi, color="#dd8452", alpha=0.6, lw=0.3, rasterized=True,
                      label="flash (hotter surface)")
     for j, (body, colour) in enumerate(zip(BODIES, COLOURS)):
@@ -84,8 +84,8 @@ def coast_down_figure(result, title: str) -> str:
 
 def growth_figure(off, on, title: str) -> str:
     """The journal's temperature and the clearance with and without the growth fed back."""
-    from .page import _plt
-    plt = _plt()
+    from .figures import pyplot
+    plt = pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 4.0), sharex=True)
     for result, label, style in ((off, "thermal = off", "-"), (on, "thermal = on", "--")):
         series = result.heat()["A"]
@@ -110,7 +110,7 @@ RRD_INTERVAL_S = 5e-3
 
 def heat_and_life(out, plan: HeatPlan) -> dict:
     """Run (or read from the cache) what the section shows; return its tables and figures."""
-    from .page import recorded
+    from .runs import recorded
     figures, rows = {}, []
     for control, force in STRATEGIES:
         label = control + (f" {force:g} N" if force else "")

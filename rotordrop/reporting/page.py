@@ -11,7 +11,6 @@ it, linked.
 
 from __future__ import annotations
 
-import io
 import json
 import re
 import time
@@ -20,22 +19,21 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
 from .. import kernels as K
 from ..io import write_text_atomic
+from ..paper import PAPER
 from ..params import FIELDS, Params
-from ..simulation import Result, simulate
+from ..simulation import Result
 from ..studies.sweeps import sweep
+from .figures import envelope, pyplot, svg
 from .flexible import FlexiblePlan, flexible
 from .heat import HeatPlan, heat_and_life
 from .sensitivity import WhirlSensitivityPlan, what_decides_whirl
 from .bearing import BearingPlan, the_bearing_itself
 from .vertical import VerticalPlan, vertical_flywheel
+from .runs import recorded, study_folder, work_folder
 from .two_planes import TwoPlanesPlan, own_rotors, two_planes
 
-PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
-         "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
-         "whirl": {"max_radial_force_N": 1490.0, "mean_radial_force_N": 52.20}}
 CASE_TITLES = {"none": "No control", "velocity": "Velocity damping, fm = 40 N",
                "whirl": "Whirl damping, fm = 40 N"}
 @dataclass(frozen=True)
@@ -118,36 +116,6 @@ class ReportPlan:
 
 
 # --- figures --------------------------------------------------------------------------------------
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    plt.rcParams.update({"font.size": 8, "axes.grid": True, "grid.alpha": 0.3,
-                         "svg.fonttype": "none", "figure.dpi": 100})
-    return plt
-
-
-def svg(fig) -> str:
-    """A figure as inline SVG text (no XML prologue), closed afterwards."""
-    plt = _plt()
-    buffer = io.StringIO()
-    fig.savefig(buffer, format="svg", bbox_inches="tight")
-    plt.close(fig)
-    text = buffer.getvalue()
-    return text[text.index("<svg"):]
-
-
-def _envelope(t, v, bins=1500):
-    """Min/max envelope of a dense trace, so that peaks survive the decimation."""
-    if len(t) <= 2 * bins:
-        return t, v, v
-    edges = np.linspace(0, len(t), bins + 1).astype(int)
-    tt = t[edges[:-1]]
-    lo = np.minimum.reduceat(v, edges[:-1])
-    hi = np.maximum.reduceat(v, edges[:-1])
-    return tt, lo, hi
-
-
 def contact_whirl_limits(whirl: np.ndarray, force: np.ndarray) -> tuple[float, float] | None:
     """The whirl-rate axis's limits (rad/s): the range while in contact (``force`` > 0), with a
     tenth of it to spare; None without contact.
@@ -165,7 +133,7 @@ def contact_whirl_limits(whirl: np.ndarray, force: np.ndarray) -> tuple[float, f
 
 def case_figures(result: Result) -> dict:
     """The six figures of one case, as SVG text."""
-    plt = _plt()
+    plt = pyplot()
     p = result.params
     t = result.time
     figs = {}
@@ -187,7 +155,7 @@ def case_figures(result: Result) -> dict:
     figs["orbit"] = svg(fig)
 
     fig, ax = plt.subplots(figsize=(6.4, 2.6))
-    tt, lo, hi = _envelope(t, result["N"])
+    tt, lo, hi = envelope(t, result["N"])
     ax.fill_between(tt, lo, hi, color="#1f77b4", lw=0.5, rasterized=True, label="N (envelope)")
     if len(result.impacts):
         ax.plot(result.impacts[:, K.IMP_T_PEAK], result.impacts[:, K.IMP_PEAK], ".",
@@ -208,7 +176,7 @@ def case_figures(result: Result) -> dict:
     ax.legend(fontsize=6, ncol=3, loc="lower left")
     whirl_ax = ax.twinx()
     whirl = result["whirl_rate"]
-    tt, lo, hi = _envelope(t, whirl)
+    tt, lo, hi = envelope(t, whirl)
     whirl_ax.fill_between(tt, lo, hi, color="#c83232", alpha=0.35, lw=0, rasterized=True)
     whirl_ax.set_ylabel("whirl rate (rad/s, red)", color="#c83232")
     limits = contact_whirl_limits(whirl, result["N"])
@@ -225,7 +193,7 @@ def case_figures(result: Result) -> dict:
                 transform=ax.transAxes)
     else:
         for name in ("fx", "fy"):
-            tt, lo, hi = _envelope(t, result[name])
+            tt, lo, hi = envelope(t, result[name])
             ax.fill_between(tt, lo, hi, lw=0.3, alpha=0.6, rasterized=True, label=name)
         ax.legend(fontsize=6)
     ax.set_xlabel("t (s)")
@@ -267,7 +235,7 @@ def recontrol_figures(result: Result) -> dict:
     against the touch-down clearance and the AMB air gap; the control currents with their
     commands; the radial force with the delivered and commanded AMB force; the law in force."""
     from ..params import LAW_NAMES
-    plt = _plt()
+    plt = pyplot()
     p = result.params
     t = result.time
     figs = {}
@@ -294,7 +262,7 @@ def recontrol_figures(result: Result) -> dict:
     for name, colour in (("i_x", "#1f77b4"), ("i_y", "#ff7f0e")):
         ax.plot(t, result[name], lw=0.8, color=colour, label=name.replace("_", ""))
     for name, colour in (("ix_cmd", "#1f77b4"), ("iy_cmd", "#ff7f0e")):
-        tt, lo, hi = _envelope(t, result[name])
+        tt, lo, hi = envelope(t, result[name])
         ax.fill_between(tt, lo, hi, color=colour, alpha=0.25, lw=0, rasterized=True,
                         label=name.replace("_cmd", " command"))
     ax.axhline(p.amb_i0, color="k", lw=0.6, ls="--")
@@ -305,12 +273,12 @@ def recontrol_figures(result: Result) -> dict:
     figs["currents"] = svg(fig)
 
     fig, ax = plt.subplots(figsize=(6.4, 2.6))
-    tt, lo, hi = _envelope(t, result["N"])
+    tt, lo, hi = envelope(t, result["N"])
     ax.fill_between(tt, lo, hi, color="#1f77b4", lw=0.5, rasterized=True, label="radial N")
-    tt, lo, hi = _envelope(t, result["amb_force"])
+    tt, lo, hi = envelope(t, result["amb_force"])
     ax.fill_between(tt, lo, hi, color="#2ca02c", alpha=0.7, lw=0.5, rasterized=True,
                     label="AMB |f| delivered")
-    tt, lo, hi = _envelope(t, np.hypot(result["fx_cmd"], result["fy_cmd"]))
+    tt, lo, hi = envelope(t, np.hypot(result["fx_cmd"], result["fy_cmd"]))
     ax.fill_between(tt, lo, hi, color="#98df8a", alpha=0.5, lw=0, rasterized=True,
                     label="AMB |f| commanded")
     ax.axhline(p.amb_capacity, color="k", lw=0.6, ls="--", label="one magnet's F_sat")
@@ -334,7 +302,7 @@ def recontrol_figures(result: Result) -> dict:
 
 def sweep_figure(rows: list[dict], thresholds) -> str:
     """The paper's Figs. 13-14: max and average radial force against fm, both strategies."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 2.8), layout="constrained")
     colours = {"velocity": "#1f77b4", "whirl": "#d62728"}
     for control in ("velocity", "whirl"):
@@ -374,7 +342,7 @@ def _step_axis(ax, dt, ylabel: str, title: str) -> None:
 
 def convergence_figure(results: dict) -> str:
     """The order-of-accuracy and energy-order checks as log-log plots."""
-    plt = _plt()
+    plt = pyplot()
     checks = {c["id"]: c for c in results["checks"]}
     fig, axes = plt.subplots(1, 2, figsize=(7.2, 2.8), layout="constrained")
     order = checks.get("order_of_accuracy")
@@ -399,7 +367,7 @@ def convergence_figure(results: dict) -> str:
 
 def residual_figure(results: dict) -> str:
     """|relative energy residual| of every verification run."""
-    plt = _plt()
+    plt = pyplot()
     audits = next((c["details"]["audits"] for c in results["checks"]
                    if c["id"] == "energy_balance"), [])
     fig, ax = plt.subplots(figsize=(7.2, 0.18 * max(4, len(audits)) + 0.6))
@@ -415,16 +383,6 @@ def residual_figure(results: dict) -> str:
 
 
 # --- data -----------------------------------------------------------------------------------------
-def work_folder(out: Path) -> Path:
-    """Where the report's studies keep their caches (``cases/``): beside the site, not in it,
-    so that the published site carries the tables and figures alone."""
-    return out.parent / f"{out.name}-work"
-
-
-def _work(out: Path, study: str) -> Path:
-    return work_folder(out) / study
-
-
 def _publish(out: Path) -> None:
     """Copy each study's tables and figures (CSV, JSON, JSONL, SVG) from the work folder into
     the site, under the same names: not their caches, nor the uncertainty studies' JSONL
@@ -451,93 +409,6 @@ def site_bytes(out: Path) -> int:
                if p.is_file() and p.relative_to(out).parts[0] != "docs")
 
 
-def _recorded_files(out: Path, name: str, duration: float, record_every: int, params=None,
-                    interval_s: float = 1e-4, on_site: bool = True, **kwargs) -> dict:
-    """Where :func:`recorded` keeps run ``name`` (its cache, the cache's key, the site's .rrd)
-    and the key of its inputs (the rotor's content among them) and the version."""
-    import hashlib
-    from ..rotors import Rotor
-    params = Params() if params is None else params
-    rotor = kwargs.get("rotor")
-    inputs = {"params": params.to_dict() if isinstance(params, Params) else dict(params),
-              "rotor": Rotor.load(rotor).to_dict() if rotor is not None else None,
-              "duration": duration, "record_every": record_every, "interval_s": interval_s,
-              "version": __version__,
-              **{k: v for k, v in kwargs.items() if k != "rotor"}}
-    cache = work_folder(out) / "runs" / f"{name}.npz"
-    return {"cache": cache, "stamp": cache.with_suffix(".key"),
-            "rrd": out / "runs" / f"{name}.rrd",
-            "key": hashlib.sha1(json.dumps(inputs, sort_keys=True, default=str).encode())
-            .hexdigest()}
-
-
-def _cached_run(files: dict, on_site: bool) -> Result | None:
-    """The run that :func:`_recorded_files` names, if its cache holds it for these inputs."""
-    if files["cache"].exists() and (files["rrd"].exists() or not on_site) \
-            and files["stamp"].exists():
-        try:
-            result = Result.load(files["cache"])
-            if files["stamp"].read_text() == files["key"] and result.status == "ok":
-                return result
-        except (OSError, ValueError, KeyError):
-            pass
-    return None
-
-
-def recorded(out: Path, name: str, duration: float, record_every: int, params=None,
-             interval_s: float = 1e-4, on_site: bool = True, **kwargs) -> Result:
-    """One run of the report with its recording on the site (``out/runs/NAME.rrd``; none with
-    ``on_site=False``, for runs the page draws but does not link), cached in the work folder as
-    ``runs/NAME.npz`` and run again only when its inputs (the rotor's content among them) or
-    the version changed."""
-    files = _recorded_files(out, name, duration, record_every, params, interval_s, on_site,
-                            **kwargs)
-    files["rrd"].parent.mkdir(parents=True, exist_ok=True)
-    files["cache"].parent.mkdir(parents=True, exist_ok=True)
-    rrd = files["rrd"]
-    if not on_site and rrd.exists():
-        rrd.unlink()   # an earlier build's
-    result = _cached_run(files, on_site)
-    if result is not None:
-        return result
-    result = simulate(Params() if params is None else params, duration=duration, dt=1e-6,
-                      record_every=record_every, name=name, rrd=rrd if on_site else False,
-                      rrd_interval_s=interval_s, **kwargs)
-    result.rrd_path = f"runs/{name}.rrd" if on_site else None
-    result.metrics["rrd"] = result.rrd_path
-    result.save(files["cache"])
-    write_text_atomic(files["stamp"], files["key"])
-    return result
-
-
-def _recorded_job(job: tuple) -> str:
-    """A worker's :func:`recorded` (``job`` = (out, name, its keywords)): the run into the
-    cache, where the parent reads it."""
-    out, name, keywords = job
-    recorded(out, name, **keywords)
-    return name
-
-
-def recorded_runs(out: Path, runs: dict, workers=None) -> dict:
-    """Several runs of :func:`recorded`, ``runs`` mapping each name to its keywords
-    (``duration`` and ``record_every`` among them): those the cache does not hold run side by
-    side on ``workers`` local processes (every core when None; one run at a time in this
-    process with ``workers=1``), the sweeps' (:func:`rotordrop.studies.sweeps.sweep`, with
-    their Ctrl-C). Returns name -> Result, in the order of ``runs``; each run is what
-    :func:`recorded` alone gives."""
-    import os
-    from ..studies.sweeps import CaseExecutor
-    missing = [(out, name, keywords) for name, keywords in runs.items()
-               if _cached_run(_recorded_files(out, name, **keywords),
-                              keywords.get("on_site", True)) is None]
-    workers = min(workers or os.cpu_count() or 1, len(missing))
-    if workers > 1:
-        with CaseExecutor(workers) as executor:
-            for _ in executor.map(missing, fn=_recorded_job):
-                pass
-    return {name: recorded(out, name, **keywords) for name, keywords in runs.items()}
-
-
 def _paper_case(out: Path, control: str, plan: ReportPlan) -> Result:
     # one row a 0.4 ms on the site (7.5 MB a 5 s case: the site's 150 MB); the metrics use
     # every step regardless, and every impact's peak is marked at its step
@@ -549,7 +420,7 @@ def _discrepancy(out: Path, plan: ReportPlan, workers) -> dict:
     """The discrepancy study (cached in ``out/discrepancy``): its best ten changes, its
     refinement and conclusion, and the decisions' rows (the switches) for the model section."""
     from ..studies.fidelity import discrepancy
-    study = discrepancy(out=_work(out, "discrepancy"), workers=workers,
+    study = discrepancy(out=study_folder(out, "discrepancy"), workers=workers,
                         **{"solver": plan.discrepancy_solver, **plan.discrepancy})
     baseline = next(r for r in study["rows"] if r["key"] == "" and r["factor"] is None)
     decisions = [r for r in study["rows"] if r["factor"] is None and r["key"]]
@@ -573,7 +444,7 @@ def _recontrol(out: Path, plan: ReportPlan, workers) -> dict:
     then pd at ``plan.recontrol_example``'s capacity after its outage, recorded in
     ``out/runs``."""
     from ..studies.recontrol_maps import map_figure, recontrol
-    study = recontrol(out=_work(out, "recontrol"), workers=workers,
+    study = recontrol(out=study_folder(out, "recontrol"), workers=workers,
                       **{"solver": plan.recontrol_solver, **plan.recontrol})
     ex = plan.recontrol_example
     params = Params(actuator="magnetic", amb_capacity=ex["capacity"], amb_off_s=ex["outage"])
@@ -600,7 +471,7 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
             ("scattered", [PSI0_UNIFORM, *plan.scatter], plan.scatter_samples,
              "psi0 uniform, " + ", ".join(f"{k} {v}" for k, v in plan.scatter))):
         result = sweep(grid=forces, samples=samples, vary=dict(vary),
-                       duration=plan.uncertainty_s, out=_work(out, f"uncertainty/{name}"),
+                       duration=plan.uncertainty_s, out=study_folder(out, f"uncertainty/{name}"),
                        name=f"uncertainty: {title}", **common)
         studies[name] = {"title": title, "result": result,
                          "drops_per_s": result["cases_run"] / result["wall_s"]
@@ -610,7 +481,7 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
         horizon[duration] = sweep(grid=[("force", list(plan.horizon_forces))],
                                   samples=plan.horizon_samples, vary=dict([PSI0_UNIFORM]),
                                   duration=duration, name="uncertainty: horizon check",
-                                  out=_work(out, f"uncertainty/horizon-{duration:g}s"),
+                                  out=study_folder(out, f"uncertainty/horizon-{duration:g}s"),
                                   **common)["rows"]
     short, long = horizon[plan.uncertainty_s], horizon[plan.horizon_s]
     pairs = list(zip(short, long))
@@ -642,7 +513,7 @@ def _uncertainty(out: Path, plan: ReportPlan, workers) -> dict:
 def probability_figure(studies: dict, plan: ReportPlan, thresholds=None) -> str:
     """P(sustained backward whirl) against fm with the Wilson 95 % intervals, both strategies,
     one panel a study; the paper's 10 N and the 5 % and 1 % levels marked."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(studies), figsize=(7.6, 2.9), layout="constrained",
                              sharey=True, squeeze=False)
     colours = {"velocity": "#1f77b4", "whirl": "#d62728"}
@@ -724,7 +595,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
     cases = {c: _paper_case(out, c, plan) for c in ("none", "velocity", "whirl")}
     stage("the force sweep")
     force_sweep = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
-                        duration=plan.sweep_s, out=_work(out, "sweep"), rrd=False,
+                        duration=plan.sweep_s, out=study_folder(out, "sweep"), rrd=False,
                         workers=workers, solver=plan.sweep_solver,
                         name="force sweep (paper Figs. 13-14)")
     lows = [e["refined_bracket_N"][0] for e in force_sweep["thresholds"] or []
@@ -734,7 +605,8 @@ def build_report(out="reports/site", verification="verification/results.json", q
     stage("the regime map")
     regime = sweep(controls=("none",), grid=[("omega0", list(plan.regime_x)),
                                              ("Cb", list(plan.regime_y))],
-                   duration=plan.regime_s, record_every=1000, out=_work(out, "regime"), rrd=False,
+                   duration=plan.regime_s, record_every=1000, out=study_folder(out, "regime"),
+                   rrd=False,
                    workers=workers, threshold=False, name="regime map",
                    solver=plan.regime_solver)
     stage("the discrepancy study (the decisions and what the peak is sensitive to)")

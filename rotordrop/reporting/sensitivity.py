@@ -71,8 +71,9 @@ def what_decides_whirl(out, plan: WhirlSensitivityPlan, workers=None) -> dict:
     """Run (or read from the cache) the study; return its tables, figure and reading. Its cost
     (``cost.json`` in the study's folder) is the wall time of the last call that ran drops."""
     from ..studies.sensitivity import indices_figure, sensitivity
-    from .page import _work, svg
-    folder = _work(out, "what-decides-whirl")
+    from .figures import svg
+    from .runs import study_folder
+    folder = study_folder(out, "what-decides-whirl")
     vary = [f"{k}={d}" for k, d, _ in FACTORS]
     summary = sensitivity(control=CONTROL, force=FORCE, vary=vary, samples=plan.samples,
                           seed=plan.seed, duration=plan.duration_s, solver=plan.solver,

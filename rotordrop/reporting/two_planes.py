@@ -43,7 +43,7 @@ class TwoPlanesPlan:
 
 
 def _svg(fig) -> str:
-    from .page import svg
+    from .figures import svg
     return svg(fig)
 
 
@@ -51,8 +51,8 @@ def station_figures(result, title: str) -> dict:
     """One drop of a rotor with stations: the journal's orbit relative to each ring, the
     radial force at each station (envelope, with every impact's peak), and the axis's tilt
     (SVG text)."""
-    from .page import _envelope, _plt
-    plt = _plt()
+    from .figures import envelope, pyplot
+    plt = pyplot()
     stations = list(result.metrics["stations"])
     t = result.time
     figs = {}
@@ -80,7 +80,7 @@ def station_figures(result, title: str) -> dict:
     figs["orbits"] = _svg(fig)
     fig, ax = plt.subplots(figsize=(6.4, 2.6))
     for name, colour in zip(stations, STATION_COLOURS):
-        tt, lo, hi = _envelope(t, result[f"tdb.{name}.N"])
+        tt, lo, hi = envelope(t, result[f"tdb.{name}.N"])
         ax.fill_between(tt, lo, hi, color=colour, alpha=0.5, lw=0.4, rasterized=True,
                         label=f"N at {name}")
         impacts = result.station_impacts.get(name)
@@ -94,7 +94,7 @@ def station_figures(result, title: str) -> dict:
     figs["forces"] = _svg(fig)
     fig, ax = plt.subplots(figsize=(6.4, 1.8))
     tilt = result["tilt"] * 1e3
-    tt, lo, hi = _envelope(t, tilt)
+    tt, lo, hi = envelope(t, tilt)
     ax.fill_between(tt, lo, hi, color="#444444", lw=0.4, rasterized=True)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("tilt |(a, b)| (mrad)")
@@ -105,8 +105,8 @@ def station_figures(result, title: str) -> dict:
 def sweep_figure(rows: list[dict], thresholds, title: str) -> str:
     """Max and mean radial force of each station against fm, both strategies; dotted: the
     backward-whirl threshold."""
-    from .page import _plt
-    plt = _plt()
+    from .figures import pyplot
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 2.8), layout="constrained")
     styles = {"velocity": "-", "whirl": "--"}
     stations = sorted({name for r in rows for name in r.get("stations", {})})
@@ -144,7 +144,7 @@ def _station_rows(label: str, result) -> list[dict]:
 
 def two_planes(out, plan: TwoPlanesPlan, workers=None, paper_cases: dict | None = None) -> dict:
     """Run (or read from the cache) what the section shows; return its tables and figures."""
-    from .page import _work, recorded_runs
+    from .runs import recorded_runs, study_folder
     clearance = Params().clearance
     offset = -plan.misalignment * clearance
     drop = {"duration": plan.case_s, "record_every": 1000, "interval_s": 1e-3}
@@ -190,7 +190,8 @@ def two_planes(out, plan: TwoPlanesPlan, workers=None, paper_cases: dict | None 
         figures[f"flywheel-misaligned-{key}"] = fig
     force_sweep = sweep(controls=("velocity", "whirl"), grid=[("force",
                                                                 list(plan.sweep_forces))],
-                        duration=plan.sweep_s, rotor="flywheel", out=_work(out, "two-planes"),
+                        duration=plan.sweep_s, rotor="flywheel",
+                        out=study_folder(out, "two-planes"),
                         rrd=False, workers=workers, record_every=1000,
                         solver=plan.sweep_solver, name="flywheel force sweep")
     figures["flywheel-sweep"] = sweep_figure(
@@ -216,7 +217,7 @@ def own_rotors(out, rotors, plan: TwoPlanesPlan) -> list[dict]:
     """The section "Your rotors" of ``rotordrop report --rotor FILE``: each rotor's drop with
     each strategy (only ``none`` without an AMB), station by station, and, with AMBs, its
     Campbell diagram."""
-    from .page import recorded
+    from .runs import recorded
     sections = []
     for given in rotors:
         rotor = Rotor.load(given)

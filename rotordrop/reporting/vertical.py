@@ -58,7 +58,7 @@ def vertical_flywheel(out, plan: VerticalPlan, workers=None) -> dict:
     """Run (or read) the section's drops and sweep; return its rows."""
     from ..rotors import Rotor
     from ..studies.sweeps import sweep
-    from .page import _work, recorded
+    from .runs import recorded, study_folder
     drops, spin_up, axial = [], {}, {}
     for control, force in STRATEGIES:
         r = recorded(out, f"vertical-flywheel-{control}", plan.drop_s, 1000, interval_s=1e-3,
@@ -71,7 +71,7 @@ def vertical_flywheel(out, plan: VerticalPlan, workers=None) -> dict:
                           "max_m": r.metrics["max_axial_displacement_m"],
                           "wall_s": r.metrics["wall_s"], "steps": r.metrics["steps"]}
     swept = sweep(controls=("velocity", "whirl"), grid=[("force", list(plan.sweep_forces))],
-                  duration=plan.sweep_s, rotor=ROTOR, out=_work(out, "vertical-sweep"),
+                  duration=plan.sweep_s, rotor=ROTOR, out=study_folder(out, "vertical-sweep"),
                   rrd=False, workers=workers, record_every=1000, solver=plan.solver,
                   name="vertical flywheel force sweep")
     thrust_rotor = Rotor.load("rigid-symmetric").replace(

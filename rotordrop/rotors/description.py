@@ -61,6 +61,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..params import FIELDS, Params
+from .modal import is_kept, load_matrices
 
 KINDS = ("paper", "rigid", "modal")
 SHIPPED = ("paper", "rigid-symmetric", "flywheel", "vertical-flywheel", "ross-example",
@@ -235,46 +236,6 @@ def _linear_entry(where: str, entry: dict) -> dict:
     return out
 
 
-# the modal matrices already read or made in this process, by SHA-256 and by (file, mtime,
-# size)
-_MATRICES: dict = {}
-
-
-def _load_matrices(name: str, source: str, sha256: str | None):
-    """A modal rotor's matrices: those of ``sha256`` if already read or made here, else the
-    ``.npz`` ``name`` (beside the rotor file ``source``, or a shipped rotor's)."""
-    from .modal import ModalMatrices
-    if not name:                       # made in this process and not saved
-        return _MATRICES[sha256]
-    path = Path(name)
-    if not path.is_absolute():
-        if source == "shipped":
-            path = Path(str(resources.files("rotordrop.rotors").joinpath(f"shipped/{name}")))
-        elif source and source != "case":
-            path = Path(source).parent / name
-    try:
-        stamp = path.stat()
-        key = (str(path.resolve()), stamp.st_mtime_ns, stamp.st_size)
-    except OSError:
-        key = None
-    if key is not None and key in _MATRICES and (not sha256 or
-                                                 _MATRICES[key].sha256 == sha256):
-        return _MATRICES[key]
-    matrices = ModalMatrices.load(path)
-    if sha256 and sha256 not in (matrices.sha256, matrices.archive_digest()):
-        raise ParameterError(f"matrices={str(path)!r} is not allowed: its arrays are not the "
-                             f"ones the rotor was made with (SHA-256 {matrices.sha256[:12]}..., "
-                             f"expected {sha256[:12]}...); convert the rotor again")
-    if key is not None:
-        _MATRICES[key] = matrices
-    return remember_matrices(matrices)
-
-
-def remember_matrices(matrices):
-    """Keep ``matrices`` for the rotors of this process that name their SHA-256."""
-    return _MATRICES.setdefault(matrices.sha256, matrices)
-
-
 def _param_value(where: str, key: str, value):
     """A station's Params key, converted and checked as Params checks it."""
     from ..params import _coerce
@@ -350,10 +311,11 @@ class Rotor:
     def from_ross(cls, rotor, tdb_nodes, amb_nodes=(), **options) -> "Rotor":
         """A flexible rotor (kind ``modal``) from a ROSS rotor: a ``ross.Rotor``, a file that
         ``ross.Rotor.load`` reads, or ``ross:NAME``; needs the extra ``rotordrop[ross]``. See
-        :func:`rotordrop.rotors.from_ross.from_ross` for ``options`` (``max_frequency``,
+        :func:`rotordrop.rotors.from_ross.rotor_file_data` for ``options`` (``max_frequency``,
         ``speed``, ``unbalances``, ``name``); save it with :meth:`save`."""
-        from .from_ross import from_ross
-        return from_ross(rotor, tdb_nodes=tdb_nodes, amb_nodes=amb_nodes, **options)
+        from .from_ross import rotor_file_data
+        data, name = rotor_file_data(rotor, tdb_nodes=tdb_nodes, amb_nodes=amb_nodes, **options)
+        return cls.from_dict(data, name=name, source="")
 
     @classmethod
     def from_toml(cls, text: str, name: str = "rotor", source: str = "") -> "Rotor":
@@ -412,10 +374,10 @@ class Rotor:
             matrices_file = head.pop("matrices", None)
             sha256 = head.pop("matrices_sha256", None)
             if not isinstance(matrices_file, str) or not (matrices_file
-                                                          or sha256 in _MATRICES):
+                                                          or is_kept(sha256)):
                 raise ParameterError(f"{where}[rotor] matrices={matrices_file!r} is not "
                                      "allowed: give the file name of the rotor's .npz")
-            matrices = _load_matrices(matrices_file, source, sha256)
+            matrices = load_matrices(matrices_file, source, sha256)
         orientation = head.pop("orientation", "horizontal")
         if orientation not in ORIENTATIONS:
             raise ParameterError(f"{where}[rotor] orientation={orientation!r} is not allowed: "

@@ -30,8 +30,7 @@ import scipy.linalg
 from ..bearings.catalogue import for_journal
 from ..errors import ParameterError
 from ..params import Params
-from .description import Rotor, remember_matrices
-from .modal import ModalMatrices
+from .modal import ModalMatrices, remember_matrices
 
 ROSS_DOF = 6                       # x, y, z, alpha, beta, theta a node
 DEFAULT_MAX_FREQUENCY_HZ = 3000.0
@@ -452,10 +451,12 @@ def _nodes(what: str, nodes, count: int) -> list:
     return out
 
 
-def from_ross(model, tdb_nodes, amb_nodes=(), max_frequency: float = DEFAULT_MAX_FREQUENCY_HZ,
-              speed: float | None = None, unbalances=(), name: str | None = None,
-              reduce: bool = True) -> Rotor:
-    """A rotordrop rotor (kind ``modal``) from a ROSS rotor.
+def rotor_file_data(model, tdb_nodes, amb_nodes=(),
+                    max_frequency: float = DEFAULT_MAX_FREQUENCY_HZ, speed: float | None = None,
+                    unbalances=(), name: str | None = None, reduce: bool = True
+                    ) -> tuple[dict, str]:
+    """A rotor file's data (kind ``modal``) from a ROSS rotor, and the rotor's name:
+    :meth:`rotordrop.Rotor.from_ross` reads it into a rotor.
 
     Parameters
     ----------
@@ -486,8 +487,11 @@ def from_ross(model, tdb_nodes, amb_nodes=(), max_frequency: float = DEFAULT_MAX
 
     Returns
     -------
-    Rotor
-        Save it with :meth:`Rotor.save` (a TOML beside an ``.npz``).
+    data : dict
+        The rotor file's tables, its modal matrices kept in this process by their SHA-256
+        (:func:`rotordrop.rotors.modal.remember_matrices`).
+    name : str
+        ``name``, or ``ross-rotor``.
     """
     rotor = load_model(model)
     lateral = lateral_model(rotor)
@@ -565,7 +569,7 @@ def from_ross(model, tdb_nodes, amb_nodes=(), max_frequency: float = DEFAULT_MAX
             "unbalance": [{"node": int(u[0]), "me": float(u[1]), "phase": float(u[2])}
                           for u in unbalances],
             "tdb": tdb, "amb": amb, "linear": linear, "provenance": provenance}
-    return Rotor.from_dict(data, name=name or "ross-rotor", source="")
+    return data, name or "ross-rotor"
 
 
 def _describe_model(model) -> str:

@@ -18,6 +18,7 @@ import hashlib
 import io
 import math
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -273,3 +274,47 @@ def deflection(structure, q: np.ndarray) -> np.ndarray:
     rigid = structure.extras["rigid_projector"]           # (n, n)
     bent = q - q @ rigid.T
     return np.hypot(bent @ rows[:, 0, :].T, bent @ rows[:, 1, :].T)
+
+
+# the modal matrices already read or made in this process, by SHA-256 and by (file, mtime,
+# size)
+_MATRICES: dict = {}
+
+
+def load_matrices(name: str, source: str, sha256: str | None):
+    """A modal rotor's matrices: those of ``sha256`` if already read or made here, else the
+    ``.npz`` ``name`` (beside the rotor file ``source``, or a shipped rotor's)."""
+    if not name:                       # made in this process and not saved
+        return _MATRICES[sha256]
+    path = Path(name)
+    if not path.is_absolute():
+        if source == "shipped":
+            path = Path(str(resources.files("rotordrop.rotors").joinpath(f"shipped/{name}")))
+        elif source and source != "case":
+            path = Path(source).parent / name
+    try:
+        stamp = path.stat()
+        key = (str(path.resolve()), stamp.st_mtime_ns, stamp.st_size)
+    except OSError:
+        key = None
+    if key is not None and key in _MATRICES and (not sha256 or
+                                                 _MATRICES[key].sha256 == sha256):
+        return _MATRICES[key]
+    matrices = ModalMatrices.load(path)
+    if sha256 and sha256 not in (matrices.sha256, matrices.archive_digest()):
+        raise ParameterError(f"matrices={str(path)!r} is not allowed: its arrays are not the "
+                             f"ones the rotor was made with (SHA-256 {matrices.sha256[:12]}..., "
+                             f"expected {sha256[:12]}...); convert the rotor again")
+    if key is not None:
+        _MATRICES[key] = matrices
+    return remember_matrices(matrices)
+
+
+def remember_matrices(matrices):
+    """Keep ``matrices`` for the rotors of this process that name their SHA-256."""
+    return _MATRICES.setdefault(matrices.sha256, matrices)
+
+
+def is_kept(sha256: str | None) -> bool:
+    """Whether matrices of this SHA-256 were read or made in this process."""
+    return sha256 in _MATRICES

@@ -23,7 +23,7 @@ from ..kernels.pattern import PATTERN_KEY
 from ..params import Params, prepare as prepare_row
 from .description import LINEAR_COEFFICIENTS, MODAL_KEYS, Rotor
 from .modal import sagged_shape
-from .straight_line import pattern_key
+from .sparsity import pattern_key
 
 
 @dataclass(frozen=True)

@@ -34,13 +34,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..io import write_csv_atomic, write_json_atomic
+from ..paper import PAPER, paper_numbers
 from ..params import FIELDS, TABLE1_KEYS, ParameterError, Params
 from ..solvers import SolverOptions, solver_options
 from .sweeps import case_runner, make_case
 
-PAPER = {"none": {"max_radial_force_N": 11780.0, "mean_radial_force_N": 562.51},
-         "velocity": {"max_radial_force_N": 1193.0, "mean_radial_force_N": 54.61},
-         "whirl": {"max_radial_force_N": 1490.0, "mean_radial_force_N": 52.20}}
 CASES = (("none", 0.0), ("velocity", 40.0), ("whirl", 40.0))
 FACTORS = (0.01, 0.1, 10.0, 100.0)
 STEPS = (1e-6, 5e-7, 2e-7, 1e-7)
@@ -407,7 +405,7 @@ def _conclusion(table: list[dict], refinement: list[dict]) -> str:
                      f" N, velocity {_n(best['velocity_max_N'])} N / "
                      f"{_n(best['velocity_mean_N'], '.2f')} N, whirl {_n(best['whirl_max_N'])} N"
                      f" / {_n(best['whirl_mean_N'], '.2f')} N, against the paper's "
-                     "11780 / 562.51, 1193 / 54.61, 1490 / 52.20.")
+                     f"{paper_numbers()}.")
     for r in at_roots:
         a = r["at_root"]
         parts.append(f"{r['key']} x{r['root_factor']:.3g} gives the paper's 11.78 kN "

@@ -13,7 +13,7 @@ import rotordrop as rd
 from rotordrop.checks import ross_checks as RC
 from rotordrop.checks.verification import Check, Runner
 from rotordrop.rotors import Rotor
-from rotordrop.rotors.from_ross import from_ross, import_ross
+from rotordrop.rotors.from_ross import import_ross
 from rotordrop.rotors.structure import build
 
 
@@ -118,8 +118,8 @@ def test_a_saved_ross_rotor_file_converts_as_the_object_does(tmp_path):
     ross = import_ross()
     model = ross.rotor_example()
     model.save(tmp_path / "example.toml")
-    a = from_ross(model, tdb_nodes=(1, 5), amb_nodes=(0, 6))
-    b = from_ross(tmp_path / "example.toml", tdb_nodes=(1, 5), amb_nodes=(0, 6))
+    a = Rotor.from_ross(model, tdb_nodes=(1, 5), amb_nodes=(0, 6))
+    b = Rotor.from_ross(tmp_path / "example.toml", tdb_nodes=(1, 5), amb_nodes=(0, 6))
     assert np.allclose(np.abs(a.matrices.M), np.abs(b.matrices.M), atol=1e-9)
     assert np.allclose(np.abs(a.matrices.K), np.abs(b.matrices.K), rtol=1e-9)
 
@@ -129,7 +129,7 @@ def test_the_compressor_with_speed_dependent_bearings_and_seals_against_run_moda
     mode below 3 kHz at two speeds inside the bearings' tables within 0.5 %."""
     ross = import_ross()
     model = ross.compressor_example()
-    rotor = from_ross(model, tdb_nodes=(7, 48), name="compressor")
+    rotor = Rotor.from_ross(model, tdb_nodes=(7, 48), name="compressor")
     s = build(rotor, rd.Params())
     assert len(s.linear) == 14 and rotor.matrices.n < 4 * 56
     for speed in (500.0, 1000.0):

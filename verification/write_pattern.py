@@ -8,53 +8,30 @@ only, each in column order, so that every sum is the dense loop's to the bit. Th
 are read from ``qf`` at constant offsets: the parameters still arrive at run time, only the
 pattern is compiled in.
 
-:func:`pattern_key` names a prepared rotor's pattern; :func:`rotordrop.rotors.structure.prepare`
-sets ``qi[SI_PATTERN]`` to ``PATTERN_PAPER`` where the key is the one the module was written
-for, and the engine then takes the straight-line code (any other rotor, and the paper's rotor
-with a coefficient the pattern holds as zero, takes the dense loops).
+:func:`rotordrop.rotors.sparsity.pattern_key` names a prepared rotor's pattern;
+:func:`rotordrop.rotors.structure.prepare` sets ``qi[SI_PATTERN]`` to ``PATTERN_PAPER`` where
+the key is the one the module was written for, and the engine then takes the straight-line code
+(any other rotor, and the paper's rotor with a coefficient the pattern holds as zero, takes the
+dense loops).
 
-Write the module again after an edit of the layout or of :func:`pattern_source`::
+A development script, outside the package (which never imports it): write the module again
+after an edit of the layout or of :func:`pattern_source`::
 
-    python -m rotordrop.rotors.straight_line
+    python verification/write_pattern.py
 
-(the tests check that the module in the package is what this writes).
+(``tests/test_pattern.py`` checks that the module in the package is what this writes).
 """
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 import numpy as np
 
-from .. import kernels as K
+from rotordrop import kernels as K
+from rotordrop.rotors.sparsity import pattern_key
 
-MODULE = Path(__file__).resolve().parent.parent / "kernels" / "pattern.py"
-
-
-def _regions(qi: np.ndarray) -> list[tuple[int, int]]:
-    """(start, size) in ``qf`` of every block the straight-line code reads."""
-    h = qi[:K.SI_HEAD]
-    n, m, nz = int(h[K.SI_N]), int(h[K.SI_M]), int(h[K.SI_NZ])
-    points = int(h[K.SI_NT] + h[K.SI_NA] + h[K.SI_NU])
-    return [(int(h[K.SI_F_PTS]), 2 * n * points), (int(h[K.SI_F_LAT]), n * nz),
-            (int(h[K.SI_F_DMP]), int(h[K.SI_NDMP]) * (n + 1)),
-            (int(h[K.SI_F_SDM]), int(h[K.SI_NSDM]) * (m + 1)),
-            (int(h[K.SI_F_TRS]), int(h[K.SI_NTRS]) * (m + 1)), (int(h[K.SI_F_JINV]), m * m)]
-
-
-def pattern_key(qf: np.ndarray, qi: np.ndarray) -> str:
-    """The hex SHA-256 of a prepared rotor's pattern: its layout header (``SI_PATTERN`` left
-    out), the damping terms' elements, and which coefficients of the blocks the straight-line
-    code reads are not zero."""
-    head = np.array(qi[:K.SI_HEAD], dtype=np.int64)
-    head[K.SI_PATTERN] = 0
-    digest = hashlib.sha256(head.tobytes())
-    for at, count in ((K.SI_DMP_ELEM, K.SI_NDMP), (K.SI_SDM_ELEM, K.SI_NSDM)):
-        digest.update(np.asarray(qi[qi[at]:qi[at] + qi[count]], dtype=np.int64).tobytes())
-    for start, size in _regions(qi):
-        digest.update(np.asarray(qf[start:start + size] != 0.0).tobytes())
-    return digest.hexdigest()
+MODULE = Path(K.__file__).resolve().parent / "pattern.py"
 
 
 class _Writer:
@@ -98,9 +75,9 @@ def pattern_source(qf: np.ndarray, qi: np.ndarray) -> str:
     pts = h[K.SI_F_PTS]
     w = _Writer(qf)
     out = ['"""Straight-line code for one rotor pattern (the paper\'s): written by',
-           "rotordrop.rotors.straight_line, do not edit.",
+           "verification/write_pattern.py, do not edit.",
            '"""', "", "from numba import njit", "", "from .layout import STRUCTURE_KERNEL", "",
-           "# rotordrop.rotors.straight_line.pattern_key of the rotor written for",
+           "# rotordrop.rotors.sparsity.pattern_key of the rotor written for",
            f'PATTERN_KEY = "{pattern_key(qf, qi)}"', "",
            "# its layout header, as rotordrop.kernels.structure.header reads it from qi (the key",
            "# covers the header: a rotor with this key has this header); the integrators' pattern",
@@ -181,8 +158,8 @@ def pattern_source(qf: np.ndarray, qi: np.ndarray) -> str:
 
 def paper_pattern() -> tuple[np.ndarray, np.ndarray]:
     """The paper's rotor prepared (Table 1, velocity control): the pattern written."""
-    from ..params import Params
-    from .structure import paper_structure, prepare
+    from rotordrop.params import Params
+    from rotordrop.rotors.structure import paper_structure, prepare
 
     qf, qi, _ = prepare(paper_structure(Params()), "velocity", 40.0)
     return qf, qi
