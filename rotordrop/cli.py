@@ -6,8 +6,9 @@ slip in Table 1, ``rotordrop report`` renders the HTML report,
 
 Bad input, and an output path that cannot be written, are answered before any work with one
 line on stderr that names the parameter or path, the value and what is allowed, and exit code
-2; a run that diverges exits with 3; an output that fails while or after it is written (a full
-disk) with 4, after one line naming the file and the reason, with every other output written
+2; a run that diverges, or whose adaptive step falls below its floor or spends its budget of
+evaluations (``step_too_small``, ``evaluations_exhausted``), exits with 3; an output that fails
+while or after it is written (a full disk) with 4, after one line naming the file and the reason, with every other output written
 and the metrics on stdout (and in ``--json``, status ``write_failed``); Ctrl-C exits with 130.
 Whatever was computed is written before the command exits.
 """
@@ -188,6 +189,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--stop-speed", type=_float("--stop-speed"), default=1.0,
                      metavar="RAD_S", help="--until-stop: the spin at which the run ends "
                      "(default: 1 rad/s)")
+    sim.add_argument("--max-evaluations", type=_whole("--max-evaluations"), metavar="N",
+                     help="adaptive: the budget of right-hand-side evaluations; a run that "
+                          "spends it ends with status evaluations_exhausted and exit 3 "
+                          "(default: 7e7 a simulated second of --duration, plus 1e6)")
     sw = sub.add_parser("sweep", help="run a grid of drops (all local cores, or a Dask "
                         "cluster)")
     _add_run_flags(sw, controls_list=True)
@@ -368,6 +373,65 @@ def params_from_args(args) -> tuple[Params, Rotor]:
     return params, rotor
 
 
+# the summary's name of each source of friction heat (JSON friction_heat_J)
+HEAT_SOURCE_NAMES = {"sliding": "sliding", "rolling": "rolling", "ring_rotation": "ring damping",
+                     "face": "face"}
+
+
+def _heat_sources(heat: dict) -> str:
+    """Every source of a station's friction heat (J), the first in the summary's column."""
+    parts = [f"{value:{10 if i == 0 else 0}.1f} J {HEAT_SOURCE_NAMES.get(key, key)}"
+             for i, (key, value) in enumerate(heat.items())]
+    return ", ".join(parts) if parts else "none"
+
+
+def _life_line(metrics: dict) -> str:
+    """The worst station's life: a ring's or a ball set's L10 used and static safety, or a
+    bushing's wear and how many such drops it allows."""
+    if metrics.get("wear_depth_m") is not None:
+        depth, fraction = metrics["wear_depth_m"], metrics["wear_fraction"]
+        drops = metrics["drops_to_wear_limit"]
+        return (f"  life (bushing wear)    {depth * 1e6:10.4g} um of the bore, "
+                f"{fraction:.3g} of its wear limit"
+                + (f" ({drops:.3g} such drops)" if drops else " (nothing slid)")
+                + f"; {metrics['wear_volume_m3'] * 1e9:.3g} mm^3 worn")
+    return (f"  life                   {metrics['l10_fraction']:10.3g} of L10 used"
+            + (f" ({metrics['drops_to_l10']:.3g} such drops); " if metrics["drops_to_l10"]
+               else "; ")
+            + (f"static safety C0 / max N = {metrics['static_safety']:.2f}"
+               if metrics["static_safety"] else "no load"))
+
+
+def _face_lines(metrics: dict) -> list[str]:
+    """A rotor with faces: the largest axial displacement, and a row for each station with a
+    face, as the radial table has one for each station."""
+    faces = metrics.get("face_stations")
+    if not faces:
+        return []
+    reach = max(abs(metrics["min_axial_displacement_m"]), abs(metrics["max_axial_displacement_m"]))
+    lines = [f"  max axial displacement {reach * 1e6:10.2f} um   (Zc from "
+             f"{metrics['min_axial_displacement_m'] * 1e6:.2f} to "
+             f"{metrics['max_axial_displacement_m'] * 1e6:.2f} um)",
+             "  face          max Na (N)  mean Na (N)  first contact   contact fraction  "
+             "face heat"]
+    for name in faces:
+        st = metrics["stations"][name]
+        lines.append(_station_row(name, st["max_axial_force_N"], st["mean_axial_force_N"],
+                                  st["first_axial_contact_s"],
+                                  f"{st['axial_contact_fraction']:16.3f}  "
+                                  f"{st['friction_heat_J'].get('face', 0.0):.1f} J", 11))
+    return lines
+
+
+def _station_row(name: str, peak: float, mean: float, first: float | None, rest: str,
+                 mean_width: int = 10) -> str:
+    """One station's row of the summary's tables: its peak and mean force (N), its first
+    contact (s; shown in ms), then ``rest``."""
+    return (f"    {name:<10} {peak:10.1f}  {mean:{mean_width}.2f}  "
+            + (f"{first * 1e3:10.3f} ms" if first is not None else "      none   ")
+            + f"  {rest}")
+
+
 def _summary(metrics: dict) -> str:
     first = metrics["first_contact_s"]
     if metrics.get("solver") == "adaptive":
@@ -404,10 +468,8 @@ def _summary(metrics: dict) -> str:
         f"{metrics['energy']['flow_J']:.4g} J that flowed",
     ]
     if metrics.get("max_flash_temperature_K") is not None:
-        heat = metrics["friction_heat_J"]
         lines += [
-            f"  friction heat          {heat['sliding']:10.1f} J sliding, "
-            f"{heat['rolling']:.1f} J rolling, {heat['ring_rotation']:.1f} J ring damping",
+            "  friction heat          " + _heat_sources(metrics["friction_heat_J"]),
             f"  flash temperature      {metrics['max_flash_temperature_K']:10.1f} K   at t = "
             f"{metrics['max_flash_temperature_time_s']:.6f} s",
             f"  bulk temperatures      {metrics['max_journal_temperature_K']:10.1f} K journal, "
@@ -415,11 +477,7 @@ def _summary(metrics: dict) -> str:
             f"  clearance, preload     {metrics['min_clearance_m'] * 1e6:10.2f} um least, "
             f"{metrics['max_preload_N']:.2f} N most"
             + ("  (fed back: thermal = on)" if metrics["params"]["thermal"] == "on" else ""),
-            f"  life                   {metrics['l10_fraction']:10.3g} of L10 used"
-            + (f" ({metrics['drops_to_l10']:.3g} such drops); " if metrics["drops_to_l10"]
-               else "; ")
-            + (f"static safety C0 / max N = {metrics['static_safety']:.2f}"
-               if metrics["static_safety"] else "no load")]
+            _life_line(metrics)]
         lines += [f"  depends on recording   {note}"
                   for note in metrics.get("heat_recording_dependent", [])]
     if metrics.get("actuator") == "magnetic" or "pd" in (metrics["control"], metrics.get("then")):
@@ -445,14 +503,13 @@ def _summary(metrics: dict) -> str:
         lines.append("  station       max N (N)   mean N (N)  first contact   backward whirl  "
                      "form")
         for name, st in stations.items():
-            first = st["first_contact_s"]
-            lines.append(f"    {name:<10} {st['max_radial_force_N']:10.1f}  "
-                         f"{st['mean_radial_force_N']:10.2f}  "
-                         + (f"{first * 1e3:10.3f} ms" if first is not None else "      none   ")
-                         + f"  {st['backward_whirl_revolutions']:5.0f} rev "
-                           f"{st['backward_whirl_s']:5.2f} s  {st['response_form']}")
+            lines.append(_station_row(name, st["max_radial_force_N"], st["mean_radial_force_N"],
+                                      st["first_contact_s"],
+                                      f"{st['backward_whirl_revolutions']:5.0f} rev "
+                                      f"{st['backward_whirl_s']:5.2f} s  {st['response_form']}"))
         if tilt is not None:
             lines.append(f"  max tilt               {tilt * 1e3:10.4f} mrad")
+        lines += _face_lines(metrics)
     gaps = metrics.get("gaps") or {}
     if gaps:
         lines.append("  clearances watched     " + "; ".join(
@@ -480,6 +537,7 @@ def _rrd_target(args):
 
 def cmd_simulate(args) -> int:
     from .simulation import simulate, write_failed
+    from .solvers import ENDED_EARLY
     params, rotor = params_from_args(args)
     for flag, path in (("--json", args.json), ("--save", args.save)):
         if path:
@@ -489,7 +547,7 @@ def cmd_simulate(args) -> int:
                       name=args.name, rrd=_rrd_target(args), progress=sys.stderr.isatty(),
                       then=args.then, switch_at=args.switch_at, rotor=rotor,
                       until_stop=args.until_stop, stop_speed=args.stop_speed,
-                      **solver_from_args(args))
+                      max_evaluations=args.max_evaluations, **solver_from_args(args))
     failures = list(result.metrics.get("write_errors", []))
     if args.save:
         try:
@@ -507,7 +565,7 @@ def cmd_simulate(args) -> int:
         sys.stderr.write(f"rotordrop: error: {failure}\n")
     if failures:
         return EXIT_WRITE_FAILED
-    if result.status == "diverged":
+    if result.status in ENDED_EARLY:
         return EXIT_DIVERGED
     if result.status == "interrupted":
         return EXIT_INTERRUPTED
@@ -531,6 +589,8 @@ def cmd_sweep(args) -> int:
                    **solver_from_args(args))
     print(f"rotordrop sweep: {result['cases']} cases ({result['cases_run']} run now) in "
           f"{result['wall_s']:.1f} s; tables in {result['out']}/results.csv and results.jsonl")
+    for ended in result["ended_early"]:
+        print(f"  case {ended['case']} ended early: {ended['status_message']}")
     for entry in result["thresholds"] or []:
         others = {k: v for k, v in entry.items() if k not in (
             "control", "grid_forces_N", "grid_backward_whirl", "threshold_N", "bracket_N",

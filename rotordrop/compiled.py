@@ -17,6 +17,7 @@ start at once one compiles (under a file lock) and the others then load its kern
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import sys
 import threading
@@ -74,7 +75,7 @@ def compile_kernels(reference: bool = False, adaptive: bool = False,
         + (["reference"] if reference else [])
     todo = [path for path in wanted if path not in _done]
     if todo:
-        _run_paths(todo)
+        _run_paths(todo, hint=True)
 
 
 def compile_all(jobs: int = 1) -> list[dict]:
@@ -123,22 +124,34 @@ def _makespan(seconds: list[float], jobs: int) -> float:
     return max(loads)
 
 
-def _announce(seconds: float) -> None:
-    sys.stderr.write(f"compiling rotordrop's kernels for this machine, once: about "
-                     f"{seconds:.0f} s\n")
+def _announce(seconds: float, hint: bool = False) -> None:
+    """Say on stderr that kernels compile, and for about how long (``seconds``); with ``hint``,
+    in a terminal, that ``rotordrop compile`` would compile every path still missing ahead,
+    on every core, and in about how long against the first drops of each kind one after the
+    other."""
+    text = f"compiling rotordrop's kernels for this machine, once: about {seconds:.0f} s"
+    jobs = os.cpu_count() or 1
+    if hint and jobs > 1 and sys.stderr.isatty():
+        missing = sorted((TYPICAL_COMPILE_S[p] for p in PATHS
+                          if not compiled_marker(p).exists()), reverse=True)
+        text += (f"\n  (`rotordrop compile` compiles every kernel ahead on all {jobs} cores: "
+                 f"about {_makespan(missing, jobs):.0f} s for all of them, against "
+                 f"{sum(missing):.0f} s for the first drops of each kind one after the other)")
+    sys.stderr.write(text + "\n")
     sys.stderr.flush()
 
 
-def _run_paths(paths: list[str], announce: bool = True) -> list[dict]:
+def _run_paths(paths: list[str], announce: bool = True, hint: bool = False) -> list[dict]:
     """Call every kernel of ``paths`` once on a one-step problem; where a path is not yet
-    compiled for this machine, announce it (unless ``announce`` is False), compile under the
+    compiled for this machine, announce it (unless ``announce`` is False; with ``hint``, as a
+    run does, with :func:`_announce`'s word on ``rotordrop compile``), compile under the
     path's lock and mark it done."""
     rows: list[dict] = []
     with interrupts_deferred():
         steps = {path: _steps(path) for path in paths}
         missing = [p for p in paths if not compiled_marker(p).exists()]
         if missing and announce:
-            _announce(sum(TYPICAL_COMPILE_S[p] for p in missing))
+            _announce(sum(TYPICAL_COMPILE_S[p] for p in missing), hint)
         total = sum(len(steps[p]) for p in missing) if announce else 0
         with _progress(total) as advance:
             for path in paths:

@@ -97,6 +97,10 @@ def _ball_set_stiffness(p: Params) -> float:
     return balls.under_load(balls.static_rating())["stiffness_N_per_m"]
 
 
+# the element of the radial friction law's slope among a station's rates
+RADIAL_FRICTION = "friction regularisation (mu_s*N/v_eps"
+
+
 def _ring_rates(p, mobility, load, where, k_contact, c_contact, pair, kb, kb_name) -> dict:
     """:func:`tdb_rates` with the ring's radial stiffness ``kb`` (N/m), named ``kb_name``."""
     return {
@@ -165,8 +169,8 @@ def _limit(rates: dict) -> tuple[float, str]:
     return (RK4_STABILITY_RADIUS / rate if rate > 0 else math.inf), element
 
 
-def structure_stability_limit(s: S.Structure, force: float = 0.0,
-                              laws: tuple = ()) -> tuple[float, str]:
+def structure_stability_limit(s: S.Structure, force: float = 0.0, laws: tuple = (),
+                              stick_treated: bool = False) -> tuple[float, str]:
     """Largest RK4 step (s) that the stiffest element of rotor structure ``s`` allows, and that
     element's description.
 
@@ -178,13 +182,18 @@ def structure_stability_limit(s: S.Structure, force: float = 0.0,
     structure's own fastest mode, damping rate and nutation at the drop's spin; the torsion.
     The limit is 2.78 / fastest rate. A sustained whirl presses far harder than the static
     load, so :func:`rotordrop.simulate` checks the step again at the largest sustained contact
-    force it met and warns when the friction may have chattered."""
+    force it met and warns when the friction may have chattered. ``stick_treated``: the
+    adaptive solver's semi-implicit stick treatment (stick_tau > 0) relaxes the touch-down
+    bearings' radial friction, whose slope then sets no step (their faces' it does not
+    treat)."""
     weight = abs(float(s.translation[0] @ s.gravity))  # the virtual work of a unit X shift
     rates = {}
     for st in s.tdb:
         point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
-        rates.update(tdb_rates(st.params, point, S.slip_mobility(s, st), weight + force,
-                               f"tdb.{st.name} "))
+        station = tdb_rates(st.params, point, S.slip_mobility(s, st), weight + force,
+                            f"tdb.{st.name} ")
+        rates.update({element: rate for element, rate in station.items()
+                      if not (stick_treated and RADIAL_FRICTION in element)})
     for st in s.amb:
         point = float(np.linalg.eigvalsh(s.point_mobility(st.rows)).max())
         rates.update(amb_rates(st.params, point, laws, f"amb.{st.name} ", "its plane"))
@@ -441,7 +450,8 @@ class StructureDriver:
         """A rotor with faces: each tdb station's axial keys (``max_axial_force_N``,
         ``mean_axial_force_N`` from the face force's impulse, ``first_axial_contact_s``,
         ``axial_contact_fraction``, and the face's sliding heat, J) and the run's least and
-        largest Zc (m); ({}, {}) for a rotor without faces."""
+        largest Zc (m) and its stations with faces (``face_stations``); ({}, {}) for a rotor
+        without faces."""
         if not self.lay.nf:
             return {}, {}
         lay = self.lay
@@ -461,7 +471,9 @@ class StructureDriver:
                 "axial_contact_fraction": float(m[K.M_AX_STEPS] / samples) if samples else 0.0,
                 "face_heat_J": float(y[e + K.FQ_E_SLIDING])}
         run = {"min_axial_displacement_m": float(self.mg[K.M_AX_ZMIN]),
-               "max_axial_displacement_m": float(self.mg[K.M_AX_ZMAX])}
+               "max_axial_displacement_m": float(self.mg[K.M_AX_ZMAX]),
+               "face_stations": [self.s.tdb[face["station"]].name
+                                 for face in self.s.axial["faces"]]}
         return out, run
 
     def heat_totals(self, y) -> dict:

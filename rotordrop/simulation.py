@@ -34,7 +34,7 @@ from .rotors import Rotor
 from .rotors.description import split_keys
 from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
-from .solvers import SolverOptions, solver_options, structure_tolerances
+from .solvers import STATUS_TEXT, SolverOptions, solver_options, structure_tolerances
 from .thermal import (HEAT_KEYS, Folded, GrowthLoop, StationSeries, static_equivalent_load,
                       station_heat)
 from .thermal import SERIES as THERMAL_SERIES
@@ -43,8 +43,7 @@ RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS  # the region reaches -2.785 and 2
 # relevitated: N = 0 and the journal within c/2 of the centre at every step from t_r to the end,
 # and at least this much of the run after t_r (s)
 RELEVITATION_HOLD_S = 0.2
-STATUS_TEXT = {K.STATUS_OK: "ok", K.STATUS_NONFINITE: "diverged",
-               K.STATUS_PENETRATION: "diverged", K.STATUS_STEP_UNDERFLOW: "diverged"}
+
 
 def available_memory() -> int:
     """Bytes of memory available to a new allocation (MemAvailable), or a large number."""
@@ -201,11 +200,21 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
         raise ParameterError(f"control={control!r} is not allowed with rotor "
                              f"{rotor.name!r}: it has no [amb] station, so only none")
     limit, element = structure_stability_limit(structure, force if control != "none"
-                                               else 0.0, laws)
+                                               else 0.0, laws,
+                                               stick_treated=solver.adaptive
+                                               and solver.stick_tau > 0)
     width = 1 + Layout.of(structure).ny + (len(structure.tdb) + len(structure.amb)) * K.NAUX
     if dt > limit and not solver.adaptive:
         raise ParameterError(f"dt={dt:g} s is not allowed: RK4 is stable only for dt <= "
                              f"{limit:.3g} s, set by the {element}")
+    # the adaptive solver's steps are bound by the same element (Dormand-Prince's stability
+    # reaches a little further on the negative real axis than RK4's): where that bound is below
+    # its floor the run could not go on past the element's first grip
+    explicit = limit * K.DP_STABILITY_RADIUS / K.RK4_STABILITY_RADIUS
+    if solver.adaptive and explicit < K.DP_MIN_STEP:
+        raise ParameterError(f"solver='adaptive' is not allowed for this run: its steps would "
+                             f"fall below its floor of {K.DP_MIN_STEP:g} s, since an explicit "
+                             f"step is stable only below {explicit:.3g} s, set by the {element}")
     records = steps // record_every + 1
     need = records * width * 8
     have = available_memory()
@@ -437,7 +446,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
              impact_capacity=200_000, then=None, switch_at=None, solver="rk4", rtol=None,
              atol=None, max_step=None, stick_tau=None, landing_tol=None, rotor=None,
-             until_stop=False, stop_speed=1.0) -> Result:
+             until_stop=False, stop_speed=1.0, max_evaluations=None) -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (docs/model.md).
 
     Parameters
@@ -487,6 +496,11 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         follow), largest step (s), stick relaxation time (s; 0: off) and the tolerance (m) to
         which contact entries and exits land on delta = 0; defaults in
         :mod:`rotordrop.solvers`. Refused with ``rk4``.
+    max_evaluations : int, optional
+        The adaptive solver's budget of right-hand-side evaluations (default
+        :func:`rotordrop.solvers.default_max_evaluations` of ``duration``: 7e7 a simulated
+        second plus 1e6); a run that spends it ends with status ``evaluations_exhausted``.
+        Refused with ``rk4``.
     rotor : Rotor, str or path-like, optional
         The rotor: ``paper`` (the default), ``rigid-symmetric``, ``flywheel`` or a rotor file
         (:mod:`rotordrop.rotors.description`).
@@ -499,7 +513,10 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     -------
     Result
         ``status`` is "ok", "diverged" (non-finite state or penetration beyond the clearance;
-        the arrays stop there), "interrupted" (KeyboardInterrupt; the arrays stop at the last
+        the arrays stop there), "step_too_small" (the adaptive solver's step fell below its
+        floor, :func:`rotordrop.kernels.dopri.step_floor`: the arrays stop at the last step
+        taken), "evaluations_exhausted" (the adaptive solver spent ``max_evaluations``; the
+        same), "interrupted" (KeyboardInterrupt; the arrays stop at the last
         finished chunk) or "write_failed" (the run is whole, but its recording could not be
         written: ``metrics["write_errors"]`` says which file and why).
 
@@ -508,7 +525,8 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     ParameterError
         On bad input, and when the recording's path cannot be written, before any work.
     """
-    options = solver_options(solver, rtol, atol, max_step, stick_tau, landing_tol)
+    options = solver_options(solver, rtol, atol, max_step, stick_tau, landing_tol,
+                             max_evaluations)
     run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at,
                options, rotor, until_stop, stop_speed)
     if run.stop_speed is not None:  # the stop is checked once a chunk: at most 10 ms late
@@ -667,7 +685,8 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
     t_end = run.steps * run.dt
     chunk_s = max(1, int(chunk_steps)) * run.dt
     tol = structure_tolerances(run.structure, options)
-    st = K.initial_solver_state(min(run.dt, options.max_step), options.landing_tol)
+    st = K.initial_solver_state(min(run.dt, options.max_step), options.landing_tol,
+                                options.evaluations(run.duration))
     wall = time.perf_counter()
     status_code = K.STATUS_OK
     rows_sent = 0
@@ -710,7 +729,10 @@ def _integrate_adaptive(result, run, driver, y, progress, chunk_steps, on_chunk,
               "contact_events": int(st[K.S_EVENTS]),
               "event_retakes": int(st[K.S_EVENT_TRIES]),
               "unlanded_events": int(st[K.S_EVENT_MISSES]),
-              "max_landing_delta_m": float(st[K.S_MAX_EVENT_DELTA])}
+              "max_landing_delta_m": float(st[K.S_MAX_EVENT_DELTA]),
+              "max_evaluations": options.evaluations(run.duration),
+              "step_floor_s": float(st[K.S_FLOOR]),
+              "min_step_floor_s": float(st[K.S_MIN_STEP])}
     result.metrics = _metrics(result, run, driver, y, counts, status_code, status, wall)
     if growth is not None:
         growth.report(result.metrics)
@@ -887,8 +909,19 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
     if status_code == K.STATUS_NONFINITE:
         reason = f"diverged: non-finite state at t = {t_end:.9g} s"
     elif status_code == K.STATUS_STEP_UNDERFLOW:
-        reason = (f"diverged: the adaptive solver's step fell below {K.DP_MIN_STEP:g} s at "
-                  f"t = {t_end:.9g} s")
+        floor = counts["step_floor_s"]
+        fixed = counts["min_step_floor_s"]
+        which = (f"its floor of {fixed:g} s" if floor <= fixed else
+                 f"its floor of {floor:.3g} s, {K.DP_MIN_STEP_ULPS:g} spacings of the "
+                 "floating-point time there")
+        reason = (f"step_too_small: the adaptive solver's step fell below {which} at "
+                  f"t = {t_end:.9g} s (a contact or friction law stiffer than an explicit step "
+                  "can follow; the results stop there)")
+    elif status_code == K.STATUS_EVALUATIONS:
+        reason = (f"evaluations_exhausted: the adaptive solver spent its budget of "
+                  f"{counts['max_evaluations']} right-hand-side evaluations at t = "
+                  f"{t_end:.9g} s of {run.duration:g} s (--max-evaluations; the results stop "
+                  "there)")
     elif status_code == K.STATUS_PENETRATION:
         clearance = (p.clearance if run.structure is None
                      else ", ".join(f"{st.params.clearance:g}" for st in run.structure.tdb))
@@ -955,7 +988,8 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
         "min_step_s": counts["min_step_s"],
         "max_step_s": counts["max_step_s"],
         **{key: counts[key] for key in ("contact_events", "event_retakes", "unlanded_events",
-                                        "max_landing_delta_m") if key in counts},
+                                        "max_landing_delta_m", "max_evaluations")
+           if key in counts},
         **run.solver.to_dict(),
         "wall_s": wall,
         "ns_per_step": 1e9 * wall / done if done else None,

@@ -40,6 +40,13 @@ Defaults, and why
 ``landing_tol = 1e-10`` (m)
     a contact entry ends its step with 0 < delta <= 1e-10 m, an exit with -1e-10 <= delta < 0
     (0.05 N of elastic force at Kc = 5e8 N/m).
+``max_evaluations``: ``EVALUATIONS_PER_S`` a second of the duration, plus ``EVALUATIONS_BASE``
+    the last guard of a run that cannot make progress (status ``evaluations_exhausted``; the
+    step's floor, status ``step_too_small``, comes first:
+    :func:`rotordrop.kernels.dopri.step_floor`).
+    7e7 a simulated second is a step of 0.1 us on average, 4 to 10 times shorter than the
+    shortest step the shipped rotors' drops take (0.26-1 us, 0.3 s adaptive drops) and 100 times
+    the evaluations of the vertical flywheel's 314 s spin-down (2.4e8, 7.7e5 a second).
 """
 
 from __future__ import annotations
@@ -57,6 +64,22 @@ DEFAULTS = {"rtol": 1e-7, "atol": 1e-10, "max_step": 1e-4, "stick_tau": 1e-5,
             "landing_tol": 1e-10}
 # allowed ranges: below rtol 1e-12 the error estimate is rounding; above 1e-2 it is not a drop
 RTOL_RANGE = (1e-12, 1e-2)
+# a run's status from its kernel's code
+STATUS_TEXT = {K.STATUS_OK: "ok", K.STATUS_NONFINITE: "diverged",
+               K.STATUS_PENETRATION: "diverged", K.STATUS_STEP_UNDERFLOW: "step_too_small",
+               K.STATUS_EVALUATIONS: "evaluations_exhausted"}
+# the statuses of a run that ended before its duration because it could not go on (the
+# command exits 3 on each; what was computed up to there is kept)
+ENDED_EARLY = ("diverged", "step_too_small", "evaluations_exhausted")
+# the default budget of right-hand-side evaluations: this many a simulated second, plus a base
+EVALUATIONS_PER_S = 7e7
+EVALUATIONS_BASE = 1e6
+
+
+def default_max_evaluations(duration: float) -> int:
+    """The adaptive solver's default budget of right-hand-side evaluations for a run of
+    ``duration`` (s)."""
+    return int(EVALUATIONS_BASE + EVALUATIONS_PER_S * duration)
 
 
 @dataclass(frozen=True)
@@ -69,18 +92,27 @@ class SolverOptions:
     max_step: float = DEFAULTS["max_step"]
     stick_tau: float = DEFAULTS["stick_tau"]
     landing_tol: float = DEFAULTS["landing_tol"]
+    # the budget of right-hand-side evaluations; None: default_max_evaluations of the duration
+    max_evaluations: int | None = None
 
     @property
     def adaptive(self) -> bool:
         return self.solver == "adaptive"
 
     def to_dict(self) -> dict:
-        """The options as JSON keys (``solver`` alone for RK4)."""
+        """The options as JSON keys (``solver`` alone for RK4; ``max_evaluations`` where it was
+        given: a run's JSON gives the budget it had, default or not)."""
         if not self.adaptive:
             return {"solver": self.solver}
+        given = {} if self.max_evaluations is None else {"max_evaluations": self.max_evaluations}
         return {"solver": self.solver, "rtol": self.rtol, "atol": self.atol,
                 "max_step": self.max_step, "stick_tau": self.stick_tau,
-                "landing_tol": self.landing_tol}
+                "landing_tol": self.landing_tol, **given}
+
+    def evaluations(self, duration: float) -> int:
+        """The budget of right-hand-side evaluations of a run of ``duration`` (s)."""
+        return (default_max_evaluations(duration) if self.max_evaluations is None
+                else self.max_evaluations)
 
 
 def _positive(name: str, value, allowed: str, zero: bool = False) -> float:
@@ -93,14 +125,15 @@ def _positive(name: str, value, allowed: str, zero: bool = False) -> float:
 
 
 def solver_options(solver="rk4", rtol=None, atol=None, max_step=None, stick_tau=None,
-                   landing_tol=None) -> SolverOptions:
-    """Validate the integrator options; ``None`` means the default. The tolerances belong to
-    the adaptive solver: given with ``rk4`` they are refused."""
+                   landing_tol=None, max_evaluations=None) -> SolverOptions:
+    """Validate the integrator options; ``None`` means the default. The tolerances and the
+    budget of evaluations belong to the adaptive solver: given with ``rk4`` they are
+    refused."""
     if solver not in SOLVERS:
         raise ParameterError(f"solver={solver!r} is not allowed: choose one of "
                              + ", ".join(SOLVERS))
     given = {"rtol": rtol, "atol": atol, "max_step": max_step, "stick_tau": stick_tau,
-             "landing_tol": landing_tol}
+             "landing_tol": landing_tol, "max_evaluations": max_evaluations}
     if solver == "rk4":
         for name, value in given.items():
             if value is not None:
@@ -108,7 +141,14 @@ def solver_options(solver="rk4", rtol=None, atol=None, max_step=None, stick_tau=
                                      "takes the fixed step dt; tolerances need --solver "
                                      "adaptive")
         return SolverOptions("rk4")
-    values = {name: DEFAULTS[name] if value is None else value for name, value in given.items()}
+    if max_evaluations is not None:
+        if isinstance(max_evaluations, bool) or not isinstance(
+                max_evaluations, (int, np.integer)) or max_evaluations < 1:
+            raise ParameterError(f"max_evaluations={max_evaluations!r} is not allowed: give a "
+                                 "whole number >= 1 of right-hand-side evaluations")
+        max_evaluations = int(max_evaluations)
+    values = {name: DEFAULTS[name] if value is None else value for name, value in given.items()
+              if name != "max_evaluations"}
     low, high = RTOL_RANGE
     rtol = _positive("rtol", values["rtol"], f"give a relative tolerance in [{low:g}, {high:g}]")
     if not low <= rtol <= high:
@@ -121,7 +161,8 @@ def solver_options(solver="rk4", rtol=None, atol=None, max_step=None, stick_tau=
                           zero=True)
     landing_tol = _positive("landing_tol", values["landing_tol"],
                             "give a landing tolerance > 0 in m")
-    return SolverOptions("adaptive", rtol, atol, max_step, stick_tau, landing_tol)
+    return SolverOptions("adaptive", rtol, atol, max_step, stick_tau, landing_tol,
+                         max_evaluations)
 
 
 def contact_frequency(p: Params, point_mobility: float | None = None) -> float:

@@ -51,32 +51,44 @@ DP_STABILITY_RADIUS = 3.3  # on the negative real axis (3.31)
 # gap (in clearances) beyond which a trial step that stays clear of the ring at its ends and its
 # stages is not searched for a contact in between
 DP_FAR = 0.02
-# the adaptive solver gives up (STATUS_STEP_UNDERFLOW) when the error test rejects a step this
-# short (s)
-DP_MIN_STEP = 1e-13
+# the adaptive solver's floor (s): it gives up (STATUS_STEP_UNDERFLOW) when the error test
+# rejects a step shorter than the floor, or accepts one that it did not shorten to land an
+# event or a window's end. The floor is the larger of DP_MIN_STEP and DP_MIN_STEP_ULPS spacings
+# of the floating-point time at t (scipy's solve_ivp takes 10 spacings alone): below it a run
+# of seconds would take more than 1e12 steps, and a contact or a friction law that needs such
+# steps is stiffer than any explicit step can follow
+DP_MIN_STEP = 1e-12
+DP_MIN_STEP_ULPS = 10.0
 # at most this many trial steps to land one contact entry or exit within its tolerance
 DP_EVENT_TRIES = 12
 
 # --- the adaptive solver's carried state (float64 array, caller-owned, across chunks) -----------
+# S_MAX_RHS: the budget of right-hand-side evaluations (STATUS_EVALUATIONS once spent);
+# S_MIN_STEP: the floor's fixed part (s; DP_MIN_STEP); S_FLOOR: the floor in force when the
+# run gave up (s)
 (S_T, S_H, S_ERR_PREV, S_STEPS, S_REJECTED, S_RHS, S_MIN_H, S_MAX_H, S_NEXT_ROW, S_WINDOW,
  S_EVENTS, S_EVENT_MISSES, S_EVENT_TRIES, S_MAX_EVENT_DELTA, S_LANDING_TOL, S_REJECTED_LAST,
- S_H_PREV, S_HAVE_K1) = range(18)
-NSTATE = 18
+ S_H_PREV, S_HAVE_K1, S_MAX_RHS, S_MIN_STEP, S_FLOOR) = range(21)
+NSTATE = 21
 # tolerance array rows: absolute tolerance of each state, relative tolerance of each state
 TOL_ABS, TOL_REL = 0, 1
 
 
-def initial_solver_state(h0, landing_tol):
+def initial_solver_state(h0, landing_tol, max_evaluations=np.inf, min_step=DP_MIN_STEP):
     """A fresh carried state of the adaptive solver
     (:func:`~rotordrop.kernels.dopri_structure.integrate_structure_adaptive`): t = 0, first
     trial step ``h0`` (s), contact entries and exits landed within ``landing_tol`` (m) of
-    delta = 0."""
+    delta = 0, at most ``max_evaluations`` right-hand-side evaluations, the floor's fixed part
+    ``min_step`` (s; :func:`step_floor`)."""
     st = np.zeros(NSTATE)
+    st[S_MAX_RHS] = max_evaluations
+    st[S_MIN_STEP] = min_step
     st[S_H] = h0
     st[S_ERR_PREV] = 1e-4
     st[S_MIN_H] = np.inf
     st[S_LANDING_TOL] = landing_tol
     st[S_H_PREV] = h0
+    st[S_FLOOR] = min_step
     return st
 
 
@@ -117,3 +129,11 @@ def fold_refined_peak(m, n_force, delta, theta, best_n, best_theta, t, h):
         m[M_MAXDELTA] = delta
         m[M_TMAXDELTA] = t + theta * h
 
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False)
+def step_floor(t, min_step):
+    """The adaptive solver's floor (s) at time ``t`` (s): ``min_step`` (s; DP_MIN_STEP unless
+    a caller sets another), or DP_MIN_STEP_ULPS spacings of the floating-point time at ``t``
+    where that is larger."""
+    return max(min_step, DP_MIN_STEP_ULPS * (np.nextafter(abs(t), np.inf) - abs(t)))

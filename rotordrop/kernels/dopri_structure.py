@@ -22,17 +22,18 @@ from .actuator import law_at
 from .contact import _rotate, normal_force
 from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, A63, A64, A65, A71,
                     A73, A74, A75, A76, DP_ALPHA, DP_BETA, DP_EVENT_TRIES, DP_FAR, DP_GROW_MAX,
-                    DP_MIN_STEP, DP_SAFETY, DP_SHRINK_MAX, E1, E3, E4, E5, E6, E7, S_ERR_PREV,
-                    S_EVENTS, S_EVENT_MISSES, S_EVENT_TRIES, S_H, S_HAVE_K1, S_H_PREV,
-                    S_LANDING_TOL, S_MAX_EVENT_DELTA, S_MAX_H, S_MIN_H, S_NEXT_ROW, S_REJECTED,
-                    S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW, TOL_ABS, TOL_REL, _dense_one,
-                    _dense_weights, fold_refined_peak)
+                    DP_SAFETY, DP_SHRINK_MAX, E1, E3, E4, E5, E6, E7, S_ERR_PREV, S_EVENTS,
+                    S_EVENT_MISSES, S_EVENT_TRIES, S_FLOOR, S_H, S_HAVE_K1, S_H_PREV,
+                    S_LANDING_TOL, S_MAX_EVENT_DELTA, S_MAX_H, S_MAX_RHS, S_MIN_H, S_MIN_STEP,
+                    S_NEXT_ROW, S_REJECTED, S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW,
+                    TOL_ABS, TOL_REL, _dense_one, _dense_weights, fold_refined_peak,
+                    step_floor)
 from .axial import face_penetration
 from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, M_EP_PEAK,
                      M_MAXDELTA, M_MAXN, M_SWITCH_T, M_TMAXDELTA, NFC, NFS, NRING, Q_AMB_OFF,
                      Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB, RG_YB, SI_AXIAL, SI_F_FACES, SI_N, SI_NA,
                      SI_NF, SI_NMOTION, SI_NU, SI_NPOS, SI_NT, SI_NY, SI_RING, SI_S_FACE,
-                     STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
+                     STATUS_EVALUATIONS, STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from .metrics import _sample
 from .pattern import PATTERN_HEADER
 from .structure import (_point, _points, first_on_its_spin, fold_tilt, header,
@@ -315,7 +316,11 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
     -------
     status : int
         STATUS_OK, or STATUS_NONFINITE / STATUS_PENETRATION at the state that failed, or
-        STATUS_STEP_UNDERFLOW when the error test rejects steps shorter than DP_MIN_STEP.
+        STATUS_STEP_UNDERFLOW when the error test rejects a step shorter than the floor
+        (:func:`~rotordrop.kernels.dopri.step_floor`) or accepts one that was not shortened
+        to land somewhere (``st[S_FLOOR]`` the floor, the state the last accepted step's), or
+        STATUS_EVALUATIONS before a trial step once ``st[S_RHS]`` has reached
+        ``st[S_MAX_RHS]``.
     """
     literally(pattern)
     hd = PATTERN_HEADER if pattern else header(qi)
@@ -381,6 +386,9 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         tries = 0
         events = 0
         while True:
+            if st[S_RHS] >= st[S_MAX_RHS]:
+                status = STATUS_EVALUATIONS
+                break
             err = _structure_dp_step(y, h_try, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new,
                                      aux_stage, aux_new, tol, scr, sdelta)
             st[S_RHS] += 6.0
@@ -427,7 +435,9 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
                 if events > 0:
                     st[S_EVENT_MISSES] += events
                 break
-            if h_try < DP_MIN_STEP:
+            floor = step_floor(t, st[S_MIN_STEP])
+            if h_try < floor:
+                st[S_FLOOR] = floor
                 status = STATUS_STEP_UNDERFLOW
                 break
             st[S_REJECTED] += 1.0
@@ -467,11 +477,16 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
             row += 1
         st[S_STEPS] += 1.0
         st[S_H_PREV] = h_try
+        crawled = False  # an error-controlled step below the floor: the last one taken
         if not cut and tries == 0:
             if h_try < st[S_MIN_H]:
                 st[S_MIN_H] = h_try
             if h_try > st[S_MAX_H]:
                 st[S_MAX_H] = h_try
+            floor = step_floor(t, st[S_MIN_STEP])
+            if h_try < floor:
+                st[S_FLOOR] = floor
+                crawled = True
         e = max(err, 1e-10)
         fac = e ** DP_ALPHA / err_prev ** DP_BETA / DP_SAFETY
         fac = max(1.0 / DP_GROW_MAX, min(DP_SHRINK_MAX, fac))
@@ -503,6 +518,9 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
                     aux0[s, j] = aux_new[s, j]
         status = structure_check(y, k[0], aux0, qi, hd, qs)
         if status != STATUS_OK:
+            break
+        if crawled:
+            status = STATUS_STEP_UNDERFLOW
             break
     st[S_T] = t
     st[S_H] = h

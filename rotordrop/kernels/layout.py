@@ -118,7 +118,11 @@ NWIN = 14
 IMP_T_ONSET, IMP_T_PEAK, IMP_PEAK, IMP_T_END = range(4)
 NIMP = 4
 
-STATUS_OK, STATUS_NONFINITE, STATUS_PENETRATION, STATUS_STEP_UNDERFLOW = 0, 1, 2, 3
+# what a run's kernel returns: it went on to its end (OK), its state was not finite, a contact
+# went beyond the clearance, the adaptive solver's step fell below its floor, or the adaptive
+# solver spent its budget of right-hand-side evaluations
+(STATUS_OK, STATUS_NONFINITE, STATUS_PENETRATION, STATUS_STEP_UNDERFLOW,
+ STATUS_EVALUATIONS) = range(5)
 
 TWO_PI = 2.0 * math.pi
 

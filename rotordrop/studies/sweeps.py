@@ -45,7 +45,7 @@ from ..compiled import interrupts_deferred
 from ..io import (OutputError, check_folder, folder_lock, json_safe, remove_stale_temporaries,
                  write_json_atomic, write_svg_atomic, write_text_atomic)
 from ..params import CONTROLS, FIELDS, ParameterError, Params
-from ..solvers import SolverOptions, solver_options
+from ..solvers import ENDED_EARLY, SolverOptions, solver_options
 
 GRID_KEYS_EXTRA = ("force",)
 TIMING_KEYS = ("wall_s", "ns_per_step", "rrd")
@@ -580,11 +580,15 @@ def _regime(out: Path, sweep_plan, rows: list[dict]) -> dict | None:
     maps = {}
     for control in sweep_plan.controls:
         grid = [[None] * len(xs) for _ in ys]
+        ended = []   # the cells whose run ended before its duration: no form, marked
         for row in rows:
             if row["control"] != control:
                 continue
             i, j = ys.index(_value(row, ky)), xs.index(_value(row, kx))
-            grid[i][j] = row["response_form"]
+            if row.get("status", "ok") in ENDED_EARLY:
+                ended.append([i, j, row["status"]])
+            else:
+                grid[i][j] = row["response_form"]
         examples = {}
         for form in FORMS:
             for row in rows:
@@ -592,7 +596,7 @@ def _regime(out: Path, sweep_plan, rows: list[dict]) -> dict | None:
                     examples[form] = {kx: _value(row, kx), ky: _value(row, ky)}
                     break
         maps[control] = {"x_key": kx, "x": list(xs), "y_key": ky, "y": list(ys),
-                         "forms": grid, "examples": examples}
+                         "forms": grid, "examples": examples, "ended_early": ended}
         _draw_regime(out / f"regime_{control}.svg", maps[control], control)
     write_json_atomic(out / "regime.json", maps)
     return maps
@@ -608,6 +612,7 @@ def regime_figure(regime: dict, title: str):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     from ..forms import FORMS
@@ -622,8 +627,13 @@ def regime_figure(regime: dict, title: str):
     ax.set_xlabel(regime["x_key"])
     ax.set_ylabel(regime["y_key"])
     ax.set_title(title)
-    ax.legend(handles=[Patch(color=FORM_COLOURS[f], label=f.replace("_", " ")) for f in FORMS],
-              fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    handles = [Patch(color=FORM_COLOURS[f], label=f.replace("_", " ")) for f in FORMS]
+    ended = regime.get("ended_early", [])
+    if ended:  # runs that stopped before their duration: no form, a cross
+        ax.scatter([j for _, j, _ in ended], [i for i, _, _ in ended], marker="x", c="k")
+        handles.append(Line2D([], [], marker="x", color="k", linestyle="",
+                              label="ended early (status)"))
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     return fig
 
@@ -805,7 +815,10 @@ def sweep(controls=("velocity",), force=40.0, grid=(), params: Params | dict | N
                "rotor": sweep_plan.rotor.name if sweep_plan.rotor is not None else "paper",
                "samples": sweep_plan.samples, "seed": sweep_plan.seed if sampled else None,
                "vary": [d.text for d in sweep_plan.vary],
-               "design_force": probability["design_force"] if sampled else None}
+               "design_force": probability["design_force"] if sampled else None,
+               "ended_early": [{"case": row["case"], "status": row["status"],
+                                "status_message": row["status_message"]}
+                               for row in rows if row.get("status", "ok") in ENDED_EARLY]}
     write_json_atomic(out / "summary.json", summary)
     return {**summary, "rows": rows, "regime": regime,
             "probability": probability["probability"] if sampled else None}
