@@ -17,6 +17,7 @@ from . import forms as F
 from . import kernels as K
 from .params import Params
 from .rotors import structure as S
+from .stations import bushing
 
 RK4_STABILITY_RADIUS = K.RK4_STABILITY_RADIUS
 # the paper's 11-DOF state by name: the columns of a result saved before the one engine, and
@@ -113,11 +114,12 @@ def _ring_rates(p, mobility, load, where, k_contact, c_contact, pair, kb, kb_nam
         f"{where}ring damping (Cb={p.Cb:g} N s/m)": p.Cb * (1.0 / p.Mb + 1.0 / p.Mh),
         f"{where}housing damping (Chx={p.Chx:g}, Chy={p.Chy:g} N s/m)":
             (max(p.Chx, p.Chy) + p.Cb) / p.Mh,
-        f"{where}ring rotational damping (Cb_psi={p.Cb_psi:g} N m s/rad)": p.Cb_psi / p.Jb,
-        f"{where}friction regularisation (mu_s*N/v_eps at N={load:.4g} N, v_eps={p.v_eps:g} "
+        f"{where}ring rotational damping (Cb_psi={p.Cb_psi:g} N m s/rad)":
+            p.Cb_psi * bushing.ring_inverse_inertia(p),
+        f"{where}{RADIAL_FRICTION} at N={load:.4g} N, v_eps={p.v_eps:g} "
         "m/s)": p.mu_s * load / p.v_eps * mobility,
         f"{where}rolling-torque regularisation (w_eps={p.w_eps:g} rad/s)":
-            p.mu_psi * (p.N0 + load) * p.Rm / p.w_eps / p.Jb,
+            p.mu_psi * (p.N0 + load) * p.Rm / p.w_eps * bushing.ring_inverse_inertia(p),
     }
 
 
@@ -141,7 +143,7 @@ def face_rates(s: S.Structure) -> dict:
         rates[f"{where}ring support damping (Cb_axial={f['cb']:g} N s/m)"] = f["cb"] / f["mb"]
         rates[f"{where}friction regularisation (mu_s*N_a/v_eps at N_a={load:.4g} N, "
               f"v_eps={p.v_eps:g} m/s)"] = (p.mu_s * load / p.v_eps * f["radius"] ** 2
-                                            * (1.0 / p.Jb + spin))
+                                            * (bushing.ring_inverse_inertia(p) + spin))
     return rates
 
 
@@ -469,7 +471,8 @@ class StructureDriver:
                 "mean_axial_force_N": float(y[e + K.FQ_INT_NA]) / t_end if t_end > 0 else 0.0,
                 "first_axial_contact_s": first if first >= 0.0 else None,
                 "axial_contact_fraction": float(m[K.M_AX_STEPS] / samples) if samples else 0.0,
-                "face_heat_J": float(y[e + K.FQ_E_SLIDING])}
+                "face_heat_J": float(y[e + K.FQ_E_SLIDING]),
+                "face_slip_work": float(y[e + K.FQ_INT_SLIP])}
         run = {"min_axial_displacement_m": float(self.mg[K.M_AX_ZMIN]),
                "max_axial_displacement_m": float(self.mg[K.M_AX_ZMAX]),
                "face_stations": [self.s.tdb[face["station"]].name
@@ -484,6 +487,7 @@ class StructureDriver:
         for i, st in enumerate(self.s.tdb):
             e = self.lay.station_quad(i)
             out[st.name] = {"miner": float(y[e + K.ST_INT_MINER]) / (2.0 * math.pi),
+                            "slip_work": float(y[e + K.ST_INT_SLIP]),
                             "sliding": float(y[e + K.ST_E_SLIDING]),
                             "rolling": float(y[e + K.ST_E_ROLLING]),
                             "ring_rotation": float(y[e + K.ST_E_RING_ROTATION])}

@@ -24,6 +24,7 @@ from . import kernels as K
 from .bearings.ballset import BALL_KEYS
 from .errors import ParameterError
 from .io import write_text_atomic
+from .stations import bushing
 
 
 def _p(default, unit, meaning, kind="positive", choices=None):
@@ -45,7 +46,7 @@ THERMAL = ("off", "on")
 HEAT_PARTITIONS = ("blok", "fixed")
 # which way a touch-down bearing's faces stop the rotor (docs/model.md, "The axial direction")
 AXIAL_FACES = ("none", "down", "up", "both")
-BEARING_MODELS = ("lumped", "balls")
+BEARING_MODELS = ("lumped", "balls", "bushing")
 
 
 @dataclass(frozen=True)
@@ -138,8 +139,9 @@ class Params:
                       "ball set's Z, Dw, dm, alpha0, fi, fo, Pd from its geometry, each unless "
                       "given beside it; empty: none", "text")
     bearing_model: str = _p("lumped", "", "the touch-down bearing between inner ring and housing: "
-                            "the lumped ring on Kb, or its ball set (balls; the structure engine)",
-                            "choice", BEARING_MODELS)
+                            "the lumped ring on Kb, its ball set (balls), or a bushing that does "
+                            "not turn, on the ring's mount (bushing; Jb, mu_psi, N0, Cb_psi and "
+                            "Rm have no meaning there)", "choice", BEARING_MODELS)
     Z: float = _p(0.0, "1", "balls of the ball set (bearing_model = balls; 0: not given)",
                   "nonnegative")
     Dw: float = _p(0.0, "m", "ball diameter (0: not given)", "nonnegative")
@@ -162,6 +164,13 @@ class Params:
     Kb_axial: float = _p(5e7, "N/m", "the inner ring's axial support stiffness to the housing")
     Cb_axial: float = _p(200.0, "N s/m", "the inner ring's axial support damping",
                          "nonnegative")
+    # a bushing's wear (bearing_model = bushing; docs/model.md; defaults chosen here, not from a
+    # source)
+    k_wear: float = _p(1e-4, "1", "bushing: Archard's wear coefficient (default chosen here)")
+    H_bushing: float = _p(1e9, "Pa", "bushing: the hardness of its bore (default chosen here)")
+    L_bushing: float = _p(0.015, "m", "bushing: the length of its bore (default chosen here)")
+    wear_limit: float = _p(5e-5, "m", "bushing: the bore's wear depth it may take (default: a "
+                           "quarter of Table 1's clearance)")
     bearing_C: float = _p(13800.0, "N", "basic dynamic load rating C of the touch-down bearing "
                           "(ISO 281; 6006)")
     bearing_C0: float = _p(8300.0, "N", "basic static load rating C0 (ISO 76; 6006)")
@@ -201,6 +210,7 @@ class Params:
         keys it gives that are not among them: :func:`with_bearing`)."""
         for key in changes:
             _check_key(key)
+        bushing.refuse_ring_keys({"bearing_model": self.bearing_model, **changes})
         return validate(dataclasses.replace(self, **with_bearing(changes, self)))
 
     def to_dict(self) -> dict:
@@ -363,6 +373,10 @@ def validate(p: Params) -> Params:
                              "allowed: a share lies in 0 .. 1")
     if p.bearing_model == "balls":
         ball_set(p)
+    if bushing.is_bushing(p) and p.axial != "none" and p.R_face == 0.0:
+        raise ParameterError(f"parameter R_face={p.R_face} is not allowed with bearing_model="
+                             "'bushing' and faces: give the thrust collar's mean radius in m "
+                             "(a bushing has no Rm to take it from)")
     if math.hypot(p.x0, p.y0) >= p.clearance:
         raise ParameterError(f"parameter x0, y0=({p.x0}, {p.y0}) is not allowed: the initial "
                              f"offset must lie inside the clearance {p.clearance:g} m")
@@ -372,6 +386,7 @@ def validate(p: Params) -> Params:
 def from_mapping(mapping: dict, base: Params | None = None) -> Params:
     """``base`` (default Table 1) with the keys of ``mapping`` replaced, validated."""
     base = Params() if base is None else base
+    bushing.refuse_ring_keys({"bearing_model": base.bearing_model, **mapping})
     changes = {}
     for key, value in mapping.items():
         _check_key(key)
@@ -479,6 +494,7 @@ def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | No
                        K.Q_BALL_THETA0: p.theta_c0,
                        K.Q_BALL_COS: math.cos(2.0 * math.pi / balls.Z),
                        K.Q_BALL_SIN: math.sin(2.0 * math.pi / balls.Z)})
+    values.update({getattr(K, name): value for name, value in bushing.kernel_row(p).items()})
     for index, value in values.items():
         q[index] = value
     return q

@@ -798,14 +798,15 @@ def structure_flow_names(s, lay) -> list[str]:
 
 
 def structure_flow_columns(lay) -> tuple[list, np.ndarray]:
-    """The state's columns of a structure's energy flows (every quadrature but the impulses
-    and Miner's sums) and which of them are works, in the order of
+    """The state's columns of a structure's energy flows (every quadrature but the impulses,
+    Miner's sums and the integrals of N |u|) and which of them are works, in the order of
     :func:`structure_flow_names`."""
     skip = {lay.station_quad(i) + k for i in range(lay.nt)
-            for k in (K.ST_INT_N, K.ST_INT_MINER)}
+            for k in (K.ST_INT_N, K.ST_INT_MINER, K.ST_INT_SLIP)}
     works = set(range(lay.works(), lay.works() + K.NSQ))
     if lay.nf:
-        skip |= {lay.axial_quad() + K.NFQ * k + K.FQ_INT_NA for k in range(lay.nf)}
+        skip |= {lay.axial_quad() + K.NFQ * k + j for k in range(lay.nf)
+                 for j in (K.FQ_INT_NA, K.FQ_INT_SLIP)}
         last = lay.axial_quad() + K.NFQ * lay.nf
         works |= {last + K.AQ_W_THRUST, last + K.AQ_W_LOAD}
     columns = [c for c in range(lay.quad, lay.ny) if c not in skip]

@@ -34,6 +34,7 @@ from .rotors import Rotor
 from .rotors.description import split_keys
 from .rotors.structure import Layout
 from .rotors.structure import build as build_structure
+from .stations import bushing
 from .solvers import STATUS_TEXT, SolverOptions, solver_options, structure_tolerances
 from .thermal import (HEAT_KEYS, Folded, GrowthLoop, StationSeries, static_equivalent_load,
                       station_heat)
@@ -746,7 +747,7 @@ STATION_KEYS = ("max_radial_force_N", "max_radial_force_time_s", "mean_radial_fo
                 "max_penetration_m", "first_contact_s", "contact_fraction", "contact_onsets",
                 "backward_whirl_revolutions", "forward_whirl_revolutions", "response_form",
                 "backward_whirl_s", "sustained_backward_whirl", "bouncing_stops_s", "impacts",
-                "forms", *HEAT_KEYS)
+                "forms", *HEAT_KEYS, *bushing.OUTPUT_KEYS)
 
 
 # thermal.SERIES as the records name them; None where the shaft's spin rate W goes (its
@@ -930,14 +931,22 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
     elif status == "interrupted":
         reason = f"interrupted at t = {t_end:.9g} s"
     axial, axial_run = driver.axial_metrics(y, t_end)
+    totals = driver.heat_totals(y)
     heat = _heat_and_life(result, run, stations, run.steps_per_window * run.dt, t_end,
-                          driver.heat_totals(y), axial)
+                          totals, axial)
+    kinds = _heat_stations(run)
     for name, m in stations.items():
         m.update({key: heat[name][key] for key in HEAT_KEYS})
+        face_slip = None
         if name in axial:  # a rotor with faces: the face's heat beside the radial contact's
             face = dict(axial[name])
             m["friction_heat_J"] = {**m["friction_heat_J"], "face": face.pop("face_heat_J")}
+            face_slip = face.pop("face_slip_work", None)
             m.update(face)
+        # a bushing's wear in place of its fatigue life (null on a ring or a ball set)
+        m.update(bushing.wear(kinds[name], totals[name]["slip_work"], face_slip))
+        if bushing.is_bushing(kinds[name]):
+            m.update({key: None for key in bushing.LIFE_KEYS})
     # the heat figures are folded at every step; what still depends on the recording
     recording_dependent = ([] if p.thermal != "on" else [
         "thermal = on: the growth is fed back block by block from the recorded rows, so the "
@@ -960,7 +969,8 @@ def _metrics(result: Result, run: RunPlan, driver, y, counts, status_code, statu
             "contact_fraction", "contact_onsets", "backward_whirl_revolutions",
             "forward_whirl_revolutions", "net_contact_angle_rad", "response_form",
             "dominant_form", "forms", "form_time_s", "longest_stretch_s", "backward_whirl_s",
-            "sustained_backward_whirl", "bouncing_stops_s", *HEAT_KEYS)},
+            "sustained_backward_whirl", "bouncing_stops_s", *HEAT_KEYS,
+            *bushing.OUTPUT_KEYS)},
         **driver.spins(y, worst),
         "energy": driver.energy(y),
         "invariants": top["invariants"],

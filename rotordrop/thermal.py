@@ -42,6 +42,7 @@ from . import kernels as K
 from .kernels.axial import PAIR_Y0
 from .kernels.thermal import (HC_E_STAR, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
                               HC_WIDTH, NHC, network_steps, station_rows)
+from .stations import bushing
 
 
 def hertz_half_width(load, rs: float, rb: float, width: float, modulus: float,
@@ -355,8 +356,9 @@ class GrowthLoop:
                                           start=self.temperatures[name])
             self.temperatures[name] = temperatures[-1]
             rise = temperatures[-1] - p.T_ambient
-            clearance, preload = grown_geometry(p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal,
-                                                rise[0], rise[1], rise[2], p.Rm)
+            clearance, preload = grown_geometry(p.Rs, p.Rb, *bushing.preload(p),
+                                                p.alpha_thermal, rise[0], rise[1], rise[2],
+                                                p.Rm)
             out[name] = (float(clearance), float(preload))
         self.row += len(t) - 1
         return out
@@ -449,10 +451,10 @@ def station_heat(p, t, series: StationSeries, static_load: float,
             fraction = folded.totals["miner"] / 1e6
     rise = temperatures - p.T_ambient
     grid_rise = grid_temperatures - p.T_ambient
-    clearance, preload = grown_geometry(p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal, rise[:, 0],
-                                        rise[:, 1], rise[:, 2], p.Rm)
+    clearance, preload = grown_geometry(p.Rs, p.Rb, *bushing.preload(p), p.alpha_thermal,
+                                        rise[:, 0], rise[:, 1], rise[:, 2], p.Rm)
     grid_clearance, grid_preload = grown_geometry(
-        p.Rs, p.Rb, p.N0, p.Kb, p.alpha_thermal, grid_rise[:, 0], grid_rise[:, 1],
+        p.Rs, p.Rb, *bushing.preload(p), p.alpha_thermal, grid_rise[:, 0], grid_rise[:, 1],
         grid_rise[:, 2], p.Rm)
     # off contact the flash rises are zero: the hotter bulk of journal and ring
     flash = np.maximum(temperatures[:, 0] + flash_rise[:, 0],

@@ -9,7 +9,8 @@ import sys
 import pytest
 
 import rotordrop as rd
-from rotordrop.studies.fidelity import COLUMNS, PAPER, consistent, score
+from rotordrop.paper import PAPER
+from rotordrop.studies.fidelity import COLUMNS, consistent, score
 from rotordrop.params import ParameterError
 
 SMALL = dict(keys=("Jb", "Rs", "Cb_psi"), factors=(0.01, 10.0), duration=0.02, refine=1,
@@ -48,8 +49,10 @@ def test_table_has_every_change_sorted_by_score(small):
         assert tuple(reader.fieldnames) == COLUMNS
         rows = list(reader)
     changes = [r["change"] for r in rows]
-    # the baseline, 3 keys x 2 factors, and the ten switches
-    assert len(rows) == 1 + 3 * 2 + 10 and "Table 1 (unchanged)" in changes
+    # the baseline, 3 keys x 2 factors, and the eleven switches (the ring held still, a
+    # bushing, among them)
+    assert len(rows) == 1 + 3 * 2 + 11 and "Table 1 (unchanged)" in changes
+    assert "bushing: the ring held still (a bushing, bearing_model = bushing)" in changes
     assert {"Jb x0.01", "Jb x10", "Rs x10", "Cb_psi x0.01"} <= set(changes)
     scores = [float(r["score"]) for r in rows if r["score"]]
     assert scores == sorted(scores)

@@ -249,10 +249,11 @@ NAX = 8
 FC_STATION, FC_DOWN, FC_UP, FC_C, FC_KC, FC_CC, FC_R, FC_KB, FC_CB, FC_IMB = range(10)
 NFC = 10
 # per face station, its quadratures: the face contact's damping, the face's sliding friction,
-# the ring's axial damping (J), the face force's impulse (N s); then the run's: the axial
-# damping to ground (J), the thrust AMB's work and the axial load's (J)
-FQ_E_CONTACT, FQ_E_SLIDING, FQ_E_RING, FQ_INT_NA = range(4)
-NFQ = 4
+# the ring's axial damping (J), the face force's impulse (N s), the integral of N_a |v_f| (N m,
+# a bushing's face wear); then the run's: the axial damping to ground (J), the thrust AMB's
+# work and the axial load's (J)
+FQ_E_CONTACT, FQ_E_SLIDING, FQ_E_RING, FQ_INT_NA, FQ_INT_SLIP = range(5)
+NFQ = 5
 AQ_E_DAMPING, AQ_W_THRUST, AQ_W_LOAD = range(3)
 NAQ = 3
 # per face station, its scratch: the face force N_a (N), its sign on the rotor (+1: a down face
@@ -280,9 +281,12 @@ NSQ = 5
 # row-major; the force on the rotor is -(K d + C v) at the station's point
 LN_KXX, LN_KXY, LN_KYX, LN_KYY, LN_CXX, LN_CXY, LN_CYX, LN_CYY = range(8)
 NLIN = 8
+# (J, J, J, J, J, J, N s, 1, N m): the ring's, its rotation's, the housing's and the contact's
+# damping, the sliding and the rolling friction, the radial force's impulse, Miner's sum (times
+# 2 pi) and the integral of N |u| (a bushing's wear, stations.bushing)
 (ST_E_RING, ST_E_RING_ROTATION, ST_E_HOUSING, ST_E_CONTACT, ST_E_SLIDING, ST_E_ROLLING,
- ST_INT_N, ST_INT_MINER) = range(8)
-NSTQ = 8
+ ST_INT_N, ST_INT_MINER, ST_INT_SLIP) = range(9)
+NSTQ = 9
 # the engine's mechanical energy by term
 (SE_KIN_ROTOR, SE_KIN_SPIN, SE_KIN_RING, SE_KIN_HOUSING, SE_STRAIN, SE_TORSION, SE_RING,
  SE_HOUSING, SE_CONTACT, SE_GRAVITY) = range(10)

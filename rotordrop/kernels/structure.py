@@ -37,9 +37,9 @@ from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope
 from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ, AX_GZ,
                      AX_IMASS, AX_LOAD, AX_MASS, AX_PZ, FC_C, FC_CB, FC_CC, FC_DOWN, FC_IMB,
                      FC_KB, FC_KC, FC_R, FC_STATION, FC_UP, FQ_E_CONTACT, FQ_E_RING,
-                     FQ_E_SLIDING, FQ_INT_NA, FS_DDOT, FS_DELTA, FS_FF, FS_NA, FS_SIGMA,
-                     FS_VF, M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST, M_AX_TMAXN,
-                     M_AX_T_PREV, M_AX_ZMAX, M_AX_ZMIN, NFC, NFQ, NFS, SI_AXIAL, SI_AXQ,
+                     FQ_E_SLIDING, FQ_INT_NA, FQ_INT_SLIP, FS_DDOT, FS_DELTA, FS_FF, FS_NA,
+                     FS_SIGMA, FS_VF, M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST,
+                     M_AX_TMAXN, M_AX_T_PREV, M_AX_ZMAX, M_AX_ZMIN, NFC, NFQ, NFS, SI_AXIAL, SI_AXQ,
                      SI_F_AXIAL, SI_F_FACES, SI_NF, SI_S_FACE,
                      ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
                      A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
@@ -64,7 +64,7 @@ from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ
                      SQ_W_UNBALANCE,
                      STATUS_NONFINITE, STATUS_OK, STATUS_PENETRATION, STRUCTURE_KERNEL,
                      ST_E_CONTACT, ST_E_HOUSING, ST_E_RING, ST_E_RING_ROTATION, ST_E_ROLLING,
-                     ST_E_SLIDING, ST_INT_MINER, ST_INT_N, UN_COS, UN_ME, UN_SIN)
+                     ST_E_SLIDING, ST_INT_MINER, ST_INT_N, ST_INT_SLIP, UN_COS, UN_ME, UN_SIN)
 from .linear import linear_station_force, speed_interval
 from .metrics import _amb_maxima, _auto_switch, _levitation, fold_gap
 from .pattern import (pattern_damping, pattern_kinematics, pattern_lateral, pattern_points,
@@ -230,6 +230,7 @@ def _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr):
         dy[e + FQ_E_SLIDING] = f_face * scr[at + FS_VF]
         dy[e + FQ_E_RING] = qf[f + FC_CB] * vzb * vzb
         dy[e + FQ_INT_NA] = n_axial
+        dy[e + FQ_INT_SLIP] = n_axial * abs(scr[at + FS_VF])
     law = int(aux[0, A_LAW])
     thrust = thrust_force(law, zc, vzc, qf[r + AX_MASS] * qf[r + AX_GZ], qf[r + AX_LOAD],
                           qf[r + AX_PZ], qf[r + AX_DZ], qf[r + AX_CAPZ])
@@ -430,6 +431,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             vxb, vyb, wb, vxh, vyh, n_force, aux[s, A_NEL], aux[s, A_DDOT], f_mu,
             aux[s, A_SLIP], t_roll, q)
         dy[e + ST_INT_N] = n_force
+        dy[e + ST_INT_SLIP] = n_force * abs(aux[s, A_SLIP])
         # a face station's life under the radial and the axial load together (D22)
         dy[e + ST_INT_MINER] = miner_rate(pair_equivalent_load(
             n_force, scr[h[SI_S_FACE] + NFS * s + FS_NA]) if nf > 0 else n_force, wb, q)
@@ -950,8 +952,10 @@ def structure_energy_terms(y, qf, qi, qs, out):
         q = qs[s]
         b = ring + NRING * s
         xb, yb, xh, yh = y[b + RG_XB], y[b + RG_YB], y[b + RG_XH], y[b + RG_YH]
+        # a ring held still (a bushing: Jb infinite, 1 / Jb = 0) keeps no energy of rotation
         out[SE_KIN_RING] += (0.5 * q[Q_MB] * (y[ov + b + RG_XB] ** 2 + y[ov + b + RG_YB] ** 2)
-                             + 0.5 * q[Q_JB] * y[ov + b + RG_PB] ** 2)
+                             + (0.5 * q[Q_JB] * y[ov + b + RG_PB] ** 2 if q[Q_IJB] > 0.0
+                                else 0.0))
         out[SE_KIN_HOUSING] += 0.5 * q[Q_MH] * (y[ov + b + RG_XH] ** 2 + y[ov + b + RG_YH] ** 2)
         out[SE_RING] += 0.5 * q[Q_KB] * ((xb - xh) ** 2 + (yb - yh) ** 2)
         if q[Q_BALLS] > 0.0:

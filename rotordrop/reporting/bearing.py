@@ -1,7 +1,8 @@
 """The report's section "The bearing itself": the paper's drop and the flywheel's on Table 1's
-lumped ring and on a ball set (``bearing_model = balls``) of the same bore, side by side: their
-drops, the threshold force of each strategy on each, and the ball-pass frequency in the
-housing's spectrum as the rotor rolls on the balls.
+lumped ring, on a ball set (``bearing_model = balls``) of the same bore and on a bushing
+(``bearing_model = bushing``: the ring held still, worn by Archard's law), side by side: their
+drops (with the bushing's wear), the threshold force of each strategy on the ring and the ball
+set, and the ball-pass frequency in the housing's spectrum as the rotor rolls on the balls.
 
 The ball set is a 6205's (the CWRU data's, ``rotordrop bearing show 6205``) made geometrically
 similar at the 30 mm bore of Table 1's ring (the catalogue has no 30 mm ball set), with the
@@ -17,7 +18,10 @@ CLEARANCE = 1.2e-5  # m, Pd
 CASES = (("paper", "velocity", 40.0), ("paper", "whirl", 40.0), ("flywheel", "velocity", 40.0),
          ("flywheel", "whirl", 40.0))
 STATION_KEYS = ("max_radial_force_N", "mean_radial_force_N", "first_contact_s",
-                "response_form", "sustained_backward_whirl", "backward_whirl_s")
+                "response_form", "sustained_backward_whirl", "backward_whirl_s",
+                "wear_depth_m", "drops_to_wear_limit", "drops_to_l10")
+# the bearings each drop lands on
+MODELS = ("lumped", "balls", "bushing")
 
 
 @dataclass(frozen=True)
@@ -46,9 +50,10 @@ def ball_set() -> dict:
 def _params(rotor: str, model: str) -> dict:
     if model == "lumped":
         return {}
+    keys = ball_set() if model == "balls" else {"bearing_model": "bushing"}
     if rotor == "paper":
-        return ball_set()
-    return {f"tdb.{s}.{k}": v for s in "AB" for k, v in ball_set().items()}
+        return keys
+    return {f"tdb.{s}.{k}": v for s in "AB" for k, v in keys.items()}
 
 
 def the_bearing_itself(out, plan: BearingPlan, workers=None) -> dict:

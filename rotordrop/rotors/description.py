@@ -131,6 +131,8 @@ TDB_KEYS = ("Rs", "Rb", "Rm", "Mb", "Jb", "Kb", "Cb", "Cb_psi", "Mh", "Khx", "Kh
             "bearing_C", "bearing_C0", "bearing_width", "E_contact", "nu_contact", "k_thermal",
             "rho_steel", "c_steel", "alpha_thermal", "sleeve_depth", "G_journal", "G_rings",
             "G_housing", "heat_partition", "journal_heat_share",
+            # a bushing's wear (docs/model.md, "The touch-down bearing as a bushing")
+            "k_wear", "H_bushing", "L_bushing", "wear_limit",
             # the bearing by name and its ball set (docs/model.md, "The touch-down bearing as a
             # ball set")
             "bearing", "bearing_model", "Z", "Dw", "dm", "alpha0", "fi", "fo", "Pd", "theta_c0",

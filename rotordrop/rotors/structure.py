@@ -23,6 +23,7 @@ from ..kernels.pattern import PATTERN_KEY
 from ..params import Params, prepare as prepare_row
 from .description import LINEAR_COEFFICIENTS, MODAL_KEYS, Rotor
 from .modal import sagged_shape
+from ..stations import bushing
 from .sparsity import pattern_key
 
 
@@ -453,7 +454,8 @@ def check_coupled(s: Structure) -> None:
 def state_names(s: Structure) -> tuple[list, list]:
     """Names and units of the engine's state for ``s``: coordinates, spins, each tdb station's
     ring (``tdb.A.Xb`` ...), their rates (``..._dot``), the AMB currents (``amb.A.i_x``) and the
-    quadratures (``E_...``, ``W_...``, ``tdb.A.impulse_N``, ``tdb.A.miner_rad``)."""
+    quadratures (``E_...``, ``W_...``, ``tdb.A.impulse_N``, ``tdb.A.miner_rad``,
+    ``tdb.A.slip_work_N_m``: the integral of N |u|, a bushing's wear)."""
     coordinate_units = ["m" if c in ("X", "Y", "Xd", "Yd", "Xs", "Ys") else
                         ("rad" if c in ("a", "b") else "1") for c in s.coordinates]
     names = list(s.coordinates) + list(s.spins)
@@ -481,14 +483,14 @@ def state_names(s: Structure) -> tuple[list, list]:
         names += [f"tdb.{st.name}.{k}" for k in (
             "E_ring_damping", "E_ring_rotation_damping", "E_housing_damping",
             "E_contact_damping", "E_sliding_friction", "E_rolling_friction", "impulse_N",
-            "miner_rad")]
-        units += ["J"] * 6 + ["N s", "rad"]
+            "miner_rad", "slip_work_N_m")]
+        units += ["J"] * 6 + ["N s", "rad", "N m"]
     if s.axial:
         for f in s.axial["faces"]:
             names += [f"tdb.{s.tdb[f['station']].name}.{k}" for k in (
                 "E_face_contact_damping", "E_face_sliding_friction", "E_ring_axial_damping",
-                "axial_impulse_N")]
-            units += ["J"] * 3 + ["N s"]
+                "axial_impulse_N", "face_slip_work_N_m")]
+            units += ["J"] * 3 + ["N s", "N m"]
         names += ["E_axial_damping", "W_thrust", "W_axial_load"]
         units += ["J"] * 3
     return names, units
@@ -597,7 +599,7 @@ def slip_mobility(s: Structure, station: Station) -> float:
     p = station.params
     point = float(np.linalg.eigvalsh(s.point_mobility(station.rows)).max())
     spin = float(np.linalg.inv(s.J)[station.spin, station.spin])
-    return point + p.Rs ** 2 * spin + 1.0 / p.Mb + p.Rb ** 2 / p.Jb
+    return point + p.Rs ** 2 * spin + 1.0 / p.Mb + p.Rb ** 2 * bushing.ring_inverse_inertia(p)
 
 
 def slip_pairs(s: Structure, jinv: np.ndarray) -> np.ndarray:

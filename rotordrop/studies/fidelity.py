@@ -3,7 +3,8 @@
 Our controlled cases reproduce the paper; the uncontrolled peak (about 1.6 kN against
 11.78 kN) and average (470 N against 562.51 N) do not. :func:`discrepancy` (also
 ``rotordrop discrepancy``) scales each Table 1 key by each factor (a unit or a power of ten
-slipped), and flips each model switch (D1-D8 and the contact law), and runs the paper's three
+slipped), and flips each model switch (D1-D8, the contact law, and the ring held still: the
+touch-down bearing as a bushing), and runs the paper's three
 cases (no control; velocity damping, 40 N; whirl damping, 40 N) for each change. Each change
 is scored against the paper's six numbers x_paper,i (max and average radial force of each case)
 by the RMS of the log-ratios,
@@ -57,6 +58,10 @@ SWITCHES = [
     ("D7", "gravity on the rings and the housing", {"ring_gravity": True}),
     ("D8", "fully coupled unbalance (energy-conserving)", {"unbalance": "coupled"}),
     ("contact law", "Hunt-Crossley contact (Kc_hc, alpha_hc)", {"contact_law": "hunt_crossley"}),
+    # an independent implementation of the ring held still gave the uncontrolled drop a peak
+    # of 11.54 kN (the paper: 11.78 kN) and a mean of 287 N (562.51 N): the bushing is that ring
+    ("bushing", "the ring held still (a bushing, bearing_model = bushing)",
+     {"bearing_model": "bushing"}),
 ]
 COLUMNS = ("change", "key", "factor", "none_max_N", "none_mean_N", "velocity_max_N",
            "velocity_mean_N", "whirl_max_N", "whirl_mean_N", "score", "consistent", "status",
