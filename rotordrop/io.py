@@ -1,6 +1,8 @@
-"""File output: every file rotordrop writes appears whole or not at all; outputs are checked
-before any work; a write that fails says which file and why; an output folder is locked while
-a sweep uses it.
+"""Files in and out. In: every TOML file a user gives (parameters, a rotor, a bearing) is read
+by :func:`read_toml`, which says in one line which file could not be read or parsed, and why.
+Out: every file rotordrop writes appears whole or not at all; outputs are checked before any
+work; a write that fails says which file and why; an output folder is locked while a sweep uses
+it.
 
 :class:`OutputError` is what a failed write raises (the message names the file and the reason;
 the command exits with 4). :func:`check_file` and :func:`check_folder` probe an output before
@@ -17,9 +19,32 @@ import json
 import os
 import sys
 import tempfile
+import tomllib
 from pathlib import Path
 
 from .errors import OutputError, ParameterError
+
+
+def parse_toml(text: str, what: str) -> dict:
+    """The tables of TOML ``text``; ParameterError naming ``what`` (the flag or the kind of
+    file and its name) where it is not valid TOML."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{what} is not valid TOML: {exc}") from None
+
+
+def read_toml(path, what: str) -> dict:
+    """The tables of the TOML file ``path``; ParameterError naming ``what`` and the path where
+    it cannot be read, is not UTF-8 text or is not valid TOML."""
+    where = f"{what} {str(path)!r}"
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"{where} cannot be read: {_reason(exc)}") from None
+    except UnicodeDecodeError:
+        raise ParameterError(f"{where} is not UTF-8 text") from None
+    return parse_toml(text, where)
 
 
 def _reason(exc: BaseException) -> str:

@@ -14,7 +14,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,7 +22,7 @@ import numpy as np
 from . import kernels as K
 from .bearings.ballset import BALL_KEYS
 from .errors import ParameterError
-from .io import write_text_atomic
+from .io import read_toml, write_text_atomic
 from .stations import bushing
 
 
@@ -407,16 +406,7 @@ def parse_assignment(text: str) -> tuple[str, object]:
 def load_toml(path, base: Params | None = None) -> Params:
     """Read a flat TOML file of parameter keys (a ``[params]`` table is also accepted)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"--params {str(path)!r} cannot be read: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise ParameterError(f"--params {str(path)!r} is not UTF-8 text") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"--params {str(path)!r} is not valid TOML: {exc}") from None
+    data = read_toml(path, "--params")
     if set(data) == {"params"} and isinstance(data["params"], dict):
         data = data["params"]
     for key, value in data.items():

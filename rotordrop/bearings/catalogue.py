@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import difflib
 import math
-import tomllib
 from pathlib import Path
 
 from ..errors import ParameterError
+from ..io import read_toml
 from .ballset import BALL_KEYS, KEYS
 
 CATALOGUE = Path(__file__).with_name("catalogue.toml")
@@ -22,8 +22,7 @@ _LABELS = ("designation", "published")
 
 
 def _catalogue() -> dict:
-    with open(CATALOGUE, "rb") as f:
-        return tomllib.load(f)
+    return read_toml(CATALOGUE, "the shipped catalogue")
 
 
 def names() -> tuple[str, ...]:
@@ -72,14 +71,7 @@ def load_bearing(source: str, values: dict | None = None) -> tuple[BallSet, dict
     origin = f"rotordrop's catalogue ({text})"
     if text.endswith(".toml") or Path(text).is_file():
         path = Path(text)
-        try:
-            with open(path, "rb") as f:
-                entry = tomllib.load(f)
-        except OSError as exc:
-            raise ParameterError(f"bearing file {text!r} cannot be read: "
-                                 f"{exc.strerror or exc}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError(f"bearing file {text!r} is not valid TOML: {exc}") from None
+        entry = read_toml(path, "bearing file")
         origin = f"the file {path.name}"
         base = entry.pop("bearing", None)
         if base is not None:

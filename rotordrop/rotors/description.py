@@ -52,7 +52,6 @@ import copy
 import difflib
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -60,6 +59,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..io import parse_toml, read_toml
 from ..params import FIELDS, Params
 from .modal import is_kept, load_matrices
 
@@ -301,13 +301,7 @@ class Rotor:
         if not path.exists():
             raise ParameterError(f"--rotor {text!r} is not allowed: no such file, and not a "
                                  f"shipped rotor ({', '.join(SHIPPED)})")
-        try:
-            body = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ParameterError(f"--rotor {text!r} cannot be read: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise ParameterError(f"--rotor {text!r} is not UTF-8 text") from None
-        return cls.from_toml(body, name=path.stem, source=str(path))
+        return cls.from_dict(read_toml(path, "--rotor"), name=path.stem, source=str(path))
 
     @classmethod
     def from_ross(cls, rotor, tdb_nodes, amb_nodes=(), **options) -> "Rotor":
@@ -322,12 +316,8 @@ class Rotor:
     @classmethod
     def from_toml(cls, text: str, name: str = "rotor", source: str = "") -> "Rotor":
         """Parse and validate the text of a rotor file."""
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError(f"rotor file {source or name!r} is not valid TOML: "
-                                 f"{exc}") from None
-        return cls.from_dict(data, name=name, source=source)
+        return cls.from_dict(parse_toml(text, f"rotor file {source or name!r}"), name=name,
+                             source=source)
 
     @classmethod
     def from_dict(cls, data: dict, name: str = "rotor", source: str = "") -> "Rotor":
