@@ -579,4 +579,13 @@ class StructureDriver:
             work["axial_load_J"] = float(y[e + K.AQ_W_LOAD])
         if self.run.params.thermal == "on":
             work["thermal_growth_J"] = self.growth_work
-        return energy_audit(start, end, STRUCTURE_ENERGY_NAMES, dissipated, work)
+        audit = energy_audit(start, end, STRUCTURE_ENERGY_NAMES, dissipated, work)
+        if len(self.s.tdb) == 1:
+            # one touch-down bearing (the paper's rotor): its elements answer to the bare names
+            # of the 11-DOF results too (sliding_friction_J), as the records do; bare_names
+            # lists them, so that nothing counts an element twice
+            station = f"tdb.{self.s.tdb[0].name}."
+            bare = {name[len(station):]: name for name in dissipated if name.startswith(station)}
+            audit["dissipated_J"] = {**dissipated, **{b: dissipated[n] for b, n in bare.items()}}
+            audit["bare_names"] = bare
+        return audit

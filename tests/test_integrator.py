@@ -101,6 +101,26 @@ def test_energy_balance_closes(short_run):
     assert energy["external_work_J"]["amb_J"] < 0
 
 
+def test_the_paper_rotors_audit_answers_to_the_bare_names_too(short_run):
+    """One touch-down bearing: its elements under the 11-DOF results' bare names as well
+    (sliding_friction_J beside tdb.A.sliding_friction_J), listed in bare_names; the totals
+    count each element once."""
+    energy = short_run.metrics["energy"]
+    dissipated, bare = energy["dissipated_J"], energy["bare_names"]
+    assert bare["sliding_friction_J"] == "tdb.A.sliding_friction_J"
+    for name, full in bare.items():
+        assert dissipated[name] == dissipated[full]
+    once = sum(v for k, v in dissipated.items() if k not in bare)
+    assert energy["total_dissipated_J"] == pytest.approx(once, rel=1e-12)
+    assert energy["total_dissipated_J"] < sum(dissipated.values())
+
+
+def test_a_rotor_with_two_touch_down_bearings_has_no_bare_names():
+    r = rd.simulate(rotor="flywheel", duration=0.002, rrd=False)
+    assert "bare_names" not in r.metrics["energy"]
+    assert "sliding_friction_J" not in r.metrics["energy"]["dissipated_J"]
+
+
 def test_literal_contact_law_pulls():
     """D2 switch: the paper's literal Kc delta + Cc delta_dot goes negative on separation."""
     clipped = rd.simulate(control="none", duration=0.03)

@@ -202,11 +202,11 @@ def case_figures(result: Result) -> dict:
 
     energy = result.metrics["energy"]
     fig, ax = plt.subplots(figsize=(6.4, 2.6))
-    names = list(energy["dissipated_J"]) + list(energy["external_work_J"])
-    values = list(energy["dissipated_J"].values()) + [-v for v in
-                                                       energy["external_work_J"].values()]
-    colours = ["#4c72b0"] * len(energy["dissipated_J"]) + ["#dd8452"] * len(
-        energy["external_work_J"])
+    dissipated = {name: value for name, value in energy["dissipated_J"].items()
+                  if name not in energy.get("bare_names", {})}   # each element once
+    names = list(dissipated) + list(energy["external_work_J"])
+    values = list(dissipated.values()) + [-v for v in energy["external_work_J"].values()]
+    colours = ["#4c72b0"] * len(dissipated) + ["#dd8452"] * len(energy["external_work_J"])
     ax.barh([n.replace("_J", "").replace("_", " ") for n in names], values, color=colours)
     ax.set_xscale("symlog", linthresh=1e-3)
     ax.set_xlabel("J: dissipated (blue); work taken out by each source (orange)")
