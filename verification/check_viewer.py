@@ -108,7 +108,7 @@ def watch(page, url: str, screenshot: Path, timeout: float, settle: bool = True)
     and the traces are drawn (and, with ``settle``, two screenshots in a row are the same: the
     recording has finished loading) or ``timeout`` s have passed; the last screenshot stays in
     ``screenshot``. Returns the pixel counts of :func:`drawn`."""
-    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+    from playwright.sync_api import Error as PlaywrightError
     page.goto(url)
     deadline = time.monotonic() + timeout
     previous, pixels = None, {}
@@ -117,11 +117,13 @@ def watch(page, url: str, screenshot: Path, timeout: float, settle: bool = True)
         screenshot.parent.mkdir(parents=True, exist_ok=True)
         # a renderer busy loading the recording can hold one screenshot past Playwright's
         # default 30 s (seen in CI on two busy cores): it gets the time left before the
-        # deadline, and one that cannot be taken even then leaves what was drawn so far
+        # deadline, and one that cannot be taken even then leaves what was drawn so far. So
+        # does one that Chromium refuses ("Unable to capture screenshot", seen in a rehearsal
+        # on a viewer without its .wasm): the pixels counted so far say what is missing
         left = max(deadline - time.monotonic(), 5.0)
         try:
             png = page.screenshot(path=str(screenshot), timeout=1e3 * left)
-        except PlaywrightTimeout:
+        except PlaywrightError:   # its TimeoutError among them
             return pixels
         pixels = drawn(screenshot)
         if (_enough(pixels) and (png == previous or not settle)) \
