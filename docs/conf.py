@@ -24,6 +24,7 @@ extensions = [
     "numpydoc",
     "sphinx_copybutton",
     "cli_reference",
+    "layouts",
 ]
 exclude_patterns = ["_build", "**.ipynb_checkpoints", "jupyter_execute"]
 

@@ -32,18 +32,14 @@ STATE_NAMES = ("Xd", "Yd", "psi_d", "Xs", "Ys", "psi_s", "Xb", "Yb", "psi_b", "X
                "miner_rad")
 STATE_UNITS = (("m", "m", "rad") * 3 + ("m", "m") + ("m/s", "m/s", "rad/s") * 3
                + ("m/s", "m/s") + ("A", "A") + ("J",) * 13 + ("N s", "rad"))
-AUX_NAMES = ("N", "F_mu", "slip", "delta", "nx", "ny", "fx", "fy", "N_elastic", "delta_dot",
-             "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
-AUX_UNITS = ("N", "N", "m/s", "m", "1", "1", "N", "N", "N", "m/s", "N", "N", "A", "A", "1", "1")
-TDB_AUX = ("N", "F_mu", "slip", "delta", "nx", "ny", "N_elastic", "delta_dot")
-AMB_AUX = ("fx", "fy", "fx_cmd", "fy_cmd", "ix_cmd", "iy_cmd", "current_clipped", "law")
+# each station's auxiliary values, as kernels.layout declares them (AUXILIARY)
+AUX_NAMES = tuple(slot.name for slot in K.AUXILIARY)
+AUX_UNITS = tuple(slot.unit for slot in K.AUXILIARY)
+TDB_AUX = tuple(slot.name for slot in K.AUXILIARY if slot.owner == "contact")
+AMB_AUX = tuple(slot.name for slot in K.AUXILIARY if slot.owner == "amb")
 ARRAY_NAMES = ("time",) + STATE_NAMES + AUX_NAMES
 ARRAY_UNITS = dict(zip(ARRAY_NAMES, ("s",) + STATE_UNITS + AUX_UNITS))
-STRUCTURE_ENERGY_NAMES = ("kinetic_rotor", "kinetic_spin", "kinetic_ring", "kinetic_housing",
-                          "spring_structure", "spring_torsion", "spring_ring", "spring_housing",
-                          "spring_contact", "gravity")
-STATION_DISSIPATION = ("ring_damping", "ring_rotation_damping", "housing_damping",
-                       "contact_damping", "sliding_friction", "rolling_friction")
+STRUCTURE_ENERGY_NAMES = tuple(slot.name for slot in K.ENERGY_TERMS)
 POPULATE_MIN_BYTES = 4 << 20
 # the response forms by severity: the worst station is the one whose form ranks highest
 SEVERITY = {"free_flight": 0, "oscillation": 1, "jump": 2, "forward_whirl": 3,
@@ -554,29 +550,15 @@ class StructureDriver:
             dissipated[f"{name}_damping_J"] = float(y[lay.quad + k])
         for k, (name, _) in enumerate(self.s.spin_damping):
             dissipated[f"{name}_damping_J"] = float(y[lay.quad + lay.ne + k])
-        for i, st in enumerate(self.s.tdb):
-            e = lay.station_quad(i)
-            for j, name in enumerate(STATION_DISSIPATION):
-                dissipated[f"tdb.{st.name}.{name}_J"] = float(y[e + j])
-        w = lay.works()
-        work = {"unbalance_J": float(y[w + K.SQ_W_UNBALANCE]),
-                "load_torque_J": float(y[w + K.SQ_W_LOAD]),
-                "amb_J": float(y[w + K.SQ_W_AMB]),
-                "spin_rate_J": float(y[w + K.SQ_W_SPIN_RATE])}
-        if self.s.linear:
-            work["linear_stations_J"] = float(y[w + K.SQ_W_LINEAR])
-        if lay.nf:  # the faces' contact, friction and rings, the axial damping, the thrust
-            for k, face in enumerate(self.s.axial["faces"]):
-                e = lay.axial_quad() + K.NFQ * k
-                name = self.s.tdb[face["station"]].name
-                dissipated[f"tdb.{name}.face_contact_damping_J"] = float(y[e + K.FQ_E_CONTACT])
-                dissipated[f"tdb.{name}.face_sliding_friction_J"] = float(
-                    y[e + K.FQ_E_SLIDING])
-                dissipated[f"tdb.{name}.ring_axial_damping_J"] = float(y[e + K.FQ_E_RING])
-            e = lay.axial_quad() + K.NFQ * lay.nf
-            dissipated["axial_damping_J"] = float(y[e + K.AQ_E_DAMPING])
-            work["thrust_J"] = float(y[e + K.AQ_W_THRUST])
-            work["axial_load_J"] = float(y[e + K.AQ_W_LOAD])
+        work = {}
+        # every declared quadrature that is an energy, under its audit key (kernels.layout)
+        for station, at, slots in S.quadrature_blocks(self.s):
+            for i, slot in enumerate(slots):
+                if slot.role == "integral" or (slot.owner == "linear station"
+                                               and not self.s.linear):
+                    continue
+                key = (f"tdb.{station}." if station else "") + slot.audit_key
+                (work if slot.role == "work" else dissipated)[key] = float(y[at + i])
         if self.run.params.thermal == "on":
             work["thermal_growth_J"] = self.growth_work
         audit = energy_audit(start, end, STRUCTURE_ENERGY_NAMES, dissipated, work)

@@ -201,7 +201,7 @@ class RunRecording:
         lay = Layout.of(self.driver.s)
         self._mechanical_names = [n.replace("_", " ") for n in _structure_energy_names()]
         self._flow_names = structure_flow_names(self.driver.s, lay)
-        columns, self._is_work = structure_flow_columns(lay)
+        columns, self._is_work = structure_flow_columns(self.driver.s, lay)
         self._flows = 1 + np.asarray(columns)
 
     def _layout(self):
@@ -737,7 +737,7 @@ class StructureRecording(RunRecording):
             lengths=[1] * len(rows)))
         mechanical = np.zeros((len(rows), K.NSE))
         K.structure_energy_series(np.ascontiguousarray(rows), d.qf, d.qi, d.qs, mechanical)
-        columns, is_work = structure_flow_columns(lay)
+        columns, is_work = structure_flow_columns(self.s, lay)
         flows = y[:, columns]
         dissipation = flows[:, ~is_work].sum(axis=1)
         works = flows[:, is_work].sum(axis=1)
@@ -778,39 +778,29 @@ class StructureRecording(RunRecording):
 
 
 def structure_flow_names(s, lay) -> list[str]:
-    """The names of a structure's energy flows (its quadratures but the impulses and Miner's
-    sums), in the order of :func:`structure_flow_columns`."""
+    """The names of a structure's energy flows (every damping element's, then every declared
+    quadrature that is an energy: not the impulses, Miner's sums and integrals of N |u|), in
+    the order of :func:`structure_flow_columns`."""
+    from .rotors.structure import quadrature_blocks
     names = [f"{n} damping" for n, _ in s.damping]
     names += [f"{n} damping" for n, _ in s.spin_damping]
-    names += ["work: unbalance", "work: load torque", "work: AMB", "work: spin rate",
-              "work: linear stations"]
-    for st in s.tdb:
-        names += [f"{st.name} {k}" for k in ("ring damping", "ring rotation damping",
-                                              "housing damping", "contact damping",
-                                              "sliding friction", "rolling friction")]
-    if lay.nf:
-        for face in s.axial["faces"]:
-            name = s.tdb[face["station"]].name
-            names += [f"{name} face contact damping", f"{name} face sliding friction",
-                      f"{name} ring axial damping"]
-        names += ["axial damping", "work: thrust AMB", "work: axial load"]
-    return names
+    return names + [(f"{station} " if station else "") + slot.label
+                    for station, _, slots in quadrature_blocks(s)
+                    for slot in slots if slot.role != "integral"]
 
 
-def structure_flow_columns(lay) -> tuple[list, np.ndarray]:
-    """The state's columns of a structure's energy flows (every quadrature but the impulses,
-    Miner's sums and the integrals of N |u|) and which of them are works, in the order of
-    :func:`structure_flow_names`."""
-    skip = {lay.station_quad(i) + k for i in range(lay.nt)
-            for k in (K.ST_INT_N, K.ST_INT_MINER, K.ST_INT_SLIP)}
-    works = set(range(lay.works(), lay.works() + K.NSQ))
-    if lay.nf:
-        skip |= {lay.axial_quad() + K.NFQ * k + j for k in range(lay.nf)
-                 for j in (K.FQ_INT_NA, K.FQ_INT_SLIP)}
-        last = lay.axial_quad() + K.NFQ * lay.nf
-        works |= {last + K.AQ_W_THRUST, last + K.AQ_W_LOAD}
-    columns = [c for c in range(lay.quad, lay.ny) if c not in skip]
-    return columns, np.array([c in works for c in columns], dtype=bool)
+def structure_flow_columns(s, lay) -> tuple[list, np.ndarray]:
+    """The state's columns of a structure's energy flows and which of them are works, in the
+    order of :func:`structure_flow_names`."""
+    from .rotors.structure import quadrature_blocks
+    columns = list(range(lay.quad, lay.quad + lay.ne + lay.nes))
+    works = [False] * len(columns)
+    for _, start, slots in quadrature_blocks(s):
+        for i, slot in enumerate(slots):
+            if slot.role != "integral":
+                columns.append(start + i)
+                works.append(slot.role == "work")
+    return columns, np.array(works, dtype=bool)
 
 
 def _structure_energy_names():

@@ -25,78 +25,228 @@ Control laws
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-# --- prepared-parameter layout ------------------------------------------------------------------
-(Q_MB, Q_MH, Q_JB, Q_KB, Q_KC, Q_KHX, Q_KHY, Q_CBPSI, Q_CB, Q_CC, Q_CHX, Q_CHY, Q_RS, Q_RB,
- Q_RM, Q_G, Q_TD, Q_N0, Q_MUD, Q_MUS, Q_MUPSI, Q_VEPS, Q_WEPS, Q_VSTRIBECK, Q_KCHC, Q_ALPHAHC,
- Q_CLEARANCE, Q_RHOEPS, Q_IMB, Q_IMH, Q_IJB, Q_CLIP, Q_LOADCONST, Q_COUPLED, Q_FRICTION,
- Q_CONTACTLAW, Q_RINGGRAVITY, Q_CONTROL, Q_FM,
- # a tdb station's slip: 1 / effective mass (1/kg) at its largest over the contact angle
- # (rotordrop.rotors.structure.slip_mobility), for the chatter count
- Q_SLIP_MOBILITY,
- # the actuator: switch, one magnet's saturated pull F_sat (N), air gap s0 (m), bias current i0
- # (A), magnet constant k = F_sat s0^2 / (4 i0^2) (N m^2/A^2), k_i (N/A), k_s (N/m), 2 pi B (1/s)
- Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS, Q_AMB_RATE,
- # PD gains (N/m, N s/m), the weight it carries (N), the outage (s), the second law, whether the
- # switch is automatic, and how long the journal must stay in the lower half first (s)
- Q_PD_P, Q_PD_D, Q_WEIGHT, Q_AMB_OFF, Q_THEN, Q_SWITCH_AUTO, Q_SWITCH_HOLD,
- # the adaptive solver's stick relaxation time tau (s; 0: the friction law as it is)
- Q_STICK_TAU,
- # the heat folded at every step (kernels.thermal.fold_heat): the Hertz half-width's factor
- # 4 R' / (pi w E*) (m/N, b = sqrt(factor N)), the bearing's width w (m), the conductivity
- # (W/(m K)) and diffusivity (m^2/s), the journal's fixed heat share (negative: Blok's
- # partition) and 1 / C, the inverse dynamic load rating (1/N)
- Q_HEAT_HERTZ, Q_HEAT_WIDTH, Q_HEAT_K, Q_HEAT_KAPPA, Q_HEAT_SHARE, Q_HEAT_INV_C,
- # the ball set between inner ring and housing (kernels.ballset; bearing_model = balls): Z (0:
- # the lumped ring on Kb), K_n (N/m^1.5), Pd / 2 (m), the cage's turn per turn of the ring
- # (1 - gamma) / 2, the cage's angle at the drop (rad), and the cos and sin of the balls'
- # spacing 2 pi / Z
- Q_BALLS, Q_BALL_KN, Q_BALL_HALF_PD, Q_BALL_CAGE, Q_BALL_THETA0, Q_BALL_COS,
- Q_BALL_SIN) = range(69)
-NQP = 69
+
+class Slot(NamedTuple):
+    """One slot of a layout declared as data: ``const`` its index's constant (after the
+    layout's prefix), ``name`` its name in the records (and, past its ``E_`` or ``W_``, in the
+    energy audit, unless ``key`` says otherwise), ``unit``, ``meaning``, ``owner`` (a station
+    kind or the run), ``role`` (a quadrature: ``dissipation``, ``work`` or ``integral``, which
+    is no energy) and ``label`` (its series in the recording)."""
+
+    const: str
+    name: str
+    unit: str
+    meaning: str
+    owner: str
+    role: str = ""
+    label: str = ""
+    key: str = ""
+
+    @property
+    def audit_key(self) -> str:
+        """Its key in the energy audit (``dissipated_J``, ``external_work_J``), with ``_J``."""
+        return (self.key or self.name[2:]) + "_J"
+
+
+def declare(prefix: str, count: str, slots: tuple) -> tuple:
+    """Make the layout ``slots`` the module's constants: ``PREFIX + const`` the index of each
+    slot, ``count`` their number; returns the slots."""
+    names = [prefix + s.const for s in slots]
+    if len(set(names)) != len(names) or len({s.name for s in slots}) != len(slots):
+        raise ValueError(f"layout {prefix}*: a constant or a name declared twice")
+    globals().update({name: i for i, name in enumerate(names)}, **{count: len(slots)})
+    return slots
+
+# --- prepared-parameter layout: one row of NQP floats a station (its Q_* slots; the owner says
+# which rows read a slot: a tdb station's, an AMB station's, or the run's own row) -------------
+STATION_ROW = declare("Q_", "NQP", (
+    Slot("MB", "Mb", "kg", "the inner ring's mass", "ring"),
+    Slot("MH", "Mh", "kg", "the housing's mass", "housing"),
+    Slot("JB", "Jb", "kg m^2", "the inner ring's inertia (infinite on a bushing)", "ring"),
+    Slot("KB", "Kb", "N/m", "the ring's radial support stiffness (0 on a ball set)", "ring"),
+    Slot("KC", "Kc", "N/m", "the contact's stiffness (linear law)", "contact"),
+    Slot("KHX", "Khx", "N/m", "the housing's support stiffness along X", "housing"),
+    Slot("KHY", "Khy", "N/m", "the housing's support stiffness along Y", "housing"),
+    Slot("CBPSI", "Cb_psi", "N m s/rad", "the ring's rotational damping (0 on a bushing)",
+         "ring"),
+    Slot("CB", "Cb", "N s/m", "the ring's radial support damping", "ring"),
+    Slot("CC", "Cc", "N s/m", "the contact's damping", "contact"),
+    Slot("CHX", "Chx", "N s/m", "the housing's support damping along X", "housing"),
+    Slot("CHY", "Chy", "N s/m", "the housing's support damping along Y", "housing"),
+    Slot("RS", "Rs", "m", "the journal's radius", "contact"),
+    Slot("RB", "Rb", "m", "the ring's bore radius", "contact"),
+    Slot("RM", "Rm", "m", "the ring's raceway radius (its drag's arm)", "ring"),
+    Slot("G", "g", "m/s^2", "gravity", "run"),
+    Slot("TD", "Td", "N m", "the load torque on the disk", "run"),
+    Slot("N0", "N0", "N", "the ring's preload in its drag (0 on a bushing)", "ring"),
+    Slot("MUD", "mu_d", "1", "the dynamic friction coefficient", "contact"),
+    Slot("MUS", "mu_s", "1", "the static friction coefficient", "contact"),
+    Slot("MUPSI", "mu_psi", "1", "the ring's drag coefficient (0 on a bushing)", "ring"),
+    Slot("VEPS", "v_eps", "m/s", "the friction law's regularisation speed", "contact"),
+    Slot("WEPS", "w_eps", "rad/s", "the spins' regularisation rate", "ring"),
+    Slot("VSTRIBECK", "v_stribeck", "m/s", "the Stribeck speed", "contact"),
+    Slot("KCHC", "Kc_hc", "N/m^1.5", "the Hunt-Crossley contact's stiffness", "contact"),
+    Slot("ALPHAHC", "alpha_hc", "s/m", "the Hunt-Crossley contact's damping factor",
+         "contact"),
+    Slot("CLEARANCE", "clearance", "m", "the radial clearance Rb - Rs", "contact"),
+    Slot("RHOEPS", "rho_eps", "m", "the whirl law's regularisation (1e-3 of the clearance)",
+         "amb"),
+    Slot("IMB", "inv_Mb", "1/kg", "1 / Mb", "ring"),
+    Slot("IMH", "inv_Mh", "1/kg", "1 / Mh", "housing"),
+    Slot("IJB", "inv_Jb", "1/(kg m^2)", "1 / Jb (0 on a bushing: the ring held still)", "ring"),
+    Slot("CLIP", "contact_force", "1", "1: the contact force clipped at 0 (D2), 0: literal",
+         "contact"),
+    Slot("LOADCONST", "load_torque", "1", "1: the paper's constant load torque (D4)", "run"),
+    Slot("COUPLED", "unbalance", "1", "1: the fully coupled unbalance (D8)", "run"),
+    Slot("FRICTION", "friction_law", "1", "the friction law (FRICTION_*)", "contact"),
+    Slot("CONTACTLAW", "contact_law", "1", "the contact law (CONTACT_*)", "contact"),
+    Slot("RINGGRAVITY", "ring_gravity", "1", "1: gravity on the rings and housings (D7)", "run"),
+    Slot("CONTROL", "control", "1", "the first control law (CONTROL_*)", "amb"),
+    Slot("FM", "fm", "N", "the velocity and whirl laws' force", "amb"),
+    Slot("SLIP_MOBILITY", "slip_mobility", "1/kg", "the slip's 1 / effective mass at its "
+         "largest over the contact angle (the chatter count)", "contact"),
+    Slot("ACTUATOR", "actuator", "1", "the actuator (ACTUATOR_*)", "amb"),
+    Slot("AMB_FSAT", "amb_capacity", "N", "one magnet's saturated pull F_sat", "amb"),
+    Slot("AMB_GAP", "amb_gap", "m", "the air gap s0", "amb"),
+    Slot("AMB_I0", "amb_i0", "A", "the bias current i0", "amb"),
+    Slot("AMB_K", "amb_k", "N m^2/A^2", "the magnet constant F_sat s0^2 / (4 i0^2)", "amb"),
+    Slot("AMB_KI", "amb_ki", "N/A", "the force-current factor k_i", "amb"),
+    Slot("AMB_KS", "amb_ks", "N/m", "the negative stiffness k_s", "amb"),
+    Slot("AMB_RATE", "amb_rate", "1/s", "the current loop's 2 pi B", "amb"),
+    Slot("PD_P", "pd_P", "N/m", "the PD law's stiffness", "amb"),
+    Slot("PD_D", "pd_D", "N s/m", "the PD law's damping", "amb"),
+    Slot("WEIGHT", "weight", "N", "the weight the PD law carries", "amb"),
+    Slot("AMB_OFF", "amb_off_s", "s", "the AMB's outage", "run"),
+    Slot("THEN", "then", "1", "the second control law (CONTROL_*)", "run"),
+    Slot("SWITCH_AUTO", "switch_auto", "1", "1: the switch to the second law is automatic",
+         "run"),
+    Slot("SWITCH_HOLD", "switch_hold_s", "s", "how long the journal must stay in the lower "
+         "half before an automatic switch", "run"),
+    Slot("STICK_TAU", "stick_tau", "s", "the adaptive solver's stick relaxation time (0: the "
+         "friction law as it is)", "run"),
+    Slot("HEAT_HERTZ", "heat_hertz", "m/N", "the Hertz half-width's factor 4 R' / (pi w E*) "
+         "(b = sqrt(factor N); kernels.thermal.fold_heat)", "heat"),
+    Slot("HEAT_WIDTH", "bearing_width", "m", "the bearing's width w", "heat"),
+    Slot("HEAT_K", "k_thermal", "W/(m K)", "the conductivity", "heat"),
+    Slot("HEAT_KAPPA", "kappa", "m^2/s", "the diffusivity", "heat"),
+    Slot("HEAT_SHARE", "journal_heat_share", "1", "the journal's fixed heat share (negative: "
+         "Blok's partition)", "heat"),
+    Slot("HEAT_INV_C", "inv_bearing_C", "1/N", "1 / C, the inverse dynamic load rating",
+         "heat"),
+    Slot("BALLS", "Z", "1", "the ball set's balls (0: the lumped ring on Kb)", "ball set"),
+    Slot("BALL_KN", "K_n", "N/m^1.5", "a ball's Hertz constant", "ball set"),
+    Slot("BALL_HALF_PD", "half_Pd", "m", "half the diametral clearance", "ball set"),
+    Slot("BALL_CAGE", "cage_ratio", "1", "the cage's turn per turn of the ring, "
+         "(1 - gamma) / 2", "ball set"),
+    Slot("BALL_THETA0", "theta_c0", "rad", "the cage's angle at the drop", "ball set"),
+    Slot("BALL_COS", "cos_spacing", "1", "cos of the balls' spacing 2 pi / Z", "ball set"),
+    Slot("BALL_SIN", "sin_spacing", "1", "sin of the balls' spacing 2 pi / Z", "ball set"),
+))
 
 FRICTION_COULOMB, FRICTION_STRIBECK = 0, 1
 CONTACT_LINEAR, CONTACT_HUNT_CROSSLEY = 0, 1
 LAW_OFF, CONTROL_NONE, CONTROL_VELOCITY, CONTROL_WHIRL, CONTROL_PD = -1, 0, 1, 2, 3
 ACTUATOR_IDEAL, ACTUATOR_MAGNETIC = 0, 1
 
-# --- auxiliary layout ---------------------------------------------------------------------------
-(A_N, A_FMU, A_SLIP, A_DELTA, A_NX, A_NY, A_FX, A_FY, A_NEL, A_DDOT, A_FCX, A_FCY, A_ICX, A_ICY,
- A_CLIPPED, A_LAW) = range(16)
-NAUX = 16
+# --- auxiliary layout: what one right-hand-side evaluation knows of a station that the state
+# does not (A_*, NAUX a station; recorded after the state as tdb.NAME.N, amb.NAME.fx, ...) -----
+AUXILIARY = declare("A_", "NAUX", (
+    Slot("N", "N", "N", "the radial contact force", "contact"),
+    Slot("FMU", "F_mu", "N", "the friction force", "contact"),
+    Slot("SLIP", "slip", "m/s", "the slip speed u", "contact"),
+    Slot("DELTA", "delta", "m", "the penetration (negative: the gap)", "contact"),
+    Slot("NX", "nx", "1", "the contact normal's X", "contact"),
+    Slot("NY", "ny", "1", "the contact normal's Y", "contact"),
+    Slot("FX", "fx", "N", "the delivered AMB force along X", "amb"),
+    Slot("FY", "fy", "N", "the delivered AMB force along Y", "amb"),
+    Slot("NEL", "N_elastic", "N", "the elastic part of N", "contact"),
+    Slot("DDOT", "delta_dot", "m/s", "the penetration rate", "contact"),
+    Slot("FCX", "fx_cmd", "N", "the force the control law commands along X", "amb"),
+    Slot("FCY", "fy_cmd", "N", "the force the control law commands along Y", "amb"),
+    Slot("ICX", "ix_cmd", "A", "the current command along X", "amb"),
+    Slot("ICY", "iy_cmd", "A", "the current command along Y", "amb"),
+    Slot("CLIPPED", "current_clipped", "1", "1: a current command was clipped", "amb"),
+    Slot("LAW", "law", "1", "the control law in force (LAW_OFF or CONTROL_*)", "amb"),
+))
 
 # --- recording layout: one row a recorded sample (time, then the state, then each station's
 # auxiliary row: SI_NY and NAUX a station) ---------------------------------------------------------
 REC_T = 0
 
-# --- metric accumulator layout (float64 array carried across chunks) -----------------------------
-(M_MAXN, M_TMAXN, M_MAXDELTA, M_TFIRST, M_CONTACT_STEPS, M_ONSETS, M_PREV_CONTACT, M_NX_PREV,
- M_NY_PREV, M_THETA, M_THETA_REF, M_BACK_REVS, M_FWD_REVS, M_DELTA_PREV, M_EP_T0, M_EP_PEAK,
- M_EP_TPEAK, M_IMPACTS, M_MINN, M_FRICTION_EXCESS, M_MIN_FRICTION_POWER, M_MAXN_FREE,
- M_SAMPLES, M_TMAXDELTA, M_CHATTER_STEPS,
- # the AMB: largest |f|^2 (N^2) and |i| (A), steps with a clipped current command, the switch time
- # (s; inf until it happens), since when the journal is in the lower half (s; -1: it is not),
- # since when the rotor is levitated (s; -1: it is not)
- M_MAX_AMB_F, M_MAX_I, M_CLIPPED_STEPS, M_SWITCH_T, M_LOWER_SINCE, M_LEVITATED_SINCE,
- # a rotor with tilt: the largest tilt |(a, b)|^2 (rad^2)
- M_MAX_TILT2,
- # the heat folded at every step (kernels.thermal.fold_heat): the previous sample's window
- # (-1: none yet), cumulative sliding heat (J), half its cumulative rolling and ring-rotation
- # heat (J), the journal's heat share (-1: out of contact)
- M_HEAT_WINDOW, M_HEAT_SLIDING, M_HEAT_BETWEEN, M_HEAT_SHARE,
- # a clearance watched without contact (an AMB's air gap, a seal's gap: kernels.metrics.fold_gap):
- # the point's largest |r - centre|^2 (m^2), the first time it passed the clearance (s; -1: never)
- M_GAP_MAX_R2, M_GAP_FIRST_RUB,
- # a tdb station's faces (the axial direction): the largest face force N_a (N) and when (s),
- # the first axial contact (s; -1: none; interpolated within its step), the steps in axial
- # contact, the previous sample's face penetration (m); the run's least and largest Zc (m)
- M_AX_MAXN, M_AX_TMAXN, M_AX_TFIRST, M_AX_STEPS, M_AX_DELTA_PREV, M_AX_ZMIN, M_AX_ZMAX,
- M_AX_T_PREV,
- # a face station's cumulative face heat at the previous sample (J; kernels.thermal)
- M_HEAT_FACE) = range(47)
-NM = 47
+# --- metric accumulator layout: one row of NM floats a station, carried across chunks (M_*;
+# its owner says which rows fold a slot: a tdb station's, an AMB station's or a gap's, a face
+# station's, or the run's) ---------------------------------------------------------------------
+METRICS = declare("M_", "NM", (
+    Slot("MAXN", "max_N", "N", "the largest radial force", "contact"),
+    Slot("TMAXN", "max_N_time", "s", "when", "contact"),
+    Slot("MAXDELTA", "max_delta", "m", "the largest penetration", "contact"),
+    Slot("TFIRST", "first_contact", "s", "the first contact (-1: none)", "contact"),
+    Slot("CONTACT_STEPS", "contact_steps", "1", "the samples in contact (weighted by the step)",
+         "contact"),
+    Slot("ONSETS", "onsets", "1", "the contact onsets", "contact"),
+    Slot("PREV_CONTACT", "previous_contact", "1", "1: the previous sample was in contact",
+         "contact"),
+    Slot("NX_PREV", "previous_nx", "1", "the previous contact normal's X", "contact"),
+    Slot("NY_PREV", "previous_ny", "1", "the previous contact normal's Y", "contact"),
+    Slot("THETA", "contact_angle", "rad", "the contact angle, unwrapped", "contact"),
+    Slot("THETA_REF", "contact_angle_reference", "rad", "where the current whirl revolution "
+         "started", "contact"),
+    Slot("BACK_REVS", "backward_revolutions", "1", "the backward whirl revolutions", "contact"),
+    Slot("FWD_REVS", "forward_revolutions", "1", "the forward whirl revolutions", "contact"),
+    Slot("DELTA_PREV", "previous_delta", "m", "the previous sample's penetration", "contact"),
+    Slot("EP_T0", "episode_start", "s", "the open contact episode's start", "contact"),
+    Slot("EP_PEAK", "episode_peak", "N", "its peak force", "contact"),
+    Slot("EP_TPEAK", "episode_peak_time", "s", "when", "contact"),
+    Slot("IMPACTS", "impacts", "1", "the contact episodes", "contact"),
+    Slot("MINN", "min_N_in_contact", "N", "the least force in contact", "contact"),
+    Slot("FRICTION_EXCESS", "friction_excess", "N", "the largest |F_mu| - mu_s N", "contact"),
+    Slot("MIN_FRICTION_POWER", "min_friction_power", "W", "the least friction power",
+         "contact"),
+    Slot("MAXN_FREE", "max_N_out_of_contact", "N", "the largest force out of contact",
+         "contact"),
+    Slot("SAMPLES", "samples", "1", "the samples (weighted by the step)", "contact"),
+    Slot("TMAXDELTA", "max_delta_time", "s", "when the penetration was largest", "contact"),
+    Slot("CHATTER_STEPS", "chatter_steps", "1", "the steps beyond RK4's stability of the "
+         "friction law", "contact"),
+    Slot("MAX_AMB_F", "max_amb_force_squared", "N^2", "the largest |f|^2", "amb"),
+    Slot("MAX_I", "max_current", "A", "the largest |i|", "amb"),
+    Slot("CLIPPED_STEPS", "clipped_steps", "1", "the steps with a clipped current command",
+         "amb"),
+    Slot("SWITCH_T", "switch_time", "s", "the switch to the second law (inf until it "
+         "happens)", "run"),
+    Slot("LOWER_SINCE", "lower_half_since", "s", "since when the journal is in the lower half "
+         "(-1: it is not)", "run"),
+    Slot("LEVITATED_SINCE", "levitated_since", "s", "since when the rotor is levitated (-1: it "
+         "is not)", "run"),
+    Slot("MAX_TILT2", "max_tilt_squared", "rad^2", "the largest tilt |(a, b)|^2", "run"),
+    Slot("HEAT_WINDOW", "heat_window", "1", "the previous sample's window (-1: none yet; "
+         "kernels.thermal.fold_heat)", "heat"),
+    Slot("HEAT_SLIDING", "heat_sliding", "J", "the cumulative sliding heat", "heat"),
+    Slot("HEAT_BETWEEN", "heat_between", "J", "half the cumulative rolling and ring-rotation "
+         "heat", "heat"),
+    Slot("HEAT_SHARE", "heat_share", "1", "the journal's heat share (-1: out of contact)",
+         "heat"),
+    Slot("GAP_MAX_R2", "gap_max_r_squared", "m^2", "a watched point's largest |r - centre|^2 "
+         "(kernels.metrics.fold_gap)", "gap"),
+    Slot("GAP_FIRST_RUB", "gap_first_rub", "s", "the first time it passed the clearance (-1: "
+         "never)", "gap"),
+    Slot("AX_MAXN", "max_N_axial", "N", "the largest face force N_a", "face"),
+    Slot("AX_TMAXN", "max_N_axial_time", "s", "when", "face"),
+    Slot("AX_TFIRST", "first_axial_contact", "s", "the first axial contact (-1: none; "
+         "interpolated within its step)", "face"),
+    Slot("AX_STEPS", "axial_contact_steps", "1", "the samples in axial contact", "face"),
+    Slot("AX_DELTA_PREV", "previous_axial_delta", "m", "the previous sample's face "
+         "penetration", "face"),
+    Slot("AX_ZMIN", "min_Zc", "m", "the run's least Zc", "run"),
+    Slot("AX_ZMAX", "max_Zc", "m", "the run's largest Zc", "run"),
+    Slot("AX_T_PREV", "previous_axial_time", "s", "the previous axial sample's time", "face"),
+    Slot("HEAT_FACE", "heat_face", "J", "a face station's cumulative face heat at the previous "
+         "sample (kernels.thermal)", "face"),
+))
 # RK4's stability radius on the negative real axis (2.785), rounded down
 RK4_STABILITY_RADIUS = 2.78
 # sin and cos of the disk angle are carried from step to step by the angle-addition formula and
@@ -248,14 +398,26 @@ NAX = 8
 # support stiffness (N/m) and damping (N s/m) and 1 / Mb (1/kg)
 FC_STATION, FC_DOWN, FC_UP, FC_C, FC_KC, FC_CC, FC_R, FC_KB, FC_CB, FC_IMB = range(10)
 NFC = 10
-# per face station, its quadratures: the face contact's damping, the face's sliding friction,
-# the ring's axial damping (J), the face force's impulse (N s), the integral of N_a |v_f| (N m,
-# a bushing's face wear); then the run's: the axial damping to ground (J), the thrust AMB's
-# work and the axial load's (J)
-FQ_E_CONTACT, FQ_E_SLIDING, FQ_E_RING, FQ_INT_NA, FQ_INT_SLIP = range(5)
-NFQ = 5
-AQ_E_DAMPING, AQ_W_THRUST, AQ_W_LOAD = range(3)
-NAQ = 3
+# per face station, its quadratures (FQ_*, NFQ); then the run's axial ones (AQ_*, NAQ)
+FACE_QUADRATURES = declare("FQ_", "NFQ", (
+    Slot("E_CONTACT", "E_face_contact_damping", "J", "the face contact's damping", "face",
+         "dissipation", "face contact damping"),
+    Slot("E_SLIDING", "E_face_sliding_friction", "J", "the face's sliding friction", "face",
+         "dissipation", "face sliding friction"),
+    Slot("E_RING", "E_ring_axial_damping", "J", "the inner ring's axial damping", "face",
+         "dissipation", "ring axial damping"),
+    Slot("INT_NA", "axial_impulse_N", "N s", "the face force's impulse", "face", "integral"),
+    Slot("INT_SLIP", "face_slip_work_N_m", "N m", "the integral of N_a |v_f| (a bushing's "
+         "face wear, stations.bushing)", "face", "integral"),
+))
+AXIAL_QUADRATURES = declare("AQ_", "NAQ", (
+    Slot("E_DAMPING", "E_axial_damping", "J", "the axial damping to ground", "run",
+         "dissipation", "axial damping"),
+    Slot("W_THRUST", "W_thrust", "J", "the thrust AMB's work", "run", "work",
+         "work: thrust AMB"),
+    Slot("W_LOAD", "W_axial_load", "J", "the axial load's work", "run", "work",
+         "work: axial load"),
+))
 # per face station, its scratch: the face force N_a (N), its sign on the rotor (+1: a down face
 # pushes the rotor up), the face's friction force (N) and slip (m/s), the penetration (m)
 FS_NA, FS_SIGMA, FS_FF, FS_VF, FS_DELTA, FS_DDOT = range(6)
@@ -270,27 +432,58 @@ NUNB = 3
 # one tdb station's ring states (from SI_RING + NRING s; the velocities NPOS later)
 RG_XB, RG_YB, RG_PB, RG_XH, RG_YH = range(5)
 NRING = 5
-# quadratures, after one per lateral and one per spin damping element: the works of the
-# unbalances (the paper's one-way form, D8), the load torque, the AMBs, the spin-rate term
-# -W' G q (it exchanges energy with the spin, which does not feel it) and the linear stations
-# (their springs are speed-dependent and may be cross-coupled, so their whole force is booked
-# as work), then per tdb station
-SQ_W_UNBALANCE, SQ_W_LOAD, SQ_W_AMB, SQ_W_SPIN_RATE, SQ_W_LINEAR = range(5)
-NSQ = 5
+# quadratures, after one per lateral and one per spin damping element: the run's works
+# (SQ_*, NSQ), then per tdb station its own (ST_*, NSTQ). The spin-rate term -W' G q exchanges
+# energy with the spin, which does not feel it; the linear stations' springs are speed-dependent
+# and may be cross-coupled, so their whole force is booked as work
+RUN_WORKS = declare("SQ_", "NSQ", (
+    Slot("W_UNBALANCE", "W_unbalance", "J", "the unbalances' work (the paper's one-way form, "
+         "D8)", "run", "work", "work: unbalance"),
+    Slot("W_LOAD", "W_load_torque", "J", "the load torque's work", "run", "work",
+         "work: load torque"),
+    Slot("W_AMB", "W_amb", "J", "the AMBs' work", "run", "work", "work: AMB"),
+    Slot("W_SPIN_RATE", "W_spin_rate", "J", "the spin-rate term -W' G q's work", "run", "work",
+         "work: spin rate"),
+    Slot("W_LINEAR", "W_linear", "J", "the linear stations' work", "linear station", "work",
+         "work: linear stations", "linear_stations"),
+))
 # one linear station's coefficients at one tabulated speed: K (N/m) and C (N s/m) on (X, Y),
 # row-major; the force on the rotor is -(K d + C v) at the station's point
 LN_KXX, LN_KXY, LN_KYX, LN_KYY, LN_CXX, LN_CXY, LN_CYX, LN_CYY = range(8)
 NLIN = 8
-# (J, J, J, J, J, J, N s, 1, N m): the ring's, its rotation's, the housing's and the contact's
-# damping, the sliding and the rolling friction, the radial force's impulse, Miner's sum (times
-# 2 pi) and the integral of N |u| (a bushing's wear, stations.bushing)
-(ST_E_RING, ST_E_RING_ROTATION, ST_E_HOUSING, ST_E_CONTACT, ST_E_SLIDING, ST_E_ROLLING,
- ST_INT_N, ST_INT_MINER, ST_INT_SLIP) = range(9)
-NSTQ = 9
-# the engine's mechanical energy by term
-(SE_KIN_ROTOR, SE_KIN_SPIN, SE_KIN_RING, SE_KIN_HOUSING, SE_STRAIN, SE_TORSION, SE_RING,
- SE_HOUSING, SE_CONTACT, SE_GRAVITY) = range(10)
-NSE = 10
+STATION_QUADRATURES = declare("ST_", "NSTQ", (
+    Slot("E_RING", "E_ring_damping", "J", "the ring's damping to the housing", "ring",
+         "dissipation", "ring damping"),
+    Slot("E_RING_ROTATION", "E_ring_rotation_damping", "J", "the ring's rotational damping",
+         "ring", "dissipation", "ring rotation damping"),
+    Slot("E_HOUSING", "E_housing_damping", "J", "the housing's damping", "housing",
+         "dissipation", "housing damping"),
+    Slot("E_CONTACT", "E_contact_damping", "J", "the contact's damping", "contact",
+         "dissipation", "contact damping"),
+    Slot("E_SLIDING", "E_sliding_friction", "J", "the contact's sliding friction", "contact",
+         "dissipation", "sliding friction"),
+    Slot("E_ROLLING", "E_rolling_friction", "J", "the ring's rolling friction", "ring",
+         "dissipation", "rolling friction"),
+    Slot("INT_N", "impulse_N", "N s", "the radial force's impulse", "contact", "integral"),
+    Slot("INT_MINER", "miner_rad", "rad", "Miner's sum times 2 pi (the ring's revolutions "
+         "weighted by (P / C)^3)", "ring", "integral"),
+    Slot("INT_SLIP", "slip_work_N_m", "N m", "the integral of N |u| (a bushing's wear, "
+         "stations.bushing)", "contact", "integral"),
+))
+# the engine's mechanical energy by term (SE_*, NSE; the energy audit's initial_J and final_J)
+ENERGY_TERMS = declare("SE_", "NSE", (
+    Slot("KIN_ROTOR", "kinetic_rotor", "J", "the structure's kinetic energy in its lateral "
+         "coordinates", "run"),
+    Slot("KIN_SPIN", "kinetic_spin", "J", "the spins' kinetic energy", "run"),
+    Slot("KIN_RING", "kinetic_ring", "J", "the rings' kinetic energy", "ring"),
+    Slot("KIN_HOUSING", "kinetic_housing", "J", "the housings' kinetic energy", "housing"),
+    Slot("STRAIN", "spring_structure", "J", "the structure's strain energy", "run"),
+    Slot("TORSION", "spring_torsion", "J", "the torsion springs' energy", "run"),
+    Slot("RING", "spring_ring", "J", "the rings' supports' (or ball sets') energy", "ring"),
+    Slot("HOUSING", "spring_housing", "J", "the housings' supports' energy", "housing"),
+    Slot("CONTACT", "spring_contact", "J", "the contacts' elastic energy", "contact"),
+    Slot("GRAVITY", "gravity", "J", "the potential of gravity", "run"),
+))
 # scratch of the engine's right-hand side (SI_NSCRATCH floats): per point (tdb, AMB, unbalance,
 # tilt) X, Y, VX, VY; then z = [q, q', each forcing point's (tdb, AMB, unbalance) fx and fy,
 # W q', W' q] (SI_NZ, what LAT multiplies); then the torques on the spins and their

@@ -454,8 +454,9 @@ def check_coupled(s: Structure) -> None:
 def state_names(s: Structure) -> tuple[list, list]:
     """Names and units of the engine's state for ``s``: coordinates, spins, each tdb station's
     ring (``tdb.A.Xb`` ...), their rates (``..._dot``), the AMB currents (``amb.A.i_x``) and the
-    quadratures (``E_...``, ``W_...``, ``tdb.A.impulse_N``, ``tdb.A.miner_rad``,
-    ``tdb.A.slip_work_N_m``: the integral of N |u|, a bushing's wear)."""
+    quadratures (``E_...``, ``W_...``, ``tdb.A.impulse_N``, ...: the slots that
+    :mod:`rotordrop.kernels.layout` declares, RUN_WORKS, STATION_QUADRATURES,
+    FACE_QUADRATURES and AXIAL_QUADRATURES, in their order)."""
     coordinate_units = ["m" if c in ("X", "Y", "Xd", "Yd", "Xs", "Ys") else
                         ("rad" if c in ("a", "b") else "1") for c in s.coordinates]
     names = list(s.coordinates) + list(s.spins)
@@ -477,23 +478,25 @@ def state_names(s: Structure) -> tuple[list, list]:
     for name, _ in s.spin_damping:
         names.append(f"E_{name}_damping")
         units.append("J")
-    names += ["W_unbalance", "W_load_torque", "W_amb", "W_spin_rate", "W_linear"]
-    units += ["J"] * 5
-    for st in s.tdb:
-        names += [f"tdb.{st.name}.{k}" for k in (
-            "E_ring_damping", "E_ring_rotation_damping", "E_housing_damping",
-            "E_contact_damping", "E_sliding_friction", "E_rolling_friction", "impulse_N",
-            "miner_rad", "slip_work_N_m")]
-        units += ["J"] * 6 + ["N s", "rad", "N m"]
-    if s.axial:
-        for f in s.axial["faces"]:
-            names += [f"tdb.{s.tdb[f['station']].name}.{k}" for k in (
-                "E_face_contact_damping", "E_face_sliding_friction", "E_ring_axial_damping",
-                "axial_impulse_N", "face_slip_work_N_m")]
-            units += ["J"] * 3 + ["N s", "N m"]
-        names += ["E_axial_damping", "W_thrust", "W_axial_load"]
-        units += ["J"] * 3
+    for station, _, slots in quadrature_blocks(s):
+        names += [(f"tdb.{station}." if station else "") + slot.name for slot in slots]
+        units += [slot.unit for slot in slots]
     return names, units
+
+
+def quadrature_blocks(s: Structure) -> list[tuple[str, int, tuple]]:
+    """The state's declared quadratures (:mod:`rotordrop.kernels.layout`), block by block in
+    the state's order, after the damping elements' own: the tdb station a block belongs to
+    (its name; "" for the run's), where it starts in the state, its slots."""
+    lay = Layout.of(s)
+    blocks = [("", lay.works(), K.RUN_WORKS)]
+    blocks += [(st.name, lay.station_quad(i), K.STATION_QUADRATURES)
+               for i, st in enumerate(s.tdb)]
+    if lay.nf:
+        blocks += [(s.tdb[face["station"]].name, lay.axial_quad() + K.NFQ * k,
+                    K.FACE_QUADRATURES) for k, face in enumerate(s.axial["faces"])]
+        blocks.append(("", lay.axial_quad() + K.NFQ * lay.nf, K.AXIAL_QUADRATURES))
+    return blocks
 
 
 @dataclass(frozen=True)
