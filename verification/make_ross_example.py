@@ -22,6 +22,7 @@ import argparse
 import math
 from pathlib import Path
 
+from rotordrop.rotors import Rotor
 from rotordrop.rotors.from_ross import import_ross
 
 RUNNING_SPEED = 600.0
@@ -53,7 +54,6 @@ def make(out: Path):
         "unbalances": f"each disk to balance grade G {GRADE * 1e3:g} at {RUNNING_SPEED:g} "
                       "rad/s (ISO 21940-11), phases 0 and pi/2: rotordrop's choice",
         "amb_capacity": "twice each plane's share of the weight: rotordrop's choice"})
-    from rotordrop.rotors import Rotor
     rotor = Rotor.from_dict(data, name="ross-example")
     return rotor.save(out)
 
@@ -67,7 +67,6 @@ def make_levitated(out: Path):
     data["rotor"]["description"] = ("ROSS's rotor_example() on its own bearings (linear "
                                     "stations): the levitated rotor as ROSS sees it")
     data["provenance"]["made_by"] = "verification/make_ross_example.py"
-    from rotordrop.rotors import Rotor
     return Rotor.from_dict(data, name="ross-example-bearings").save(out)
 
 
