@@ -106,14 +106,18 @@ def check(page: Path, screenshot: Path | None, results: Path | None = None,
 
 
 PART_HEIGHT = 2000   # px: one viewport; Chromium's full-page capture repeats past about 8200
+# px: a last part this short may be one colour: the page's bottom margin and nothing else (a
+# page 42018 px tall, 21 parts and 18 px, in the rehearsal of b3afcc4)
+MARGIN_HEIGHT = 64
 
 
 def paged_screenshot(tab, screenshot: Path) -> list[str]:
     """The whole page as one PNG, captured one viewport at a time and joined (a full-page
     capture of a page this long repeats its top from about 8200 px down); problems found.
 
-    Each part must show something (more than one colour) and differ from every other part, and
-    the parts must reach the page's end: a part that repeats another is the capture's fault."""
+    Each part must show something (more than one colour; but a last part of no more than
+    MARGIN_HEIGHT px, the page's bottom margin) and differ from every other part, and the parts
+    must reach the page's end: a part that repeats another is the capture's fault."""
     import matplotlib.image as mpimg
     import numpy as np
     height = int(tab.evaluate("document.documentElement.scrollHeight"))
@@ -128,7 +132,8 @@ def paged_screenshot(tab, screenshot: Path) -> list[str]:
         parts.append(image[top - shown:])
     tab.evaluate("window.scrollTo(0, 0)")
     for i, part in enumerate(parts):
-        if part.size == 0 or np.ptp(part) == 0:
+        margin = i == len(parts) - 1 and 0 < part.shape[0] <= MARGIN_HEIGHT
+        if part.size == 0 or (np.ptp(part) == 0 and not margin):
             problems.append(f"screenshot part {i + 1} of {len(parts)} is blank")
         for j in range(i):
             if parts[j].shape == part.shape and np.array_equal(parts[j], part):
