@@ -624,7 +624,7 @@ def build_report(out="reports/site", verification="verification/results.json", q
     heat = heat_and_life(out, plan.heat or HeatPlan())
     stage("what decides whirl (Sobol' indices over the unknowns)")
     decides = what_decides_whirl(out, plan.whirl_sensitivity or WhirlSensitivityPlan(), workers)
-    stage("the bearing itself (the lumped ring and a ball set)")
+    stage("the bearing itself (the lumped ring, a ball set and a bushing)")
     bearing = the_bearing_itself(out, plan.bearing or BearingPlan(), workers)
     stage("a vertical flywheel (its faces, the thrust AMB)")
     vertical = vertical_flywheel(out, plan.vertical or VerticalPlan(), workers)

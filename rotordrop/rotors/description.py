@@ -61,6 +61,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..io import parse_toml, read_toml
 from ..params import FIELDS, Params
+from ..stations import bushing
 from .modal import is_kept, load_matrices
 
 KINDS = ("paper", "rigid", "modal")
@@ -132,7 +133,7 @@ TDB_KEYS = ("Rs", "Rb", "Rm", "Mb", "Jb", "Kb", "Cb", "Cb_psi", "Mh", "Khx", "Kh
             "rho_steel", "c_steel", "alpha_thermal", "sleeve_depth", "G_journal", "G_rings",
             "G_housing", "heat_partition", "journal_heat_share",
             # a bushing's wear (docs/model.md, "The touch-down bearing as a bushing")
-            "k_wear", "H_bushing", "L_bushing", "wear_limit",
+            *bushing.WEAR_KEYS,
             # the bearing by name and its ball set (docs/model.md, "The touch-down bearing as a
             # ball set")
             "bearing", "bearing_model", "Z", "Dw", "dm", "alpha0", "fi", "fo", "Pd", "theta_c0",
