@@ -3,21 +3,22 @@
 Numba's own ``cache=True`` stamps each function with the content of its own source file only,
 and files it under a folder named after that file's absolute path. Both are wrong for
 rotordrop's kernels: they inline functions and read layout constants from the other modules of
-:mod:`rotordrop.kernels` (an edit there left a stale kernel in the cache), and every install
+:mod:`rotordrop.kernels` and of :mod:`rotordrop.stations` (an edit there left a stale kernel in
+the cache), and every install
 (a virtual environment per nox session, per test copy) compiled everything again.
 
 :class:`SourceKeyedLocator`, installed ahead of Numba's locators when :mod:`rotordrop.kernels`
-is imported, files every kernel of that package under ``ROOT/KEY``:
+is imported, files every kernel of those packages under ``ROOT/KEY``:
 
 - ``ROOT`` is ``NUMBA_CACHE_DIR`` where it is set, else the user's cache folder
   (``~/.cache/rotordrop/numba`` on Linux), shared by every process, test worker, nox session
   and virtual environment of the user on the machine;
 - ``KEY`` is the SHA-256 of the content of every source file of :mod:`rotordrop.kernels` and of
-  the versions of Python, NumPy, Numba and llvmlite. An edit anywhere in those sources gives a
-  new key, hence a new folder and a compilation; nothing else does (two installs of the same
-  commit share one folder wherever they are installed). Inside a folder Numba keys each entry
-  further by signature and by the target CPU's name and features, so a host build and a
-  ``NUMBA_CPU_NAME=generic`` build sit side by side.
+  :mod:`rotordrop.stations`, and of the versions of Python, NumPy, Numba and llvmlite. An edit
+  anywhere in those sources gives a new key, hence a new folder and a compilation; nothing else
+  does (two installs of the same commit share one folder wherever they are installed). Inside a
+  folder Numba keys each entry further by signature and by the target CPU's name and features,
+  so a host build and a ``NUMBA_CPU_NAME=generic`` build sit side by side.
 
 A folder that cannot be written falls back to Numba's own locators. :func:`compiled_marker`
 and :func:`compile_lock` serve :mod:`rotordrop.compiled`, which announces a first compilation
@@ -34,13 +35,16 @@ import sys
 from functools import lru_cache
 from pathlib import Path
 
-KERNELS_DIR = Path(__file__).resolve().parent / "kernels"
+# the folders whose sources are the kernels: the engine and its integrators, and the station
+# kinds' kernel leaves
+KERNEL_DIRS = tuple(Path(__file__).resolve().parent / name for name in ("kernels", "stations"))
 
 
 @lru_cache(maxsize=None)
 def source_key() -> str:
-    """The hex SHA-256 of the kernels' sources (every ``*.py`` of :mod:`rotordrop.kernels`, by
-    name and content) and of the Python, NumPy, Numba and llvmlite versions."""
+    """The hex SHA-256 of the kernels' sources (every ``*.py`` of :mod:`rotordrop.kernels` and of
+    :mod:`rotordrop.stations`, by folder, name and content) and of the Python, NumPy, Numba and
+    llvmlite versions."""
     import llvmlite
     import numba
     import numpy
@@ -48,8 +52,10 @@ def source_key() -> str:
     digest = hashlib.sha256()
     for part in (sys.version, numpy.__version__, numba.__version__, llvmlite.__version__):
         digest.update(part.encode() + b"\0")
-    for path in sorted(KERNELS_DIR.glob("*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    for folder in KERNEL_DIRS:
+        for path in sorted(folder.glob("*.py")):
+            digest.update(f"{folder.name}/{path.name}".encode() + b"\0" + path.read_bytes()
+                          + b"\0")
     return digest.hexdigest()
 
 
@@ -120,7 +126,8 @@ from numba.core.caching import _CacheLocator  # noqa: E402  (Numba's locator int
 
 
 class SourceKeyedLocator(_CacheLocator):
-    """Numba's cache locator for the functions of :mod:`rotordrop.kernels`: the folder
+    """Numba's cache locator for the functions of :mod:`rotordrop.kernels` and
+    :mod:`rotordrop.stations`: the folder
     ``ROOT/KEY`` and the source stamp ``KEY`` (see this module's docstring)."""
 
     def __init__(self, py_func, py_file):
@@ -139,7 +146,7 @@ class SourceKeyedLocator(_CacheLocator):
     @classmethod
     def from_function(cls, py_func, py_file):
         try:
-            if Path(py_file).resolve().parent != KERNELS_DIR:
+            if Path(py_file).resolve().parent not in KERNEL_DIRS:
                 return None
             self = cls(py_func, py_file)
             self.ensure_cache_path()

@@ -477,7 +477,7 @@ def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | No
         K.Q_HEAT_SHARE: p.journal_heat_share if p.heat_partition == "fixed" else -1.0,
         K.Q_HEAT_INV_C: 1.0 / p.bearing_C,
     }
-    if p.bearing_model == "balls":  # the ball set takes the place of Kb (kernels.ballset)
+    if p.bearing_model == "balls":  # the ball set takes the place of Kb (stations.ballset)
         balls = ball_set(p)
         values.update({K.Q_KB: 0.0, K.Q_BALLS: float(balls.Z), K.Q_BALL_KN: balls.K_ball,
                        K.Q_BALL_HALF_PD: 0.5 * balls.Pd, K.Q_BALL_CAGE: 0.5 * (1.0 - balls.gamma),

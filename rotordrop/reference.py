@@ -19,6 +19,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import kernels as K
+from .stations import amb
 from .compiled import compile_kernels
 from .params import Params
 from .recording import DEFAULT_INTERVAL_S, RunRecording
@@ -231,7 +232,7 @@ def solve_reference(params: Params | None = None, control: str = "none", force: 
     ts, ys, sols, onsets, separations = [], [], [], [], []
     nfev, status, message = 0, 0, ""
     for k, (t0, t1) in enumerate(zip(edges[:-1], edges[1:])):
-        law = int(K.law_at(t0, header, switch_t))
+        law = int(amb.law_at(t0, header, switch_t))
         sol = solve_ivp(rhs, (t0, t1), y0, method=method, rtol=rtol,
                         atol=atol, dense_output=dense_output, events=event_list,
                         max_step=max_step, args=(qf, qi, qs, law))

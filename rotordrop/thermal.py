@@ -39,7 +39,7 @@ import numpy as np
 import scipy.linalg
 
 from . import kernels as K
-from .kernels.axial import PAIR_Y0
+from .stations.face import PAIR_Y0
 from .kernels.thermal import (HC_E_STAR, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
                               HC_WIDTH, NHC, network_steps, station_rows)
 from .stations import bushing

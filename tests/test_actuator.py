@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 import rotordrop as rd
 from rotordrop import kernels as K
+from rotordrop.stations import amb
 from rotordrop.actuator import closed_loop_modes, coefficients, operating_current, pencil_modes
 from rotordrop.params import prepare
 
@@ -29,15 +30,15 @@ def test_linearisation_of_eq14_gives_ki_and_ks():
     p = rd.Params(**MAGNETIC)
     q = prepare(p)
     h_x, h_i = 1e-9, 1e-6
-    k_i = (K.magnet_pair_force(0.0, h_i, q) - K.magnet_pair_force(0.0, -h_i, q)) / (2 * h_i)
-    k_s = (K.magnet_pair_force(h_x, 0.0, q) - K.magnet_pair_force(-h_x, 0.0, q)) / (2 * h_x)
+    k_i = (amb.magnet_pair_force(0.0, h_i, q) - amb.magnet_pair_force(0.0, -h_i, q)) / (2 * h_i)
+    k_s = (amb.magnet_pair_force(h_x, 0.0, q) - amb.magnet_pair_force(-h_x, 0.0, q)) / (2 * h_x)
     assert k_i == pytest.approx(p.amb_capacity / p.amb_i0, rel=1e-6)  # F_sat / i0 = 72 N/A
     assert k_s == pytest.approx(p.amb_capacity / p.amb_gap, rel=1e-6)  # F_sat / s0 = 1.8e5 N/m
     # at the current that carries the weight, the stiffness grows by (i / i0)^2 (eq. 15 there)
     i_op = operating_current(p, "X")
-    k_s_op = (K.magnet_pair_force(h_x, i_op, q) - K.magnet_pair_force(-h_x, i_op, q)) / (2 * h_x)
+    k_s_op = (amb.magnet_pair_force(h_x, i_op, q) - amb.magnet_pair_force(-h_x, i_op, q)) / (2 * h_x)
     assert k_s_op == pytest.approx(coefficients(p, i_op)[1], rel=1e-6)
-    assert K.magnet_pair_force(0.0, i_op, q) == pytest.approx(-(p.Md + p.Ms) * p.g, rel=1e-12)
+    assert amb.magnet_pair_force(0.0, i_op, q) == pytest.approx(-(p.Md + p.Ms) * p.g, rel=1e-12)
 
 
 @given(x=st.floats(-3.9e-4, 3.9e-4), i=st.floats(-1.0, 1.0),
@@ -47,10 +48,10 @@ def test_eq14_is_odd_saturated_and_matches_its_formula(x, i, capacity, gap):
     x = min(max(x, -0.95 * gap), 0.95 * gap)
     p = rd.Params(**MAGNETIC, amb_capacity=capacity, amb_gap=gap)
     q = prepare(p)
-    f = K.magnet_pair_force(x, i, q)
+    f = amb.magnet_pair_force(x, i, q)
     expected, f_plus, f_minus = eq14(p, x, i)
     assert f == pytest.approx(expected, rel=1e-12, abs=1e-12 * capacity)
-    assert K.magnet_pair_force(-x, -i, q) == pytest.approx(-f, rel=1e-12, abs=1e-12 * capacity)
+    assert amb.magnet_pair_force(-x, -i, q) == pytest.approx(-f, rel=1e-12, abs=1e-12 * capacity)
     assert 0.0 <= f_plus <= capacity and 0.0 <= f_minus <= capacity
     assert abs(f) <= capacity * (1 + 1e-12)
     if x == 0.0 and i == 1.0:
@@ -61,10 +62,10 @@ def test_current_command_inverts_the_linear_force_and_clips():
     p = rd.Params(**MAGNETIC)
     q = prepare(p)
     k_i, k_s = p.amb_capacity / p.amb_i0, p.amb_capacity / p.amb_gap
-    i_cmd, clipped = K.current_command(30.0, 1e-5, q)
+    i_cmd, clipped = amb.current_command(30.0, 1e-5, q)
     assert clipped == 0.0 and k_i * i_cmd + k_s * 1e-5 == pytest.approx(30.0, rel=1e-12)
-    assert K.current_command(1e4, 0.0, q) == (p.amb_i0, 1.0)
-    assert K.current_command(-1e4, 0.0, q) == (-p.amb_i0, 1.0)
+    assert amb.current_command(1e4, 0.0, q) == (p.amb_i0, 1.0)
+    assert amb.current_command(-1e4, 0.0, q) == (-p.amb_i0, 1.0)
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 import rotordrop as rd
 from rotordrop import kernels as K
-from rotordrop.kernels.linear import speed_interval
+from rotordrop.stations.linear import speed_interval
 from rotordrop.rotors import Rotor
 from rotordrop.rotors.from_ross import LateralModel, modal_arrays, reduce_plane
 from rotordrop.rotors.modal import ModalMatrices

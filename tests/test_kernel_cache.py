@@ -15,9 +15,9 @@ import rotordrop
 
 PACKAGE = Path(rotordrop.__file__).resolve().parent
 
-# structure_energy_terms (structure.py) inlines contact_energy (contact.py): the contact's
-# strain energy of the paper's journal 10 um into the ring, Kc delta^2 / 2, and whether the
-# kernel came from the cache
+# structure_energy_terms (kernels/structure.py) inlines contact_energy (stations/ring.py,
+# another package): the contact's strain energy of the paper's journal 10 um into the ring,
+# Kc delta^2 / 2, and whether the kernel came from the cache
 PROBE = """
 import json
 from rotordrop import kernels as K
@@ -53,7 +53,7 @@ def test_two_installs_share_the_cache_and_an_edit_of_an_inlined_callee_recompile
     first = _probe(_install_copy(tmp_path / "a"), cache)
     second = _probe(_install_copy(tmp_path / "b"), cache)
     edited = _install_copy(tmp_path / "c")
-    contact = edited / "rotordrop" / "kernels" / "contact.py"
+    contact = edited / "rotordrop" / "stations" / "ring.py"
     text = contact.read_text()
     assert text.count("return 0.5 * q[Q_KC] * delta * delta") == 1
     contact.write_text(text.replace("return 0.5 * q[Q_KC] * delta * delta",

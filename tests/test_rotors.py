@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 
 import rotordrop as rd
 from rotordrop import kernels as K
+from rotordrop.stations.amb import law_at
 from rotordrop.checks import rotor_checks
 from rotordrop.recording import energy_rows
 from rotordrop.rotors import Rotor
@@ -276,7 +277,7 @@ def test_the_stick_treatment_solves_two_stations_that_stick_together():
     both = np.flatnonzero(np.all((aux[:, :lay.nt, K.A_N] > 0.0)
                                  & (np.abs(aux[:, :lay.nt, K.A_SLIP]) < veps), axis=1))
     assert len(both) > 100, "the drop must roll at both stations"
-    law = int(K.law_at(0.0, prepare(s, "none", 0.0)[2][stations], np.inf))
+    law = int(law_at(0.0, prepare(s, "none", 0.0)[2][stations], np.inf))
     n, ov = lay.n, lay.npos
     worst = 0.0
     for row in both[:: max(1, len(both) // 25)]:

@@ -109,6 +109,7 @@ from . import adaptive_checks as A
 from .budget import apply_budget
 from . import rotor_checks as R
 from .. import kernels as K
+from ..stations import amb
 from ..params import Params
 from ..reference import solve_reference
 from ..simulation import simulate
@@ -404,7 +405,7 @@ def check_amb_linearisation() -> Check:
     from ..params import prepare
     p = Params(actuator="magnetic")
     q = prepare(p)
-    f = K.magnet_pair_force
+    f = amb.magnet_pair_force
     h_x, h_i = 1e-9, 1e-6
     k_i = (f(0.0, h_i, q) - f(0.0, -h_i, q)) / (2 * h_i)
     k_s = (f(h_x, 0.0, q) - f(-h_x, 0.0, q)) / (2 * h_x)

@@ -18,8 +18,9 @@ import math
 import numpy as np
 from numba import literally, njit
 
-from .actuator import law_at
-from .contact import _rotate, normal_force
+from ..stations.amb import law_at
+from ..stations.face import face_penetration
+from ..stations.ring import normal_force
 from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, A63, A64, A65, A71,
                     A73, A74, A75, A76, DP_ALPHA, DP_BETA, DP_EVENT_TRIES, DP_FAR, DP_GROW_MAX,
                     DP_SAFETY, DP_SHRINK_MAX, E1, E3, E4, E5, E6, E7, S_ERR_PREV, S_EVENTS,
@@ -28,15 +29,14 @@ from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, 
                     S_NEXT_ROW, S_REJECTED, S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW,
                     TOL_ABS, TOL_REL, _dense_one, _dense_weights, fold_refined_peak,
                     step_floor)
-from .axial import face_penetration
 from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, M_EP_PEAK,
                      M_MAXDELTA, M_MAXN, M_SWITCH_T, M_TMAXDELTA, NFC, NFS, NRING, Q_AMB_OFF,
                      Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB, RG_YB, SI_AXIAL, SI_F_FACES, SI_N, SI_NA,
-                     SI_NF, SI_NMOTION, SI_NU, SI_NPOS, SI_NT, SI_NY, SI_RING, SI_S_FACE,
+                     SI_NF, SI_NMOTION, SI_NPOS, SI_NT, SI_NU, SI_NY, SI_RING, SI_S_FACE,
                      STATUS_EVALUATIONS, STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
-from .metrics import _sample
+from ..stations.ring import fold_contact
 from .pattern import PATTERN_HEADER
-from .structure import (_point, _points, first_on_its_spin, fold_tilt, header,
+from .structure import (_point, _points, _rotate, first_on_its_spin, fold_tilt, header,
                         structure_check, structure_record, structure_recorded_auxiliary,
                         structure_rhs, structure_rhs_called, structure_sample,
                         structure_sample_heat, unbalance_spin)
@@ -457,7 +457,7 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
         wt = h_try / dt_nominal
         n = int(st[S_STEPS])
         for s in range(nt):
-            _sample(n, t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
+            fold_contact(n, t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
                     True, wt)
         # the points of y: the right-hand sides since its own have overwritten them
         _points(y, qf, qi, hd, scr, 0, nt)
@@ -547,7 +547,7 @@ def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, 
                          law_at(t, qs[hd[SI_NT] + hd[SI_NA]], mg[M_SWITCH_T]), k, aux0, scr)
     st[S_RHS] += 1.0
     for s in range(hd[SI_NT]):
-        _sample(int(st[S_STEPS]), t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], 0,
+        fold_contact(int(st[S_STEPS]), t, st[S_H_PREV], aux0[s], qs[s], mt[s], windows[s], 0,
                 impacts[s], False, 1.0)
     structure_sample_heat(t, 0, False, y, aux0, qf, qi, hd, qs, mt, windows, scr)
     structure_sample(t, st[S_H_PREV], y, aux0, qf, qi, hd, qs, mg, ma, False, 1.0)

@@ -231,7 +231,7 @@ METRICS = declare("M_", "NM", (
     Slot("HEAT_SHARE", "heat_share", "1", "the journal's heat share (-1: out of contact)",
          "heat"),
     Slot("GAP_MAX_R2", "gap_max_r_squared", "m^2", "a watched point's largest |r - centre|^2 "
-         "(kernels.metrics.fold_gap)", "gap"),
+         "(stations.gap.fold_gap)", "gap"),
     Slot("GAP_FIRST_RUB", "gap_first_rub", "s", "the first time it passed the clearance (-1: "
          "never)", "gap"),
     Slot("AX_MAXN", "max_N_axial", "N", "the largest face force N_a", "face"),

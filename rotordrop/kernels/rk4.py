@@ -7,13 +7,12 @@ import math
 
 from numba import literally, njit
 
-from .actuator import law_at
-from .contact import _rotate
-from .layout import (M_SWITCH_T, SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NU,
-                     SI_NY, STATUS_OK, STRUCTURE_KERNEL)
-from .metrics import _sample
+from ..stations.amb import law_at
+from .layout import (M_SWITCH_T, SINCOS_RESYNC, SI_M, SI_N, SI_NA, SI_NMOTION, SI_NT, SI_NU, SI_NY,
+                     STATUS_OK, STRUCTURE_KERNEL)
+from ..stations.ring import fold_contact
 from .pattern import PATTERN_HEADER
-from .structure import (first_on_its_spin, header, structure_check, structure_record,
+from .structure import (_rotate, first_on_its_spin, header, structure_check, structure_record,
                         structure_rhs, structure_sample, structure_sample_heat, unbalance_spin)
 
 
@@ -139,7 +138,7 @@ def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, r
             if stage == 0:
                 counted = not last
                 for s in range(nt):
-                    _sample(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
+                    fold_contact(n, t, dt, aux0[s], qs[s], mt[s], windows[s], window, impacts[s],
                             counted, 1.0)
                 structure_sample_heat(t, window, counted, y, aux0, qf, qi, h, qs, mt, windows,
                                       scr)

@@ -28,48 +28,36 @@ import math
 import numpy as np
 from numba import njit
 
-from .actuator import amb_station, law_at
-from .axial import (face_energy, face_force, face_friction, face_penetration,
-                    pair_equivalent_load, thrust_force)
-from .ballset import ball_set_force
-from .contact import (_spin_sign, contact_energy, contact_forces, friction_slope,
-                      ring_accelerations, rolling_torque, station_dissipation)
-from .layout import (AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ, AX_GZ,
-                     AX_IMASS, AX_LOAD, AX_MASS, AX_PZ, FC_C, FC_CB, FC_CC, FC_DOWN, FC_IMB,
-                     FC_KB, FC_KC, FC_R, FC_STATION, FC_UP, FQ_E_CONTACT, FQ_E_RING,
-                     FQ_E_SLIDING, FQ_INT_NA, FQ_INT_SLIP, FS_DDOT, FS_DELTA, FS_FF, FS_NA,
-                     FS_SIGMA, FS_VF, M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST,
-                     M_AX_TMAXN, M_AX_T_PREV, M_AX_ZMAX, M_AX_ZMIN, NFC, NFQ, NFS, SI_AXIAL, SI_AXQ,
-                     SI_F_AXIAL, SI_F_FACES, SI_NF, SI_S_FACE,
-                     ACTUATOR_MAGNETIC, A_CLIPPED, A_DDOT, A_DELTA, A_FCX, A_FCY, A_FMU, A_FX,
-                     A_FY, A_ICX, A_ICY, A_LAW, A_N, A_NEL, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
-                     GP_CLEARANCE, GP_OFFX, GP_OFFY,
-                     INDEX_MASK, M_MAX_TILT2, NEXTRA, NGP, NSLIP, SI_F_SLIP, SI_S_STICK,
-                     SL_PXX, SL_PXY, SL_PYX, SL_PYY, SL_SPIN,
-                     NLIN, NPT, NRING, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR,
-                     Q_AMB_GAP,
-                     Q_BALLS, Q_CLEARANCE, Q_COUPLED, Q_G, Q_IJB, Q_IMB, Q_IMH, Q_JB, Q_KB, Q_KHX,
-                     Q_KHY, Q_LOADCONST, Q_MB, Q_MH, Q_MUS,
-                     Q_RB, Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_XH,
-                     RG_YB, RG_YH, SE_CONTACT, SE_GRAVITY, SE_HOUSING, SE_KIN_HOUSING, SE_KIN_RING,
-                     SE_KIN_ROTOR, SE_KIN_SPIN, SE_RING, SE_STRAIN, SE_TORSION, SI_CUR,
-                     SI_DMP_ELEM, SI_F_AGRAV, SI_F_DMP, SI_F_EXTRA, SI_F_FG, SI_F_GYE,
-                     SI_F_JINV, SI_F_LAT, SI_F_LIN, SI_F_LSPD, SI_F_MASS, SI_F_PTS,
-                     SI_F_SDM, SI_F_SPIN_J, SI_F_STIFF, SI_F_TRS, SI_F_UNB, SI_GYRO, SI_LOAD,
-                     SI_M, SI_MAIN, SI_N, SI_NA, SI_NDMP, SI_NE, SI_NES, SI_NL, SI_NLS, SI_NMOTION,
-                     SI_NG, SI_F_GAPS, SI_NPOS, SI_NSCRATCH, SI_NSDM, SI_NT, SI_NTRS, SI_NU,
-                     SI_NY, SI_NZ, SI_QUAD, SI_RING,
-                     SI_SDM_ELEM, SI_SPINS, SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_TORQUE, SI_S_Z,
-                     SI_PATTERN, SI_TILT, SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE,
-                     SQ_W_UNBALANCE,
+from ..stations.amb import amb_forces, fold_amb, law_at, thrust_force
+from ..stations.face import add_face_energy, face_forces, face_rates, face_state, fold_faces
+from ..stations.gap import fold_gap, fold_gaps
+from ..stations.linear import linear_station_force, speed_interval
+from ..stations.ring import (add_ring_slip_mobility, ring_contact, ring_energy, ring_rates)
+from .friction import _spin_sign, friction_slope
+from .layout import (ACTUATOR_MAGNETIC, AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD,
+                     AX_DZ, AX_GZ, AX_IMASS, AX_LOAD, AX_MASS, AX_PZ, A_CLIPPED, A_DDOT, A_DELTA,
+                     A_FMU, A_FX, A_FY, A_LAW, A_N, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
+                     FC_STATION, FQ_E_SLIDING, FS_NA, INDEX_MASK, M_MAX_TILT2, NEXTRA, NFC, NFQ,
+                     NFS, NLIN, NPT, NRING, NSLIP, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y,
+                     Q_ACTUATOR, Q_AMB_GAP, Q_CLEARANCE, Q_COUPLED, Q_G, Q_LOADCONST, Q_MUS, Q_RB,
+                     Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_YB,
+                     SE_GRAVITY, SE_KIN_ROTOR, SE_KIN_SPIN, SE_STRAIN, SE_TORSION, SI_AXIAL,
+                     SI_AXQ, SI_CUR, SI_DMP_ELEM, SI_F_AGRAV, SI_F_AXIAL, SI_F_DMP, SI_F_EXTRA,
+                     SI_F_FACES, SI_F_FG, SI_F_GYE, SI_F_JINV, SI_F_LAT, SI_F_LIN, SI_F_LSPD,
+                     SI_F_MASS, SI_F_PTS, SI_F_SDM, SI_F_SLIP, SI_F_SPIN_J, SI_F_STIFF, SI_F_TRS,
+                     SI_F_UNB, SI_GYRO, SI_LOAD, SI_M, SI_MAIN, SI_N, SI_NA, SI_NDMP, SI_NE,
+                     SI_NES, SI_NF, SI_NG, SI_NL, SI_NLS, SI_NMOTION, SI_NPOS, SI_NSCRATCH,
+                     SI_NSDM, SI_NT, SI_NTRS, SI_NU, SI_NY, SI_NZ, SI_PATTERN, SI_QUAD, SI_RING,
+                     SI_SDM_ELEM, SI_SPINS, SI_S_FACE, SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_STICK,
+                     SI_S_TORQUE, SI_S_Z, SI_TILT, SL_PXX, SL_PXY, SL_PYX, SL_PYY, SL_SPIN,
+                     SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE,
                      STATUS_NONFINITE, STATUS_OK, STATUS_PENETRATION, STRUCTURE_KERNEL,
-                     ST_E_CONTACT, ST_E_HOUSING, ST_E_RING, ST_E_RING_ROTATION, ST_E_ROLLING,
-                     ST_E_SLIDING, ST_INT_MINER, ST_INT_N, ST_INT_SLIP, UN_COS, UN_ME, UN_SIN)
-from .linear import linear_station_force, speed_interval
-from .metrics import _amb_maxima, _auto_switch, _levitation, fold_gap
+                     ST_E_RING_ROTATION, ST_E_ROLLING, ST_E_SLIDING, UN_COS, UN_ME, UN_SIN)
+from .metrics import _auto_switch, _levitation
 from .pattern import (pattern_damping, pattern_kinematics, pattern_lateral, pattern_points,
                       pattern_spins, pattern_unbalance_work)
-from .thermal import fold_face_heat, fold_heat, miner_rate
+from .points import row_dot as _row, station_point as _point
+from .thermal import fold_face_heat, fold_heat
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -95,20 +83,18 @@ def header(qi):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _row(qf, at, size, x, offset):
-    """qf[at:at + size] . x[offset:offset + size]: one row of a dense block times a vector."""
-    total = 0.0
-    for j in range(size):
-        total += qf[at + j] * x[offset + j]
-    return total
+def _rotate(s0, c0, d):
+    """sin and cos of (psi + d) from s0 = sin psi, c0 = cos psi, by series for small d."""
+    if abs(d) > 0.3:
+        sd = math.sin(d)
+        cd = math.cos(d)
+    else:
+        d2 = d * d
+        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
+        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+    return s0 * cd + c0 * sd, c0 * cd - s0 * sd
 
 
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _point(qf, h, p, y, offset):
-    """(X, Y) of point ``p`` from the coordinates y[offset:offset + n] (or its velocity)."""
-    n = h[SI_N]
-    at = h[SI_F_PTS] + 2 * n * p
-    return _row(qf, at, n, y, offset), _row(qf, at + n, n, y, offset)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -165,72 +151,18 @@ def _points(y, qf, qi, h, scr, first, count):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _faces(y, qf, qi, h, qs, scr):
-    """Each face station's face force, its friction and slip into the scratch (FS_*, one record
-    a tdb station), and the friction's torque -F_f R_face on the station's spin."""
-    npos = h[SI_NPOS]
-    ow = npos + h[SI_N]
-    ring = h[SI_RING]
-    torque = h[SI_S_TORQUE]
-    spins = h[SI_SPINS]
-    face = h[SI_S_FACE]
-    for s in range(h[SI_NT]):  # a station without faces has no face force (the ring's drag)
-        scr[face + NFS * s + FS_NA] = 0.0
-    for k in range(h[SI_NF]):
-        f = h[SI_F_FACES] + NFC * k
-        s = int(qf[f + FC_STATION])
-        delta, ddot, sigma, n_axial = face_state(y, qf, h, k)
-        spin = qi[spins + s] & INDEX_MASK
-        radius = qf[f + FC_R]
-        v_face = radius * (y[ow + spin] - y[npos + ring + NRING * s + RG_PB])
-        f_face = face_friction(v_face, n_axial, qs[s])
-        at = face + NFS * s
-        scr[at + FS_NA] = n_axial
-        scr[at + FS_SIGMA] = sigma
-        scr[at + FS_FF] = f_face
-        scr[at + FS_VF] = v_face
-        scr[at + FS_DELTA] = delta
-        scr[at + FS_DDOT] = ddot
-        scr[torque + spin] -= f_face * radius
-
-
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr):
-    """The axial accelerations (the rotor's Zc, each face station's ring Zb), the face
-    friction's torque on each ring, and the axial quadratures (FQ_*, AQ_*), from the faces'
-    scratch (:func:`_faces`)."""
+    """The axial accelerations (each face station's ring Zb'' and the face quadratures:
+    :func:`rotordrop.stations.face.face_rates`; the rotor's Zc'' under the faces, the thrust
+    AMB, the axial load and the axial damping) and the rotor's axial quadratures (AQ_*)."""
     npos = h[SI_NPOS]
     ax = h[SI_AXIAL]
-    ring = h[SI_RING]
-    face = h[SI_S_FACE]
     axq = h[SI_AXQ]
     nf = h[SI_NF]
     r = h[SI_F_AXIAL]
     zc = y[ax]
     vzc = y[npos + ax]
-    total = 0.0
-    for k in range(nf):
-        f = h[SI_F_FACES] + NFC * k
-        s = int(qf[f + FC_STATION])
-        at = face + NFS * s
-        n_axial = scr[at + FS_NA]
-        sigma = scr[at + FS_SIGMA]
-        f_face = scr[at + FS_FF]
-        delta = scr[at + FS_DELTA]
-        zb = y[ax + 1 + k]
-        vzb = y[npos + ax + 1 + k]
-        dy[npos + ring + NRING * s + RG_PB] += f_face * qf[f + FC_R] * qs[s, Q_IJB]
-        dy[npos + ax + 1 + k] = (-qf[f + FC_KB] * zb - qf[f + FC_CB] * vzb
-                                 - sigma * n_axial) * qf[f + FC_IMB]
-        total += sigma * n_axial
-        e = axq + NFQ * k
-        dy[e + FQ_E_CONTACT] = ((n_axial - qf[f + FC_KC] * delta) * scr[at + FS_DDOT]
-                                if delta > 0.0
-                                else 0.0)
-        dy[e + FQ_E_SLIDING] = f_face * scr[at + FS_VF]
-        dy[e + FQ_E_RING] = qf[f + FC_CB] * vzb * vzb
-        dy[e + FQ_INT_NA] = n_axial
-        dy[e + FQ_INT_SLIP] = n_axial * abs(scr[at + FS_VF])
+    total = face_rates(y, qf, h, qs, dy, scr)
     law = int(aux[0, A_LAW])
     thrust = thrust_force(law, zc, vzc, qf[r + AX_MASS] * qf[r + AX_GZ], qf[r + AX_LOAD],
                           qf[r + AX_PZ], qf[r + AX_DZ], qf[r + AX_CAPZ])
@@ -319,7 +251,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
         scr[torque + (qi[spins + s] & INDEX_MASK)] -= f_mu * qs[s, Q_RS]
     nf = h[SI_NF]
     if nf > 0:  # the faces' forces and friction, their torques on the spins
-        _faces(y, qf, qi, h, qs, scr)
+        face_forces(y, qf, qi, h, qs, scr)
     w_main = y[ow + h[SI_MAIN]]
     if run[Q_LOADCONST] != 0.0:
         t_load = run[Q_TD]
@@ -402,39 +334,10 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
     ring_g = run[Q_RINGGRAVITY] * g
     st_q = h[SI_QUAD] + h[SI_NE] + h[SI_NES] + NSQ
     for s in range(nt):
-        q = qs[s]
-        b = ring + NRING * s
-        xb, yb, wb = y[b + RG_XB], y[b + RG_YB], y[ov + b + RG_PB]
-        vxb, vyb = y[ov + b + RG_XB], y[ov + b + RG_YB]
-        xh, yh = y[b + RG_XH], y[b + RG_YH]
-        vxh, vyh = y[ov + b + RG_XH], y[ov + b + RG_YH]
-        n_force = aux[s, A_N]
-        f_mu = aux[s, A_FMU]
-        # the ring's drag takes the radial and the axial load together
-        n_drag = n_force + scr[h[SI_S_FACE] + NFS * s + FS_NA] if nf > 0 else n_force
-        t_roll = rolling_torque(n_drag, _spin_sign(wb, q[Q_WEPS]), q)
-        (dy[ov + b + RG_XB], dy[ov + b + RG_YB], dy[ov + b + RG_PB], dy[ov + b + RG_XH],
-         dy[ov + b + RG_YH]) = ring_accelerations(
-            xb, yb, vxb, vyb, wb, xh, yh, vxh, vyh, scr[forces + 2 * s],
-            scr[forces + 2 * s + 1], f_mu, t_roll, ring_g, qf[extra + NEXTRA * s + EX_OFFX],
-            qf[extra + NEXTRA * s + EX_OFFY], q)
-        if q[Q_BALLS] > 0.0:  # the ball set in place of Kb (whose row then holds 0)
-            fbx, fby, tb, _ = ball_set_force(xb - xh, yb - yh, y[b + RG_PB], q)
-            dy[ov + b + RG_XB] += fbx * q[Q_IMB]
-            dy[ov + b + RG_YB] += fby * q[Q_IMB]
-            dy[ov + b + RG_PB] += tb * q[Q_IJB]
-            dy[ov + b + RG_XH] -= fbx * q[Q_IMH]
-            dy[ov + b + RG_YH] -= fby * q[Q_IMH]
-        e = st_q + NSTQ * s
-        (dy[e + ST_E_RING], dy[e + ST_E_RING_ROTATION], dy[e + ST_E_HOUSING],
-         dy[e + ST_E_CONTACT], dy[e + ST_E_SLIDING], dy[e + ST_E_ROLLING]) = station_dissipation(
-            vxb, vyb, wb, vxh, vyh, n_force, aux[s, A_NEL], aux[s, A_DDOT], f_mu,
-            aux[s, A_SLIP], t_roll, q)
-        dy[e + ST_INT_N] = n_force
-        dy[e + ST_INT_SLIP] = n_force * abs(aux[s, A_SLIP])
-        # a face station's life under the radial and the axial load together (D22)
-        dy[e + ST_INT_MINER] = miner_rate(pair_equivalent_load(
-            n_force, scr[h[SI_S_FACE] + NFS * s + FS_NA]) if nf > 0 else n_force, wb, q)
+        ring_rates(y, dy, ring + NRING * s, ov, st_q + NSTQ * s, aux[s], scr[forces + 2 * s],
+                   scr[forces + 2 * s + 1], nf > 0,
+                   scr[h[SI_S_FACE] + NFS * s + FS_NA] if nf > 0 else 0.0, ring_g,
+                   qf[extra + NEXTRA * s + EX_OFFX], qf[extra + NEXTRA * s + EX_OFFY], qs[s])
     if nf > 0:
         _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr)
     # kinematics, the power of each damping element and the works of the sources
@@ -542,9 +445,9 @@ def _stick_corrections(y, qf, qi, h, qs, dy, aux, scr, tau):
             j = int(scr[st + c])
             p = slip + NSLIP * (nt * i + j)
             if i == j:
-                mobility = (nyi * nyi * qf[p + SL_PXX] - 2.0 * nxi * nyi * qf[p + SL_PXY]
-                            + nxi * nxi * qf[p + SL_PYY] + rsi * rsi * qf[p + SL_SPIN]
-                            + 1.0 / qs[i, Q_MB] + qs[i, Q_RB] * qs[i, Q_RB] / qs[i, Q_JB])
+                mobility = add_ring_slip_mobility(
+                    nyi * nyi * qf[p + SL_PXX] - 2.0 * nxi * nyi * qf[p + SL_PXY]
+                    + nxi * nxi * qf[p + SL_PYY] + rsi * rsi * qf[p + SL_SPIN], qs[i])
             else:
                 nxj = aux[j, A_NX]
                 nyj = aux[j, A_NY]
@@ -633,40 +536,19 @@ def _station_forces(y, qf, qi, h, qs, law, dy, aux, scr):
         _points(y, qf, qi, h, scr, 0, nt + na)
     for s in range(nt):
         b = ring + NRING * s
-        ex = scr[s * NPT + PT_X] - y[b + RG_XB]
-        ey = scr[s * NPT + PT_Y] - y[b + RG_YB]
-        r = math.sqrt(ex * ex + ey * ey)
-        scr[r_at + s] = r
-        delta, n_force, n_elastic, f_mu, slip, ddot, nx, ny = contact_forces(
-            ex, ey, r, 1.0 / r, scr[s * NPT + PT_VX] - y[npos + b + RG_XB],
-            scr[s * NPT + PT_VY] - y[npos + b + RG_YB], y[npos + n + (qi[spins + s] & INDEX_MASK)],
-            y[npos + b + RG_PB], qs[s])
-        aux[s, A_N] = n_force
-        aux[s, A_FMU] = f_mu
-        aux[s, A_SLIP] = slip
-        aux[s, A_DELTA] = delta
-        aux[s, A_NX] = nx
-        aux[s, A_NY] = ny
-        aux[s, A_NEL] = n_elastic
-        aux[s, A_DDOT] = ddot
-        aux[s, A_LAW] = law
+        scr[r_at + s] = ring_contact(
+            scr[s * NPT + PT_X] - y[b + RG_XB], scr[s * NPT + PT_Y] - y[b + RG_YB],
+            scr[s * NPT + PT_VX] - y[npos + b + RG_XB], scr[s * NPT + PT_VY] - y[npos + b + RG_YB],
+            y[npos + n + (qi[spins + s] & INDEX_MASK)], y[npos + b + RG_PB], law, qs[s], aux[s])
     for a in range(na):
         p = nt + a
-        fx, fy, fcx, fcy, icx, icy, clipped, dix, diy = amb_station(
-            law, scr[p * NPT + PT_X], scr[p * NPT + PT_Y], scr[p * NPT + PT_VX],
-            scr[p * NPT + PT_VY], y[cur + 2 * a], y[cur + 2 * a + 1], qs[p])
+        fx, fy, dix, diy = amb_forces(law, scr[p * NPT + PT_X], scr[p * NPT + PT_Y],
+                                      scr[p * NPT + PT_VX], scr[p * NPT + PT_VY], y[cur + 2 * a],
+                                      y[cur + 2 * a + 1], qs[p], aux[p])
         scr[forces + 2 * p] = fx
         scr[forces + 2 * p + 1] = fy
         dy[cur + 2 * a] = dix
         dy[cur + 2 * a + 1] = diy
-        aux[p, A_FX] = fx
-        aux[p, A_FY] = fy
-        aux[p, A_FCX] = fcx
-        aux[p, A_FCY] = fcy
-        aux[p, A_ICX] = icx
-        aux[p, A_ICY] = icy
-        aux[p, A_CLIPPED] = clipped
-        aux[p, A_LAW] = law
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
@@ -746,55 +628,11 @@ def fold_tilt(y, qf, h, mg):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def face_state(y, qf, h, k):
-    """Face station ``k``'s penetration (m), its rate (m/s), its sign on the rotor and its
-    force N_a (N) at state ``y``."""
-    npos = h[SI_NPOS]
-    ax = h[SI_AXIAL]
-    f = h[SI_F_FACES] + NFC * k
-    delta, ddot, sigma = face_penetration(y[ax] - y[ax + 1 + k],
-                                          y[npos + ax] - y[npos + ax + 1 + k],
-                                          qf[f + FC_DOWN], qf[f + FC_UP], qf[f + FC_C])
-    return delta, ddot, sigma, face_force(delta, ddot, qf[f + FC_KC], qf[f + FC_CC])
-
-
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _fold_faces(t, y, qf, h, mf, mg, counted, wt):
-    """Fold each face station's sample at time ``t`` into its row of ``mf`` (NM layout): the
-    largest face force and when, the first axial contact (interpolated linearly within the
-    step from the previous sample's penetration), the steps in contact (when ``counted``,
-    weighed by ``wt``); and the rotor's least and largest Zc into ``mg``."""
-    for k in range(h[SI_NF]):
-        m = mf[k]
-        delta, _, _, n_axial = face_state(y, qf, h, k)
-        if n_axial > m[M_AX_MAXN]:
-            m[M_AX_MAXN] = n_axial
-            m[M_AX_TMAXN] = t
-        if delta > 0.0:
-            if m[M_AX_TFIRST] < 0.0:
-                before = m[M_AX_DELTA_PREV]
-                if before < 0.0 and math.isfinite(before):
-                    m[M_AX_TFIRST] = m[M_AX_T_PREV] + (t - m[M_AX_T_PREV]) * (
-                        -before / (delta - before))
-                else:
-                    m[M_AX_TFIRST] = t
-            if counted:
-                m[M_AX_STEPS] += wt
-        m[M_AX_DELTA_PREV] = delta
-        m[M_AX_T_PREV] = t
-    zc = y[h[SI_AXIAL]]
-    if zc < mg[M_AX_ZMIN]:
-        mg[M_AX_ZMIN] = zc
-    if zc > mg[M_AX_ZMAX]:
-        mg[M_AX_ZMAX] = zc
-
-
-@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     """Fold what is not one tdb station's own into the accumulators: each AMB station's maxima
     and its air gap (``ma[a]``, one NM row each), each watched gap (``ma[na + g]``:
-    :func:`rotordrop.kernels.metrics.fold_gap`), each face station's faces
-    (``ma[na + ng + k]``: :func:`_fold_faces`, with Zc's extremes in ``mg``), and into ``mg``
+    :func:`rotordrop.stations.gap.fold_gaps`), each face station's faces (``ma[na + ng + k]``:
+    :func:`rotordrop.stations.face.fold_faces`, with Zc's extremes in ``mg``), and into ``mg``
     (NM layout) the largest tilt |(a, b)|^2 (rad^2, M_MAX_TILT2), the levitation (every tdb
     station out of contact, with its point within half its clearance of its seat's centre) and
     the automatic switch (every tdb station's point in the lower half of its bearing)."""
@@ -803,21 +641,14 @@ def structure_sample(t, dt, y, aux, qf, qi, h, qs, mg, ma, counted, wt):
     cur = h[SI_CUR]
     for a in range(na):
         p = nt + a
-        _amb_maxima(aux[p, A_FX], aux[p, A_FY], y[cur + 2 * a], y[cur + 2 * a + 1],
-                    qs[p, Q_ACTUATOR] == ACTUATOR_MAGNETIC, aux[p, A_CLIPPED], ma[a],
-                    counted, wt)
+        fold_amb(aux[p, A_FX], aux[p, A_FY], y[cur + 2 * a], y[cur + 2 * a + 1],
+                 qs[p, Q_ACTUATOR] == ACTUATOR_MAGNETIC, aux[p, A_CLIPPED], ma[a], counted, wt)
         x, yy = _point(qf, h, p, y, 0)
         fold_gap(t, x, yy, qs[p, Q_AMB_GAP], ma[a])
-    first_gap = nt + na + h[SI_NU] + h[SI_NL] + 1
-    gaps = h[SI_F_GAPS]
-    for g in range(h[SI_NG]):
-        x, yy = _point(qf, h, first_gap + g, y, 0)
-        at = gaps + NGP * g
-        fold_gap(t, x - qf[at + GP_OFFX], yy - qf[at + GP_OFFY], qf[at + GP_CLEARANCE],
-                 ma[na + g])
+    fold_gaps(t, y, qf, h, ma[na:])
     fold_tilt(y, qf, h, mg)
     if h[SI_NF] > 0:
-        _fold_faces(t, y, qf, h, ma[na + h[SI_NG]:], mg, counted, wt)
+        fold_faces(t, y, qf, h, ma[na + h[SI_NG]:], mg, counted, wt)
     levitated = True
     lower = True
     extra = h[SI_F_EXTRA]
@@ -949,36 +780,16 @@ def structure_energy_terms(y, qf, qi, qs, out):
     ring_g = qs[nt + na, Q_RINGGRAVITY] * g
     extra = h[SI_F_EXTRA]
     for s in range(nt):
-        q = qs[s]
-        b = ring + NRING * s
-        xb, yb, xh, yh = y[b + RG_XB], y[b + RG_YB], y[b + RG_XH], y[b + RG_YH]
-        # a ring held still (a bushing: Jb infinite, 1 / Jb = 0) keeps no energy of rotation
-        out[SE_KIN_RING] += (0.5 * q[Q_MB] * (y[ov + b + RG_XB] ** 2 + y[ov + b + RG_YB] ** 2)
-                             + (0.5 * q[Q_JB] * y[ov + b + RG_PB] ** 2 if q[Q_IJB] > 0.0
-                                else 0.0))
-        out[SE_KIN_HOUSING] += 0.5 * q[Q_MH] * (y[ov + b + RG_XH] ** 2 + y[ov + b + RG_YH] ** 2)
-        out[SE_RING] += 0.5 * q[Q_KB] * ((xb - xh) ** 2 + (yb - yh) ** 2)
-        if q[Q_BALLS] > 0.0:
-            out[SE_RING] += ball_set_force(xb - xh, yb - yh, y[b + RG_PB], q)[3]
-        out[SE_HOUSING] += 0.5 * (q[Q_KHX] * (xh - qf[extra + NEXTRA * s + EX_OFFX]) ** 2
-                                  + q[Q_KHY] * (yh - qf[extra + NEXTRA * s + EX_OFFY]) ** 2)
         px, py = _point(qf, h, s, y, 0)
-        ex = px - xb
-        ey = py - yb
-        out[SE_CONTACT] += contact_energy(math.sqrt(ex * ex + ey * ey) - q[Q_CLEARANCE], q)
-        out[SE_GRAVITY] -= ring_g * (q[Q_MB] * xb + q[Q_MH] * xh)
+        ring_energy(y, ring + NRING * s, ov, px, py, qf[extra + NEXTRA * s + EX_OFFX],
+                    qf[extra + NEXTRA * s + EX_OFFY], ring_g, qs[s], out)
     if h[SI_NF] > 0:  # the axial direction: the rotor's and the rings' motion, the rings'
         # axial springs, the faces' contacts, gravity along z
         ax = h[SI_AXIAL]
         r = h[SI_F_AXIAL]
         out[SE_KIN_ROTOR] += 0.5 * qf[r + AX_MASS] * y[ov + ax] ** 2
         out[SE_GRAVITY] += qf[r + AX_MASS] * qf[r + AX_GZ] * y[ax]
-        for k in range(h[SI_NF]):
-            f = h[SI_F_FACES] + NFC * k
-            delta, _, _, _ = face_state(y, qf, h, k)
-            out[SE_KIN_RING] += 0.5 * y[ov + ax + 1 + k] ** 2 / qf[f + FC_IMB]
-            out[SE_RING] += 0.5 * qf[f + FC_KB] * y[ax + 1 + k] ** 2
-            out[SE_CONTACT] += face_energy(delta, qf[f + FC_KC])
+        add_face_energy(y, qf, h, out)
 
 
 @njit(**STRUCTURE_KERNEL)

@@ -14,10 +14,9 @@ from __future__ import annotations
 import math
 
 from ..errors import ParameterError
+from .ring import RING_KEYS  # the ring's keys, which a bushing has no use for
 
 NAME = "bushing"
-# the ring's keys that a bushing has no use for: its inertia, its drag, its raceway's radius
-RING_KEYS = ("Jb", "mu_psi", "N0", "Cb_psi", "Rm")
 # the bushing's own keys (unit, meaning; defaults chosen here, not from a source)
 WEAR_KEYS = ("k_wear", "H_bushing", "L_bushing", "wear_limit")
 # its JSON keys, per station (null on a ring or a ball set)

@@ -1,7 +1,10 @@
 """The ball set between a touch-down bearing's inner ring and its housing (docs/model.md, "The
 touch-down bearing as a ball set"): the force of Z Hertz contacts in place of the lumped ring's
 spring Kb, and the energy they store. A station of the engine takes it where its row
-says ``Q_BALLS`` > 0 (``bearing_model = balls``); the prepared row then has Kb = 0.
+says ``Q_BALLS`` > 0 (``bearing_model = balls``); the prepared row then has Kb = 0. Its kernel
+leaves: :func:`ball_set_force`, and what the lumped ring's station
+(:mod:`rotordrop.stations.ring`) adds with it, :func:`add_ball_set_rates` and
+:func:`ball_set_energy`; its keys and its geometry: :mod:`rotordrop.bearings.ballset`.
 
 The balls sit at phi_j = theta_c + 2 pi j / Z, the cage turning (1 - gamma) / 2 as fast as the
 inner ring inside the still housing (rolling without slip), so theta_c = theta_c0 +
@@ -17,8 +20,9 @@ import math
 
 from numba import njit
 
-from .layout import (Q_BALLS, Q_BALL_CAGE, Q_BALL_COS, Q_BALL_HALF_PD, Q_BALL_KN, Q_BALL_SIN,
-                     Q_BALL_THETA0, STRUCTURE_KERNEL)
+from ..kernels.layout import (Q_BALLS, Q_BALL_CAGE, Q_BALL_COS, Q_BALL_HALF_PD, Q_BALL_KN,
+                              Q_BALL_SIN, Q_BALL_THETA0, Q_IJB, Q_IMB, Q_IMH, RG_PB, RG_XB, RG_XH,
+                              RG_YB, RG_YH, STRUCTURE_KERNEL)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
@@ -49,3 +53,23 @@ def ball_set_force(dx, dy, ring_angle, q):
             energy += 0.4 * load * delta
         c, s = c * step_c - s * step_s, s * step_c + c * step_s
     return fx, fy, q[Q_BALL_CAGE] * turn, energy
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def add_ball_set_rates(dy, at, dx, dy_, ring_angle, q):
+    """Add the ball set's force and torque (:func:`ball_set_force`, the ring displaced by
+    (dx, dy_) (m) from its housing, turned by ``ring_angle`` (rad)) to the ring's and the
+    housing's accelerations in ``dy`` at ``at + RG_*`` (the station's rates)."""
+    fbx, fby, tb, _ = ball_set_force(dx, dy_, ring_angle, q)
+    dy[at + RG_XB] += fbx * q[Q_IMB]
+    dy[at + RG_YB] += fby * q[Q_IMB]
+    dy[at + RG_PB] += tb * q[Q_IJB]
+    dy[at + RG_XH] -= fbx * q[Q_IMH]
+    dy[at + RG_YH] -= fby * q[Q_IMH]
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def ball_set_energy(dx, dy, ring_angle, q):
+    """The energy (J) the ball set stores (:func:`ball_set_force`)."""
+    return ball_set_force(dx, dy, ring_angle, q)[3]
+

@@ -9,7 +9,7 @@ work (``SQ_W_LINEAR``) rather than as a potential and a dissipation.
 
 from numba import njit
 
-from .layout import (LN_CXX, LN_CXY, LN_CYX, LN_CYY, LN_KXX, LN_KXY, LN_KYX, LN_KYY, NLIN,
+from ..kernels.layout import (LN_CXX, LN_CXY, LN_CYX, LN_CYY, LN_KXX, LN_KXY, LN_KYX, LN_KYY, NLIN,
                      STRUCTURE_KERNEL)
 
 

@@ -1,6 +1,8 @@
-"""The magnetic bearing at one station: the control laws (what force they ask for, and which law
-is in force when), one axis's pair of opposed electromagnets (eq. 14 with saturation) and the
-current command that asks them for a force (eq. 17 inverted, clipped).
+"""The magnetic bearing at one station, a station kind of the engine: the control laws (what
+force they ask for, and which law is in force when), one axis's pair of opposed electromagnets
+(eq. 14 with saturation), the current command that asks them for a force (eq. 17 inverted,
+clipped), and the thrust AMB of the axial direction (:func:`thrust_force`). The engine calls
+:func:`amb_forces` once a radial AMB station.
 
 The law in force is a function of time (:func:`law_at`): off before the outage ends, then the
 first law until the switch time, then the second. With the ``ideal`` actuator the journal gets
@@ -13,10 +15,12 @@ import math
 
 from numba import njit
 
-from .layout import (ACTUATOR_MAGNETIC, CONTROL_NONE, CONTROL_PD, CONTROL_VELOCITY, CONTROL_WHIRL,
-                     LAW_OFF, Q_ACTUATOR, Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K,
-                     Q_AMB_KI, Q_AMB_KS, Q_AMB_OFF, Q_AMB_RATE, Q_CONTROL, Q_FM, Q_PD_D, Q_PD_P,
-                     Q_RHOEPS, Q_THEN, Q_VEPS, Q_WEIGHT, STRUCTURE_KERNEL)
+from ..kernels.layout import (ACTUATOR_MAGNETIC, A_CLIPPED, A_FCX, A_FCY, A_FX, A_FY, A_ICX, A_ICY,
+                              A_LAW, CONTROL_NONE, CONTROL_PD, CONTROL_VELOCITY, CONTROL_WHIRL,
+                              LAW_OFF, M_CLIPPED_STEPS, M_MAX_AMB_F, M_MAX_I, Q_ACTUATOR,
+                              Q_AMB_FSAT, Q_AMB_GAP, Q_AMB_I0, Q_AMB_K, Q_AMB_KI, Q_AMB_KS,
+                              Q_AMB_OFF, Q_AMB_RATE, Q_CONTROL, Q_FM, Q_PD_D, Q_PD_P, Q_RHOEPS,
+                              Q_THEN, Q_VEPS, Q_WEIGHT, STRUCTURE_KERNEL)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
@@ -128,3 +132,49 @@ def amb_station(law, x, y, vx, vy, ix, iy, q):
             fx = fcx
             fy = fcy
     return fx, fy, fcx, fcy, icx, icy, clipped, dix, diy
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False)
+def thrust_force(law, zc, vzc, weight_z, load, pz, dz, capacity):
+    """The thrust AMB's force (N, along +z) on the rotor at Zc (m) moving at Zc' (m/s): while
+    pd is in force, clip(M g_z - axial_load - P_z Zc - D_z Zc', -capacity, capacity); it fails
+    with the radial AMBs and comes back only where the run re-levitates (pd)."""
+    if law != CONTROL_PD:
+        return 0.0
+    f = weight_z - load - pz * zc - dz * vzc
+    return min(capacity, max(-capacity, f))
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def amb_forces(law, x, y, vx, vy, ix, iy, q, row):
+    """One AMB station's force on the rotor (N) at its point (x, y) (m) moving at (vx, vy)
+    (m/s), with its currents (ix, iy) (A), under the law ``law`` (:func:`amb_station`), its
+    auxiliary row into ``row`` (A_* layout). Returns (fx, fy, dix, diy): the force and the
+    currents' rates (A/s)."""
+    fx, fy, fcx, fcy, icx, icy, clipped, dix, diy = amb_station(law, x, y, vx, vy, ix, iy, q)
+    row[A_FX] = fx
+    row[A_FY] = fy
+    row[A_FCX] = fcx
+    row[A_FCY] = fcy
+    row[A_ICX] = icx
+    row[A_ICY] = icy
+    row[A_CLIPPED] = clipped
+    row[A_LAW] = law
+    return fx, fy, dix, diy
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False)
+def fold_amb(fx, fy, ix, iy, magnetic, clipped, m, counted, wt):
+    """Fold one AMB station's sample into ``m``: the largest delivered force |f|^2 (N^2; the
+    root is taken at the end) and, with the ``magnetic`` actuator, current |i| (A), and (when
+    ``counted``) the steps with a clipped current command, weighed by ``wt`` as in
+    :func:`rotordrop.stations.ring.fold_contact`."""
+    f2 = fx * fx + fy * fy
+    if f2 > m[M_MAX_AMB_F]:
+        m[M_MAX_AMB_F] = f2
+    if magnetic:  # with the ideal actuator the currents stay 0
+        i = max(abs(ix), abs(iy))
+        if i > m[M_MAX_I]:
+            m[M_MAX_I] = i
+    if counted:
+        m[M_CLIPPED_STEPS] += wt * clipped
