@@ -23,7 +23,9 @@ from . import kernels as K
 from .bearings.ballset import BALL_KEYS
 from .errors import ParameterError
 from .io import read_toml, write_text_atomic
+from .materials import STEEL
 from .stations import bushing
+from .thermal import hertz_constant
 
 
 def _p(default, unit, meaning, kind="positive", choices=None):
@@ -174,12 +176,12 @@ class Params:
                           "(ISO 281; 6006)")
     bearing_C0: float = _p(8300.0, "N", "basic static load rating C0 (ISO 76; 6006)")
     bearing_width: float = _p(0.013, "m", "width of the bearing and of the journal's contact")
-    E_contact: float = _p(2.08e11, "Pa", "Young's modulus of journal and ring (steel)")
-    nu_contact: float = _p(0.3, "1", "Poisson's ratio of journal and ring (< 0.5)")
-    k_thermal: float = _p(46.0, "W/(m K)", "thermal conductivity of journal and ring (steel)")
-    rho_steel: float = _p(7850.0, "kg/m^3", "density of journal and ring (the diffusivity)")
-    c_steel: float = _p(460.0, "J/(kg K)", "specific heat of journal, rings and housing")
-    alpha_thermal: float = _p(1.2e-5, "1/K", "thermal expansion coefficient of journal and "
+    E_contact: float = _p(STEEL.E, "Pa", "Young's modulus of journal and ring (steel)")
+    nu_contact: float = _p(STEEL.nu, "1", "Poisson's ratio of journal and ring (< 0.5)")
+    k_thermal: float = _p(STEEL.k, "W/(m K)", "thermal conductivity of journal and ring (steel)")
+    rho_steel: float = _p(STEEL.density, "kg/m^3", "density of journal and ring (the diffusivity)")
+    c_steel: float = _p(STEEL.c, "J/(kg K)", "specific heat of journal, rings and housing")
+    alpha_thermal: float = _p(STEEL.alpha, "1/K", "thermal expansion coefficient of journal and "
                               "rings", "nonnegative")
     sleeve_depth: float = _p(0.002, "m", "depth of the journal's surface sleeve that heats as "
                              "one body (its capacity: rho c 2 pi Rs w depth)")
@@ -470,8 +472,7 @@ def prepare(p: Params, control: str = "none", force: float = 0.0, then: str | No
         K.Q_SWITCH_AUTO: 1.0 if switch_auto else 0.0, K.Q_SWITCH_HOLD: p.switch_hold_s,
         # the heat and life that every step folds in (kernels.thermal.fold_heat; the
         # constants of rotordrop.thermal.heat_constants in the row's own layout)
-        K.Q_HEAT_HERTZ: 4.0 * (p.Rs * p.Rb / (p.Rb - p.Rs)) / (
-            math.pi * p.bearing_width * p.E_contact / (2.0 * (1.0 - p.nu_contact ** 2))),
+        K.Q_HEAT_HERTZ: hertz_constant(p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact),
         K.Q_HEAT_WIDTH: p.bearing_width, K.Q_HEAT_K: p.k_thermal,
         K.Q_HEAT_KAPPA: p.k_thermal / (p.rho_steel * p.c_steel),
         K.Q_HEAT_SHARE: p.journal_heat_share if p.heat_partition == "fixed" else -1.0,

@@ -2,31 +2,27 @@
 goes, the flash temperature at the contact, the bulk temperatures of a lumped thermal network,
 the thermal growth of journal and ring, and the life one drop uses.
 
-Each piece of physics is one function over plain floats or arrays:
+The contact's heat physics is written once, in the kernels (:mod:`rotordrop.kernels.thermal`):
+the Hertz half-width of the journal (convex, radius Rs) in the ring's bore (concave, Rb) over
+the bearing's width, each surface's flash rise under a uniform rectangular source moving over a
+half-space (between the stationary and the high-Peclet limits) and Blok's partition of the
+sliding heat (``surface_rises``). Every integration step folds its flash rises and its heat by
+body into the station's accumulators (``fold_heat``), the right-hand side carries the rate of
+Miner's sum, which the solver integrates with the motion (``miner_rate``), and the recorded
+rows pass through the row-by-row form (:func:`contact_heat`, compiled in ``station_rows``) only
+for the series at the rows, for ``thermal = on``'s feedback, and for the scipy reference path,
+which keeps no per-step accumulators. This module prepares their constants, gives three of
+them in arrays (:func:`hertz_half_width`, :func:`blok_share`, :func:`flash_temperature`, through
+the kernels' functions), and holds what follows from the heat:
 
-- :func:`hertz_half_width`: the Hertz line contact of a journal (convex, radius Rs) in a ring's
-  bore (concave, Rb) over the bearing's width;
-- :func:`blok_share`: Blok's partition of the sliding heat between journal and ring, from
-  each surface's flash rise per unit flux (:func:`unit_rises`);
-- :func:`flash_temperature`: the rise under a uniform rectangular heat source moving over a
-  half-space, between the stationary and the high-Peclet limits;
 - :class:`ThermalNetwork`: the journal's surface, the inner ring, the outer ring with its housing
-  and the ambient, stepped exactly for a heat input constant over each step;
+  and the ambient, stepped exactly for a heat input constant over each step; :func:`station_heat`
+  runs it over the per-window heat (:class:`Folded`);
 - :func:`grown_geometry`: the clearance and preload that the temperatures give;
 - :class:`GrowthLoop`: ``thermal = on``, the network advanced with the mechanics block by
   block and the geometry it gives;
 - :func:`l10_fraction`: Miner's sum of the inner ring's revolutions over the basic rating life
   L10 = (C / P)^3 10^6 revolutions (ISO 281, ball bearing).
-
-These are the physics as array functions, which the checks and tests use. A run's figures do
-not come from its recorded rows: every integration step folds its flash rises and its heat by
-body into the station's accumulators (:func:`rotordrop.kernels.thermal.fold_heat`), the
-right-hand side carries the rate of Miner's sum, which the solver integrates with the motion
-(:func:`rotordrop.kernels.thermal.miner_rate`), and :func:`station_heat` runs the network over
-the per-window heat (:class:`Folded`). The rows pass through the row-by-row form
-(:func:`contact_heat`, compiled in :func:`rotordrop.kernels.thermal.station_rows`; a test
-holds it to the array functions) only for the series at the rows, for ``thermal = on``'s
-feedback, and for the scipy reference path, which keeps no per-step accumulators.
 """
 
 from __future__ import annotations
@@ -39,29 +35,35 @@ import numpy as np
 import scipy.linalg
 
 from . import kernels as K
+from .materials import contact_modulus
 from .stations.face import PAIR_Y0
 from .kernels.thermal import (HC_E_STAR, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
-                              HC_WIDTH, NHC, network_steps, station_rows)
+                              HC_WIDTH, NHC, network_steps, stationary_unit_rise, station_rows,
+                              unit_flash_rise)
 from .stations import bushing
+
+
+def hertz_constant(rs: float, rb: float, width: float, modulus: float, poisson: float) -> float:
+    """The constant h (m^2/N) of the Hertz line contact of a cylinder of radius ``rs`` (m)
+    inside a bore of radius ``rb`` > rs (m) over ``width`` (m), both of Young's modulus
+    ``modulus`` (Pa) and Poisson's ratio ``poisson``: its half-width is b = sqrt(h N),
+    h = 4 R' / (pi w E*), 1 / R' = 1 / rs - 1 / rb (the station row's ``Q_HEAT_HERTZ``)."""
+    return 4.0 * (rs * rb / (rb - rs)) / (math.pi * width * contact_modulus(modulus, poisson))
 
 
 def hertz_half_width(load, rs: float, rb: float, width: float, modulus: float,
                      poisson: float):
-    """The half-width b (m) of the Hertz line contact under ``load`` (N, >= 0) between a
-    cylinder of radius ``rs`` (m) inside a bore of radius ``rb`` > rs (m), both of Young's
-    modulus ``modulus`` (Pa) and Poisson's ratio ``poisson``, over ``width`` (m):
-    b = sqrt(4 N R' / (pi w E*)), 1 / R' = 1 / rs - 1 / rb, 1 / E* = 2 (1 - nu^2) / E."""
-    r_eff = rs * rb / (rb - rs)
-    e_star = modulus / (2.0 * (1.0 - poisson ** 2))
-    return np.sqrt(4.0 * np.maximum(load, 0.0) * r_eff / (math.pi * width * e_star))
+    """The half-width b (m) of the Hertz line contact under ``load`` (N, >= 0; none below):
+    b = sqrt(4 N R' / (pi w E*)) (:func:`hertz_constant`), as the kernels take it."""
+    return np.sqrt(hertz_constant(rs, rb, width, modulus, poisson) * np.maximum(load, 0.0))
 
 
 def blok_share(rise_journal, rise_ring):
     """The share of the sliding heat that enters the journal, Blok's partition: the split that
     gives both surfaces the same flash temperature. ``rise_*``: each body's flash rise (K) per
     unit flux (W/m^2) at its own sweep speed (:func:`flash_temperature` of flux 1), so the
-    share is rise_ring / (rise_journal + rise_ring); one half where neither is heated. In the
-    high-Peclet limit, for one material, it is sqrt(V_j) / (sqrt(V_j) + sqrt(V_b))."""
+    share is rise_ring / (rise_journal + rise_ring); one half where neither is heated (the
+    kernels' ``surface_rises`` in arrays)."""
     rj = np.asarray(rise_journal, dtype=float)
     rb = np.asarray(rise_ring, dtype=float)
     total = rj + rb
@@ -69,42 +71,21 @@ def blok_share(rise_journal, rise_ring):
     return np.where(ok, rb / np.where(ok, total, 1.0), 0.5)
 
 
-def stationary_rectangle(flux, half_width, width, conductivity):
-    """The centre temperature rise (K) under a uniform flux ``flux`` (W/m^2) on a rectangle
-    2 ``half_width`` x ``width`` (m) resting on a half-space of ``conductivity`` (W/(m K)):
-    (q / (pi k)) (a asinh(c / a) + c asinh(a / c)), a = 2 b, c = w (Carslaw and Jaeger)."""
-    a = 2.0 * np.asarray(half_width, dtype=float)
-    c = float(width)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        shape = np.where(a > 0, a * np.arcsinh(c / np.where(a > 0, a, 1.0))
-                         + c * np.arcsinh(a / c), 0.0)
-    return flux / (math.pi * conductivity) * shape
-
-
-def moving_band(flux, half_width, speed, conductivity, diffusivity):
-    """The largest rise (K) under a band source of half-width b moving at ``speed`` over a
-    half-space, in the high-Peclet limit (Pe = V b / (2 kappa) >> 1, where each surface point
-    is heated in one dimension for the time 2 b / V): (2 q b / k) / sqrt(pi Pe)."""
-    b = np.asarray(half_width, dtype=float)
-    peclet = np.abs(speed) * b / (2.0 * diffusivity)
-    with np.errstate(divide="ignore"):
-        return np.where(peclet > 0, 2.0 * flux * b / (conductivity * np.sqrt(
-            math.pi * np.where(peclet > 0, peclet, 1.0))), np.inf)
+@functools.partial(np.vectorize, otypes=[float])
+def _unit_flash(half_width, width, speed, conductivity, diffusivity):
+    return unit_flash_rise(stationary_unit_rise(half_width, width, conductivity), half_width,
+                           speed, conductivity, diffusivity)
 
 
 def flash_temperature(flux, half_width, width, speed, conductivity, diffusivity):
     """The flash temperature rise (K) of a surface under a uniform rectangular heat source
-    (flux W/m^2, 2 b along the motion by ``width`` across) moving at ``speed`` (m/s): the two
-    exact limits :func:`stationary_rectangle` (Pe -> 0) and :func:`moving_band` (Pe -> inf)
-    joined as (theta_0^-2 + theta_inf^-2)^(-1/2). Between them it is a blend, not a solution:
-    the tests give its error against the moving point source integrated over the rectangle."""
-    theta0 = stationary_rectangle(flux, half_width, width, conductivity)
-    theta_inf = moving_band(flux, half_width, speed, conductivity, diffusivity)
-    # a rise of 1e-160 K squares past the largest float: its inverse square is inf, the blend 0
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        out = 1.0 / np.sqrt(1.0 / np.where(theta0 > 0, theta0, np.inf) ** 2
-                            + 1.0 / theta_inf ** 2)
-    return np.where(theta0 > 0, out, 0.0)
+    (flux W/m^2, 2 b along the motion by ``width`` across) moving at ``speed`` (m/s) over a
+    half-space (W/(m K), m^2/s): the kernels' rise per unit flux
+    (:func:`rotordrop.kernels.thermal.unit_flash_rise`, the stationary and the high-Peclet
+    limits joined as (theta_0^-2 + theta_inf^-2)^(-1/2)) times the flux, element by element;
+    0 where b = 0."""
+    return np.asarray(flux, dtype=float) * _unit_flash(half_width, width, speed, conductivity,
+                                                       diffusivity)
 
 
 @dataclass(frozen=True)
@@ -207,41 +188,6 @@ def network_of(p) -> ThermalNetwork:
                           p.G_housing, p.T_ambient)
 
 
-def unit_rises(p, half_width, speed_journal, speed_ring) -> tuple:
-    """The flash rise (K) per unit flux (W/m^2) of the journal and of the ring's bore
-    (:func:`flash_temperature` of flux 1 at each surface's sweep speed, m/s) for the contact's
-    half-width (m): zero where there is no contact (b = 0), evaluated only where there is. The
-    rise is proportional to the flux, so these give both Blok's partition and the flash
-    temperatures."""
-    b = np.asarray(half_width, dtype=float)
-    touching = b > 0
-    diffusivity = p.k_thermal / (p.rho_steel * p.c_steel)
-    rises = []
-    for speed in (speed_journal, speed_ring):
-        rise = np.zeros(b.shape)
-        rise[touching] = flash_temperature(1.0, b[touching], p.bearing_width,
-                                           np.broadcast_to(speed, b.shape)[touching],
-                                           p.k_thermal, diffusivity)
-        rises.append(rise)
-    return tuple(rises)
-
-
-def journal_share(p, rises) -> np.ndarray:
-    """The journal's share of the sliding heat (D19): Blok's partition of the surfaces'
-    :func:`unit_rises` (journal, ring), or the key's ``journal_heat_share``."""
-    if p.heat_partition == "fixed":
-        return np.full(np.shape(rises[0]), p.journal_heat_share)
-    return blok_share(*rises)
-
-
-def body_heat(sliding, rolling, ring_rotation, share) -> np.ndarray:
-    """The heat (J) into (journal, inner ring, outer ring) of each interval: the sliding heat
-    by ``share``; the rolling friction (between the races) and the ring's rotational damping
-    (between the rings) half to each ring."""
-    between = 0.5 * (np.asarray(rolling) + np.asarray(ring_rotation))
-    return np.column_stack([share * sliding, (1.0 - share) * sliding + between, between])
-
-
 @dataclass(frozen=True)
 class StationSeries:
     """Where one touch-down bearing's series are in a run's rows, for
@@ -274,7 +220,7 @@ def heat_constants(p) -> np.ndarray:
     bearing of parameters ``p``, shape (NHC,)."""
     c = np.empty(NHC)
     c[HC_RS], c[HC_RB], c[HC_WIDTH] = p.Rs, p.Rb, p.bearing_width
-    c[HC_E_STAR] = p.E_contact / (2.0 * (1.0 - p.nu_contact ** 2))
+    c[HC_E_STAR] = contact_modulus(p.E_contact, p.nu_contact)
     c[HC_K] = p.k_thermal
     c[HC_KAPPA] = p.k_thermal / (p.rho_steel * p.c_steel)
     c[HC_SHARE] = p.journal_heat_share if p.heat_partition == "fixed" else -1.0
@@ -286,9 +232,9 @@ def contact_heat(p, series: StationSeries) -> tuple:
     """The heat (J, shape (rows - 1, 3)) into (journal, inner ring, outer ring) over each
     interval between ``series``' rows, the flash rise (K, shape (rows, 2)) of the journal's and
     the ring's surface above its bulk at each row, and Miner's sum of L10 over the rows: one
-    pass of :func:`rotordrop.kernels.thermal.station_rows`, the row-by-row form of
-    :func:`hertz_half_width`, :func:`unit_rises`, :func:`journal_share`, :func:`body_heat` and
-    :func:`l10_fraction` (the tests hold it to them)."""
+    pass of :func:`rotordrop.kernels.thermal.station_rows`, the row-by-row form of what every
+    step folds (the tests hold it to the kernels' flash rises composed row by row and to
+    :func:`l10_fraction`)."""
     rows = len(series)
     heat = np.empty((max(rows - 1, 0), 3))
     flash_rise = np.empty((rows, 2))

@@ -3,6 +3,7 @@ network is the friction that the energy audit books, the growth's feedback is ex
 growth is nil and conserves energy when it is not, and a coast-down ends at its stop speed."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -177,17 +178,17 @@ def test_a_two_station_rotor_s_heat_does_not_move_with_the_recording():
 
 def test_the_step_wise_flash_rise_is_the_moving_source_s():
     """The kernel's per-step flash rise (:func:`rotordrop.kernels.thermal.flash_rises`) of a
-    steady sliding contact, all the heat into the journal, is the array function's
-    :func:`rotordrop.thermal.flash_temperature` for the same half-width, flux and speed, and
-    within 5 % of the moving rectangular source integrated exactly."""
+    steady sliding contact, all the heat into the journal, within 5 % of the moving
+    rectangular source integrated exactly, for Hertz's half-width of the load
+    b = sqrt(4 N R' / (pi w E*)) and the flux of the friction power over 2 b w."""
     from rotordrop.checks.heat_checks import moving_rectangle_max
     from rotordrop.kernels.thermal import flash_rises
     from rotordrop.params import prepare
-    from rotordrop.thermal import flash_temperature, hertz_half_width
     p = Params(heat_partition="fixed", journal_heat_share=1.0)
     q = prepare(p)
     load = 800.0
-    b = float(hertz_half_width(load, p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact))
+    e_star = p.E_contact / (2 * (1 - p.nu_contact ** 2))
+    b = math.sqrt(4 * load * p.Rs * p.Rb / (p.Rb - p.Rs) / (math.pi * p.bearing_width * e_star))
     kappa = p.k_thermal / (p.rho_steel * p.c_steel)
     for speed in (0.05, 1.0, 20.0):                       # m/s at the journal's surface
         f_mu, slip = 0.1 * load, 3.0                      # 240 W of sliding
@@ -195,7 +196,5 @@ def test_the_step_wise_flash_rise_is_the_moving_source_s():
         rise_j, rise_b, share = flash_rises(load, f_mu, slip, speed / p.Rs, 0.0, 0.0, 0.0, 0.0,
                                             0.0, q)
         assert share == 1.0 and rise_b == 0.0
-        expected = float(flash_temperature(flux, b, p.bearing_width, speed, p.k_thermal, kappa))
-        assert rise_j == pytest.approx(expected, rel=1e-12)
         exact = moving_rectangle_max(flux, b, p.bearing_width, speed, p.k_thermal, kappa)
         assert rise_j == pytest.approx(exact, rel=0.05)

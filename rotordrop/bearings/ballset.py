@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ParameterError
+from ..materials import STEEL, contact_modulus
 
 if TYPE_CHECKING:
     from .hertz import PointContact
@@ -46,8 +47,6 @@ ISO281_BM = 1.3
 # the most heavily loaded ball carrying 5 F / (Z cos alpha) (Stribeck's rounded factor)
 ISO76_STRESS = 4.2e9
 ISO76_STRIBECK = 5.0
-# bearing steel's density (kg/m^3; the inner ring's mass from its dimensions)
-STEEL_DENSITY = 7800.0
 
 
 @dataclass(frozen=True)
@@ -64,8 +63,8 @@ class BallSet:
     d: float = math.nan
     D: float = math.nan
     B: float = math.nan
-    E_contact: float = 2.08e11
-    nu_contact: float = 0.3
+    E_contact: float = STEEL.E
+    nu_contact: float = STEEL.nu
 
     def __post_init__(self):
         check(self)
@@ -78,7 +77,7 @@ class BallSet:
     @property
     def e_star(self) -> float:
         """Johnson's contact modulus E* = E / (2 (1 - nu^2)) of two steel bodies (Pa)."""
-        return self.E_contact / (2.0 * (1.0 - self.nu_contact ** 2))
+        return contact_modulus(self.E_contact, self.nu_contact)
 
     def inner_contact(self) -> PointContact:
         """The ball's contact with the inner raceway (exact Hertz)."""
@@ -183,7 +182,7 @@ class BallSet:
         if not (self.d > 0.0 and self.B > 0.0):
             raise ParameterError("the inner ring's mass and inertia need the bore d and the width "
                                  f"B (m): d={self.d!r}, B={self.B!r}")
-        mass = STEEL_DENSITY * math.pi / 4.0 * (outer ** 2 - self.d ** 2) * self.B
+        mass = STEEL.density * math.pi / 4.0 * (outer ** 2 - self.d ** 2) * self.B
         return {"Mb": mass, "Jb": mass * (outer ** 2 + self.d ** 2) / 8.0, "Rb": 0.5 * self.d,
                 "Rm": 0.5 * self.dm}
 

@@ -8,7 +8,8 @@
 - ``thermal_closed_forms``: an insulated lump rises by its heat over m c; one lump with a
   conductance to the ambient relaxes as exp(-t G / C); the flash temperature's stationary
   limit against the moving rectangular source integrated exactly (:func:`moving_rectangle_max`)
-  and, between the limits, the blend against it (within 5 %).
+  and, between the limits, the integrators' per-step flash rise (the blend of the two limits,
+  :func:`rotordrop.kernels.thermal.flash_rises`) against it (within 5 %).
 - ``heat_over_every_step``: the same drops recorded every 1, 10, 100 and 1000 steps on each
   solver (the paper's rotor, velocity damping at 40 N, 0.5 s; the flywheel's two stations at 1
   and 1000, 0.1 s): the flash temperature within 0.5 K, Miner's sum within 0.5 %, the bulk
@@ -26,8 +27,10 @@ import math
 import numpy as np
 import scipy.integrate
 
-STEEL_K = 46.0                      # W/(m K)
-STEEL_KAPPA = 46.0 / (7850 * 460)   # m^2/s
+from ..materials import STEEL  # the closed forms' contact: the model's steel
+
+STEEL_K = STEEL.k                                     # W/(m K)
+STEEL_KAPPA = STEEL.k / (STEEL.density * STEEL.c)     # m^2/s
 HEATING = ("sliding_friction_J", "rolling_friction_J", "ring_rotation_damping_J")
 
 
@@ -128,7 +131,8 @@ def _step_flash(row, flux, b, w, v):
 
 def check_thermal_closed_forms(Check):
     """The network and the flash temperature against closed forms (module docstring)."""
-    from ..thermal import ThermalNetwork, flash_temperature, stationary_rectangle
+    from ..kernels.thermal import stationary_unit_rise
+    from ..thermal import ThermalNetwork
     net = ThermalNetwork((10.0, 184.0, 460.0), 0.0, 0.0, 0.0, 293.15)
     heat = np.zeros((50, 3))
     heat[:, 1] = 2.0
@@ -141,30 +145,25 @@ def check_thermal_closed_forms(Check):
     exact = 300 + 50 * np.exp(-t * g / c)
     relaxation = float(np.max(np.abs(out["temperatures"][:, 0] - exact) / (exact - 300)))
     q, b, w = 2e7, 1e-3, 0.013
-    stationary = abs(stationary_rectangle(q, b, w, STEEL_K)
+    stationary = abs(q * stationary_unit_rise(b, w, STEEL_K)
                      / moving_rectangle_max(q, b, w, 0.0, STEEL_K, STEEL_KAPPA) - 1)
-    blend, step_wise = {}, {}
+    step_wise = {}
     row = _contact_row(b, w)
     for peclet in (1e-4, 0.1, 1.0, 3.0, 30.0, 1000.0):
         v = peclet * 2 * STEEL_KAPPA / b
         exact = moving_rectangle_max(q, b, w, v, STEEL_K, STEEL_KAPPA)
-        blend[str(peclet)] = float(flash_temperature(q, b, w, v, STEEL_K, STEEL_KAPPA)
-                                   / exact - 1)
         step_wise[str(peclet)] = float(_step_flash(row, q, b, w, v) / exact - 1)
     worst_exact = max(insulated, relaxation)
-    worst_blend = max(abs(e) for e in (*blend.values(), *step_wise.values()))
-    same = max(abs(step_wise[k] - blend[k]) for k in blend)
-    passed = (worst_exact <= 1e-9 and stationary <= 1e-5 and worst_blend <= 0.05
-              and same <= 1e-9)
+    worst_blend = max(abs(e) for e in step_wise.values())
+    passed = worst_exact <= 1e-9 and stationary <= 1e-5 and worst_blend <= 0.05
     return Check("thermal_closed_forms", "the thermal network and the flash temperature "
                  "against closed forms and the moving source integrated exactly", worst_exact,
                  "largest relative error of the network's closed forms",
-                 "network <= 1e-9; stationary flash rise <= 1e-5; the blend, and the "
-                 "integrator's per-step flash rise, within 5 % of the moving source at Peclet "
-                 "numbers 1e-4 to 1000 (and within 1e-9 of each other)", bool(passed),
+                 "network <= 1e-9; stationary flash rise <= 1e-5; the integrator's per-step "
+                 "flash rise (the blend of the two limits) within 5 % of the moving source at "
+                 "Peclet numbers 1e-4 to 1000", bool(passed),
                  {"insulated_lump": insulated, "relaxation": relaxation,
-                  "stationary_flash": stationary, "blend_error_by_peclet": blend,
-                  "step_wise_error_by_peclet": step_wise, "step_wise_against_blend": same,
+                  "stationary_flash": stationary, "step_wise_error_by_peclet": step_wise,
                   "contact": "b = 1 mm, w = 13 mm, steel"})
 
 

@@ -3,8 +3,9 @@ flash rises at the step and the heat of the step by body), the rate of Miner's s
 right-hand sides integrate (:func:`miner_rate`), the same physics over a
 run's rows (:func:`station_rows`, for the recording's series and ``thermal = on``), and the
 thermal network's exact recurrence under a heat input held constant over each step
-(:func:`network_steps`). :mod:`rotordrop.thermal` holds the same physics as array functions,
-prepares the constants and propagators, and reads the results."""
+(:func:`network_steps`). The contact's heat physics is here once (:func:`surface_rises`, which
+both :func:`fold_heat` and :func:`station_rows` take); :mod:`rotordrop.thermal` prepares the
+constants and propagators and reads the results."""
 
 import math
 
@@ -52,8 +53,8 @@ NHS = 9
 @njit(**KERNEL, _nrt=False, nogil=True)
 def stationary_unit_rise(half_width, width, conductivity):
     """The centre rise (K) per unit flux (W/m^2) under a rectangle 2 ``half_width`` x ``width``
-    (m) at rest on a half-space, 0 where there is no contact (the scalar form of
-    :func:`rotordrop.thermal.stationary_rectangle` of flux 1)."""
+    (m) at rest on a half-space of ``conductivity`` (W/(m K)), 0 where there is no contact:
+    (a asinh(c / a) + c asinh(a / c)) / (pi k), a = 2 b, c = w (Carslaw and Jaeger)."""
     if half_width <= 0.0:
         return 0.0
     a = 2.0 * half_width
@@ -64,8 +65,10 @@ def stationary_unit_rise(half_width, width, conductivity):
 def unit_flash_rise(stationary, half_width, speed, conductivity, diffusivity):
     """The flash rise (K) per unit flux (W/m^2) of a surface swept at ``speed`` (m/s) by the
     rectangle whose rise at rest is ``stationary`` (:func:`stationary_unit_rise`): the two
-    limits joined as (theta_0^-2 + theta_inf^-2)^(-1/2), 0 where there is no contact (the
-    scalar form of :func:`rotordrop.thermal.flash_temperature` of flux 1)."""
+    limits joined as (theta_0^-2 + theta_inf^-2)^(-1/2), theta_inf the band source's rise in the
+    high-Peclet limit, 0 where there is no contact. Between the limits it is a blend, not a
+    solution: the tests give its error against the moving point source integrated over the
+    rectangle."""
     if stationary <= 0.0:
         return 0.0
     # the band source's rise theta_inf = 2 b / (k sqrt(pi Pe)), Pe = V b / (2 kappa), enters
@@ -111,8 +114,7 @@ def surface_rises(load, f_mu, slip, w_journal, w_ring, whirl, rs, rb, hertz, wid
 @njit(**KERNEL, _nrt=False, nogil=True)
 def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
     """One touch-down bearing's heat over a run's rows, in one pass (the row-by-row form of
-    :func:`rotordrop.thermal.hertz_half_width`, :func:`~rotordrop.thermal.unit_rises`,
-    :func:`~rotordrop.thermal.journal_share`, :func:`~rotordrop.thermal.body_heat` and
+    what :func:`fold_heat` folds every step, through the same :func:`surface_rises`, and of
     :func:`~rotordrop.thermal.l10_fraction`): the Hertz half-width, each surface's sweep speed
     and unit flash rise, the journal's share of the sliding heat, the heat into each body
     between rows and the flash rise of each surface above its bulk.
