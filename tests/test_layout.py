@@ -50,8 +50,10 @@ def test_the_records_auxiliary_names_are_the_declarations():
 
 
 def test_the_engine_writes_every_declared_quadrature():
-    """Each slot is the target of the right-hand side (``dy[... + PREFIX_CONST]``)."""
-    source = (PACKAGE / "kernels" / "structure.py").read_text()
+    """Each slot is the target of the right-hand side (``dy[... + PREFIX_CONST]``): the
+    engine's or a station kind's leaf."""
+    source = "".join(path.read_text() for path in [PACKAGE / "kernels" / "structure.py",
+                                                   *sorted((PACKAGE / "stations").glob("*.py"))])
     for prefix, slots in DECLARED.items():
         for s in slots:
             assert re.search(rf"dy\[[^\]]*\b{prefix}{s.const}\]", source), prefix + s.const
