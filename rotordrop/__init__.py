@@ -15,7 +15,7 @@ command (:mod:`rotordrop.entry`) can handle a Ctrl-C that arrives while numpy an
 from ._version import __version__
 
 _LAZY = {"ParameterError": "errors", "Params": "params", "load_toml": "params",
-         "Result": "simulation", "simulate": "simulation", "sweep": "studies.sweeps",
+         "Result": "result", "simulate": "simulation", "sweep": "studies.sweeps",
          "recontrol": "studies.recontrol_maps", "discrepancy": "studies.fidelity",
          "Rotor": "rotors", "modes": "closed_loop", "sensitivity": "studies.sensitivity",
          "bearing_show": "bearings.catalogue"}

@@ -356,7 +356,7 @@ def build_parser() -> argparse.ArgumentParser:
 def params_from_args(args) -> tuple[Params, Rotor]:
     """The run's parameters (``--params FILE`` then each ``--set KEY=VALUE``) and rotor
     (``--rotor``, with each ``--set`` of a dotted key), validated together."""
-    from .simulation import resolve
+    from .run_plan import resolve
     rotor = Rotor.load(getattr(args, "rotor", None) or "paper")
     params = load_toml(args.params) if args.params else Params()
     changes, dotted = {}, {}
@@ -536,7 +536,8 @@ def _rrd_target(args):
 
 
 def cmd_simulate(args) -> int:
-    from .simulation import simulate, write_failed
+    from .result import write_failed
+    from .simulation import simulate
     from .solvers import ENDED_EARLY
     params, rotor = params_from_args(args)
     for flag, path in (("--json", args.json), ("--save", args.save)):

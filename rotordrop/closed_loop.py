@@ -294,7 +294,7 @@ def modes(rotor="paper", speeds=(0.0, 1000.0, 2000.0), params=None, out=None,
     """
     from .io import check_folder, write_csv_atomic, write_svg_atomic
     from .rotors.structure import build
-    from .simulation import resolve
+    from .run_plan import resolve
     if actuator not in (None, "ideal", "magnetic"):
         raise ParameterError(f"actuator={actuator!r} is not allowed: choose ideal or magnetic")
     p, r = resolve(params, rotor)

@@ -23,7 +23,8 @@ from .stations import amb
 from .compiled import compile_kernels
 from .params import Params
 from .recording import DEFAULT_INTERVAL_S, RunRecording
-from .simulation import Result, plan
+from .result import Result
+from .run_plan import plan
 
 METHODS = ("RK45", "DOP853", "Radau", "LSODA")
 

@@ -6,7 +6,8 @@ import pytest
 
 import rotordrop as rd
 from rotordrop.params import ParameterError, describe, load_toml, parse_assignment
-from rotordrop.simulation import plan, structure_stability_limit
+from rotordrop.drivers import structure_stability_limit
+from rotordrop.run_plan import plan
 
 TABLE_1 = dict(Md=4, Ms=1.6, Mb=0.4, Mh=1, Jd=0.0023, Js=0.0012, Jb=0.0001, Ks=2e6, Kb=3e6,
                Kc=5e8, Khx=1e9, Khy=1e9, Ks_psi=17700, Cs_psi=0.0002, Cd_psi=0.0002,

@@ -129,7 +129,7 @@ def nutation(duration: float = 0.03, rate: float = 1e-3) -> dict:
     Jp W / Jt. Driven through the engine's RK4 kernel with the initial state set by hand."""
     from .. import kernels as K
     from ..drivers import StructureDriver
-    from ..simulation import plan
+    from ..run_plan import plan
     rotor_changes = {"rotor.Td": 0.0, "rotor.Cd_psi": 0.0, "rotor.unbalance_scale": 0.0}
     run = plan({"g": 0.0, **rotor_changes}, "none", 0.0, duration, 1e-6, 1, rotor="flywheel")
     driver = StructureDriver(run, 0.0, 1000)
@@ -212,7 +212,7 @@ def check_modes_identified(runner, Check, duration: float = 0.3):
     from ..actuator import pencil_modes
     from ..closed_loop import modes_at
     from ..rotors.structure import build
-    from ..simulation import resolve
+    from ..run_plan import resolve
     changes = {"actuator": "magnetic", "y0": 2e-6, "rotor.Td": 0.0, "rotor.Cd_psi": 0.0,
                "rotor.unbalance_scale": 0.0}
     r = runner.simulate("flywheel-levitated", rotor="flywheel", params=changes, control="pd",

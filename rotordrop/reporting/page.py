@@ -23,7 +23,7 @@ from .. import kernels as K
 from ..io import write_text_atomic
 from ..paper import PAPER
 from ..params import FIELDS, Params
-from ..simulation import Result
+from ..result import Result
 from ..studies.sweeps import sweep
 from .figures import envelope, pyplot, svg
 from .flexible import FlexiblePlan, flexible

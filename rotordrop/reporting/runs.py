@@ -10,7 +10,8 @@ from pathlib import Path
 from .._version import __version__
 from ..io import write_text_atomic
 from ..params import Params
-from ..simulation import Result, simulate
+from ..result import Result
+from ..simulation import simulate
 
 
 def work_folder(out: Path) -> Path:

@@ -64,6 +64,16 @@ def preload(p) -> tuple[float, float]:
     return (0.0, 0.0) if is_bushing(p) else (p.N0, p.Kb)
 
 
+def outputs(p, slip_work: float, face_slip_work: float | None) -> dict:
+    """What a station of parameters ``p`` reports of its kind into its JSON: on a bushing its
+    :func:`wear` and null :data:`LIFE_KEYS` (a bushing has no fatigue life); on a ring or a
+    ball set null :data:`OUTPUT_KEYS`."""
+    out = wear(p, slip_work, face_slip_work)
+    if is_bushing(p):
+        out.update({key: None for key in LIFE_KEYS})
+    return out
+
+
 def wear(p, slip_work: float, face_slip_work: float | None) -> dict:
     """The bushing's wear from the contact's integral of N |u| dt (``slip_work``, N m) and
     the face's of N_a |v_f| dt (N m; None without a face), by Archard's law V = k / H * that

@@ -142,7 +142,7 @@ def changes(keys=TABLE1_KEYS, factors=FACTORS) -> list[Change]:
 def _stable_dt(overrides: dict, control: str, force: float, duration: float):
     """The largest step of STEPS that RK4 can take for this change, or (None, the reason)."""
     from ..params import from_mapping
-    from ..simulation import plan
+    from ..run_plan import plan
     params = from_mapping(overrides)
     reason = ""
     for dt in STEPS:

@@ -39,7 +39,7 @@ import numpy as np
 
 from ..io import write_csv_atomic, write_json_atomic, write_svg_atomic
 from ..params import ParameterError, Params, from_mapping
-from ..simulation import RELEVITATION_HOLD_S
+from ..run_metrics import RELEVITATION_HOLD_S
 from ..solvers import SolverOptions, solver_options
 from .sweeps import case_runner, four_neighbours, make_case
 

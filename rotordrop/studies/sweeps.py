@@ -680,7 +680,7 @@ def make_case(control="none", force=40.0, params: dict | None = None, duration=5
     cases of the paper's rotor, and their caches, stay as they were. ``params`` may hold the
     rotor's dotted keys (``tdb.B.offset_x``)."""
     from ..rotors import Rotor
-    from ..simulation import plan as plan_run
+    from ..run_plan import plan as plan_run
     case = {"control": control, "force_N": float(force), "params": dict(params or {}),
             "duration_s": duration, "dt_s": dt, "record_every": record_every,
             "swept": dict(label or {})}
