@@ -37,9 +37,10 @@ import scipy.linalg
 from . import kernels as K
 from .materials import contact_modulus
 from .stations.face import PAIR_Y0
-from .kernels.thermal import (HC_E_STAR, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
-                              HC_WIDTH, NHC, network_steps, stationary_unit_rise, station_rows,
-                              unit_flash_rise)
+from .kernels.layout import (HC_HERTZ, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE,
+                             HC_WIDTH, HEAT_SERIES, NHC)
+from .kernels.thermal import (blok_share as _blok_share, network_steps, stationary_unit_rise,
+                              station_rows, unit_flash_rise)
 from .stations import bushing
 
 
@@ -63,12 +64,11 @@ def blok_share(rise_journal, rise_ring):
     gives both surfaces the same flash temperature. ``rise_*``: each body's flash rise (K) per
     unit flux (W/m^2) at its own sweep speed (:func:`flash_temperature` of flux 1), so the
     share is rise_ring / (rise_journal + rise_ring); one half where neither is heated (the
-    kernels' ``surface_rises`` in arrays)."""
-    rj = np.asarray(rise_journal, dtype=float)
-    rb = np.asarray(rise_ring, dtype=float)
-    total = rj + rb
-    ok = np.isfinite(total) & (total > 0)
-    return np.where(ok, rb / np.where(ok, total, 1.0), 0.5)
+    kernels' :func:`~rotordrop.kernels.thermal.blok_share`, element by element)."""
+    return _blok_vectorized(rise_journal, rise_ring)
+
+
+_blok_vectorized = np.vectorize(_blok_share, otypes=[float])
 
 
 @functools.partial(np.vectorize, otypes=[float])
@@ -211,8 +211,7 @@ class StationSeries:
         return self.records[:, self.columns[SERIES.index(name)]]
 
 
-SERIES = ("N", "F_mu", "slip", "W", "psi_b", "psi_b_dot", "E_sliding_friction",
-          "E_rolling_friction", "E_ring_rotation_damping")
+SERIES = tuple(slot.name for slot in HEAT_SERIES)
 
 
 def heat_constants(p) -> np.ndarray:
@@ -220,7 +219,7 @@ def heat_constants(p) -> np.ndarray:
     bearing of parameters ``p``, shape (NHC,)."""
     c = np.empty(NHC)
     c[HC_RS], c[HC_RB], c[HC_WIDTH] = p.Rs, p.Rb, p.bearing_width
-    c[HC_E_STAR] = contact_modulus(p.E_contact, p.nu_contact)
+    c[HC_HERTZ] = hertz_constant(p.Rs, p.Rb, p.bearing_width, p.E_contact, p.nu_contact)
     c[HC_K] = p.k_thermal
     c[HC_KAPPA] = p.k_thermal / (p.rho_steel * p.c_steel)
     c[HC_SHARE] = p.journal_heat_share if p.heat_partition == "fixed" else -1.0

@@ -1,21 +1,22 @@
-"""The quadrature layouts declared once, as data (kernels/layout.py: RUN_WORKS,
-STATION_QUADRATURES, FACE_QUADRATURES, AXIAL_QUADRATURES): the kernels' constants, the state's
-names and units, the recording's energy flows and the energy audit's keys all come from the
-declaration; these tests hold it against what the kernels write and what a run reports."""
+"""The kernels' array layouts declared once, as data (kernels/layout.py, ``LAYOUTS``): the
+kernels' constants, the header, the state's names and units, the recording's energy flows and
+the energy audit's keys all come from the declaration; these tests hold it against what the
+kernels read and write and what a run reports."""
 
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import rotordrop as rd
 from rotordrop import kernels as K
+from rotordrop.kernels.structure import header
 
 PACKAGE = Path(rd.__file__).resolve().parent
 DECLARED = {"SQ_": K.RUN_WORKS, "ST_": K.STATION_QUADRATURES, "FQ_": K.FACE_QUADRATURES,
             "AQ_": K.AXIAL_QUADRATURES}
-EVERY = {**DECLARED, "Q_": K.STATION_ROW, "A_": K.AUXILIARY, "M_": K.METRICS,
-         "SE_": K.ENERGY_TERMS}
+EVERY = {prefix: layout.slots for prefix, layout in K.LAYOUTS.items()}
 
 
 def test_each_layout_is_its_declaration():
@@ -26,16 +27,28 @@ def test_each_layout_is_its_declaration():
     for slots in DECLARED.values():
         assert all(s.role in ("dissipation", "work", "integral") for s in slots)
         assert all(s.label for s in slots if s.role != "integral")   # every flow is recorded
-    assert (K.NSQ, K.NSTQ, K.NFQ, K.NAQ, K.NQP, K.NAUX, K.NM, K.NSE) == tuple(
-        len(s) for s in EVERY.values())
+    assert set(DECLARED) < set(EVERY)
+    assert [getattr(K, layout.count) for layout in K.LAYOUTS.values()] == [
+        len(s) for s in EVERY.values()]
+    assert all(layout.what for layout in K.LAYOUTS.values())
+
+
+def test_the_header_reads_every_declared_slot():
+    """``header(qi)`` gives the engine the SI_HEAD declared entries in their order, masked
+    non-negative, and no more."""
+    qi = np.arange(K.SI_HEAD + 3, dtype=np.int64)
+    assert header.py_func(qi) == tuple(range(K.SI_HEAD))
+    assert header.py_func(np.full(K.SI_HEAD, -2, dtype=np.int64)) == (
+        (-2 & K.INDEX_MASK,) * K.SI_HEAD)
 
 
 def test_every_constant_the_package_reads_is_declared():
-    used = set()
-    for path in PACKAGE.rglob("*.py"):
-        used |= set(re.findall(r"\b((?:SQ|ST|FQ|AQ|Q|A|M|SE)_[A-Z][A-Z0-9_]*)\b",
+    used, prefixes = set(), "|".join(prefix[:-1] for prefix in EVERY)
+    for path in set(PACKAGE.rglob("*.py")) - {PACKAGE / "kernels" / "layout.py"}:
+        used |= set(re.findall(rf"\b((?:{prefixes})_[A-Z](?:[A-Z0-9_]*[A-Z0-9])?)\b",
                                path.read_text()))
-    declared = {prefix + s.const for prefix, slots in EVERY.items() for s in slots}
+    declared = {prefix + s.const for prefix, slots in EVERY.items() for s in slots} | {
+        layout.count for layout in K.LAYOUTS.values()}
     assert used - declared == set()
 
 

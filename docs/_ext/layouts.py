@@ -8,19 +8,6 @@ from __future__ import annotations
 from docutils import nodes
 from sphinx.util.docutils import SphinxDirective
 
-# (declaration, constants' prefix, what the array is)
-LAYOUTS = (
-    ("STATION_ROW", "Q_", "a station's prepared parameters (qs: one row of NQP a station)"),
-    ("AUXILIARY", "A_", "what one right-hand-side evaluation knows of a station (aux: NAUX a "
-                        "station; recorded after the state)"),
-    ("METRICS", "M_", "what every step folds in (one row of NM a station, carried across "
-                      "chunks)"),
-    ("RUN_WORKS", "SQ_", "the run's works among the state's quadratures"),
-    ("STATION_QUADRATURES", "ST_", "each touch-down bearing's quadratures"),
-    ("FACE_QUADRATURES", "FQ_", "each face station's quadratures"),
-    ("AXIAL_QUADRATURES", "AQ_", "the run's axial quadratures"),
-    ("ENERGY_TERMS", "SE_", "the mechanical energy by term"),
-)
 COLUMNS = ("index", "constant", "name", "unit", "owner", "meaning")
 
 
@@ -51,17 +38,18 @@ def _row(cells) -> nodes.row:
 
 
 class RotordropLayouts(SphinxDirective):
-    """Every declared layout of :mod:`rotordrop.kernels.layout`, a titled table each."""
+    """Every declared layout of :mod:`rotordrop.kernels.layout` (its ``LAYOUTS``), a titled
+    table each."""
 
     has_content = False
 
     def run(self):
-        from rotordrop.kernels import layout
+        from rotordrop.kernels.layout import LAYOUTS
         out = []
-        for name, prefix, what in LAYOUTS:
-            slots = getattr(layout, name)
-            out.append(nodes.paragraph(text=f"{name} ({prefix}*, {len(slots)} slots): {what}."))
-            out.append(_table(slots, prefix))
+        for layout in LAYOUTS.values():
+            out.append(nodes.paragraph(text=f"{layout.prefix}* ({layout.count} = "
+                                            f"{len(layout.slots)} slots): {layout.what}."))
+            out.append(_table(layout.slots, layout.prefix))
         return out
 
 

@@ -31,7 +31,7 @@ from .dopri_structure import (finish_structure_adaptive,  # noqa: F401
                               integrate_pattern_adaptive, integrate_structure_adaptive)
 from .layout import *  # noqa: F401,F403
 from .rk4 import integrate_pattern_chunk, integrate_structure_chunk  # noqa: F401
-from .thermal import NHC, NHS, network_steps, station_rows  # noqa: F401
+from .thermal import network_steps, station_rows  # noqa: F401
 from .structure import (structure_auxiliary_series, structure_energy_series,  # noqa: F401
                         structure_energy_terms, structure_face_series, structure_rhs_called,
                         structure_rhs_ode)

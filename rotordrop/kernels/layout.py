@@ -52,18 +52,38 @@ class Slot(NamedTuple):
         return (self.key or self.name[2:]) + "_J"
 
 
-def declare(prefix: str, count: str, slots: tuple) -> tuple:
+class Layout(NamedTuple):
+    """A declared layout: its constants' ``prefix``, the constant of its ``count``, ``what``
+    array it lays out, and its ``slots``."""
+
+    prefix: str
+    count: str
+    what: str
+    slots: tuple
+
+
+# every declared layout by its prefix, in the order of declaration (the developer docs' tables
+# and tests/test_layout.py read it)
+LAYOUTS: dict = {}
+
+
+def declare(prefix: str, count: str, what: str, slots: tuple) -> tuple:
     """Make the layout ``slots`` the module's constants: ``PREFIX + const`` the index of each
-    slot, ``count`` their number; returns the slots."""
+    slot, ``count`` their number; files it in :data:`LAYOUTS` and returns the slots."""
     names = [prefix + s.const for s in slots]
-    if len(set(names)) != len(names) or len({s.name for s in slots}) != len(slots):
+    if (len(set(names)) != len(names) or len({s.name for s in slots}) != len(slots)
+            or prefix in LAYOUTS):
         raise ValueError(f"layout {prefix}*: a constant or a name declared twice")
     globals().update({name: i for i, name in enumerate(names)}, **{count: len(slots)})
+    LAYOUTS[prefix] = Layout(prefix, count, what, slots)
     return slots
 
 # --- prepared-parameter layout: one row of NQP floats a station (its Q_* slots; the owner says
 # which rows read a slot: a tdb station's, an AMB station's, or the run's own row) -------------
-STATION_ROW = declare("Q_", "NQP", (
+STATION_ROW = declare(
+    "Q_", "NQP",
+    "a station's prepared parameters (qs: one row of NQP a station)",
+    (
     Slot("MB", "Mb", "kg", "the inner ring's mass", "ring"),
     Slot("MH", "Mh", "kg", "the housing's mass", "housing"),
     Slot("JB", "Jb", "kg m^2", "the inner ring's inertia (infinite on a bushing)", "ring"),
@@ -154,7 +174,11 @@ ACTUATOR_IDEAL, ACTUATOR_MAGNETIC = 0, 1
 
 # --- auxiliary layout: what one right-hand-side evaluation knows of a station that the state
 # does not (A_*, NAUX a station; recorded after the state as tdb.NAME.N, amb.NAME.fx, ...) -----
-AUXILIARY = declare("A_", "NAUX", (
+AUXILIARY = declare(
+    "A_", "NAUX",
+    "what one right-hand-side evaluation knows of a station (aux: NAUX a station; recorded "
+    "after the state)",
+    (
     Slot("N", "N", "N", "the radial contact force", "contact"),
     Slot("FMU", "F_mu", "N", "the friction force", "contact"),
     Slot("SLIP", "slip", "m/s", "the slip speed u", "contact"),
@@ -180,7 +204,10 @@ REC_T = 0
 # --- metric accumulator layout: one row of NM floats a station, carried across chunks (M_*;
 # its owner says which rows fold a slot: a tdb station's, an AMB station's or a gap's, a face
 # station's, or the run's) ---------------------------------------------------------------------
-METRICS = declare("M_", "NM", (
+METRICS = declare(
+    "M_", "NM",
+    "what every step folds in (one row of NM a station, carried across chunks)",
+    (
     Slot("MAXN", "max_N", "N", "the largest radial force", "contact"),
     Slot("TMAXN", "max_N_time", "s", "when", "contact"),
     Slot("MAXDELTA", "max_delta", "m", "the largest penetration", "contact"),
@@ -253,20 +280,73 @@ RK4_STABILITY_RADIUS = 2.78
 # recomputed exactly at every step index that is a multiple of SINCOS_RESYNC
 SINCOS_RESYNC = 1024
 
-# --- per-window response statistics --------------------------------------------------------------
-# WIN_MINDELTA: the most negative penetration (largest gap, as -gap) of the window, 0 if none.
-# The heat of the window's steps (kernels.thermal.fold_heat): the largest flash rise (K) of the
-# journal's and of the ring's surface above its bulk and when (s); the sliding heat (J), the
-# journal's share of it (J), and half the rolling friction's and the ring's rotational
-# damping's heat (J, what each ring takes)
-(WIN_CONTACT_STEPS, WIN_ONSETS, WIN_ANGLE, WIN_NSUM, WIN_NMAX, WIN_STEPS, WIN_MINDELTA,
- WIN_FLASH_J, WIN_TFLASH_J, WIN_FLASH_B, WIN_TFLASH_B, WIN_HEAT_SLIDING, WIN_HEAT_JOURNAL,
- WIN_HEAT_BETWEEN) = range(14)
-NWIN = 14
+# --- per-window response statistics (WIN_*, NWIN a station and a window: the form and heat
+# windows of docs/model.md; the ring's fold writes the contact's, kernels.thermal.fold_heat the
+# heat of the window's steps) ------------------------------------------------------------------
+WINDOW = declare(
+    "WIN_", "NWIN",
+    "the response statistics of each form and heat window (one row of NWIN a station and a "
+    "window)",
+    (
+    Slot("CONTACT_STEPS", "contact_steps", "1", "the window's samples in contact (weighted by "
+         "the step)", "contact"),
+    Slot("ONSETS", "onsets", "1", "the window's contact onsets", "contact"),
+    Slot("ANGLE", "contact_angle_change", "rad", "the contact angle's change over the window",
+         "contact"),
+    Slot("NSUM", "force_sum", "N", "the sum of N over the window's samples (weighted by the "
+         "step)", "contact"),
+    Slot("NMAX", "max_N", "N", "the window's largest radial force", "contact"),
+    Slot("STEPS", "samples", "1", "the window's samples (weighted by the step)", "contact"),
+    Slot("MINDELTA", "min_delta", "m", "the most negative penetration (the largest gap, as "
+         "-gap; 0 if none)", "contact"),
+    Slot("FLASH_J", "flash_journal_K", "K", "the largest flash rise of the journal's surface "
+         "above its bulk", "heat"),
+    Slot("TFLASH_J", "flash_journal_time", "s", "when", "heat"),
+    Slot("FLASH_B", "flash_ring_K", "K", "the largest flash rise of the ring's surface above "
+         "its bulk", "heat"),
+    Slot("TFLASH_B", "flash_ring_time", "s", "when", "heat"),
+    Slot("HEAT_SLIDING", "heat_sliding_J", "J", "the sliding heat", "heat"),
+    Slot("HEAT_JOURNAL", "heat_journal_J", "J", "the journal's share of it", "heat"),
+    Slot("HEAT_BETWEEN", "heat_between_J", "J", "half the rolling friction's and the ring's "
+         "rotational damping's heat (what each ring takes)", "heat"),
+))
 
-# --- impact episodes: one row a contact episode ---------------------------------------------------
-IMP_T_ONSET, IMP_T_PEAK, IMP_PEAK, IMP_T_END = range(4)
-NIMP = 4
+# --- a touch-down bearing's heat over a run's rows (kernels.thermal.station_rows): its
+# constants (HC_*) and the series it reads (HS_*, by index into its ``columns``) -------------------
+HEAT_CONSTANTS = declare("HC_", "NHC", "a touch-down bearing's constants for its heat over a "
+                         "run's rows (kernels.thermal.station_rows)", (
+    Slot("RS", "Rs", "m", "the journal's radius", "heat"),
+    Slot("RB", "Rb", "m", "the bore's radius", "heat"),
+    Slot("WIDTH", "bearing_width", "m", "the contact's width", "heat"),
+    Slot("HERTZ", "hertz_constant", "m^2/N", "h of the Hertz half-width b = sqrt(h N) "
+         "(rotordrop.thermal.hertz_constant, as Q_HEAT_HERTZ)", "heat"),
+    Slot("K", "k_thermal", "W/(m K)", "the conductivity", "heat"),
+    Slot("KAPPA", "diffusivity", "m^2/s", "the diffusivity", "heat"),
+    Slot("SHARE", "journal_heat_share", "1", "the journal's fixed share of the sliding heat "
+         "(negative: Blok's partition)", "heat"),
+    Slot("RATING", "bearing_C", "N", "the bearing's dynamic rating C", "heat"),
+))
+HEAT_SERIES = declare("HS_", "NHS", "the series that a touch-down bearing's heat over a run's "
+                      "rows reads (their columns, in this order)", (
+    Slot("N", "N", "N", "the radial contact force", "heat"),
+    Slot("F_MU", "F_mu", "N", "the friction force", "heat"),
+    Slot("SLIP", "slip", "m/s", "the slip speed", "heat"),
+    Slot("SPIN", "W", "rad/s", "the journal's spin", "heat"),
+    Slot("PSI_B", "psi_b", "rad", "the ring's angle", "heat"),
+    Slot("PSI_B_DOT", "psi_b_dot", "rad/s", "the ring's rate", "heat"),
+    Slot("SLIDING", "E_sliding_friction", "J", "the cumulative sliding heat", "heat"),
+    Slot("ROLLING", "E_rolling_friction", "J", "the cumulative rolling friction's heat", "heat"),
+    Slot("RING", "E_ring_rotation_damping", "J", "the cumulative ring-rotation damping's heat",
+         "heat"),
+))
+
+# --- impact episodes: one row a contact episode (IMP_*, NIMP) ------------------------------------
+IMPACT = declare("IMP_", "NIMP", "the contact episodes (one row of NIMP an episode)", (
+    Slot("T_ONSET", "onset", "s", "the episode's first sample in contact", "contact"),
+    Slot("T_PEAK", "peak_time", "s", "when its force peaked", "contact"),
+    Slot("PEAK", "peak_N", "N", "its peak radial force", "contact"),
+    Slot("T_END", "end", "s", "its last sample in contact", "contact"),
+))
 
 # what a run's kernel returns: it went on to its end (OK), its state was not finite, a contact
 # went beyond the clearance, the adaptive solver's step fell below its floor, or the adaptive
@@ -329,77 +409,164 @@ def initial_metrics():
 # unbalances, nl linear stations (a bearing or seal of speed-dependent stiffness and damping).
 # The points whose (X, Y) the rows B give are, in order, the tdb stations, the AMB stations, the
 # unbalances, the linear stations, the tilt (a, b) (a rotor with tilt rows only) and the gaps.
-(SI_N, SI_M, SI_NT, SI_NA, SI_NU, SI_MAIN, SI_LOAD, SI_GYRO, SI_NE, SI_NES, SI_NPOS, SI_RING,
- SI_CUR, SI_NMOTION, SI_QUAD, SI_NY, SI_TILT, SI_NSCRATCH,
- # where the spin index of each tdb station, then of each unbalance, starts in qi
- SI_SPINS,
- # dense blocks in qf: M^-1 f_g (n), J^-1 (m x m), the unbalances (nu x NUNB), the stations'
- # extras (nt + na x NEXTRA); for the energy: M, K (n x n), f_g (n), J (m x m)
- SI_F_AGRAV, SI_F_JINV, SI_F_UNB, SI_F_EXTRA, SI_F_MASS, SI_F_STIFF, SI_F_FG, SI_F_SPIN_J,
- # the torsion springs Kp as terms c (b . p) on angle differences (b of entries 1, -1 and 0: the
- # spins' angles grow without bound, their differences do not): in qf one record (c, b) a term
- # (m + 1 floats), in qi how many
- SI_F_TRS, SI_NTRS,
- # dense matrices in qf, row-major: LAT the lateral accelerations, -M^-1 [K C] then M^-1 B^T
- # (the forcing points) then, when G != 0, -M^-1 G twice (on W q' and W' q), acting on
- # z = [q, q', f, W q', W' q] (shape (n, SI_NZ)); PTS the rows B of every point (2 per point,
- # n columns); GYE G
- SI_NZ, SI_F_LAT, SI_F_PTS, SI_F_GYE,
- # the damping elements as sums of rank-one terms c (b . v)^2, lateral (their eigendecompositions)
- # and spin (on rate differences, as the torsion springs): in qf one record (c, b) a term,
- # lateral (n + 1 floats) then spin (m + 1); in qi how many, and from SI_DMP_ELEM and
- # SI_SDM_ELEM the element of each term
- SI_F_DMP, SI_NDMP, SI_DMP_ELEM, SI_F_SDM, SI_NSDM, SI_SDM_ELEM,
- # where the scratch array holds z, the forcing points' forces (inside z), the torques on the
- # spins, the spins' accelerations, each tdb station's r
- SI_S_Z, SI_S_FORCES, SI_S_TORQUE, SI_S_PDD, SI_S_R,
- # the linear stations: how many, how many tabulated speeds, where the speeds (rad/s, rising)
- # start in qf, and where their coefficients start (one NLIN record a station and a speed,
- # station-major)
- SI_NL, SI_NLS, SI_F_LSPD, SI_F_LIN,
- # the gaps watched without contact (``[[gap]]``: a seal, an impeller): how many, and where their
- # records (GP_*) start in qf; their points follow the tilt's
- SI_NG, SI_F_GAPS,
- # the axial direction (a rotor with faces only: SI_NF > 0): how many tdb stations have faces,
- # where the run's axial record (AX_*) and the faces' records (FC_*, one a face station) start
- # in qf, the index of Zc among the positions (each face station's ring Zb follows), the first
- # axial quadrature (FQ_* a face station, then AQ_*) and the faces' scratch (FS_* each)
- SI_NF, SI_F_AXIAL, SI_F_FACES, SI_AXIAL, SI_AXQ, SI_S_FACE,
- # the rotor's sparsity pattern when straight-line code is compiled for it (PATTERN_*), else 0
- SI_PATTERN,
- # the tdb stations' slip mobilities, one SL_* record a pair of stations (i, j), row-major
- # (nt x nt): where they start in qf; and the scratch of the stick treatment's solve (one
- # station index, right-hand side and row of nt floats each, per sticking station)
- SI_F_SLIP, SI_S_STICK) = range(59)
-SI_HEAD = 59
+HEADER = declare(
+    "SI_", "SI_HEAD",
+    "the layout header: the first SI_HEAD entries of qi, counts and where blocks start",
+    (
+    # counts and the state's layout
+    Slot("N", "lateral_coordinates", "1", "n, the structure's lateral coordinates", "run"),
+    Slot("M", "spins", "1", "m, the spins", "run"),
+    Slot("NT", "tdb_stations", "1", "nt, the touch-down bearing stations", "run"),
+    Slot("NA", "amb_stations", "1", "na, the AMB stations", "run"),
+    Slot("NU", "unbalances", "1", "nu, the unbalances", "run"),
+    Slot("MAIN", "main_spin", "index", "the spin W, whose speed sets the load torque and "
+         "the gyroscopic terms W G", "run"),
+    Slot("LOAD", "load_spin", "index", "the spin the load torque acts on", "run"),
+    Slot("GYRO", "gyroscopic", "1", "1: the structure has gyroscopic terms (G != 0)", "run"),
+    Slot("NE", "lateral_damping_elements", "1", "the lateral damping elements (one "
+         "quadrature each)", "run"),
+    Slot("NES", "spin_damping_elements", "1", "the spin damping elements (one quadrature "
+         "each)", "run"),
+    Slot("NPOS", "positions", "1", "the state's positions (the velocities follow)", "run"),
+    Slot("RING", "ring_states", "index", "where the rings' RG_* records start in the state",
+         "ring"),
+    Slot("CUR", "currents", "index", "where the magnetic actuators' currents start in the "
+         "state", "amb"),
+    Slot("NMOTION", "motion_entries", "1", "the state's entries of motion and currents "
+         "(before the quadratures)", "run"),
+    Slot("QUAD", "quadratures", "index", "where the quadratures start in the state", "run"),
+    Slot("NY", "state_entries", "1", "the state's length", "run"),
+    Slot("TILT", "tilt", "1", "1: the rotor has tilt rows (a, b), whose point follows the "
+         "linear stations'", "run"),
+    Slot("NSCRATCH", "scratch_entries", "1", "the scratch array's length", "run"),
+    Slot("SPINS", "station_spins", "index", "where the spin index of each tdb station, then "
+         "of each unbalance, starts in qi", "run"),
+    # dense blocks in qf
+    Slot("F_AGRAV", "gravity_accelerations", "index", "M^-1 f_g (n) in qf", "run"),
+    Slot("F_JINV", "inverse_spin_inertia", "index", "J^-1 (m x m) in qf", "run"),
+    Slot("F_UNB", "unbalance_records", "index", "the unbalances' UN_* records (nu) in qf",
+         "run"),
+    Slot("F_EXTRA", "station_extras", "index", "the stations' EX_* records (nt + na) in qf",
+         "run"),
+    Slot("F_MASS", "mass_matrix", "index", "M (n x n, for the energy) in qf", "run"),
+    Slot("F_STIFF", "stiffness_matrix", "index", "K (n x n, for the energy) in qf", "run"),
+    Slot("F_FG", "gravity_forces", "index", "f_g (n, for the energy) in qf", "run"),
+    Slot("F_SPIN_J", "spin_inertia", "index", "J (m x m, for the energy) in qf", "run"),
+    # the torsion springs Kp as terms c (b . p) on angle differences (b of entries 1, -1 and
+    # 0: the spins' angles grow without bound, their differences do not)
+    Slot("F_TRS", "torsion_terms", "index", "the torsion springs' records (c, b), m + 1 floats "
+         "a term, in qf", "run"),
+    Slot("NTRS", "torsion_term_count", "1", "how many torsion terms", "run"),
+    # LAT: the lateral accelerations -M^-1 [K C], then M^-1 B^T (the forcing points), then,
+    # when G != 0, -M^-1 G twice (on W q' and W' q), acting on z = [q, q', f, W q', W' q]
+    Slot("NZ", "lat_columns", "1", "the columns of LAT (the length of z)", "run"),
+    Slot("F_LAT", "lateral_matrix", "index", "LAT (n x SI_NZ, row-major) in qf", "run"),
+    Slot("F_PTS", "point_rows", "index", "the rows B of every point (2 a point, n columns) in "
+         "qf", "run"),
+    Slot("F_GYE", "gyroscopic_matrix", "index", "G (n x n, for the energy) in qf", "run"),
+    # the damping elements as sums of rank-one terms c (b . v)^2: lateral (their
+    # eigendecompositions) and spin (on rate differences, as the torsion springs)
+    Slot("F_DMP", "lateral_damping_terms", "index", "the lateral damping's records (c, b), "
+         "n + 1 floats a term, in qf", "run"),
+    Slot("NDMP", "lateral_damping_count", "1", "how many lateral damping terms", "run"),
+    Slot("DMP_ELEM", "lateral_damping_element_list", "index", "where each lateral term's element "
+         "(its quadrature) is listed in qi", "run"),
+    Slot("F_SDM", "spin_damping_terms", "index", "the spin damping's records (c, b), m + 1 "
+         "floats a term, in qf", "run"),
+    Slot("NSDM", "spin_damping_count", "1", "how many spin damping terms", "run"),
+    Slot("SDM_ELEM", "spin_damping_element_list", "index", "where each spin term's element is "
+         "listed in qi", "run"),
+    # the scratch array
+    Slot("S_Z", "scratch_z", "index", "where z starts in the scratch", "run"),
+    Slot("S_FORCES", "scratch_forces", "index", "where the forcing points' forces (inside z) "
+         "start", "run"),
+    Slot("S_TORQUE", "scratch_torques", "index", "where the torques on the spins start", "run"),
+    Slot("S_PDD", "scratch_spin_accelerations", "index", "where the spins' accelerations "
+         "start", "run"),
+    Slot("S_R", "scratch_distances", "index", "where each tdb station's journal-ring distance "
+         "r starts", "contact"),
+    # the linear stations
+    Slot("NL", "linear_stations", "1", "how many linear stations", "linear station"),
+    Slot("NLS", "linear_speeds", "1", "how many tabulated speeds", "linear station"),
+    Slot("F_LSPD", "linear_speed_table", "index", "where the speeds (rad/s, rising) start in "
+         "qf", "linear station"),
+    Slot("F_LIN", "linear_records", "index", "where their LN_* records start in qf (one a "
+         "station and a speed, station-major)", "linear station"),
+    # the gaps watched without contact ([[gap]]: a seal, an impeller); their points follow the
+    # tilt's
+    Slot("NG", "gaps", "1", "how many watched gaps", "gap"),
+    Slot("F_GAPS", "gap_records", "index", "where their GP_* records start in qf", "gap"),
+    # the axial direction (a rotor with faces only: SI_NF > 0)
+    Slot("NF", "face_stations", "1", "how many tdb stations have faces", "face"),
+    Slot("F_AXIAL", "axial_record", "index", "where the run's AX_* record starts in qf", "run"),
+    Slot("F_FACES", "face_records", "index", "where the faces' FC_* records (one a face "
+         "station) start in qf", "face"),
+    Slot("AXIAL", "axial_position", "index", "the index of Zc among the positions (each face "
+         "station's ring Zb follows)", "run"),
+    Slot("AXQ", "axial_quadratures", "index", "the first axial quadrature (FQ_* a face "
+         "station, then AQ_*)", "face"),
+    Slot("S_FACE", "scratch_faces", "index", "where the faces' FS_* records start in the "
+         "scratch", "face"),
+    Slot("PATTERN", "pattern", "1", "the rotor's sparsity pattern when straight-line code is "
+         "compiled for it (PATTERN_*), else 0", "run"),
+    # the stick treatment
+    Slot("F_SLIP", "slip_mobilities", "index", "where the tdb stations' SL_* records, one a "
+         "pair (i, j), row-major (nt x nt), start in qf", "contact"),
+    Slot("S_STICK", "scratch_stick", "index", "where the stick solve's scratch (one station "
+         "index, right-hand side and row of nt floats each, per sticking station) starts",
+         "contact"),
+))
 # the patterns of kernels/pattern.py (written by verification/write_pattern.py)
 PATTERN_GENERAL, PATTERN_PAPER = 0, 1
 # every index the engine reads from qi is masked with this (all are >= 0): the compiler then
 # knows them non-negative and drops the negative-index wraparound from every array access
 INDEX_MASK = 0x7FFFFFFFFFFFFFFF
-# per station, beside its q row: the housing seat (m) and its z (m)
-EX_OFFX, EX_OFFY, EX_Z = range(3)
-NEXTRA = 3
+# per station, beside its q row (EX_*, NEXTRA)
+STATION_EXTRA = declare("EX_", "NEXTRA", "a station's extras in qf (NEXTRA a station)", (
+    Slot("OFFX", "seat_x", "m", "the housing's seat along X", "housing"),
+    Slot("OFFY", "seat_y", "m", "the housing's seat along Y", "housing"),
+    Slot("Z", "z", "m", "the station's axial position", "run"),
+))
 # a pair (i, j) of tdb stations: the cross mobility B_i M^-1 B_j^T of their points (1/kg: xx,
 # xy, yx, yy; i = j the point's own) and (J^-1) between their spins (1/(kg m^2)). Two stations
 # on one rigid body or one spin push on each other's slip: the stick treatment solves for
 # their friction forces together
-SL_PXX, SL_PXY, SL_PYX, SL_PYY, SL_SPIN = range(5)
-NSLIP = 5
-# the rotor's axial direction (docs/model.md, "The axial direction"): gravity along -z (m/s^2;
-# 0 for a horizontal rotor), the constant axial load (N, along +z), the axial damping to ground
-# (N s/m), the rotor's mass M and 1 / M, the thrust AMB's gains P_z (N/m), D_z (N s/m) and its
-# capacity (N)
-AX_GZ, AX_LOAD, AX_CD, AX_MASS, AX_IMASS, AX_PZ, AX_DZ, AX_CAPZ = range(8)
-NAX = 8
-# a tdb station's faces: its index among the tdb stations, whether a face stops it downward
-# (toward -z) and upward (1.0 or 0.0), the face clearance each way (m), the face contact's
-# stiffness (N/m) and damping (N s/m), the face's mean radius (m), the inner ring's axial
-# support stiffness (N/m) and damping (N s/m) and 1 / Mb (1/kg)
-FC_STATION, FC_DOWN, FC_UP, FC_C, FC_KC, FC_CC, FC_R, FC_KB, FC_CB, FC_IMB = range(10)
-NFC = 10
+SLIP_PAIR = declare(
+    "SL_", "NSLIP",
+    "the slip mobilities of a pair of tdb stations in qf (NSLIP a pair)",
+    (
+    Slot("PXX", "mobility_xx", "1/kg", "B_i M^-1 B_j^T, xx", "contact"),
+    Slot("PXY", "mobility_xy", "1/kg", "B_i M^-1 B_j^T, xy", "contact"),
+    Slot("PYX", "mobility_yx", "1/kg", "B_i M^-1 B_j^T, yx", "contact"),
+    Slot("PYY", "mobility_yy", "1/kg", "B_i M^-1 B_j^T, yy", "contact"),
+    Slot("SPIN", "spin_mobility", "1/(kg m^2)", "J^-1 between the stations' spins", "contact"),
+))
+# the rotor's axial direction (docs/model.md, "The axial direction"; AX_*, NAX)
+AXIAL = declare("AX_", "NAX", "the run's axial record in qf", (
+    Slot("GZ", "g_z", "m/s^2", "gravity along -z (0 for a horizontal rotor)", "run"),
+    Slot("LOAD", "axial_load", "N", "the constant axial load, along +z", "run"),
+    Slot("CD", "Cd_axial", "N s/m", "the axial damping to ground", "run"),
+    Slot("MASS", "mass", "kg", "the rotor's mass M", "run"),
+    Slot("IMASS", "inverse_mass", "1/kg", "1 / M", "run"),
+    Slot("PZ", "P_z", "N/m", "the thrust AMB's proportional gain", "amb"),
+    Slot("DZ", "D_z", "N s/m", "the thrust AMB's derivative gain", "amb"),
+    Slot("CAPZ", "capacity_z", "N", "the thrust AMB's capacity", "amb"),
+))
+# a tdb station's faces (FC_*, NFC a face station)
+FACE = declare("FC_", "NFC", "a face station's record in qf (NFC a face station)", (
+    Slot("STATION", "station", "index", "its index among the tdb stations", "face"),
+    Slot("DOWN", "down", "1", "1.0: a face stops it downward (toward -z)", "face"),
+    Slot("UP", "up", "1", "1.0: a face stops it upward", "face"),
+    Slot("C", "c_axial", "m", "the face clearance each way", "face"),
+    Slot("KC", "Kc_axial", "N/m", "the face contact's stiffness", "face"),
+    Slot("CC", "Cc_axial", "N s/m", "the face contact's damping", "face"),
+    Slot("R", "R_face", "m", "the face's mean radius", "face"),
+    Slot("KB", "Kb_axial", "N/m", "the inner ring's axial support stiffness", "face"),
+    Slot("CB", "Cb_axial", "N s/m", "the inner ring's axial support damping", "face"),
+    Slot("IMB", "inverse_Mb", "1/kg", "1 / Mb", "face"),
+))
 # per face station, its quadratures (FQ_*, NFQ); then the run's axial ones (AQ_*, NAQ)
-FACE_QUADRATURES = declare("FQ_", "NFQ", (
+FACE_QUADRATURES = declare("FQ_", "NFQ", "each face station's quadratures", (
     Slot("E_CONTACT", "E_face_contact_damping", "J", "the face contact's damping", "face",
          "dissipation", "face contact damping"),
     Slot("E_SLIDING", "E_face_sliding_friction", "J", "the face's sliding friction", "face",
@@ -410,7 +577,7 @@ FACE_QUADRATURES = declare("FQ_", "NFQ", (
     Slot("INT_SLIP", "face_slip_work_N_m", "N m", "the integral of N_a |v_f| (a bushing's "
          "face wear, stations.bushing)", "face", "integral"),
 ))
-AXIAL_QUADRATURES = declare("AQ_", "NAQ", (
+AXIAL_QUADRATURES = declare("AQ_", "NAQ", "the run's axial quadratures", (
     Slot("E_DAMPING", "E_axial_damping", "J", "the axial damping to ground", "run",
          "dissipation", "axial damping"),
     Slot("W_THRUST", "W_thrust", "J", "the thrust AMB's work", "run", "work",
@@ -418,25 +585,45 @@ AXIAL_QUADRATURES = declare("AQ_", "NAQ", (
     Slot("W_LOAD", "W_axial_load", "J", "the axial load's work", "run", "work",
          "work: axial load"),
 ))
-# per face station, its scratch: the face force N_a (N), its sign on the rotor (+1: a down face
-# pushes the rotor up), the face's friction force (N) and slip (m/s), the penetration (m)
-FS_NA, FS_SIGMA, FS_FF, FS_VF, FS_DELTA, FS_DDOT = range(6)
-NFS = 6
-# a gap watched without contact: its centre (m, X and Y: the levitated rotor's point there) and
-# its radial clearance (m)
-GP_OFFX, GP_OFFY, GP_CLEARANCE = range(3)
-NGP = 3
-# an unbalance: me (kg m), cos and sin of its phase
-UN_ME, UN_COS, UN_SIN = range(3)
-NUNB = 3
-# one tdb station's ring states (from SI_RING + NRING s; the velocities NPOS later)
-RG_XB, RG_YB, RG_PB, RG_XH, RG_YH = range(5)
-NRING = 5
+# per face station, its scratch (FS_*, NFS)
+FACE_SCRATCH = declare("FS_", "NFS", "a face station's scratch (NFS a face station)", (
+    Slot("NA", "N_axial", "N", "the face force N_a", "face"),
+    Slot("SIGMA", "sign", "1", "its sign on the rotor (+1: a down face pushes the rotor up)",
+         "face"),
+    Slot("FF", "F_face", "N", "the face's friction force", "face"),
+    Slot("VF", "face_slip", "m/s", "the face's slip", "face"),
+    Slot("DELTA", "delta_axial", "m", "the face's penetration", "face"),
+    Slot("DDOT", "delta_axial_dot", "m/s", "its rate", "face"),
+))
+# a gap watched without contact (GP_*, NGP a gap)
+GAP = declare("GP_", "NGP", "a watched gap's record in qf (NGP a gap)", (
+    Slot("OFFX", "centre_x", "m", "its centre along X (the levitated rotor's point there)",
+         "gap"),
+    Slot("OFFY", "centre_y", "m", "its centre along Y", "gap"),
+    Slot("CLEARANCE", "clearance", "m", "its radial clearance", "gap"),
+))
+# an unbalance (UN_*, NUNB)
+UNBALANCE = declare("UN_", "NUNB", "an unbalance's record in qf (NUNB an unbalance)", (
+    Slot("ME", "me", "kg m", "its mass times eccentricity", "run"),
+    Slot("COS", "cos_phase", "1", "cos of its phase", "run"),
+    Slot("SIN", "sin_phase", "1", "sin of its phase", "run"),
+))
+# one tdb station's ring states (RG_*, NRING from SI_RING + NRING s; the velocities NPOS later)
+RING_STATE = declare(
+    "RG_", "NRING",
+    "a tdb station's ring states in the state (NRING a station; the velocities NPOS later)",
+    (
+    Slot("XB", "Xb", "m", "the inner ring's X", "ring"),
+    Slot("YB", "Yb", "m", "the inner ring's Y", "ring"),
+    Slot("PB", "psi_b", "rad", "the inner ring's angle", "ring"),
+    Slot("XH", "Xh", "m", "the housing's X", "housing"),
+    Slot("YH", "Yh", "m", "the housing's Y", "housing"),
+))
 # quadratures, after one per lateral and one per spin damping element: the run's works
 # (SQ_*, NSQ), then per tdb station its own (ST_*, NSTQ). The spin-rate term -W' G q exchanges
 # energy with the spin, which does not feel it; the linear stations' springs are speed-dependent
 # and may be cross-coupled, so their whole force is booked as work
-RUN_WORKS = declare("SQ_", "NSQ", (
+RUN_WORKS = declare("SQ_", "NSQ", "the run's works among the state's quadratures", (
     Slot("W_UNBALANCE", "W_unbalance", "J", "the unbalances' work (the paper's one-way form, "
          "D8)", "run", "work", "work: unbalance"),
     Slot("W_LOAD", "W_load_torque", "J", "the load torque's work", "run", "work",
@@ -447,11 +634,17 @@ RUN_WORKS = declare("SQ_", "NSQ", (
     Slot("W_LINEAR", "W_linear", "J", "the linear stations' work", "linear station", "work",
          "work: linear stations", "linear_stations"),
 ))
-# one linear station's coefficients at one tabulated speed: K (N/m) and C (N s/m) on (X, Y),
+# one linear station's coefficients at one tabulated speed (LN_*, NLIN): K and C on (X, Y),
 # row-major; the force on the rotor is -(K d + C v) at the station's point
-LN_KXX, LN_KXY, LN_KYX, LN_KYY, LN_CXX, LN_CXY, LN_CYX, LN_CYY = range(8)
-NLIN = 8
-STATION_QUADRATURES = declare("ST_", "NSTQ", (
+LINEAR = declare(
+    "LN_", "NLIN",
+    "a linear station's coefficients at one tabulated speed in qf (NLIN a station and a "
+    "speed)",
+    tuple(
+    Slot(k.upper(), k, unit, f"{k[0].upper()}, {k[1:]}", "linear station")
+    for k, unit in (("kxx", "N/m"), ("kxy", "N/m"), ("kyx", "N/m"), ("kyy", "N/m"),
+                    ("cxx", "N s/m"), ("cxy", "N s/m"), ("cyx", "N s/m"), ("cyy", "N s/m"))))
+STATION_QUADRATURES = declare("ST_", "NSTQ", "each touch-down bearing's quadratures", (
     Slot("E_RING", "E_ring_damping", "J", "the ring's damping to the housing", "ring",
          "dissipation", "ring damping"),
     Slot("E_RING_ROTATION", "E_ring_rotation_damping", "J", "the ring's rotational damping",
@@ -471,7 +664,7 @@ STATION_QUADRATURES = declare("ST_", "NSTQ", (
          "stations.bushing)", "contact", "integral"),
 ))
 # the engine's mechanical energy by term (SE_*, NSE; the energy audit's initial_J and final_J)
-ENERGY_TERMS = declare("SE_", "NSE", (
+ENERGY_TERMS = declare("SE_", "NSE", "the mechanical energy by term", (
     Slot("KIN_ROTOR", "kinetic_rotor", "J", "the structure's kinetic energy in its lateral "
          "coordinates", "run"),
     Slot("KIN_SPIN", "kinetic_spin", "J", "the spins' kinetic energy", "run"),
@@ -489,8 +682,12 @@ ENERGY_TERMS = declare("SE_", "NSE", (
 # W q', W' q] (SI_NZ, what LAT multiplies); then the torques on the spins and their
 # accelerations (m each); then the journal-ring distance r of each tdb station; then (with
 # faces) the faces' FS_* records; then the stick treatment's nt (nt + 2) floats
-PT_X, PT_Y, PT_VX, PT_VY = range(4)
-NPT = 4
+POINT = declare("PT_", "NPT", "a point's kinematics in the scratch (NPT a point)", (
+    Slot("X", "X", "m", "the point's X", "run"),
+    Slot("Y", "Y", "m", "the point's Y", "run"),
+    Slot("VX", "VX", "m/s", "its velocity along X", "run"),
+    Slot("VY", "VY", "m/s", "its velocity along Y", "run"),
+))
 
 # every layout constant and flag, for ``from .layout import *`` in the package's namespace
 __all__ = [name for name in dir() if name.isupper() and not name.startswith("_")] + [

@@ -565,7 +565,7 @@ def structure_recorded_auxiliary(y, qf, qi, qs, law, dy, aux, scr):
     solver holds beside its interpolated state.
     The same arithmetic as :func:`structure_rhs`'s stations; ``dy`` (shape (NY,)) receives
     the AMB currents' rates, ``scr`` the points. Called, not inlined (one compiled copy), with
-    the header read from ``qi`` here rather than passed (its 57 ints would be passed one by
+    the header read from ``qi`` here rather than passed (its SI_HEAD ints would be passed one by
     one)."""
     _station_forces(y, qf, qi, header(qi), qs, law, dy, aux, scr)
 

@@ -11,7 +11,9 @@ import math
 
 from numba import njit
 
-from .layout import (KERNEL, M_HEAT_BETWEEN, M_HEAT_FACE, M_HEAT_SHARE, M_HEAT_SLIDING,
+from .layout import (HC_HERTZ, HC_K, HC_KAPPA, HC_RATING, HC_RB, HC_RS, HC_SHARE, HC_WIDTH,
+                     HS_F_MU, HS_N, HS_PSI_B, HS_PSI_B_DOT, HS_RING, HS_ROLLING, HS_SLIDING,
+                     HS_SLIP, HS_SPIN, KERNEL, M_HEAT_BETWEEN, M_HEAT_FACE, M_HEAT_SHARE, M_HEAT_SLIDING,
                      M_HEAT_WINDOW, Q_HEAT_HERTZ, Q_HEAT_INV_C, Q_HEAT_K, Q_HEAT_KAPPA,
                      Q_HEAT_SHARE, Q_HEAT_WIDTH, Q_RB, Q_RS, STRUCTURE_KERNEL, WIN_FLASH_B,
                      WIN_FLASH_J, WIN_HEAT_BETWEEN, WIN_HEAT_JOURNAL, WIN_HEAT_SLIDING,
@@ -42,12 +44,6 @@ def network_steps(e, s, heat, scale, rise):
             rise[k + 1, i] = total
 
 
-# the constants of :func:`station_rows`, by index
-HC_RS, HC_RB, HC_WIDTH, HC_E_STAR, HC_K, HC_KAPPA, HC_SHARE, HC_RATING = range(8)
-NHC = 8
-# the series of :func:`station_rows`, by index into its ``columns``
-HS_N, HS_F_MU, HS_SLIP, HS_SPIN, HS_PSI_B, HS_PSI_B_DOT, HS_SLIDING, HS_ROLLING, HS_RING = range(9)
-NHS = 9
 
 
 @njit(**KERNEL, _nrt=False, nogil=True)
@@ -88,6 +84,16 @@ def whirl_rate(x, y, vx, vy):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
+def blok_share(rise_journal, rise_ring):
+    """The share of the sliding heat that enters the journal, Blok's partition: the split that
+    gives both surfaces the same flash temperature, rise_ring / (rise_journal + rise_ring),
+    from each body's flash rise (K) per unit flux (W/m^2) at its own sweep speed; one half
+    where neither rises (or the sum is not finite)."""
+    total = rise_journal + rise_ring
+    return rise_ring / total if total > 0.0 and total < math.inf else 0.5
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False)
 def surface_rises(load, f_mu, slip, w_journal, w_ring, whirl, rs, rb, hertz, width,
                   conductivity, diffusivity, fixed):
     """The flash rises (K) of the journal's and of the ring's surface above its bulk, and the
@@ -102,11 +108,7 @@ def surface_rises(load, f_mu, slip, w_journal, w_ring, whirl, rs, rb, hertz, wid
     rise_j = unit_flash_rise(at_rest, b, rs * abs(w_journal - whirl), conductivity,
                              diffusivity)
     rise_b = unit_flash_rise(at_rest, b, rb * abs(w_ring - whirl), conductivity, diffusivity)
-    if fixed >= 0.0:
-        share = fixed
-    else:
-        total = rise_j + rise_b
-        share = rise_b / total if total > 0.0 and total < math.inf else 0.5
+    share = fixed if fixed >= 0.0 else blok_share(rise_j, rise_b)
     flux = abs(f_mu * slip) / (2.0 * b * width) if b > 0.0 else 0.0
     return share * flux * rise_j, (1.0 - share) * flux * rise_b, share
 
@@ -129,9 +131,9 @@ def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
         The journal's X, Y (m), X', Y' (m/s) at ``motion_columns`` (shape (4,)), for the whirl
         rate (X Y' - Y X') / (X^2 + Y^2), 0 at the centre.
     c : ndarray, shape (NHC,)
-        Rs, Rb (m), the width (m), E* = E / (2 (1 - nu^2)) (Pa), the conductivity (W/(m K)),
-        the diffusivity (m^2/s), the journal's fixed share (negative: Blok's partition) and
-        the bearing's dynamic rating C (N), in HC_* order.
+        Rs, Rb (m), the width (m), the Hertz constant h (m^2/N, b = sqrt(h N)), the
+        conductivity (W/(m K)), the diffusivity (m^2/s), the journal's fixed share (negative:
+        Blok's partition) and the bearing's dynamic rating C (N), in HC_* order.
     heat : ndarray, shape (rows - 1, 3)
         Out: the heat (J) into the journal, the inner ring and the outer ring over each
         interval (the sliding heat by the share at the interval's end, the rolling friction
@@ -145,10 +147,8 @@ def station_rows(records, columns, motion, motion_columns, c, heat, flash_rise):
         Miner's sum of the inner ring's revolutions over L10 = (C / P)^3 10^6 revolutions
         at each interval's mean load P.
     """
-    rs, rb, width = c[HC_RS], c[HC_RB], c[HC_WIDTH]
-    r_eff = rs * rb / (rb - rs)
+    rs, rb, width, hertz = c[HC_RS], c[HC_RB], c[HC_WIDTH], c[HC_HERTZ]
     conductivity, diffusivity, fixed = c[HC_K], c[HC_KAPPA], c[HC_SHARE]
-    hertz = 4.0 * r_eff / (math.pi * width * c[HC_E_STAR])
     jn, jf, js, jw = columns[HS_N], columns[HS_F_MU], columns[HS_SLIP], columns[HS_SPIN]
     jp, jpd = columns[HS_PSI_B], columns[HS_PSI_B_DOT]
     jsl, jro, jri = columns[HS_SLIDING], columns[HS_ROLLING], columns[HS_RING]
