@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 from ._version import __version__
+from . import base_motion
 from .bearings.catalogue import names as bearing_names
 from .io import OutputError, check_file, check_folder, write_json_atomic
 from .params import CONTROLS, ParameterError, Params, describe, load_toml, parse_assignment
@@ -123,7 +124,11 @@ def _add_rotor_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE", help="TOML file of parameter keys")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override one parameter, or a rotor key (tdb.B.offset_x, "
-                             "rotor.Jt; repeatable)")
+                             "rotor.Jt, base.pulse.1.peak_g; repeatable)")
+    parser.add_argument("--base", metavar="FILE",
+                        help="the base's motion: a TOML file whose [base] table holds "
+                             "[[base.pulse]] entries (axis, shape, peak or peak_g, duration, "
+                             "start); it replaces the rotor file's [base]")
 
 
 def _add_step_flags(parser: argparse.ArgumentParser) -> None:
@@ -358,6 +363,8 @@ def params_from_args(args) -> tuple[Params, Rotor]:
     (``--rotor``, with each ``--set`` of a dotted key), validated together."""
     from .run_plan import resolve
     rotor = Rotor.load(getattr(args, "rotor", None) or "paper")
+    if getattr(args, "base", None):
+        rotor = base_motion.with_pulses(rotor, base_motion.load(args.base))
     params = load_toml(args.params) if args.params else Params()
     changes, dotted = {}, {}
     for text in args.set:
@@ -510,6 +517,7 @@ def _summary(metrics: dict) -> str:
         if tilt is not None:
             lines.append(f"  max tilt               {tilt * 1e3:10.4f} mrad")
         lines += _face_lines(metrics)
+    lines += _base_lines(metrics)
     gaps = metrics.get("gaps") or {}
     if gaps:
         lines.append("  clearances watched     " + "; ".join(
@@ -524,6 +532,31 @@ def _summary(metrics: dict) -> str:
         lines.append(f"  recording              {metrics['rrd']}   (open with: rerun "
                      f"{metrics['rrd']} {layout})")
     return "\n".join(lines)
+
+
+def _base_lines(metrics: dict) -> list[str]:
+    """The base's motion and what came of it: whether the rotor touched, where and when, and
+    whether it was levitated again."""
+    base = metrics.get("base")
+    if not base:
+        return []
+    pulses = base["pulses"]
+    touched = {name: st["first_contact_s"] for name, st in (metrics.get("stations") or {}).items()
+               if st.get("first_contact_s") is not None}
+    if not touched and metrics.get("first_contact_s") is not None:
+        touched = {"A": metrics["first_contact_s"]}
+    peak = base["max_accel_m_s2"]
+    lines = [f"  base motion            {len(pulses)} pulse{'s' if len(pulses) != 1 else ''}, "
+             f"peak |a_B| {peak:.4g} m/s^2 ({peak / base_motion.G_STANDARD:.3g} g)"]
+    if touched:
+        name = min(touched, key=touched.get)
+        lines.append(f"  touched                yes, tdb.{name} first at t = {touched[name]:.6f} s"
+                     + ("; recovered (relevitated from t = "
+                        f"{metrics['relevitation_time_s']:.4f} s)" if metrics.get("relevitated")
+                        else "; not recovered by the run's end"))
+    else:
+        lines.append("  touched                no: the rotor stayed off its touch-down bearings")
+    return lines
 
 
 def _rrd_target(args):

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from ._version import __version__
-from . import kernels as K
+from . import base_motion, kernels as K
 from .drivers import worst_station
 from .rotors.structure import Layout
 from .run_plan import RunPlan
@@ -269,6 +269,8 @@ def run_metrics(result, run: RunPlan, driver, y, counts, status_code, status,
         "max_tilt_rad": driver.max_tilt(),
         **axial_run,
         "gaps": gaps,
+        "base": (base_motion.summary(run.rotor.base, run.duration) if run.rotor.base
+                 else None),
         "relevitated": relevitated,
         "relevitation_time_s": float(t_lev) if relevitated else None,
         **amb,

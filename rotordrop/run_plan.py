@@ -5,12 +5,14 @@ a recording larger than the memory), and what the run then needs (:class:`RunPla
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import base_motion
 from . import forms as F
 from . import kernels as K
 from .drivers import structure_stability_limit
@@ -103,11 +105,15 @@ def _switch(then, switch_at):
     return then, switch_at
 
 
-def resolve(params=None, rotor=None) -> tuple[Params, Rotor]:
+def resolve(params=None, rotor=None, base=None) -> tuple[Params, Rotor]:
     """The run's parameters and rotor, validated together: ``params`` a Params or a dict of
-    parameter keys, whose dotted keys (``tdb.B.offset_x``, ``rotor.Jt``, ...) change the rotor;
-    ``rotor`` a Rotor, a shipped rotor's name or a rotor file (default ``paper``)."""
+    parameter keys, whose dotted keys (``tdb.B.offset_x``, ``rotor.Jt``,
+    ``base.pulse.1.peak_g``, ...) change the rotor; ``rotor`` a Rotor, a shipped rotor's name
+    or a rotor file (default ``paper``); ``base`` the base's motion, which replaces the rotor's
+    (:func:`rotordrop.base_motion.resolve`)."""
     rotor = Rotor.paper() if rotor is None else Rotor.load(rotor)
+    if base is not None:
+        rotor = base_motion.with_pulses(rotor, base_motion.resolve(base))
     params = Params() if params is None else params
     if isinstance(params, dict):
         from .params import from_mapping
@@ -136,14 +142,14 @@ MAX_STEPS = 1e12
 def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, record_every=10,
          criteria: F.FormCriteria | None = None, then=None, switch_at=None,
          solver: SolverOptions | None = None, rotor=None, until_stop: bool = False,
-         stop_speed: float = 1.0) -> RunPlan:
+         stop_speed: float = 1.0, base=None) -> RunPlan:
     """Validate every input of a run before any work; raise ParameterError on the first problem.
 
     With the adaptive ``solver``, ``dt`` is the nominal step: the recording's grid is
     ``record_every * dt`` and the per-step counts are in units of ``dt``; RK4's stability limit
     does not apply."""
     solver = SolverOptions() if solver is None else solver
-    params, rotor = resolve(params, rotor)
+    params, rotor = resolve(params, rotor, base)
     if control not in CONTROLS:
         raise ParameterError(f"control={control!r} is not allowed: choose one of "
                              + ", ".join(CONTROLS))
@@ -173,6 +179,9 @@ def plan(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6, rec
                              "must be a whole number of steps")
     laws = (control,) + ((then,) if then else ())
     structure = build_structure(rotor, params)
+    if rotor.base:  # the base's motion (rotordrop.base_motion), as the kernels' records
+        structure = dataclasses.replace(structure,
+                                        base=tuple(p.record() for p in rotor.base))
     if not structure.amb and any(law != "none" for law in laws):
         raise ParameterError(f"control={control!r} is not allowed with rotor "
                              f"{rotor.name!r}: it has no [amb] station, so only none")

@@ -34,7 +34,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
              chunk_steps=100_000, progress=False, on_chunk=None, criteria=None,
              impact_capacity=200_000, then=None, switch_at=None, solver="rk4", rtol=None,
              atol=None, max_step=None, stick_tau=None, landing_tol=None, rotor=None,
-             until_stop=False, stop_speed=1.0, max_evaluations=None) -> Result:
+             until_stop=False, stop_speed=1.0, max_evaluations=None, base=None) -> Result:
     """Simulate one drop of the rotor onto its touch-down bearing (docs/model.md).
 
     Parameters
@@ -96,6 +96,10 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
         Run until the rotor's spin (the paper's disk's) falls below ``stop_speed`` (rad/s),
         checked every 10 ms of simulated time; ``duration`` is then the time limit. The
         metrics are over the time run (``stopped_at_s``).
+    base : path-like, dict or list, optional
+        The base's motion (docs/model.md, "Base motion, shocks and sudden loads"): a base
+        file, a ``[base]`` table or a list of pulse tables (``axis``, ``shape``, ``peak`` or
+        ``peak_g``, ``duration``, ``start``); it replaces the rotor's own ``[base]``.
 
     Returns
     -------
@@ -116,7 +120,7 @@ def simulate(params=None, control="velocity", force=40.0, duration=5.0, dt=1e-6,
     options = solver_options(solver, rtol, atol, max_step, stick_tau, landing_tol,
                              max_evaluations)
     run = plan(params, control, force, duration, dt, record_every, criteria, then, switch_at,
-               options, rotor, until_stop, stop_speed)
+               options, rotor, until_stop, stop_speed, base)
     if run.stop_speed is not None:  # the stop is checked once a chunk: at most 10 ms late
         chunk_steps = min(int(chunk_steps), max(1, int(round(0.01 / run.dt))))
     force = run.force if set(run.laws) & {"velocity", "whirl"} else 0.0

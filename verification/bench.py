@@ -126,6 +126,24 @@ def recontrol_overhead(repeats: int = 5) -> dict:
             "magnetic_over_ideal": best["magnetic_velocity"] / best["plain"] - 1}
 
 
+def base_motion_overhead(repeats: int = 5) -> dict:
+    """Kernel time per step (ns) of 0.2 s runs of the flywheel held by pd on RK4, interleaved,
+    best of ``repeats``: the base standing still, and shaken all through by a sine across Y
+    (1 g, 20 ms period), so that every evaluation takes the base's acceleration."""
+    import rotordrop as rd
+    shaken = [{"axis": "Y", "shape": "sine", "peak_g": 1.0, "duration": 0.02}]
+    runs = {"still": None, "shaken": shaken}
+    best = {name: float("inf") for name in runs}
+    for name, base in runs.items():  # compiled outside the timing
+        rd.simulate(rotor="flywheel", control="pd", duration=1e-3, rrd=False, base=base)
+    for _ in range(repeats):
+        for name, base in runs.items():
+            m = rd.simulate(rotor="flywheel", control="pd", force=0.0, duration=0.2,
+                            record_every=10, rrd=False, base=base).metrics
+            best[name] = min(best[name], m["ns_per_step"])
+    return {"ns_per_step": best, "shaken_over_still": best["shaken"] / best["still"] - 1}
+
+
 def against_plain_transcription(repeats: int = 5, duration: float = 1.0) -> dict:
     """Kernel time per step (ns) of the RK4 kernel and of the plain transcription of the
     equations (verification/plain_transcription.py) on the velocity-damped drop (fm = 40 N,
@@ -501,6 +519,11 @@ def main(argv=None) -> int:
           f"({actuator['recontrol_over_plain'] * 100:+.1f} %), the plain law through the magnets "
           f"{ns_act['magnetic_velocity']:.0f} ns/step "
           f"({actuator['magnetic_over_ideal'] * 100:+.1f} %) (goal: at most +25 %)")
+    shaking = base_motion_overhead()
+    print(f"the base's motion, the flywheel on pd, 0.2 s, kernel: standing still "
+          f"{shaking['ns_per_step']['still']:.0f} ns/step, shaken by a sine all through "
+          f"{shaking['ns_per_step']['shaken']:.0f} ns/step "
+          f"({shaking['shaken_over_still'] * 100:+.1f} %) (goal: at most +10 %)")
     transcription = against_plain_transcription()
     ns_p = transcription["ns_per_step"]
     print(f"RK4 kernel against the plain transcription of the equations, 1 s drops, best of "
@@ -564,6 +587,7 @@ def main(argv=None) -> int:
               f"({r['dormand_prince_steps'] / r['radau_steps']:.2f}x)")
     sweep_times = None if args.no_sweep else sweep_benchmark()
     result = {"rerun": recording, "sweep": sweep_times, "actuator": actuator,
+              "base_motion": shaking,
               "plain_transcription": transcription,
               "adaptive": adaptive, "structure_engine": engine, "step_bound": bound,
               "cold_start_s": cold,

@@ -600,6 +600,8 @@ def run_checks(rrd_dir: Path | None = None, quick: bool = False, log=print) -> d
         from .axial_checks import check_axial_landing, check_axial_reference
         add(check_axial_landing(runner, Check))
         add(check_axial_reference(runner, Check))
+        from .base_checks import check_base_shock
+        add(check_base_shock(runner, Check))
     add(check_energy_balance(runner))
     budget = apply_budget(checks)
     if budget["tests"]:

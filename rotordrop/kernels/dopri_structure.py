@@ -21,18 +21,18 @@ from numba import literally, njit
 from ..stations.amb import law_at
 from ..stations.face import face_penetration
 from ..stations.ring import normal_force
+from .base import next_base_edge
 from .dopri import (A21, A31, A32, A41, A42, A43, A51, A52, A53, A54, A61, A62, A63, A64, A65, A71,
-                    A73, A74, A75, A76, DP_ALPHA, DP_BETA, DP_EVENT_TRIES, DP_FAR, DP_GROW_MAX,
-                    DP_SAFETY, DP_SHRINK_MAX, E1, E3, E4, E5, E6, E7, S_ERR_PREV, S_EVENTS,
-                    S_EVENT_MISSES, S_EVENT_TRIES, S_FLOOR, S_H, S_HAVE_K1, S_H_PREV,
+                    A73, A74, A75, A76, DP_ALPHA, DP_BETA, DP_C, DP_EVENT_TRIES, DP_FAR,
+                    DP_GROW_MAX, DP_SAFETY, DP_SHRINK_MAX, E1, E3, E4, E5, E6, E7, S_ERR_PREV,
+                    S_EVENTS, S_EVENT_MISSES, S_EVENT_TRIES, S_FLOOR, S_H, S_HAVE_K1, S_H_PREV,
                     S_LANDING_TOL, S_MAX_EVENT_DELTA, S_MAX_H, S_MAX_RHS, S_MIN_H, S_MIN_STEP,
-                    S_NEXT_ROW, S_REJECTED, S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW,
-                    TOL_ABS, TOL_REL, _dense_one, _dense_weights, fold_refined_peak,
-                    step_floor)
+                    S_NEXT_ROW, S_REJECTED, S_REJECTED_LAST, S_RHS, S_STEPS, S_T, S_WINDOW, TOL_ABS,
+                    TOL_REL, _dense_one, _dense_weights, fold_refined_peak, step_floor)
 from .layout import (A_DELTA, A_N, FC_C, FC_DOWN, FC_STATION, FC_UP, FS_DELTA, M_EP_PEAK,
                      M_MAXDELTA, M_MAXN, M_SWITCH_T, M_TMAXDELTA, NFC, NFS, NRING, Q_AMB_OFF,
                      Q_CLEARANCE, Q_SWITCH_AUTO, RG_XB, RG_YB, SI_AXIAL, SI_F_FACES, SI_N, SI_NA,
-                     SI_NF, SI_NMOTION, SI_NPOS, SI_NT, SI_NU, SI_NY, SI_RING, SI_S_FACE,
+                     SI_NBASE, SI_NF, SI_NMOTION, SI_NPOS, SI_NT, SI_NU, SI_NY, SI_RING, SI_S_FACE,
                      STATUS_EVALUATIONS, STATUS_OK, STATUS_STEP_UNDERFLOW, STRUCTURE_KERNEL)
 from ..stations.ring import fold_contact
 from .pattern import PATTERN_HEADER
@@ -168,10 +168,10 @@ def _dense_event_root(y, h, k, lo, hi, target, e, yd, qf, hd, qs):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, aux_stage,
+def _structure_dp_step(t, y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, aux_stage,
                        aux_new, tol, scr, sdelta):
-    """One Dormand-Prince trial step of ``h`` (s) from ``y`` with k[0] = f(y) given (the
-    tableau of :mod:`rotordrop.kernels.dopri`). Writes k[1] .. k[6], ``y_new`` and its
+    """One Dormand-Prince trial step of ``h`` (s) from ``y`` at ``t`` (s) with k[0] = f(t, y)
+    given (the tableau of :mod:`rotordrop.kernels.dopri`). Writes k[1] .. k[6], ``y_new`` and its
     auxiliary rows ``aux_new``, and each event's largest penetration in the inner stages into
     ``sdelta`` (shape (nt + nf,)). Returns the scaled RMS error of the motion states."""
     nmotion = hd[SI_NMOTION]
@@ -204,7 +204,7 @@ def _structure_dp_step(y, h, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new, au
         state = yt if i < 6 else y_new
         out = aux_stage if i < 6 else aux_new
         _trig_from(trig0, trigs, state, y, qi, hd)
-        structure_rhs(state, trigs, qf, qi, hd, qs, law, k[i], out, scr)
+        structure_rhs(t + DP_C[i] * h, state, trigs, qf, qi, hd, qs, law, k[i], out, scr)
         if i < 6:
             for s in range(nt):
                 sdelta[s] = max(sdelta[s], out[s, A_DELTA])
@@ -362,7 +362,7 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
     _trig_of(y, trig0, qi, hd)
     status = STATUS_OK
     if st[S_HAVE_K1] == 0.0:  # a continued run finds f(y) and its auxiliaries in ``work``
-        structure_rhs_called(y, trig0, qf, qi, hd, qs, law, k[0], aux0, scr)
+        structure_rhs_called(t, y, trig0, qf, qi, hd, qs, law, k[0], aux0, scr)
         st[S_RHS] += 1.0
         st[S_HAVE_K1] = 1.0
         status = structure_check(y, k[0], aux0, qi, hd, qs)
@@ -374,6 +374,10 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
             bound = min(bound, run[Q_AMB_OFF])
         elif t < mg[M_SWITCH_T] and run[Q_SWITCH_AUTO] == 0.0:
             bound = min(bound, mg[M_SWITCH_T])
+        edge = math.inf
+        if hd[SI_NBASE] > 0:  # a step lands on each edge of the base's pulses
+            edge = next_base_edge(t, qf, hd)
+            bound = min(bound, edge)
         for s in range(nt):
             delta0[s] = aux0[s, A_DELTA]
         for e in range(nt, nev):
@@ -389,8 +393,8 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
             if st[S_RHS] >= st[S_MAX_RHS]:
                 status = STATUS_EVALUATIONS
                 break
-            err = _structure_dp_step(y, h_try, trig0, trigs, qf, qi, hd, qs, law, k, yt, y_new,
-                                     aux_stage, aux_new, tol, scr, sdelta)
+            err = _structure_dp_step(t, y, h_try, trig0, trigs, qf, qi, hd, qs, law, k, yt,
+                                     y_new, aux_stage, aux_new, tol, scr, sdelta)
             st[S_RHS] += 6.0
             if not math.isfinite(err):
                 err = 1e10
@@ -506,9 +510,12 @@ def _structure_adaptive(pattern, y, qf, qi, qs, t_stop, t_end, tol, h_max, dt_no
             next_window_t = (window + 1) * window_s
         _trig_of(y, trig0, qi, hd)
         new_law = law_at(t, run, mg[M_SWITCH_T])
-        if new_law != law:
+        if new_law != law or t == edge:
+            # a new law, or a pulse's edge (where a_B may jump, as a sawtooth's end does):
+            # f(y) again, past the edge (the last stage took a_B's value before it)
             law = new_law
-            structure_rhs_called(y, trig0, qf, qi, hd, qs, law, k[0], aux0, scr)
+            structure_rhs_called(np.nextafter(t, math.inf) if t == edge else t, y, trig0, qf,
+                                 qi, hd, qs, law, k[0], aux0, scr)
             st[S_RHS] += 1.0
         else:
             for j in range(ny):
@@ -543,7 +550,7 @@ def finish_structure_adaptive(y, qf, qi, qs, t, dt_nominal, record_dt, rec, mt, 
     aux0 = aux[0]
     trig0 = trig[0]
     _trig_of(y, trig0, qi, hd)
-    structure_rhs_called(y, trig0, qf, qi, hd, qs,
+    structure_rhs_called(t, y, trig0, qf, qi, hd, qs,
                          law_at(t, qs[hd[SI_NT] + hd[SI_NA]], mg[M_SWITCH_T]), k, aux0, scr)
     st[S_RHS] += 1.0
     for s in range(hd[SI_NT]):

@@ -340,6 +340,21 @@ HEAT_SERIES = declare("HS_", "NHS", "the series that a touch-down bearing's heat
          "heat"),
 ))
 
+# --- a pulse of the base's acceleration (BP_*, NBP a pulse; docs/model.md, "Base motion, shocks
+# and sudden loads"): s = t - start, 0 before it; half-sine A sin(pi s / tau), haversine
+# A sin^2(pi s / tau), sawtooth A s / tau (terminal peak), each 0 after tau; sine
+# A sin(2 pi s / tau) from start on ----------------------------------------------------------------
+BASE_PULSE = declare("BP_", "NBP", "a pulse of the base's acceleration in qf (NBP a pulse)", (
+    Slot("AXIS", "axis", "index", "the base's axis it acts along (0 X, 1 Y, 2 Z)", "base"),
+    Slot("SHAPE", "shape", "1", "its shape (PULSE_*)", "base"),
+    Slot("PEAK", "peak", "m/s^2", "its peak A", "base"),
+    Slot("DURATION", "duration", "s", "its duration tau (a sine's period)", "base"),
+    Slot("START", "start", "s", "when it starts", "base"),
+    Slot("RATE", "rate", "1/s", "its shape's rate: pi / tau (half-sine, haversine), 2 pi / tau "
+         "(sine), 1 / tau (sawtooth)", "base"),
+))
+PULSE_HALF_SINE, PULSE_HAVERSINE, PULSE_SAWTOOTH, PULSE_SINE = 0, 1, 2, 3
+
 # --- impact episodes: one row a contact episode (IMP_*, NIMP) ------------------------------------
 IMPACT = declare("IMP_", "NIMP", "the contact episodes (one row of NIMP an episode)", (
     Slot("T_ONSET", "onset", "s", "the episode's first sample in contact", "contact"),
@@ -515,6 +530,15 @@ HEADER = declare(
     Slot("S_STICK", "scratch_stick", "index", "where the stick solve's scratch (one station "
          "index, right-hand side and row of nt floats each, per sticking station) starts",
          "contact"),
+    # the base's motion (docs/model.md, "Base motion, shocks and sudden loads")
+    Slot("NBASE", "base_pulses", "1", "how many pulses of the base's acceleration (0: the base "
+         "stands still)", "base"),
+    Slot("F_BASE", "base_pulse_records", "index", "where their BP_* records start in qf",
+         "base"),
+    Slot("F_BASE_T", "base_translation_rows", "index", "where the rigid translation's "
+         "coordinates T (2 x n: along X, along Y) and then M T (2 x n) start in qf", "base"),
+    Slot("S_BASE", "scratch_base", "index", "where the base's acceleration a_B (X, Y, Z) at the "
+         "evaluated time sits in the scratch", "base"),
 ))
 # the patterns of kernels/pattern.py (written by verification/write_pattern.py)
 PATTERN_GENERAL, PATTERN_PAPER = 0, 1
@@ -633,6 +657,8 @@ RUN_WORKS = declare("SQ_", "NSQ", "the run's works among the state's quadratures
          "work: spin rate"),
     Slot("W_LINEAR", "W_linear", "J", "the linear stations' work", "linear station", "work",
          "work: linear stations", "linear_stations"),
+    Slot("W_BASE", "W_base", "J", "the work of the inertial forces of the base's motion "
+         "(-m a_B on every body, in the base's frame)", "base", "work", "work: base motion"),
 ))
 # one linear station's coefficients at one tabulated speed (LN_*, NLIN): K and C on (X, Y),
 # row-major; the force on the rotor is -(K d + C v) at the station's point

@@ -7,16 +7,16 @@ from numba import njit
 from .layout import STRUCTURE_KERNEL
 
 # rotordrop.rotors.sparsity.pattern_key of the rotor written for
-PATTERN_KEY = "51673a5acf09e1150acf90aa0b8269be7fe456b98b363c26e803677c4ce54bef"
+PATTERN_KEY = "7e81fe418a19f62902e3e05126373f10b05033a6f430facc8f9611e202784467"
 
 # its layout header, as rotordrop.kernels.structure.header reads it from qi (the key
 # covers the header: a rotor with this key has this header); the integrators' pattern
 # entries take it as a constant, so that every offset and size is known to the compiler
 PATTERN_HEADER = (
-    4, 2, 1, 1, 1, 0, 0, 0, 2, 2, 11, 6, 22, 24, 24, 42,
-    0, 38, 65, 0, 4, 11, 14, 25, 41, 57, 61, 8, 1, 14, 65, 121,
-    179, 153, 4, 59, 173, 2, 63, 16, 24, 30, 32, 34, 0, 1, 195, 196,
-    0, 195, 0, 0, 0, 0, 0, 0, 1, 20, 35,
+    4, 2, 1, 1, 1, 0, 0, 0, 2, 2, 11, 6, 22, 24, 24, 43,
+    0, 38, 69, 0, 4, 11, 14, 25, 41, 57, 61, 8, 1, 14, 65, 121,
+    179, 153, 4, 63, 173, 2, 67, 16, 24, 30, 32, 34, 0, 1, 195, 196,
+    0, 195, 0, 0, 0, 0, 0, 0, 1, 20, 35, 0, 0, 0, 0,
 )
 
 

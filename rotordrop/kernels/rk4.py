@@ -134,7 +134,8 @@ def _structure_chunk(pattern, y, qf, qi, qs, dt, step0, n_steps, record_every, r
                     yt[j] = y[j] + weight * previous[j]
                 _stage_trig(trig0, trig1, yt, p0, qi, h)
                 state, stage_trig, stage_aux = yt, trig1, aux1
-            structure_rhs(state, stage_trig, qf, qi, h, qs, law, work[stage], stage_aux, scr)
+            structure_rhs(t + (dt if stage == 3 else (half if stage > 0 else 0.0)), state,
+                          stage_trig, qf, qi, h, qs, law, work[stage], stage_aux, scr)
             if stage == 0:
                 counted = not last
                 for s in range(nt):

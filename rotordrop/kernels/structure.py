@@ -29,30 +29,33 @@ import numpy as np
 from numba import njit
 
 from ..stations.amb import amb_forces, fold_amb, law_at, thrust_force
-from ..stations.face import add_face_energy, face_forces, face_rates, face_state, fold_faces
+from ..stations.face import (add_face_energy, face_base_inertia, face_forces, face_rates,
+                             face_state, fold_faces)
 from ..stations.gap import fold_gap, fold_gaps
 from ..stations.linear import linear_station_force, speed_interval
-from ..stations.ring import (add_ring_slip_mobility, ring_contact, ring_energy, ring_rates)
+from ..stations.ring import (add_ring_slip_mobility, ring_base_inertia, ring_contact, ring_energy,
+                             ring_rates)
+from .base import add_base_inertia, base_acceleration
 from .friction import _spin_sign, friction_slope
-from .layout import (ACTUATOR_MAGNETIC, AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD,
-                     AX_DZ, AX_GZ, AX_IMASS, AX_LOAD, AX_MASS, AX_PZ, A_CLIPPED, A_DDOT, A_DELTA,
-                     A_FMU, A_FX, A_FY, A_LAW, A_N, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY,
-                     FC_STATION, FQ_E_SLIDING, FS_NA, INDEX_MASK, M_MAX_TILT2, NEXTRA, NFC, NFQ,
-                     NFS, NLIN, NPT, NRING, NSLIP, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y,
-                     Q_ACTUATOR, Q_AMB_GAP, Q_CLEARANCE, Q_COUPLED, Q_G, Q_LOADCONST, Q_MUS, Q_RB,
-                     Q_RINGGRAVITY, Q_RS, Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_YB,
-                     SE_GRAVITY, SE_KIN_ROTOR, SE_KIN_SPIN, SE_STRAIN, SE_TORSION, SI_AXIAL,
-                     SI_AXQ, SI_CUR, SI_DMP_ELEM, SI_F_AGRAV, SI_F_AXIAL, SI_F_DMP, SI_F_EXTRA,
-                     SI_F_FACES, SI_F_FG, SI_F_GYE, SI_F_JINV, SI_F_LAT, SI_F_LIN, SI_F_LSPD,
-                     SI_F_MASS, SI_F_PTS, SI_F_SDM, SI_F_SLIP, SI_F_SPIN_J, SI_F_STIFF, SI_F_TRS,
-                     SI_F_UNB, SI_GYRO, SI_LOAD, SI_M, SI_MAIN, SI_N, SI_NA, SI_NDMP, SI_NE,
-                     SI_NES, SI_NF, SI_NG, SI_NL, SI_NLS, SI_NMOTION, SI_NPOS, SI_NSCRATCH,
-                     SI_NSDM, SI_NT, SI_NTRS, SI_NU, SI_NY, SI_NZ, SI_PATTERN, SI_QUAD, SI_RING,
-                     SI_SDM_ELEM, SI_SPINS, SI_S_FACE, SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_STICK,
-                     SI_S_TORQUE, SI_S_Z, SI_TILT, SL_PXX, SL_PXY, SL_PYX, SL_PYY, SL_SPIN,
-                     SQ_W_AMB, SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE,
-                     STATUS_NONFINITE, STATUS_OK, STATUS_PENETRATION, STRUCTURE_KERNEL,
-                     ST_E_RING_ROTATION, ST_E_ROLLING, ST_E_SLIDING, UN_COS, UN_ME, UN_SIN)
+from .layout import (ACTUATOR_MAGNETIC, AQ_E_DAMPING, AQ_W_LOAD, AQ_W_THRUST, AX_CAPZ, AX_CD, AX_DZ,
+                     AX_GZ, AX_IMASS, AX_LOAD, AX_MASS, AX_PZ, A_CLIPPED, A_DDOT, A_DELTA, A_FMU,
+                     A_FX, A_FY, A_LAW, A_N, A_NX, A_NY, A_SLIP, EX_OFFX, EX_OFFY, FC_STATION,
+                     FQ_E_SLIDING, FS_NA, INDEX_MASK, M_MAX_TILT2, NEXTRA, NFC, NFQ, NFS, NLIN, NPT,
+                     NRING, NSLIP, NSQ, NSTQ, NUNB, PT_VX, PT_VY, PT_X, PT_Y, Q_ACTUATOR, Q_AMB_GAP,
+                     Q_CLEARANCE, Q_COUPLED, Q_G, Q_LOADCONST, Q_MUS, Q_RB, Q_RINGGRAVITY, Q_RS,
+                     Q_STICK_TAU, Q_TD, Q_WEPS, RG_PB, RG_XB, RG_YB, SE_GRAVITY, SE_KIN_ROTOR,
+                     SE_KIN_SPIN, SE_STRAIN, SE_TORSION, SI_AXIAL, SI_AXQ, SI_CUR, SI_DMP_ELEM,
+                     SI_F_AGRAV, SI_F_AXIAL, SI_F_DMP, SI_F_EXTRA, SI_F_FACES, SI_F_FG, SI_F_GYE,
+                     SI_F_JINV, SI_F_LAT, SI_F_LIN, SI_F_LSPD, SI_F_MASS, SI_F_PTS, SI_F_SDM,
+                     SI_F_SLIP, SI_F_SPIN_J, SI_F_STIFF, SI_F_TRS, SI_F_UNB, SI_GYRO, SI_LOAD, SI_M,
+                     SI_MAIN, SI_N, SI_NA, SI_NDMP, SI_NE, SI_NES, SI_NF, SI_NG, SI_NL, SI_NLS,
+                     SI_NMOTION, SI_NPOS, SI_NSCRATCH, SI_NBASE, SI_NSDM, SI_NT, SI_NTRS, SI_NU,
+                     SI_NY, SI_NZ, SI_PATTERN, SI_QUAD, SI_RING, SI_SDM_ELEM, SI_SPINS, SI_S_FACE,
+                     SI_S_FORCES, SI_S_PDD, SI_S_R, SI_S_STICK, SI_S_BASE, SI_S_TORQUE, SI_S_Z,
+                     SI_TILT, SL_PXX, SL_PXY, SL_PYX, SL_PYY, SL_SPIN, SQ_W_AMB, SQ_W_BASE,
+                     SQ_W_LINEAR, SQ_W_LOAD, SQ_W_SPIN_RATE, SQ_W_UNBALANCE, STATUS_NONFINITE,
+                     STATUS_OK, STATUS_PENETRATION, STRUCTURE_KERNEL, ST_E_RING_ROTATION,
+                     ST_E_ROLLING, ST_E_SLIDING, UN_COS, UN_ME, UN_SIN)
 from .metrics import _auto_switch, _levitation
 from .pattern import (pattern_damping, pattern_kinematics, pattern_lateral, pattern_points,
                       pattern_spins, pattern_unbalance_work)
@@ -79,7 +82,8 @@ def header(qi):
             qi[44] & INDEX_MASK, qi[45] & INDEX_MASK, qi[46] & INDEX_MASK, qi[47] & INDEX_MASK,
             qi[48] & INDEX_MASK, qi[49] & INDEX_MASK, qi[50] & INDEX_MASK, qi[51] & INDEX_MASK,
             qi[52] & INDEX_MASK, qi[53] & INDEX_MASK, qi[54] & INDEX_MASK, qi[55] & INDEX_MASK,
-            qi[56] & INDEX_MASK, qi[57] & INDEX_MASK, qi[58] & INDEX_MASK)
+            qi[56] & INDEX_MASK, qi[57] & INDEX_MASK, qi[58] & INDEX_MASK, qi[59] & INDEX_MASK,
+            qi[60] & INDEX_MASK, qi[61] & INDEX_MASK, qi[62] & INDEX_MASK)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -340,6 +344,16 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
                    qf[extra + NEXTRA * s + EX_OFFX], qf[extra + NEXTRA * s + EX_OFFY], qs[s])
     if nf > 0:
         _axial_dynamics(y, qf, qi, h, qs, dy, aux, scr)
+    # the base's motion: every body's inertial force -m a_B, relative to the base
+    w_base = 0.0
+    if h[SI_NBASE] > 0:
+        at = h[SI_S_BASE]
+        a_x, a_y = scr[at], scr[at + 1]
+        w_base = add_base_inertia(y, qf, h, dy, a_x, a_y)
+        for s in range(nt):
+            w_base += ring_base_inertia(y, dy, ring + NRING * s, ov, a_x, a_y, qs[s])
+        if nf > 0:
+            w_base += face_base_inertia(y, qf, h, dy, scr[at + 2])
     # kinematics, the power of each damping element and the works of the sources
     quad = h[SI_QUAD]
     ne = h[SI_NE]
@@ -385,6 +399,7 @@ def _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr):
             total += y[ov + i] * _row(qf, gye + n * i, n, y, 0)
     dy[works + SQ_W_SPIN_RATE] = -w_dot * total
     dy[works + SQ_W_LINEAR] = w_linear
+    dy[works + SQ_W_BASE] = w_base
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
@@ -488,11 +503,13 @@ def _dynamics_again(y, trig, qf, qi, h, qs, dy, aux, scr):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
-def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
+def structure_rhs(t, y, trig, qf, qi, h, qs, law, dy, aux, scr):
     """Right-hand side of a rotor structure with its stations, plus the energy quadratures.
 
     Parameters
     ----------
+    t : float
+        Time (s): what the base's motion reads (:mod:`rotordrop.kernels.base`).
     y : ndarray, shape (NY,)
         State: lateral coordinates, spins, each tdb station's ring and housing, their rates,
         the AMB currents (A), the quadratures (J, N s).
@@ -509,6 +526,8 @@ def structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr):
     scr : ndarray, shape (SI_NSCRATCH,)
         Scratch space.
     """
+    if h[SI_NBASE] > 0:
+        base_acceleration(t, qf, h, scr)
     _station_forces(y, qf, qi, h, qs, law, dy, aux, scr)
     _dynamics(y, trig, qf, qi, h, qs, dy, aux, scr)
     tau = qs[h[SI_NT] + h[SI_NA], Q_STICK_TAU]  # the adaptive solver's stick treatment (RK4: 0)
@@ -552,9 +571,9 @@ def _station_forces(y, qf, qi, h, qs, law, dy, aux, scr):
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
-def structure_rhs_called(y, trig, qf, qi, h, qs, law, dy, aux, scr):
+def structure_rhs_called(t, y, trig, qf, qi, h, qs, law, dy, aux, scr):
     """:func:`structure_rhs` as a called function, for call sites that run seldom."""
-    structure_rhs(y, trig, qf, qi, h, qs, law, dy, aux, scr)
+    structure_rhs(t, y, trig, qf, qi, h, qs, law, dy, aux, scr)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
@@ -593,7 +612,7 @@ def structure_rhs_ode(t, y, qf, qi, qs, law):
     scr = np.empty(h[SI_NSCRATCH])
     trig = np.empty((h[SI_M], 2))
     spin_trig(y, qi, trig)
-    structure_rhs_called(y, trig, qf, qi, h, qs, law, dy, aux, scr)
+    structure_rhs_called(t, y, trig, qf, qi, h, qs, law, dy, aux, scr)
     return dy
 
 
@@ -612,8 +631,8 @@ def structure_auxiliary_series(ts, ys, qf, qi, qs, switch_t, out):
         for i in range(y.shape[0]):
             y[i] = ys[i, k]
         spin_trig(y, qi, trig)
-        structure_rhs_called(y, trig, qf, qi, h, qs, law_at(ts[k], run, switch_t), dy, out[k],
-                             scr)
+        structure_rhs_called(ts[k], y, trig, qf, qi, h, qs, law_at(ts[k], run, switch_t), dy,
+                             out[k], scr)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")

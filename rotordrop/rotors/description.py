@@ -58,6 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import base_motion
 from ..errors import ParameterError
 from ..io import parse_toml, read_toml
 from ..params import FIELDS, Params
@@ -159,7 +160,7 @@ GAP_KEYS = {
 }
 # an AMB station's air gap by the name the rotor file may give it: the actuator's s0
 AIR_GAP = "air_gap"
-TABLES = ("rotor", "unbalance", "tdb", "amb", "linear", "gap", "thrust", "provenance")
+TABLES = ("rotor", "unbalance", "tdb", "amb", "linear", "gap", "thrust", "provenance", "base")
 # keys of the run's Params that only the paper's rotor reads: refused with another rotor
 NOT_FOR_RIGID = PAPER_ROTOR_KEYS
 STATION_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -277,6 +278,7 @@ class Rotor:
     gaps: tuple = ()             # one dict a [[gap]]: name, z (or node), clearance
     orientation: str = "horizontal"  # or vertical: z up, gravity along -z
     thrust: dict = field(default_factory=dict)  # the thrust AMB: P_z, D_z, capacity_z
+    base: tuple = ()             # the base's motion: base_motion.Pulse each ([[base.pulse]])
 
     # --- construction -----------------------------------------------------------------------
     @classmethod
@@ -332,7 +334,10 @@ class Rotor:
             if key not in TABLES:
                 raise ParameterError(f"{where}table [{key}] is not allowed: the tables are "
                                      f"[rotor], [[unbalance]], [tdb.NAME], [amb.NAME], "
-                                     f"[linear.NAME], [[gap]], [provenance]{_near(key, TABLES)}")
+                                     f"[linear.NAME], [[gap]], [provenance], [base]"
+                                     f"{_near(key, TABLES)}")
+        base = base_motion.from_table(data["base"], where) if "base" in data else ()
+        data = {k: v for k, v in data.items() if k != "base"}
         head = data.get("rotor")
         if not isinstance(head, dict):
             raise ParameterError(f"{where}the table [rotor] with kind = \"rigid\" is missing")
@@ -360,7 +365,7 @@ class Rotor:
                                          f"parameter keys{_near(key, FIELDS)}")
                 _param_value(f"{where}[rotor] ", key, value)
             return cls(name=name, kind="paper", values=dict(head), description=description,
-                       source=source)
+                       source=source, base=base)
         keys = ROTOR_KEYS[kind]
         matrices, matrices_file = None, ""
         if kind == "modal":
@@ -470,7 +475,7 @@ class Rotor:
                     tdb=stations["tdb"], amb=stations["amb"], description=description,
                     source=source, linear=stations["linear"], provenance=dict(provenance),
                     matrices=matrices, matrices_file=matrices_file, gaps=gaps,
-                    orientation=orientation, thrust=thrust)
+                    orientation=orientation, thrust=thrust, base=base)
         rotor.check(Params())
         return rotor
 
@@ -584,6 +589,17 @@ class Rotor:
         changes = {**(changes or {}), **more}
         if not changes:
             return self
+        base = {k: v for k, v in changes.items() if base_motion.is_key(k)}
+        if base:
+            pulses = self.base
+            for key, value in base.items():
+                try:
+                    pulses = base_motion.with_key(pulses, key, value)
+                except ParameterError as exc:
+                    raise ParameterError(f"--set {key}={value!r}: {exc}") from None
+            changed = base_motion.with_pulses(self, pulses)
+            rest = {k: v for k, v in changes.items() if k not in base}
+            return changed.replace(rest) if rest else changed
         if self.is_paper:
             raise ParameterError(f"--set {next(iter(changes))} is not allowed with rotor "
                                  "'paper': its keys are the parameter keys (--set KEY=VALUE)")
@@ -625,8 +641,9 @@ class Rotor:
 
     def to_dict(self) -> dict:
         """The rotor as the tables of its file (a deep copy)."""
+        base = {"base": base_motion.to_table(self.base)} if self.base else {}
         if self.is_paper:
-            return {"rotor": {"kind": "paper", **copy.deepcopy(self.values)}}
+            return {"rotor": {"kind": "paper", **copy.deepcopy(self.values)}, **base}
         head = {"kind": self.kind, "description": self.description}
         if self.kind == "modal":
             head["matrices"] = self.matrices.path or self.matrices_file
@@ -642,6 +659,7 @@ class Rotor:
             data["gap"] = [dict(g) for g in self.gaps]
         if self.thrust:
             data["thrust"] = dict(self.thrust)
+        data.update(base)
         if self.provenance:
             data["provenance"] = dict(self.provenance)
         return data
@@ -876,6 +894,8 @@ def key_kind(key: str, rotor: Rotor) -> str:
     rotor), ``rotor.KEY``, ``tdb.NAME.KEY``, ``amb.NAME.KEY``, ``unbalance.I.KEY`` or
     ``gap.NAME.KEY``."""
     parts = key.split(".")
+    if base_motion.is_key(key):
+        return base_motion.key_kind(key, rotor.base)
     if len(parts) == 1:
         if key not in FIELDS:
             raise ParameterError(f"unknown parameter '{key}'{_near(key, FIELDS)}")

@@ -138,6 +138,9 @@ class Structure:
     # "rotation": (2, n), the coordinates that tilt the rotor by 1 rad about its centre of mass
     # (the modes' kinds)
     extras: dict = field(default_factory=dict)
+    # the base's motion: one (axis, shape code, peak m/s^2, duration s, start s) a pulse of its
+    # acceleration (rotordrop.base_motion), none when the base stands still
+    base: tuple = ()
     linear: tuple = ()
     gaps: tuple = ()
     # the axial direction (a rotor with faces; None: none): see :func:`axial_of`
@@ -536,7 +539,7 @@ class Layout:
         gyro = bool(np.any(s.G != 0.0))
         nz = 2 * n + 2 * (nt + na + nu + nl) + (2 * n if gyro else 0)
         nscratch = ((nt + na + nu + nl + 1) * K.NPT + nz + 2 * m + nt
-                    + (K.NFS * nt if nf else 0) + nt * (nt + 2))
+                    + (K.NFS * nt if nf else 0) + nt * (nt + 2) + (3 if s.base else 0))
         return cls(n, m, nt, na, nu, nl, npos, n + m, current, nmotion, nmotion, ny, ne, nes,
                    nscratch, nf)
 
@@ -672,6 +675,20 @@ def _difference_terms(matrix: np.ndarray, tol: float = 1e-12) -> list:
     return terms
 
 
+def check_base_translation(s: Structure, tol: float = 1e-6) -> None:
+    """Refuse base motion on a rotor whose coordinates cannot move it as a rigid body: the
+    translation T must move every station's point by one unit along X and along Y (B_s T = I
+    to ``tol``), or the inertial force -M T a_B is not the base's."""
+    for st in (*s.tdb, *s.amb):
+        moved = np.asarray(st.rows) @ np.asarray(s.translation).T
+        error = float(np.abs(moved - np.eye(2)).max())
+        if error > tol:
+            raise ParameterError(f"base motion is not allowed on rotor {s.name!r}: a unit "
+                                 f"rigid translation of its coordinates moves station "
+                                 f"{st.name} with an error of {error:.3g} (allowed: {tol:g}; "
+                                 "keep the rigid-body modes in its reduction)")
+
+
 class _Packer:
     """Builds the flat ``qf`` (floats) and ``qi`` (ints) of a prepared structure."""
 
@@ -784,10 +801,15 @@ def prepare(s: Structure, control: str = "none", force: float = 0.0, then: str |
         head.update({K.SI_NF: lay.nf, K.SI_AXIAL: lay.axial, K.SI_AXQ: lay.axial_quad(),
                      K.SI_S_FACE: faces})
     head[K.SI_S_STICK] = faces + (K.NFS * lay.nt if lay.nf else 0)
+    if s.base:  # the pulses, T and M T; a_B at the scratch's end
+        check_base_translation(s)
+        pack.dense(K.SI_F_BASE, s.base)
+        pack.dense(K.SI_F_BASE_T, np.vstack([s.translation, (s.M @ s.translation.T).T]))
+        head.update({K.SI_NBASE: len(s.base), K.SI_S_BASE: lay.nscratch - 3})
     for index, value in head.items():
         pack.ints[index] = value
     qf = np.array(pack.floats + [0.0], dtype=np.float64)  # never empty
     qi = np.array(pack.ints, dtype=np.int64)
-    if pattern_key(qf, qi) == PATTERN_KEY:  # the straight-line code compiled for this pattern
+    if not s.base and pattern_key(qf, qi) == PATTERN_KEY:  # its straight-line code
         qi[K.SI_PATTERN] = K.PATTERN_PAPER
     return qf, qi, qs

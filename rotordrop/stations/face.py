@@ -20,14 +20,14 @@ import math
 from numba import njit
 
 from ..kernels.friction import friction_coefficient
-from ..kernels.layout import (FC_C, FC_CB, FC_CC, FC_DOWN, FC_IMB, FC_KB, FC_KC, FC_R, FC_STATION,
-                              FC_UP, FQ_E_CONTACT, FQ_E_RING, FQ_E_SLIDING, FQ_INT_NA, FQ_INT_SLIP,
-                              FS_DDOT, FS_DELTA, FS_FF, FS_NA, FS_SIGMA, FS_VF, INDEX_MASK,
-                              M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST, M_AX_TMAXN,
-                              M_AX_T_PREV, M_AX_ZMAX, M_AX_ZMIN, NFC, NFQ, NFS, NRING, Q_IJB,
-                              RG_PB, SE_CONTACT, SE_KIN_RING, SE_RING, SI_AXIAL, SI_AXQ,
-                              SI_F_FACES, SI_N, SI_NF, SI_NPOS, SI_NT, SI_RING, SI_SPINS,
-                              SI_S_FACE, SI_S_TORQUE, STRUCTURE_KERNEL)
+from ..kernels.layout import (AX_MASS, FC_C, FC_CB, FC_CC, FC_DOWN, FC_IMB, FC_KB, FC_KC, FC_R,
+                              FC_STATION, FC_UP, FQ_E_CONTACT, FQ_E_RING, FQ_E_SLIDING, FQ_INT_NA,
+                              FQ_INT_SLIP, FS_DDOT, FS_DELTA, FS_FF, FS_NA, FS_SIGMA, FS_VF,
+                              INDEX_MASK, M_AX_DELTA_PREV, M_AX_MAXN, M_AX_STEPS, M_AX_TFIRST,
+                              M_AX_TMAXN, M_AX_T_PREV, M_AX_ZMAX, M_AX_ZMIN, NFC, NFQ, NFS, NRING,
+                              Q_IJB, RG_PB, SE_CONTACT, SE_KIN_RING, SE_RING, SI_AXIAL, SI_AXQ,
+                              SI_F_AXIAL, SI_F_FACES, SI_N, SI_NF, SI_NPOS, SI_NT, SI_RING,
+                              SI_SPINS, SI_S_FACE, SI_S_TORQUE, STRUCTURE_KERNEL)
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False)
@@ -189,6 +189,21 @@ def face_rates(y, qf, h, qs, dy, scr):
         dy[e + FQ_INT_NA] = n_axial
         dy[e + FQ_INT_SLIP] = n_axial * abs(scr[at + FS_VF])
     return total
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def face_base_inertia(y, qf, h, dy, az):
+    """The inertial force of the base's axial acceleration ``az`` (m/s^2) on the rotor's Zc and
+    on each face station's ring Zb, relative to the base: -az on their accelerations. Returns
+    its power (W), -az (M Zc' + sum Mb Zb')."""
+    npos = h[SI_NPOS]
+    ax = h[SI_AXIAL]
+    dy[npos + ax] -= az
+    power = -qf[h[SI_F_AXIAL] + AX_MASS] * az * y[npos + ax]
+    for k in range(h[SI_NF]):
+        dy[npos + ax + 1 + k] -= az
+        power -= az * y[npos + ax + 1 + k] / qf[h[SI_F_FACES] + NFC * k + FC_IMB]
+    return power
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")

@@ -199,6 +199,24 @@ def ring_rates(y, dy, b, ov, e, row, fjx, fjy, faces, n_axial, ring_g, off_x, of
 
 
 @njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
+def ring_base_inertia(y, dy, b, ov, ax, ay, q):
+    """The inertial force of the base's acceleration (ax, ay) (m/s^2) on one station's inner
+    ring and housing, relative to the base: -a_B on each one's accelerations at
+    ``dy[ov + b + RG_*]`` (a body held still, of inverse mass 0, stays so). Returns its power
+    (W), -a_B . (Mb v_b + Mh v_h)."""
+    power = 0.0
+    if q[Q_IMB] > 0.0:
+        dy[ov + b + RG_XB] -= ax
+        dy[ov + b + RG_YB] -= ay
+        power -= q[Q_MB] * (ax * y[ov + b + RG_XB] + ay * y[ov + b + RG_YB])
+    if q[Q_IMH] > 0.0:
+        dy[ov + b + RG_XH] -= ax
+        dy[ov + b + RG_YH] -= ay
+        power -= q[Q_MH] * (ax * y[ov + b + RG_XH] + ay * y[ov + b + RG_YH])
+    return power
+
+
+@njit(**STRUCTURE_KERNEL, _nrt=False, inline="always")
 def ring_energy(y, b, ov, px, py, off_x, off_y, ring_g, q, out):
     """Add one station's energy (J) into ``out`` (SE_* layout): the kinetic energy of its ring
     and of its housing, the ring's spring (or ball set), the housing support's springs, the
