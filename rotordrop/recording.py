@@ -338,6 +338,16 @@ class RunRecording:
         send("/energy/mechanical", times, rr.Scalars.columns(scalars=mechanical))
         send("/energy/flows", times, rr.Scalars.columns(scalars=flows))
         send("/energy/residual", times, rr.Scalars.columns(scalars=residual))
+        self._send_base(times, t)
+
+    def _send_base(self, times, t: np.ndarray) -> None:
+        """The base's acceleration a_B (m/s^2; X, Y, Z) at the rows' times, ``/base/accel``,
+        where the base moves (:mod:`rotordrop.base_motion`)."""
+        pulses = self.driver.run.rotor.base if self.driver is not None else ()
+        if pulses:
+            from .base_motion import acceleration
+            self.rec.send_columns("/base/accel", times, self.rr.Scalars.columns(
+                scalars=acceleration(pulses, t)))
 
     def _mechanical(self, result, rows: np.ndarray) -> np.ndarray:
         """The mechanical energy terms (J) of ``rows``, shape (len(rows), terms)."""
@@ -522,6 +532,9 @@ def structure_blueprint(structure):
     if structure.axial:
         series.insert(1, rrb.TimeSeriesView(origin="/axial", name="Axial: Zc and the rings' "
                                             "Zb (um)"))
+    if structure.base:
+        series.insert(0, rrb.TimeSeriesView(origin="/base", name="The base's acceleration "
+                                            "a_B (m/s^2: X, Y, Z)"))
     shaft = "Deflected shaft along its nodes" if modal else "Rotor axis"
     orbits = [rrb.Spatial2DView(origin=f"/orbit/{st.name}", name=f"TDB {st.name} orbit (um, X "
                                 f"down)", time_ranges=[trail]) for st in structure.tdb]
@@ -745,6 +758,7 @@ class StructureRecording(RunRecording):
         send("/energy/mechanical", times, rr.Scalars.columns(scalars=mechanical))
         send("/energy/flows", times, rr.Scalars.columns(scalars=flows))
         send("/energy/residual", times, rr.Scalars.columns(scalars=residual))
+        self._send_base(times, t)
         if self.modes:
             qdot = y[:, lay.npos:lay.npos + lay.n]
             send("/modes/energy", times, rr.Scalars.columns(

@@ -218,3 +218,21 @@ def test_a_reduction_without_the_rigid_translation_is_refused():
     S.prepare(replace(s, base=base))                     # the rigid rotor moves as a body
     with pytest.raises(ParameterError, match="unit rigid translation"):
         S.prepare(replace(s, base=base, translation=0.5 * s.translation))
+
+
+@pytest.mark.parametrize("rotor", [None, "flywheel"])
+def test_the_recording_logs_the_base_acceleration(tmp_path, rotor):
+    """``/base/accel`` holds a_B (X, Y, Z) at the streamed rows' times: the pulses' definition
+    there (the paper's recorder and any other rotor's)."""
+    from test_recording import column
+    pulse = [{"axis": "Y", "shape": "haversine", "peak_g": 3.0, "duration": 0.004,
+              "start": 0.001}]
+    path = tmp_path / "shaken.rrd"
+    rd.simulate(None, rotor=rotor, control="none", duration=0.006, rrd=path, base=pulse,
+                rrd_interval_s=1e-4)
+    t, values = column(str(path), "/base/accel")
+    assert len(t) >= 50
+    a = np.array(values)
+    expected = base_motion.acceleration(base_motion.resolve(pulse), t)
+    assert np.allclose(a, expected, rtol=0, atol=1e-9)
+    assert a[:, 1].max() == pytest.approx(3 * G, rel=0.01)   # the haversine's peak, sampled
