@@ -343,7 +343,9 @@ class RunRecording:
     def _send_base(self, times, t: np.ndarray) -> None:
         """The base's acceleration a_B (m/s^2; X, Y, Z) at the rows' times, ``/base/accel``,
         where the base moves (:mod:`rotordrop.base_motion`)."""
-        pulses = self.driver.run.rotor.base if self.driver is not None else ()
+        # a run's driver carries its plan's rotor; the scipy reference path's has none
+        rotor = getattr(getattr(self.driver, "run", None), "rotor", None)
+        pulses = getattr(rotor, "base", ())
         if pulses:
             from .base_motion import acceleration
             self.rec.send_columns("/base/accel", times, self.rr.Scalars.columns(
